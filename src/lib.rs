@@ -1,0 +1,20 @@
+//! # Sphere Lab
+//!
+//! Path tracking of a spherical robot rolled by a 2-DOF pendulum inside its shell, with the
+//! observer-based sliding mode controller of the paper in `shared/paper` — as printed, with
+//! why it fails, and with corrected designs that track.
+//!
+//! ## Conventions
+//!
+//! - State (eq. 20): `x = [θ, θ̇, α, α̇, φ, φ̇, β, β̇]`, defined once in [`sim::model`].
+//!   θ, φ are the shell angles, α, β the pendulum angles.
+//! - Position (eq. 42): `X = −ρθ`, `Y = ρφ`. Tilts: `δx = α − θ`, `δy = β − φ` (0 hangs down).
+//! - Measurements (eq. 22): `y = [θ, θ̇, φ, φ̇]`; α and β are not measured.
+//! - SI units throughout: m, s, kg, rad, N·m.
+//!
+//! ## Modules
+//!
+//! - [`sim`]: the core (model, references, noise, observers, controllers, scenarios, presets,
+//!   metrics, export). It never touches the screen and builds without the `app` feature.
+
+pub mod sim;

@@ -1,0 +1,118 @@
+//! Path-tracking controllers behind one trait: the sliding mode controller of eqs. 46–52 and
+//! feedback linearization, with the safety options of the corrected designs.
+
+mod feedback_linearization;
+pub mod safety;
+mod smc;
+
+pub use feedback_linearization::{FeedbackLinearization, FlGains};
+pub use smc::{SlidingMode, SmcGains, Switching, Zeta, ZetaChoice};
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use super::model::{OutputDynamics, Torque};
+use super::reference::RefSample;
+use safety::{SafetyActivity, SafetyConfig};
+
+/// Which control law computes the torques.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// Sliding mode control, eq. 52.
+    #[default]
+    Smc,
+    /// `U = J⁻¹(−D + G̈_d − K_d ė − K_p e)`.
+    FeedbackLinearization,
+}
+
+impl ControllerKind {
+    pub const ALL: [ControllerKind; 2] =
+        [ControllerKind::Smc, ControllerKind::FeedbackLinearization];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            ControllerKind::Smc => "sliding mode (eq. 52)",
+            ControllerKind::FeedbackLinearization => "feedback linearization",
+        }
+    }
+}
+
+/// Controller settings. All controllers are saturated at `±torque_limit_nm`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerConfig {
+    pub kind: ControllerKind,
+    pub smc: SmcGains,
+    pub fl: FlGains,
+    /// Saturation of each motor torque, N·m. Paper: 10.
+    pub torque_limit_nm: f64,
+    pub safety: SafetyConfig,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self {
+            kind: ControllerKind::Smc,
+            smc: SmcGains::default(),
+            fl: FlGains::default(),
+            torque_limit_nm: 10.0,
+            safety: SafetyConfig::default(),
+        }
+    }
+}
+
+/// What a controller sees at one sampling instant (all from the observer's estimate).
+#[derive(Clone, Copy, Debug)]
+pub struct ControlInput {
+    /// The reference the controller tracks (soft start included).
+    pub reference: RefSample,
+    /// Estimated position `Ĝ`, m.
+    pub position: Vector2<f64>,
+    /// Estimated velocity `Ġ̂`, m/s.
+    pub velocity: Vector2<f64>,
+    /// `D(x̂)`, `J(x̂)` of the nominal model, with the observer's residual added to `D`.
+    pub dynamics: OutputDynamics,
+}
+
+impl ControlInput {
+    /// Tracking error `e = Ĝ − G_d`, m.
+    pub fn error(&self) -> Vector2<f64> {
+        self.position - self.reference.pos
+    }
+
+    /// `ė = Ġ̂ − Ġ_d`, m/s.
+    pub fn error_rate(&self) -> Vector2<f64> {
+        self.velocity - self.reference.vel
+    }
+}
+
+/// A controller's answer at one sampling instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControlOutput {
+    /// Torque before saturation, N·m.
+    pub commanded: Torque,
+    /// Sliding surface `S = ė + λ e` (eq. 46), m/s; zero for controllers without one.
+    pub surface: Vector2<f64>,
+    /// `V2 = ½ Sᵀ ζ S` (eq. 51); zero for controllers without a surface.
+    pub lyapunov: f64,
+    pub safety: SafetyActivity,
+}
+
+/// A control law sampled once per step.
+pub trait Controller {
+    fn control(&mut self, input: &ControlInput) -> ControlOutput;
+}
+
+/// Builds the configured controller. `j_at_rest` is the nominal `J` at the hanging rest
+/// state, whose signs the J guard keeps.
+pub fn build(config: &ControllerConfig, j_at_rest: Vector2<f64>) -> Box<dyn Controller> {
+    match config.kind {
+        ControllerKind::Smc => Box::new(SlidingMode::new(config.smc, config.safety, j_at_rest)),
+        ControllerKind::FeedbackLinearization => Box::new(FeedbackLinearization::new(
+            config.fl,
+            config.safety,
+            j_at_rest,
+        )),
+    }
+}

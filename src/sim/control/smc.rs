@@ -1,0 +1,169 @@
+//! Sliding mode control, eqs. 46–52:
+//!
+//! ```text
+//! S = ė + λ e                                                  (46)
+//! U = J⁻¹(x̂) [−D(x̂) + G̈_d − γ ζ⁻¹ S − k ζ⁻¹ sw(S) − λ ė]        (52)
+//! V2 = ½ Sᵀ ζ S                                                (51)
+//! ```
+//!
+//! With `sw = sgn` or `tanh(S/ε)`. Eq. 47 should read `Ṡ = ë + λ ė` (the first term is ë, a
+//! typo in the paper); eq. 52 is consistent with the correct form.
+
+use nalgebra::{Matrix2, Vector2};
+use serde::{Deserialize, Serialize};
+
+use super::safety::{SafetyConfig, invert_output_dynamics};
+use super::{ControlInput, ControlOutput, Controller};
+
+/// Which `ζ` multiplies the reaching terms.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ZetaChoice {
+    /// `ζ = [[1, ½], [−1, ½]]` as printed (eq. 48). Not symmetric: `γ ζ⁻¹` cross-couples
+    /// the axes, and `V̇2` is indefinite for the printed gains (NOTES §3).
+    Printed,
+    /// `ζ = I`: decoupled axes.
+    #[default]
+    Identity,
+    /// A symmetric positive definite `[[a, b], [b, c]]`.
+    Custom,
+}
+
+impl ZetaChoice {
+    pub const ALL: [ZetaChoice; 3] = [
+        ZetaChoice::Printed,
+        ZetaChoice::Identity,
+        ZetaChoice::Custom,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            ZetaChoice::Printed => "printed [[1, ½], [−1, ½]]",
+            ZetaChoice::Identity => "identity",
+            ZetaChoice::Custom => "custom SPD",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Zeta {
+    pub choice: ZetaChoice,
+    /// `[a, b, c]` of the custom `[[a, b], [b, c]]`; must be positive definite.
+    pub custom: [f64; 3],
+}
+
+impl Default for Zeta {
+    fn default() -> Self {
+        Self {
+            choice: ZetaChoice::Identity,
+            custom: [1.0, 0.0, 1.0],
+        }
+    }
+}
+
+impl Zeta {
+    pub fn matrix(&self) -> Matrix2<f64> {
+        match self.choice {
+            ZetaChoice::Printed => Matrix2::new(1.0, 0.5, -1.0, 0.5),
+            ZetaChoice::Identity => Matrix2::identity(),
+            ZetaChoice::Custom => {
+                let [a, b, c] = self.custom;
+                Matrix2::new(a, b, b, c)
+            }
+        }
+    }
+}
+
+/// The switching function of the robust term.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Switching {
+    /// `sgn(S)` as in eq. 50.
+    Sign,
+    /// `tanh(S/ε)`, as the paper's simulations use to avoid chattering.
+    #[default]
+    Tanh,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SmcGains {
+    /// `λ` per axis (eq. 46), 1/s. Paper: 50, 50.
+    pub lambda: [f64; 2],
+    /// `γ` per axis (eq. 48), 1/s. Paper: 40, 4.
+    pub gamma: [f64; 2],
+    /// `k` per axis (eq. 50), m/s². Paper: 0.1, 0.1.
+    pub k: [f64; 2],
+    pub zeta: Zeta,
+    pub switching: Switching,
+    /// Boundary-layer width `ε` of `tanh(S/ε)`, m/s. The paper gives none; 1 reproduces a
+    /// plain `tanh(S)`.
+    pub boundary_layer: f64,
+}
+
+impl Default for SmcGains {
+    fn default() -> Self {
+        Self {
+            lambda: [50.0, 50.0],
+            gamma: [40.0, 4.0],
+            k: [0.1, 0.1],
+            zeta: Zeta::default(),
+            switching: Switching::Tanh,
+            boundary_layer: 1.0,
+        }
+    }
+}
+
+pub struct SlidingMode {
+    lambda: Vector2<f64>,
+    gamma: Matrix2<f64>,
+    k: Matrix2<f64>,
+    zeta: Matrix2<f64>,
+    zeta_inv: Matrix2<f64>,
+    gains: SmcGains,
+    safety: SafetyConfig,
+    j_at_rest: Vector2<f64>,
+}
+
+impl SlidingMode {
+    /// `gains.zeta` must be invertible (the scenario validates it).
+    pub fn new(gains: SmcGains, safety: SafetyConfig, j_at_rest: Vector2<f64>) -> Self {
+        let zeta = gains.zeta.matrix();
+        Self {
+            lambda: Vector2::from(gains.lambda),
+            gamma: Matrix2::from_diagonal(&Vector2::from(gains.gamma)),
+            k: Matrix2::from_diagonal(&Vector2::from(gains.k)),
+            zeta,
+            zeta_inv: zeta.try_inverse().unwrap_or_else(Matrix2::identity),
+            gains,
+            safety,
+            j_at_rest,
+        }
+    }
+}
+
+impl Controller for SlidingMode {
+    fn control(&mut self, input: &ControlInput) -> ControlOutput {
+        let e = input.error();
+        let e_dot = input.error_rate();
+        let lambda_e_dot = self.lambda.component_mul(&e_dot);
+        let surface = e_dot + self.lambda.component_mul(&e);
+        let switch = match self.gains.switching {
+            Switching::Sign => surface.map(f64::signum),
+            Switching::Tanh => surface.map(|s| (s / self.gains.boundary_layer).tanh()),
+        };
+        let demand = input.reference.acc
+            - self.gamma * self.zeta_inv * surface
+            - self.k * self.zeta_inv * switch
+            - lambda_e_dot;
+        let (commanded, safety) =
+            invert_output_dynamics(&self.safety, self.j_at_rest, &input.dynamics, demand);
+        ControlOutput {
+            commanded,
+            surface,
+            lyapunov: 0.5 * surface.dot(&(self.zeta * surface)),
+            safety,
+        }
+    }
+}

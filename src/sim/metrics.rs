@@ -1,0 +1,94 @@
+//! Closed-loop figures of merit of a run.
+
+use serde::Serialize;
+
+use super::record::StepRecord;
+use super::simulation::Simulation;
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Simulated time covered, s.
+    pub simulated_secs: f64,
+    /// The window actually used for the windowed figures, s (clipped to the run).
+    pub window_secs: [f64; 2],
+    /// RMS distance to the path over the window, m.
+    pub rms_error_m: f64,
+    /// Largest distance to the path over the window, m.
+    pub max_error_m: f64,
+    /// First time after which the distance to the path stays below the threshold, s; `None`
+    /// if it is above the threshold at the end.
+    pub settling_time_secs: Option<f64>,
+    /// Largest applied torque on either axis, N·m.
+    pub peak_torque_nm: f64,
+    /// Share of steps with either torque saturated, 0–1.
+    pub saturation_share: f64,
+    /// `∫ (τx² + τy²) dt`, N²·m²·s.
+    pub torque_energy: f64,
+    /// RMS of the tilt estimation error `‖δ̂ − δ‖` over the window, rad.
+    pub tilt_estimate_rms_rad: f64,
+    /// Largest `|δ|` of either axis over the whole run, rad.
+    pub max_tilt_rad: f64,
+    /// Times either pendulum went over the top.
+    pub over_top_count: u32,
+    /// Times either pendulum passed the horizontal.
+    pub past_horizontal_count: u32,
+    /// Whether the run reached its duration without diverging.
+    pub completed: bool,
+}
+
+impl Metrics {
+    pub fn compute(sim: &Simulation) -> Self {
+        let records = sim.records();
+        let config = sim.scenario().metrics;
+        let dt = sim.scenario().dt_secs;
+        let end = records.last().map_or(0.0, |r| r.t);
+        let window = [
+            config.window_start_secs.min(end),
+            config.window_end_secs.min(end),
+        ];
+        let in_window = |r: &&StepRecord| r.t >= window[0] - 1e-9 && r.t <= window[1] + 1e-9;
+        let (mut sum_sq, mut max_err, mut tilt_sq, mut n) = (0.0, 0.0_f64, 0.0, 0usize);
+        for r in records.iter().filter(in_window) {
+            let e = r.path_error();
+            sum_sq += e * e;
+            max_err = max_err.max(e);
+            tilt_sq += (r.tilt_hat() - r.tilt()).norm_squared();
+            n += 1;
+        }
+        let rms = |s: f64| {
+            if n > 0 {
+                (s / n as f64).sqrt()
+            } else {
+                f64::NAN
+            }
+        };
+        let threshold = config.settle_threshold_m;
+        let settling_time_secs = match records.iter().rposition(|r| r.path_error() >= threshold) {
+            None => Some(0.0),
+            Some(last) if last + 1 < records.len() => Some(records[last + 1].t),
+            Some(_) => None,
+        };
+        let steps = records.len().saturating_sub(1).max(1);
+        let applied = &records[..records.len().saturating_sub(1)];
+        let monitor = sim.monitor();
+        Self {
+            simulated_secs: end,
+            window_secs: window,
+            rms_error_m: rms(sum_sq),
+            max_error_m: max_err,
+            settling_time_secs,
+            peak_torque_nm: applied.iter().map(|r| r.torque.amax()).fold(0.0, f64::max),
+            saturation_share: applied
+                .iter()
+                .filter(|r| r.flags.saturated.iter().any(|&s| s))
+                .count() as f64
+                / steps as f64,
+            torque_energy: applied.iter().map(|r| r.torque.norm_squared() * dt).sum(),
+            tilt_estimate_rms_rad: rms(tilt_sq),
+            max_tilt_rad: records.iter().map(|r| r.tilt().amax()).fold(0.0, f64::max),
+            over_top_count: monitor.over_top_count.iter().sum(),
+            past_horizontal_count: monitor.past_horizontal_count.iter().sum(),
+            completed: sim.failure().is_none() && sim.is_done(),
+        }
+    }
+}

@@ -1,0 +1,21 @@
+//! The simulation core: model, references, noise, observers, controllers, scenarios, metrics.
+//! Nothing here knows about the screen.
+
+pub mod control;
+pub mod error;
+pub mod export;
+pub mod metrics;
+pub mod model;
+pub mod noise;
+pub mod observer;
+pub mod params;
+pub mod presets;
+pub mod record;
+pub mod reference;
+pub mod scenario;
+pub mod simulation;
+
+pub use error::SimError;
+pub use metrics::Metrics;
+pub use scenario::Scenario;
+pub use simulation::Simulation;

@@ -1,0 +1,394 @@
+//! Equations of motion (eqs. 14–19) and the quantities derived from them: energy, momenta,
+//! output dynamics (eqs. 43–45) and the linearization about the hanging equilibrium.
+//!
+//! The two subsystems of eq. 17 have the same form. For one axis with shell angle `s`
+//! (θ or φ), pendulum angle `p` (α or β), tilt `δ = p − s` and tilt rate `ω = ṗ − ṡ`:
+//!
+//! ```text
+//! M = [ M_a + 2c cos δ    −(c cos δ + b) ]     c = Mp ρ h,  b = Mp h² + Ip,
+//!     [ −(c cos δ + b)          b        ]     M_a = Mp ρ² + Ms ρ² + Is + b
+//! Z = [ Mp h sin δ (ρ ω² − g),  Mp g h sin δ ]ᵀ
+//! ```
+//!
+//! which is eq. 17 written out (`Z11 = −Mp g h sin δ + Mp ρ h sin δ (α̇² + θ̇² − 2θ̇α̇)`).
+
+use nalgebra::{SVector, Vector2};
+
+use super::params::{InputMap, RobotParams};
+
+/// The state of eq. 20: `x = [θ, θ̇, α, α̇, φ, φ̇, β, β̇]` (rad, rad/s).
+///
+/// `x[0..4]` is the transverse (X) subsystem, `x[4..8]` the longitudinal (Y) one. This is the
+/// only place the order is defined; use the index constants below.
+pub type State = SVector<f64, 8>;
+
+/// Index of θ, the shell angle of the X subsystem.
+pub const THETA: usize = 0;
+/// Index of θ̇.
+pub const DTHETA: usize = 1;
+/// Index of α, the pendulum angle of the X subsystem.
+pub const ALPHA: usize = 2;
+/// Index of α̇.
+pub const DALPHA: usize = 3;
+/// Index of φ, the shell angle of the Y subsystem.
+pub const PHI: usize = 4;
+/// Index of φ̇.
+pub const DPHI: usize = 5;
+/// Index of β, the pendulum angle of the Y subsystem.
+pub const BETA: usize = 6;
+/// Index of β̇.
+pub const DBETA: usize = 7;
+
+/// Motor torques `U = [τx, τy]` in N·m (eq. 44).
+pub type Torque = Vector2<f64>;
+
+/// One of the two decoupled subsystems.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// Transverse subsystem (θ, α), drives X.
+    X,
+    /// Longitudinal subsystem (φ, β), drives Y.
+    Y,
+}
+
+impl Axis {
+    pub const BOTH: [Axis; 2] = [Axis::X, Axis::Y];
+
+    /// Offset of this axis's `[shell, shell rate, pendulum, pendulum rate]` block in [`State`].
+    pub const fn offset(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 4,
+        }
+    }
+
+    /// Index of this axis in 2-vectors (`G`, `U`, `S`, …).
+    pub const fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+        }
+    }
+
+    /// Sign of eq. 42: `X = −ρθ`, `Y = +ρφ`.
+    pub const fn position_sign(self) -> f64 {
+        match self {
+            Axis::X => -1.0,
+            Axis::Y => 1.0,
+        }
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Axis::X => "x",
+            Axis::Y => "y",
+        }
+    }
+}
+
+/// Angular accelerations of one axis as an affine function of its motor torque:
+/// `[s̈, p̈] = drift + per_torque · τ` (eq. 19 for one subsystem).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisAccel {
+    /// `−M⁻¹ Z`, rad/s².
+    pub drift: [f64; 2],
+    /// `M⁻¹ B`, rad/s² per N·m.
+    pub per_torque: [f64; 2],
+}
+
+impl AxisAccel {
+    /// `[s̈, p̈]` for torque `tau_nm`.
+    pub fn at(&self, tau_nm: f64) -> [f64; 2] {
+        [
+            self.drift[0] + self.per_torque[0] * tau_nm,
+            self.drift[1] + self.per_torque[1] * tau_nm,
+        ]
+    }
+}
+
+/// Output dynamics `G̈ = D(x) + J(x) U` (eq. 43). `J` is diagonal because `M` is block
+/// diagonal (eq. 45), so only its diagonal is stored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutputDynamics {
+    /// `D(x)`, m/s².
+    pub d: Vector2<f64>,
+    /// `[J11, J22]`, m/s² per N·m.
+    pub j: Vector2<f64>,
+}
+
+/// Linearization of one axis about the hanging rest state, in the coordinates
+/// `z = [s, ṡ, δ, δ̇]`: `s̈ = a δ + g1 u`, `δ̈ = c δ + d u`. The shell angle itself does not
+/// enter the dynamics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisLinearization {
+    /// `∂s̈/∂δ`, 1/s².
+    pub a: f64,
+    /// `∂δ̈/∂δ`, 1/s² (negative: the hanging pendulum is a stable oscillator).
+    pub c: f64,
+    /// `∂s̈/∂u`, rad/s² per N·m.
+    pub g1: f64,
+    /// `∂δ̈/∂u`, rad/s² per N·m.
+    pub d: f64,
+}
+
+/// The model of eq. 17 with its constants precomputed, for a given input map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Model {
+    pub params: RobotParams,
+    pub input_map: InputMap,
+    /// `Mp ρ h`.
+    c: f64,
+    /// `Mp h² + Ip`.
+    b: f64,
+    /// `Mp ρ² + Ms ρ² + Is + b`.
+    m_a: f64,
+    /// `Mp h`.
+    mp_h: f64,
+    /// `Mp g h`.
+    mgh: f64,
+    input: [f64; 2],
+}
+
+impl Model {
+    pub fn new(params: RobotParams, input_map: InputMap) -> Self {
+        let RobotParams {
+            shell_mass_kg: ms,
+            pendulum_mass_kg: mp,
+            shell_radius_m: rho,
+            pendulum_length_m: h,
+            gravity_mps2: g,
+        } = params;
+        let b = mp * h * h + params.pendulum_inertia();
+        Self {
+            params,
+            input_map,
+            c: mp * rho * h,
+            b,
+            m_a: mp * rho * rho + ms * rho * rho + params.shell_inertia() + b,
+            mp_h: mp * h,
+            mgh: mp * g * h,
+            input: input_map.axis_vector(),
+        }
+    }
+
+    /// Shell radius ρ, m.
+    pub fn radius(&self) -> f64 {
+        self.params.shell_radius_m
+    }
+
+    /// The 2×2 inertia matrix block of eq. 17 for tilt `delta` (rows/columns: shell, pendulum).
+    pub fn axis_mass_matrix(&self, delta: f64) -> [[f64; 2]; 2] {
+        let cos = delta.cos();
+        let m12 = -(self.c * cos + self.b);
+        [[self.m_a + 2.0 * self.c * cos, m12], [m12, self.b]]
+    }
+
+    /// Accelerations of one axis (eq. 19) at tilt `delta` and tilt rate `delta_rate`.
+    pub fn axis_accel(&self, delta: f64, delta_rate: f64) -> AxisAccel {
+        let (sin, cos) = delta.sin_cos();
+        let m11 = self.m_a + 2.0 * self.c * cos;
+        let m12 = -(self.c * cos + self.b);
+        let m22 = self.b;
+        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
+        let rho = self.params.shell_radius_m;
+        let z1 = self.mp_h * sin * (rho * delta_rate * delta_rate - self.params.gravity_mps2);
+        let z2 = self.mgh * sin;
+        // M⁻¹ = [[m22, −m12], [−m12, m11]] / det
+        let apply = |v1: f64, v2: f64| {
+            [
+                (m22 * v1 - m12 * v2) * inv_det,
+                (-m12 * v1 + m11 * v2) * inv_det,
+            ]
+        };
+        let [b1, b2] = self.input;
+        AxisAccel {
+            drift: apply(-z1, -z2),
+            per_torque: apply(b1, b2),
+        }
+    }
+
+    /// Accelerations of the axis in state `x`.
+    pub fn axis_accel_in(&self, x: &State, axis: Axis) -> AxisAccel {
+        let o = axis.offset();
+        self.axis_accel(x[o + 2] - x[o], x[o + 3] - x[o + 1])
+    }
+
+    /// `ẋ = f(x, U)`: eq. 20 with eq. 19.
+    pub fn derivative(&self, x: &State, u: &Torque) -> State {
+        let mut dx = State::zeros();
+        for axis in Axis::BOTH {
+            let o = axis.offset();
+            let [s_acc, p_acc] = self.axis_accel_in(x, axis).at(u[axis.index()]);
+            dx[o] = x[o + 1];
+            dx[o + 1] = s_acc;
+            dx[o + 2] = x[o + 3];
+            dx[o + 3] = p_acc;
+        }
+        dx
+    }
+
+    /// Output dynamics `D(x)`, `J(x)` of eq. 43, derived from eq. 19 and eq. 42:
+    /// `Ẍ = −ρ θ̈`, `Ÿ = ρ φ̈`.
+    pub fn output_dynamics(&self, x: &State) -> OutputDynamics {
+        let mut out = OutputDynamics {
+            d: Vector2::zeros(),
+            j: Vector2::zeros(),
+        };
+        let rho = self.radius();
+        for axis in Axis::BOTH {
+            let acc = self.axis_accel_in(x, axis);
+            let k = axis.position_sign() * rho;
+            out.d[axis.index()] = k * acc.drift[0];
+            out.j[axis.index()] = k * acc.per_torque[0];
+        }
+        out
+    }
+
+    /// Total mechanical energy `½ q̇ᵀ M q̇ + V`, J, with `V = −Mp g h (cos δx + cos δy)`
+    /// (the potential eq. 14 actually uses).
+    pub fn energy(&self, x: &State) -> f64 {
+        Axis::BOTH
+            .iter()
+            .map(|&axis| {
+                let o = axis.offset();
+                let delta = x[o + 2] - x[o];
+                let m = self.axis_mass_matrix(delta);
+                let (vs, vp) = (x[o + 1], x[o + 3]);
+                let kinetic =
+                    0.5 * (m[0][0] * vs * vs + 2.0 * m[0][1] * vs * vp + m[1][1] * vp * vp);
+                kinetic - self.mgh * delta.cos()
+            })
+            .sum()
+    }
+
+    /// The momenta `p_s + p_p` of each axis, conserved at zero torque because the Lagrangian
+    /// depends on `s` and `p` only through `δ = p − s`. kg·m²/s.
+    pub fn momenta(&self, x: &State) -> Vector2<f64> {
+        let mut out = Vector2::zeros();
+        for axis in Axis::BOTH {
+            let o = axis.offset();
+            let m = self.axis_mass_matrix(x[o + 2] - x[o]);
+            let (vs, vp) = (x[o + 1], x[o + 3]);
+            out[axis.index()] = (m[0][0] + m[1][0]) * vs + (m[0][1] + m[1][1]) * vp;
+        }
+        out
+    }
+
+    /// The output acceleration `|G̈|`, m/s², that one axis can hold in steady state with the
+    /// pendulum at constant tilt `delta` (both angles accelerating together, `δ̇ = 0`).
+    ///
+    /// From `M [1, 1]ᵀ s̈ + Z = B τ`: eliminating τ gives
+    /// `s̈ = (b1 Z2 − b2 Z1) / (b2 m1 − b1 m2)` with `m = M [1, 1]ᵀ`. At `δ = π/2` this is the most
+    /// the robot can accelerate without the pendulum passing the horizontal.
+    pub fn steady_accel_at_tilt(&self, delta: f64) -> f64 {
+        let m = self.axis_mass_matrix(delta);
+        let (m1, m2) = (m[0][0] + m[0][1], m[1][0] + m[1][1]);
+        let sin = delta.sin();
+        let z1 = -self.mp_h * self.params.gravity_mps2 * sin;
+        let z2 = self.mgh * sin;
+        let [b1, b2] = self.input;
+        (self.radius() * (b1 * z2 - b2 * z1) / (b2 * m1 - b1 * m2)).abs()
+    }
+
+    /// Linearization about the hanging rest state, from the model itself: exact in the torque
+    /// (q̈ is affine in it), a central difference in δ.
+    pub fn linearize_at_rest(&self) -> AxisLinearization {
+        const EPS: f64 = 1e-6;
+        let rest = self.axis_accel(0.0, 0.0);
+        let plus = self.axis_accel(EPS, 0.0).drift;
+        let minus = self.axis_accel(-EPS, 0.0).drift;
+        let ds = (plus[0] - minus[0]) / (2.0 * EPS);
+        let dp = (plus[1] - minus[1]) / (2.0 * EPS);
+        AxisLinearization {
+            a: ds,
+            c: dp - ds,
+            g1: rest.per_torque[0],
+            d: rest.per_torque[1] - rest.per_torque[0],
+        }
+    }
+}
+
+/// Robot position `G = [X, Y] = [−ρθ, ρφ]` (eq. 42), m.
+pub fn position(x: &State, radius_m: f64) -> Vector2<f64> {
+    Vector2::new(-radius_m * x[THETA], radius_m * x[PHI])
+}
+
+/// Robot velocity `Ġ = [−ρθ̇, ρφ̇]` (eq. 42), m/s.
+pub fn velocity(x: &State, radius_m: f64) -> Vector2<f64> {
+    Vector2::new(-radius_m * x[DTHETA], radius_m * x[DPHI])
+}
+
+/// Pendulum tilts from the vertical `[δx, δy] = [α − θ, β − φ]`, rad; 0 is hanging straight down.
+pub fn tilts(x: &State) -> Vector2<f64> {
+    Vector2::new(x[ALPHA] - x[THETA], x[BETA] - x[PHI])
+}
+
+/// Builds the state from the robot's position, velocity, tilts and tilt rates.
+pub fn state_from_motion(
+    position_m: Vector2<f64>,
+    velocity_mps: Vector2<f64>,
+    tilt_rad: Vector2<f64>,
+    tilt_rate_radps: Vector2<f64>,
+    radius_m: f64,
+) -> State {
+    let mut x = State::zeros();
+    for axis in Axis::BOTH {
+        let (o, i) = (axis.offset(), axis.index());
+        let k = axis.position_sign() / radius_m;
+        x[o] = k * position_m[i];
+        x[o + 1] = k * velocity_mps[i];
+        x[o + 2] = x[o] + tilt_rad[i];
+        x[o + 3] = x[o + 1] + tilt_rate_radps[i];
+    }
+    x
+}
+
+/// One classical fourth-order Runge–Kutta step of `ẋ = f(x, s)` over `dt` seconds, where
+/// `s ∈ {0, ½, 1}` is the stage's fraction of the step (for inputs that vary within it).
+pub fn rk4_step<const N: usize>(
+    x: &SVector<f64, N>,
+    dt: f64,
+    f: impl Fn(&SVector<f64, N>, f64) -> SVector<f64, N>,
+) -> SVector<f64, N> {
+    let k1 = f(x, 0.0);
+    let k2 = f(&(x + k1 * (0.5 * dt)), 0.5);
+    let k3 = f(&(x + k2 * (0.5 * dt)), 0.5);
+    let k4 = f(&(x + k3 * dt), 1.0);
+    x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn rest_mass_matrix_determinant_matches_closed_form() {
+        // NOTES: det M_A = 3 (14 − 3 cos² δ) / 10⁴ with the paper's numbers.
+        let model = Model::new(RobotParams::default(), InputMap::Paper);
+        for delta in [0.0, 0.4, 1.3, 2.5] {
+            let m = model.axis_mass_matrix(delta);
+            let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+            let cos = f64::cos(delta);
+            assert_relative_eq!(
+                det,
+                3.0 * (14.0 - 3.0 * cos * cos) / 1e4,
+                max_relative = 1e-12
+            );
+        }
+    }
+
+    #[test]
+    fn state_from_motion_round_trips() {
+        let x = state_from_motion(
+            Vector2::new(0.5, -0.3),
+            Vector2::new(1.0, 0.2),
+            Vector2::new(0.1, -0.2),
+            Vector2::new(0.3, 0.4),
+            0.2,
+        );
+        assert_relative_eq!(position(&x, 0.2), Vector2::new(0.5, -0.3), epsilon = 1e-15);
+        assert_relative_eq!(velocity(&x, 0.2), Vector2::new(1.0, 0.2), epsilon = 1e-15);
+        assert_relative_eq!(tilts(&x), Vector2::new(0.1, -0.2), epsilon = 1e-15);
+    }
+}

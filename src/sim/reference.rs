@@ -1,0 +1,295 @@
+//! Reference paths with analytic derivatives, and the soft start that blends from the robot's
+//! initial motion into the path.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+/// Shape of the reference path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PathShape {
+    /// The paper's eq. 61: `X_d = A sin ωt`, `Y_d = A cos ωt`.
+    #[default]
+    Circle,
+    /// Lemniscate of Gerono: `X_d = A sin ωt`, `Y_d = (A/2) sin 2ωt`.
+    FigureEight,
+    /// Straight line through the origin at constant speed: `G_d = v t [cos ψ, sin ψ]`.
+    Line,
+    /// A square of half-side `A` with rounded corners, traversed clockwise like the circle:
+    /// `X_d = A (9 sin ωt + sin 3ωt)/8`, `Y_d = A (9 cos ωt − cos 3ωt)/8`.
+    RoundedSquare,
+}
+
+impl PathShape {
+    pub const ALL: [PathShape; 4] = [
+        PathShape::Circle,
+        PathShape::FigureEight,
+        PathShape::Line,
+        PathShape::RoundedSquare,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            PathShape::Circle => "circle (eq. 61)",
+            PathShape::FigureEight => "figure-eight",
+            PathShape::Line => "straight line",
+            PathShape::RoundedSquare => "rounded square",
+        }
+    }
+}
+
+/// The reference the controller tracks.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReferenceConfig {
+    pub shape: PathShape,
+    /// Size `A` of closed paths (radius, half-width), m. Paper: 1.
+    pub size_m: f64,
+    /// Angular rate `ω` of closed paths, rad/s. Paper: 1.
+    pub angular_rate_radps: f64,
+    /// Speed of the straight line, m/s.
+    pub line_speed_mps: f64,
+    /// Heading `ψ` of the straight line, measured from +X towards +Y, rad.
+    pub line_heading_rad: f64,
+    /// Begin at the robot's initial position and velocity and blend into the path.
+    pub soft_start: bool,
+    /// Duration of the soft-start blend, s.
+    pub soft_start_secs: f64,
+}
+
+impl Default for ReferenceConfig {
+    fn default() -> Self {
+        Self {
+            shape: PathShape::Circle,
+            size_m: 1.0,
+            angular_rate_radps: 1.0,
+            line_speed_mps: 0.5,
+            line_heading_rad: 0.0,
+            soft_start: false,
+            soft_start_secs: 5.0,
+        }
+    }
+}
+
+/// Position and its first three time derivatives of a planar reference at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefSample {
+    /// `G_d`, m.
+    pub pos: Vector2<f64>,
+    /// `Ġ_d`, m/s.
+    pub vel: Vector2<f64>,
+    /// `G̈_d`, m/s².
+    pub acc: Vector2<f64>,
+    /// Third derivative, m/s³.
+    pub jerk: Vector2<f64>,
+}
+
+/// A term `amp · sin(w t + phase)` and its derivatives.
+#[derive(Clone, Copy, Debug)]
+struct Harmonic {
+    amp: f64,
+    w: f64,
+    phase: f64,
+}
+
+impl Harmonic {
+    /// `[f, f', f'', f''']` at `t`.
+    fn derivatives(&self, t: f64) -> [f64; 4] {
+        let (s, c) = (self.w * t + self.phase).sin_cos();
+        let a = self.amp;
+        let w = self.w;
+        [a * s, a * w * c, -a * w * w * s, -a * w * w * w * c]
+    }
+}
+
+const QUARTER: f64 = std::f64::consts::FRAC_PI_2;
+
+/// A reference path: analytic, evaluated at any time.
+#[derive(Clone, Debug)]
+pub struct Reference {
+    config: ReferenceConfig,
+    /// Up to two harmonics per coordinate; unused slots have zero amplitude.
+    harmonics: [[Harmonic; 2]; 2],
+    start_pos: Vector2<f64>,
+    start_vel: Vector2<f64>,
+}
+
+impl Reference {
+    /// The reference for a robot that starts at `start_pos` (m) with `start_vel` (m/s); these
+    /// matter only for the soft start.
+    pub fn new(config: ReferenceConfig, start_pos: Vector2<f64>, start_vel: Vector2<f64>) -> Self {
+        let (a, w) = (config.size_m, config.angular_rate_radps);
+        let h = |amp: f64, w: f64, phase: f64| Harmonic { amp, w, phase };
+        let none = h(0.0, 0.0, 0.0);
+        let harmonics = match config.shape {
+            PathShape::Circle => [[h(a, w, 0.0), none], [h(a, w, QUARTER), none]],
+            PathShape::FigureEight => [[h(a, w, 0.0), none], [h(a / 2.0, 2.0 * w, 0.0), none]],
+            PathShape::RoundedSquare => [
+                [h(9.0 * a / 8.0, w, 0.0), h(a / 8.0, 3.0 * w, 0.0)],
+                [h(9.0 * a / 8.0, w, QUARTER), h(-a / 8.0, 3.0 * w, QUARTER)],
+            ],
+            PathShape::Line => [[none, none], [none, none]],
+        };
+        Self {
+            config,
+            harmonics,
+            start_pos,
+            start_vel,
+        }
+    }
+
+    pub fn config(&self) -> &ReferenceConfig {
+        &self.config
+    }
+
+    /// The path itself at time `t` (no soft start).
+    pub fn path(&self, t: f64) -> RefSample {
+        let mut d = [[0.0; 4]; 2];
+        if self.config.shape == PathShape::Line {
+            let (sin, cos) = self.config.line_heading_rad.sin_cos();
+            let v = self.config.line_speed_mps;
+            d[0] = [v * t * cos, v * cos, 0.0, 0.0];
+            d[1] = [v * t * sin, v * sin, 0.0, 0.0];
+        } else {
+            for (coord, terms) in d.iter_mut().zip(&self.harmonics) {
+                for term in terms {
+                    for (acc, v) in coord.iter_mut().zip(term.derivatives(t)) {
+                        *acc += v;
+                    }
+                }
+            }
+        }
+        RefSample {
+            pos: Vector2::new(d[0][0], d[1][0]),
+            vel: Vector2::new(d[0][1], d[1][1]),
+            acc: Vector2::new(d[0][2], d[1][2]),
+            jerk: Vector2::new(d[0][3], d[1][3]),
+        }
+    }
+
+    /// The reference the controller tracks at time `t`: the path, or during the soft start
+    /// `G = p₀ + s(t/T) (P − p₀)` with `p₀(t) = G(0) + Ġ(0) t` and the degree-7 blend `s`,
+    /// whose first three derivatives vanish at both ends, so position, velocity,
+    /// acceleration and jerk are continuous.
+    pub fn sample(&self, t: f64) -> RefSample {
+        let path = self.path(t);
+        let duration = self.config.soft_start_secs;
+        if !self.config.soft_start || t >= duration {
+            return path;
+        }
+        let [s0, s1, s2, s3] = smoothstep7(t / duration);
+        let (s1, s2, s3) = (s1 / duration, s2 / duration.powi(2), s3 / duration.powi(3));
+        let p0 = self.start_pos + self.start_vel * t;
+        let delta = path.pos - p0;
+        let delta_vel = path.vel - self.start_vel;
+        RefSample {
+            pos: p0 + delta * s0,
+            vel: self.start_vel + delta * s1 + delta_vel * s0,
+            acc: delta * s2 + delta_vel * (2.0 * s1) + path.acc * s0,
+            jerk: delta * s3 + delta_vel * (3.0 * s2) + path.acc * (3.0 * s1) + path.jerk * s0,
+        }
+    }
+}
+
+/// `s(τ) = 35τ⁴ − 84τ⁵ + 70τ⁶ − 20τ⁷` and its first three derivatives in τ.
+fn smoothstep7(tau: f64) -> [f64; 4] {
+    let t = tau.clamp(0.0, 1.0);
+    let t2 = t * t;
+    let t3 = t2 * t;
+    [
+        t3 * t * (35.0 + t * (-84.0 + t * (70.0 - 20.0 * t))),
+        t3 * (140.0 + t * (-420.0 + t * (420.0 - 140.0 * t))),
+        t2 * (420.0 + t * (-1680.0 + t * (2100.0 - 840.0 * t))),
+        t * (840.0 + t * (-5040.0 + t * (8400.0 - 4200.0 * t))),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn all_configs() -> Vec<ReferenceConfig> {
+        PathShape::ALL
+            .iter()
+            .flat_map(|&shape| {
+                [false, true].map(|soft_start| ReferenceConfig {
+                    shape,
+                    soft_start,
+                    size_m: 1.3,
+                    angular_rate_radps: 0.7,
+                    line_heading_rad: 0.4,
+                    soft_start_secs: 3.0,
+                    ..ReferenceConfig::default()
+                })
+            })
+            .collect()
+    }
+
+    /// Each derivative equals the central difference of the one below it.
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let h = 1e-5;
+        for config in all_configs() {
+            let r = Reference::new(config, Vector2::new(0.5, -0.2), Vector2::new(0.1, 0.3));
+            for t in [0.3, 1.1, 2.9, 4.0, 7.5] {
+                let (a, b, c) = (r.sample(t - h), r.sample(t), r.sample(t + h));
+                let fd = |f: fn(&RefSample) -> Vector2<f64>| (f(&c) - f(&a)) / (2.0 * h);
+                assert_relative_eq!(fd(|s| s.pos), b.vel, epsilon = 1e-7);
+                assert_relative_eq!(fd(|s| s.vel), b.acc, epsilon = 1e-7);
+                assert_relative_eq!(fd(|s| s.acc), b.jerk, epsilon = 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn paper_circle_is_eq_61() {
+        let r = Reference::new(
+            ReferenceConfig::default(),
+            Vector2::zeros(),
+            Vector2::zeros(),
+        );
+        for t in [0.0, 0.5, 2.0] {
+            let s = r.sample(t);
+            assert_relative_eq!(
+                s.pos,
+                Vector2::new(f64::sin(t), f64::cos(t)),
+                epsilon = 1e-15
+            );
+        }
+    }
+
+    /// The soft start begins at the robot (position, velocity, zero acceleration and jerk)
+    /// and meets the path with all four quantities equal.
+    #[test]
+    fn soft_start_matches_both_ends() {
+        for config in all_configs().into_iter().filter(|c| c.soft_start) {
+            let (p0, v0) = (Vector2::new(0.5, -0.2), Vector2::new(0.1, 0.3));
+            let r = Reference::new(config, p0, v0);
+            let start = r.sample(0.0);
+            assert_relative_eq!(start.pos, p0, epsilon = 1e-15);
+            assert_relative_eq!(start.vel, v0, epsilon = 1e-15);
+            assert_relative_eq!(start.acc, Vector2::zeros(), epsilon = 1e-15);
+            assert_relative_eq!(start.jerk, Vector2::zeros(), epsilon = 1e-15);
+            let t_end = config.soft_start_secs;
+            let (before, path) = (r.sample(t_end - 1e-9), r.path(t_end));
+            assert_relative_eq!(before.pos, path.pos, epsilon = 1e-8);
+            assert_relative_eq!(before.vel, path.vel, epsilon = 1e-8);
+            assert_relative_eq!(before.acc, path.acc, epsilon = 1e-7);
+            assert_relative_eq!(before.jerk, path.jerk, epsilon = 1e-6);
+        }
+    }
+
+    #[test]
+    fn rounded_square_has_half_side_a_on_the_axes() {
+        let config = ReferenceConfig {
+            shape: PathShape::RoundedSquare,
+            size_m: 2.0,
+            ..ReferenceConfig::default()
+        };
+        let r = Reference::new(config, Vector2::zeros(), Vector2::zeros());
+        assert_relative_eq!(r.path(0.0).pos, Vector2::new(0.0, 2.0), epsilon = 1e-12);
+        let quarter = r.path(std::f64::consts::FRAC_PI_2).pos;
+        assert_relative_eq!(quarter, Vector2::new(2.0, 0.0), epsilon = 1e-12);
+    }
+}

@@ -1,0 +1,291 @@
+//! The closed loop: plant, measurement, observer, controller, saturation, sampled once per
+//! step with the control held over it (as the paper samples at 1 ms), integrated with RK4.
+
+use nalgebra::Vector2;
+
+use super::control::{self, ControlInput, Controller};
+use super::error::SimError;
+use super::metrics::Metrics;
+use super::model::{self, Axis, Model, State, Torque, rk4_step};
+use super::noise::MeasurementNoise;
+use super::observer::{
+    ModelBasedObserver, Observer, ObserverKind, ObserverStep, PaperObserver, TrueStateObserver,
+    measure, poles::AxisGain,
+};
+use super::record::{EventKind, EventMonitor, StepFlags, StepRecord};
+use super::reference::Reference;
+use super::scenario::Scenario;
+
+/// Largest angle the state may reach before the run counts as diverged, rad.
+const MAX_ANGLE_RAD: f64 = 1e6;
+/// Largest rate, as a fraction of a radian per step: beyond it RK4 no longer resolves the
+/// motion.
+const MAX_RATE_RAD_PER_STEP: f64 = 1.0;
+
+/// A run in progress. Create it with [`Simulation::new`], advance it with [`Simulation::step`].
+pub struct Simulation {
+    scenario: Scenario,
+    plant: Model,
+    nominal: Model,
+    reference: Reference,
+    noise: MeasurementNoise,
+    observer: Box<dyn Observer>,
+    controller: Box<dyn Controller>,
+    j_at_rest: Vector2<f64>,
+    x: State,
+    step: u64,
+    total_steps: u64,
+    history: Vec<StepRecord>,
+    monitor: EventMonitor,
+    failure: Option<SimError>,
+}
+
+/// The observer gains the scenario's poles give on the nominal model, per axis.
+pub fn observer_gains(scenario: &Scenario) -> Result<[AxisGain; 2], SimError> {
+    let nominal = Model::new(scenario.nominal_params(), scenario.input_map);
+    let lin = nominal.linearize_at_rest();
+    let mut gains = [None; 2];
+    for (a, poles) in scenario.observer.poles.iter().enumerate() {
+        gains[a] = AxisGain::place(&lin, poles);
+    }
+    match gains {
+        [Some(x), Some(y)] => Ok([x, y]),
+        _ => Err(SimError::InvalidParameter {
+            field: "observer.poles".into(),
+            value: format!("{:?}", scenario.observer.poles),
+            allowed: "poles the nominal model can place (it is unobservable from θ̇ here)".into(),
+        }),
+    }
+}
+
+impl Simulation {
+    /// Validates the scenario and samples the initial instant.
+    pub fn new(scenario: Scenario) -> Result<Self, SimError> {
+        scenario.validate()?;
+        let plant = Model::new(scenario.plant, scenario.input_map);
+        let nominal = Model::new(scenario.nominal_params(), scenario.input_map);
+        let init = &scenario.initial;
+        let radius = plant.radius();
+        let position = Vector2::from(init.position_m);
+        let velocity = Vector2::from(init.velocity_mps);
+        let x0 = model::state_from_motion(
+            position,
+            velocity,
+            Vector2::from(init.tilt_rad),
+            Vector2::from(init.tilt_rate_radps),
+            radius,
+        );
+        let x_hat0 = model::state_from_motion(
+            position + Vector2::from(init.estimate_position_error_m),
+            velocity,
+            Vector2::from(init.tilt_rad) + Vector2::from(init.estimate_tilt_error_rad),
+            Vector2::from(init.tilt_rate_radps)
+                + Vector2::from(init.estimate_tilt_rate_error_radps),
+            nominal.radius(),
+        );
+        let observer: Box<dyn Observer> = match scenario.observer.kind {
+            ObserverKind::TrueState => Box::new(TrueStateObserver::new(x0)),
+            ObserverKind::PaperLiteral => {
+                Box::new(PaperObserver::new(x_hat0, &scenario.observer.rbf))
+            }
+            ObserverKind::ModelBased => Box::new(ModelBasedObserver::new(
+                nominal,
+                x_hat0,
+                observer_gains(&scenario)?,
+                &scenario.observer.rbf,
+            )),
+        };
+        let j_at_rest = nominal.output_dynamics(&State::zeros()).j;
+        let total_steps = (scenario.duration_secs / scenario.dt_secs).round() as u64;
+        let mut sim = Self {
+            reference: Reference::new(scenario.reference, position, velocity),
+            noise: MeasurementNoise::new(&scenario.noise, scenario.dt_secs),
+            controller: control::build(&scenario.controller, j_at_rest),
+            observer,
+            j_at_rest,
+            plant,
+            nominal,
+            x: x0,
+            step: 0,
+            total_steps,
+            history: Vec::with_capacity(total_steps as usize + 1),
+            monitor: EventMonitor::default(),
+            failure: None,
+            scenario,
+        };
+        sim.sample();
+        Ok(sim)
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// Current time, s.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.scenario.dt_secs
+    }
+
+    /// Every recorded step so far, `t = 0` first.
+    pub fn records(&self) -> &[StepRecord] {
+        &self.history
+    }
+
+    pub fn monitor(&self) -> &EventMonitor {
+        &self.monitor
+    }
+
+    /// The divergence that stopped the run, if any.
+    pub fn failure(&self) -> Option<&SimError> {
+        self.failure.as_ref()
+    }
+
+    /// The run reached its duration or diverged.
+    pub fn is_done(&self) -> bool {
+        self.failure.is_some() || self.step >= self.total_steps
+    }
+
+    /// The nominal `J` at the hanging rest state.
+    pub fn j_at_rest(&self) -> Vector2<f64> {
+        self.j_at_rest
+    }
+
+    /// Advances one step. `Ok(false)` once the run is complete; after a divergence every
+    /// call returns the same error and the history up to it stays available.
+    pub fn step(&mut self) -> Result<bool, SimError> {
+        if let Some(err) = &self.failure {
+            return Err(err.clone());
+        }
+        if self.step >= self.total_steps {
+            return Ok(false);
+        }
+        let dt = self.scenario.dt_secs;
+        let u = self.history.last().map_or(Torque::zeros(), |r| r.torque);
+        let y_start = self.measurement(&self.x);
+        let plant = self.plant;
+        let x_next = rk4_step(&self.x, dt, |x, _| plant.derivative(x, &u));
+        self.noise.advance();
+        let y_end = self.measurement(&x_next);
+        self.observer.advance(&ObserverStep {
+            y_start: &y_start,
+            y_end: &y_end,
+            u: &u,
+            dt,
+            plant_next: &x_next,
+        });
+        self.step += 1;
+        if let Some(cause) = self
+            .divergence(&x_next, "plant")
+            .or_else(|| self.divergence(self.observer.estimate(), "estimate"))
+        {
+            let t_secs = self.time();
+            self.monitor.push(
+                t_secs,
+                EventKind::Diverged {
+                    cause: cause.clone(),
+                },
+            );
+            let err = SimError::Diverged { t_secs, cause };
+            self.failure = Some(err.clone());
+            return Err(err);
+        }
+        self.x = x_next;
+        self.sample();
+        Ok(self.step < self.total_steps)
+    }
+
+    /// Runs to the end. The error is the divergence, if one stopped the run.
+    pub fn run_to_end(&mut self) -> Result<(), SimError> {
+        while self.step()? {}
+        Ok(())
+    }
+
+    /// Metrics of the history so far.
+    pub fn metrics(&self) -> Metrics {
+        Metrics::compute(self)
+    }
+
+    /// `y = C x` (eq. 22) with the current position noise on θ and φ.
+    fn measurement(&self, x: &State) -> super::observer::Output {
+        let mut y = measure(x);
+        let noise = self.noise.current();
+        y[0] += noise[0];
+        y[2] += noise[1];
+        y
+    }
+
+    /// Samples the current instant: reference, estimate, control, saturation; records it.
+    fn sample(&mut self) {
+        let t = self.time();
+        let x_hat = *self.observer.estimate();
+        let rho_nom = self.nominal.radius();
+        let mut dynamics = self.nominal.output_dynamics(&x_hat);
+        let residual = self.observer.shell_residual();
+        for axis in Axis::BOTH {
+            dynamics.d[axis.index()] += axis.position_sign() * rho_nom * residual[axis.index()];
+        }
+        let reference = self.reference.sample(t);
+        let input = ControlInput {
+            reference,
+            position: model::position(&x_hat, rho_nom),
+            velocity: model::velocity(&x_hat, rho_nom),
+            dynamics,
+        };
+        let out = self.controller.control(&input);
+        let limit = self.scenario.controller.torque_limit_nm;
+        let torque = out.commanded.map(|u| u.clamp(-limit, limit));
+        let j_min = self.scenario.controller.safety.j_min;
+        let record = StepRecord {
+            t,
+            x: self.x,
+            x_hat,
+            position: model::position(&self.x, self.plant.radius()),
+            position_hat: input.position,
+            reference_pos: reference.pos,
+            reference_vel: reference.vel,
+            path_pos: self.reference.path(t).pos,
+            error: input.error(),
+            error_rate: input.error_rate(),
+            surface: out.surface,
+            lyapunov: out.lyapunov,
+            torque_cmd: out.commanded,
+            torque,
+            d: dynamics.d,
+            j: dynamics.j,
+            flags: StepFlags {
+                saturated: [0, 1].map(|i| out.commanded[i].abs() > limit),
+                j_guard: out.safety.j_guard,
+                accel_clip: out.safety.accel_clip,
+                j_near_zero: [0, 1].map(|i| dynamics.j[i].abs() < j_min),
+            },
+        };
+        self.monitor.observe(&record);
+        self.history.push(record);
+    }
+
+    /// Why `x` means the run has diverged, if it does.
+    fn divergence(&self, x: &State, what: &str) -> Option<String> {
+        const NAMES: [&str; 8] = ["θ", "θ̇", "α", "α̇", "φ", "φ̇", "β", "β̇"];
+        let max_rate = MAX_RATE_RAD_PER_STEP / self.scenario.dt_secs;
+        x.iter().enumerate().find_map(|(i, &v)| {
+            let is_rate = i % 2 == 1;
+            let limit = if is_rate { max_rate } else { MAX_ANGLE_RAD };
+            if !v.is_finite() {
+                Some(format!("{what} {} is not finite", NAMES[i]))
+            } else if v.abs() > limit {
+                let unit = if is_rate { "rad/s" } else { "rad" };
+                let why = if is_rate {
+                    " (the step no longer resolves the motion)"
+                } else {
+                    ""
+                };
+                Some(format!(
+                    "{what} {} = {v:.4e} {unit} exceeds {limit} {unit}{why}",
+                    NAMES[i]
+                ))
+            } else {
+                None
+            }
+        })
+    }
+}
