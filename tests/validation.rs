@@ -1,0 +1,201 @@
+//! Bad input never panics and always names the field: every numeric scenario field set to
+//! NaN, ±∞, just outside its range and absurdly large is rejected with that field's path;
+//! malformed JSON, unknown fields and oversized text are rejected with a clear message;
+//! random valid scenarios run without panicking (a divergence is a reported error).
+
+use proptest::prelude::*;
+use sphere_lab::sim::presets::{PRESETS, preset};
+use sphere_lab::sim::scenario::{MAX_SCENARIO_BYTES, Range};
+use sphere_lab::sim::{Scenario, SimError, Simulation};
+
+fn bad_values(range: &Range) -> Vec<f64> {
+    let mut v = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300];
+    let span = (range.hi - range.lo).abs().max(1.0);
+    v.push(range.hi + 0.01 * span);
+    v.push(range.lo - 0.01 * span);
+    if range.lo_open {
+        v.push(range.lo);
+    }
+    if range.hi_open {
+        v.push(range.hi);
+    }
+    v
+}
+
+#[test]
+fn every_numeric_field_rejects_bad_values_by_name() {
+    for p in PRESETS {
+        let base = p.scenario();
+        base.validate()
+            .unwrap_or_else(|e| panic!("preset {} invalid: {e}", p.name));
+        let n = base.numeric_fields().len();
+        assert!(n > 60, "only {n} fields");
+        for i in 0..n {
+            let field = base.numeric_fields()[i].0.clone();
+            for bad in bad_values(&field.range) {
+                let mut s = base.clone();
+                *s.numeric_fields_mut()[i].1 = bad;
+                let err = s
+                    .validate()
+                    .expect_err(&format!("{} = {bad} accepted", field.path));
+                assert_eq!(err.field(), Some(field.path.as_str()), "{}: {err}", p.name);
+                let message = err.to_string();
+                assert!(message.contains(&field.path), "{message}");
+                assert!(message.contains("allowed"), "{message}");
+                assert!(Simulation::new(s).is_err());
+            }
+        }
+    }
+}
+
+#[test]
+fn cross_field_rules_name_the_field() {
+    let cases: [(&str, fn(&mut Scenario)); 8] = [
+        ("plant.pendulum_length_m", |s| {
+            s.plant.pendulum_length_m = 0.3
+        }),
+        ("observer.rbf.nodes", |s| s.observer.rbf.nodes = 0),
+        ("observer.rbf.nodes", |s| s.observer.rbf.nodes = 1_000_000),
+        ("duration_secs", |s| {
+            s.dt_secs = 1e-5;
+            s.duration_secs = 100.0;
+        }),
+        ("noise.sample_time_secs", |s| {
+            s.noise.sample_time_secs = 1e-4
+        }),
+        ("metrics.window_start_secs", |s| {
+            s.metrics.window_start_secs = 30.0
+        }),
+        ("controller.smc.zeta.custom", |s| {
+            s.controller.smc.zeta.choice = sphere_lab::sim::control::ZetaChoice::Custom;
+            s.controller.smc.zeta.custom = [1.0, 2.0, 1.0];
+        }),
+        ("name", |s| s.name = "x".repeat(500)),
+    ];
+    for (field, modify) in cases {
+        let mut s = Scenario::default();
+        modify(&mut s);
+        let err = s.validate().expect_err(field);
+        assert_eq!(err.field(), Some(field), "{err}");
+    }
+    let mut s = Scenario::default();
+    s.version = 99;
+    assert!(matches!(
+        s.validate(),
+        Err(SimError::UnsupportedVersion { found: 99, .. })
+    ));
+}
+
+#[test]
+fn malformed_json_is_a_clear_error() {
+    let cases = [
+        ("", ""),
+        ("{", ""),
+        ("[1, 2]", ""),
+        (
+            r#"{"plant": {"shell_mass_kg": "heavy"}}"#,
+            "plant.shell_mass_kg",
+        ),
+        (
+            r#"{"plant": {"shell_mass_kg": null}}"#,
+            "plant.shell_mass_kg",
+        ),
+        (
+            r#"{"controller": {"smc": {"lambda": [1]}}}"#,
+            "controller.smc.lambda",
+        ),
+        (r#"{"observer": {"kind": "telepathy"}}"#, "observer.kind"),
+        (
+            r#"{"plant": {"shell_mass_kg": 1e999}}"#,
+            "plant.shell_mass_kg",
+        ),
+        (
+            r#"{"observer": {"rbf": {"nodes": -3}}}"#,
+            "observer.rbf.nodes",
+        ),
+    ];
+    for (text, path) in cases {
+        match Scenario::from_json(text) {
+            Err(SimError::Json { path: got, message }) => {
+                assert!(got.contains(path), "{text}: path {got}");
+                assert!(!message.is_empty());
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn unknown_fields_are_rejected_with_their_place() {
+    let err =
+        Scenario::from_json(r#"{"plant": {"shell_mass_kg": 3, "colour": "red"}}"#).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.contains("colour") && message.contains("plant"),
+        "{message}"
+    );
+}
+
+#[test]
+fn oversized_text_is_rejected_before_parsing() {
+    let text = format!("{{\"name\": \"{}\"}}", "a".repeat(MAX_SCENARIO_BYTES));
+    assert!(matches!(
+        Scenario::from_json(&text),
+        Err(SimError::InputTooLarge { .. })
+    ));
+}
+
+#[test]
+fn presets_round_trip_through_json() {
+    for p in PRESETS {
+        let s = p.scenario();
+        assert_eq!(Scenario::from_json(&s.to_json()).unwrap(), s, "{}", p.name);
+    }
+    assert!(matches!(
+        preset("no-such-preset"),
+        Err(SimError::UnknownPreset { .. })
+    ));
+}
+
+/// A random scenario inside every field's range, with the cross-field rules repaired.
+fn random_scenario(preset_index: usize, unit: &[f64]) -> Scenario {
+    let mut s = PRESETS[preset_index % PRESETS.len()].scenario();
+    for ((field, value), u) in s.numeric_fields_mut().into_iter().zip(unit.iter().cycle()) {
+        let r = field.range;
+        *value = r.lo + (r.hi - r.lo) * (0.001 + 0.998 * u);
+    }
+    for poles in &mut s.observer.poles {
+        let limit = 0.45 / s.dt_secs;
+        poles.theta = poles.theta.max(-limit);
+        for p in &mut poles.rate {
+            p[0] = p[0].max(-limit);
+            p[1] = 0.0;
+        }
+    }
+    s.plant.pendulum_length_m = s.plant.shell_radius_m * (0.05 + 0.8 * unit[0]);
+    s.nominal_mismatch.pendulum_length_pct = s.nominal_mismatch.pendulum_length_pct.min(5.0);
+    s.nominal_mismatch.shell_radius_pct = s.nominal_mismatch.shell_radius_pct.max(0.0);
+    s.controller.smc.zeta.custom = [1.0, 0.2, 1.0];
+    s.noise.sample_time_secs = s.noise.sample_time_secs.max(s.dt_secs);
+    s.duration_secs = 2.0;
+    s.dt_secs = s.dt_secs.max(1e-4);
+    s.metrics.window_start_secs = 0.0;
+    s
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn random_valid_scenarios_never_panic(index in 0usize..64, unit in prop::collection::vec(0.0f64..1.0, 97)) {
+        let s = random_scenario(index, &unit);
+        prop_assert!(s.validate().is_ok(), "{:?}", s.validate());
+        let mut sim = Simulation::new(s).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        match sim.run_to_end() {
+            Ok(()) => prop_assert!(sim.records().iter().all(|r| r.x.iter().all(|v| v.is_finite()))),
+            Err(SimError::Diverged { t_secs, .. }) => prop_assert!(t_secs > 0.0),
+            Err(other) => prop_assert!(false, "unexpected {other}"),
+        }
+        let m = sim.metrics();
+        prop_assert!(m.peak_torque_nm.is_finite());
+    }
+}
