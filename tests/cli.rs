@@ -1,6 +1,8 @@
 //! The command line: presets, scenario JSON, headless runs to CSV and metrics, and clear
 //! failures (non-zero exit, a message, no file left behind) for bad input.
 
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns
+
 use std::fs;
 use std::process::{Command, Output};
 

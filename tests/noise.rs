@@ -2,6 +2,8 @@
 //! held for Ts, through 1/(τ s + 1). Its stationary standard deviation has a closed form,
 //! and the generator is seeded: the same seed gives a bit-identical run.
 
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns
+
 use sphere_lab::sim::Simulation;
 use sphere_lab::sim::noise::{MeasurementNoise, NoiseConfig};
 use sphere_lab::sim::presets::preset;

@@ -6,6 +6,8 @@
 //! so any set of poles can be placed; the printed observer, a chain of integrators, has
 //! observability rank 4 of 8 and keeps four eigenvalues at 0.
 
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns
+
 use nalgebra::{Complex, Matrix4};
 use sphere_lab::sim::model::{Model, State, Torque, tilts};
 use sphere_lab::sim::observer::paper::paper_error_eigenvalues;

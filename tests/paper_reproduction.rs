@@ -7,6 +7,8 @@
 //! Corrected (ζ = I, model-based observer, soft start, J guard, acceleration clip) the robot
 //! joins the circle with under 2 N·m and the pendulum never passes the horizontal.
 
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns
+
 use std::f64::consts::FRAC_PI_2;
 
 use sphere_lab::sim::control::ControllerKind;
@@ -117,7 +119,8 @@ fn corrected_figs_10_11_track_for_every_controller() {
 
 #[test]
 fn corrected_design_tracks_through_the_papers_noise() {
-    let starts: [(&str, fn(&mut Scenario)); 3] = [
+    type Modify = fn(&mut Scenario);
+    let starts: [(&str, Modify); 3] = [
         ("fig8-9-corrected", |_| {}),
         ("from (−1, −1)", |s| s.initial.position_m = [-1.0, -1.0]),
         // At rest on the path's start point; the soft start brings it up to speed. (A start

@@ -6,6 +6,8 @@
 //! `p_s + p_p`. `M` is symmetric positive definite everywhere, the hanging rest state is an
 //! equilibrium, and the output dynamics `G̈ = D + J U` (eq. 43) are affine in `U`.
 
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns
+
 use approx::assert_relative_eq;
 use nalgebra::Vector2;
 use proptest::prelude::*;

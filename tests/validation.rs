@@ -3,6 +3,8 @@
 //! malformed JSON, unknown fields and oversized text are rejected with a clear message;
 //! random valid scenarios run without panicking (a divergence is a reported error).
 
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns
+
 use proptest::prelude::*;
 use sphere_lab::sim::presets::{PRESETS, preset};
 use sphere_lab::sim::scenario::{MAX_SCENARIO_BYTES, Range};
@@ -50,7 +52,8 @@ fn every_numeric_field_rejects_bad_values_by_name() {
 
 #[test]
 fn cross_field_rules_name_the_field() {
-    let cases: [(&str, fn(&mut Scenario)); 8] = [
+    type Modify = fn(&mut Scenario);
+    let cases: [(&str, Modify); 8] = [
         ("plant.pendulum_length_m", |s| {
             s.plant.pendulum_length_m = 0.3
         }),
@@ -78,8 +81,10 @@ fn cross_field_rules_name_the_field() {
         let err = s.validate().expect_err(field);
         assert_eq!(err.field(), Some(field), "{err}");
     }
-    let mut s = Scenario::default();
-    s.version = 99;
+    let s = Scenario {
+        version: 99,
+        ..Scenario::default()
+    };
     assert!(matches!(
         s.validate(),
         Err(SimError::UnsupportedVersion { found: 99, .. })

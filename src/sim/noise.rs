@@ -96,7 +96,7 @@ impl MeasurementNoise {
         if !self.enabled {
             return;
         }
-        if self.step % self.steps_per_sample == 0 {
+        if self.step.is_multiple_of(self.steps_per_sample) {
             let x: f64 = StandardNormal.sample(&mut self.rng);
             let y: f64 = StandardNormal.sample(&mut self.rng);
             self.held = Vector2::new(x, y) * self.sample_std;

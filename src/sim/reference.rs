@@ -84,22 +84,31 @@ pub struct RefSample {
     pub jerk: Vector2<f64>,
 }
 
-/// A term `amp · sin(w t + phase)` and its derivatives.
+/// A term `amp · sin(k ω t + phase)` and its derivatives, `k` a small whole multiple.
 #[derive(Clone, Copy, Debug)]
 struct Harmonic {
     amp: f64,
-    w: f64,
+    multiple: usize,
     phase: f64,
 }
 
 impl Harmonic {
-    /// `[f, f', f'', f''']` at `t`.
-    fn derivatives(&self, t: f64) -> [f64; 4] {
-        let (s, c) = (self.w * t + self.phase).sin_cos();
+    /// `[f, f', f'', f''']` at `t`, given `(sin, cos)` of `k ω t` and `k ω`.
+    fn derivatives(&self, (sin_kwt, cos_kwt): (f64, f64), w: f64) -> [f64; 4] {
+        let (sin_p, cos_p) = self.phase.sin_cos();
+        let s = sin_kwt * cos_p + cos_kwt * sin_p;
+        let c = cos_kwt * cos_p - sin_kwt * sin_p;
         let a = self.amp;
-        let w = self.w;
         [a * s, a * w * c, -a * w * w * s, -a * w * w * w * c]
     }
+}
+
+/// `(sin, cos)` of `ω t`, `2 ω t`, `3 ω t` from one evaluation.
+fn multiples(wt: f64) -> [(f64, f64); 3] {
+    let (s1, c1) = wt.sin_cos();
+    let (s2, c2) = (2.0 * s1 * c1, c1 * c1 - s1 * s1);
+    let (s3, c3) = (s2 * c1 + c2 * s1, c2 * c1 - s2 * s1);
+    [(s1, c1), (s2, c2), (s3, c3)]
 }
 
 const QUARTER: f64 = std::f64::consts::FRAC_PI_2;
@@ -108,8 +117,8 @@ const QUARTER: f64 = std::f64::consts::FRAC_PI_2;
 #[derive(Clone, Debug)]
 pub struct Reference {
     config: ReferenceConfig,
-    /// Up to two harmonics per coordinate; unused slots have zero amplitude.
-    harmonics: [[Harmonic; 2]; 2],
+    /// Harmonics of each coordinate (closed paths; empty for the line).
+    harmonics: [Vec<Harmonic>; 2],
     start_pos: Vector2<f64>,
     start_vel: Vector2<f64>,
 }
@@ -118,17 +127,20 @@ impl Reference {
     /// The reference for a robot that starts at `start_pos` (m) with `start_vel` (m/s); these
     /// matter only for the soft start.
     pub fn new(config: ReferenceConfig, start_pos: Vector2<f64>, start_vel: Vector2<f64>) -> Self {
-        let (a, w) = (config.size_m, config.angular_rate_radps);
-        let h = |amp: f64, w: f64, phase: f64| Harmonic { amp, w, phase };
-        let none = h(0.0, 0.0, 0.0);
+        let a = config.size_m;
+        let h = |amp: f64, multiple: usize, phase: f64| Harmonic {
+            amp,
+            multiple,
+            phase,
+        };
         let harmonics = match config.shape {
-            PathShape::Circle => [[h(a, w, 0.0), none], [h(a, w, QUARTER), none]],
-            PathShape::FigureEight => [[h(a, w, 0.0), none], [h(a / 2.0, 2.0 * w, 0.0), none]],
+            PathShape::Circle => [vec![h(a, 1, 0.0)], vec![h(a, 1, QUARTER)]],
+            PathShape::FigureEight => [vec![h(a, 1, 0.0)], vec![h(a / 2.0, 2, 0.0)]],
             PathShape::RoundedSquare => [
-                [h(9.0 * a / 8.0, w, 0.0), h(a / 8.0, 3.0 * w, 0.0)],
-                [h(9.0 * a / 8.0, w, QUARTER), h(-a / 8.0, 3.0 * w, QUARTER)],
+                vec![h(9.0 * a / 8.0, 1, 0.0), h(a / 8.0, 3, 0.0)],
+                vec![h(9.0 * a / 8.0, 1, QUARTER), h(-a / 8.0, 3, QUARTER)],
             ],
-            PathShape::Line => [[none, none], [none, none]],
+            PathShape::Line => [Vec::new(), Vec::new()],
         };
         Self {
             config,
@@ -151,9 +163,15 @@ impl Reference {
             d[0] = [v * t * cos, v * cos, 0.0, 0.0];
             d[1] = [v * t * sin, v * sin, 0.0, 0.0];
         } else {
+            let w = self.config.angular_rate_radps;
+            let trig = multiples(w * t);
             for (coord, terms) in d.iter_mut().zip(&self.harmonics) {
                 for term in terms {
-                    for (acc, v) in coord.iter_mut().zip(term.derivatives(t)) {
+                    let k = term.multiple;
+                    for (acc, v) in coord
+                        .iter_mut()
+                        .zip(term.derivatives(trig[k - 1], k as f64 * w))
+                    {
                         *acc += v;
                     }
                 }
@@ -172,7 +190,11 @@ impl Reference {
     /// whose first three derivatives vanish at both ends, so position, velocity,
     /// acceleration and jerk are continuous.
     pub fn sample(&self, t: f64) -> RefSample {
-        let path = self.path(t);
+        self.blend(t, self.path(t))
+    }
+
+    /// The tracked reference at `t` given the path sample at `t` (see [`Self::sample`]).
+    pub fn blend(&self, t: f64, path: RefSample) -> RefSample {
         let duration = self.config.soft_start_secs;
         if !self.config.soft_start || t >= duration {
             return path;

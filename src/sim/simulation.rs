@@ -224,7 +224,8 @@ impl Simulation {
         for axis in Axis::BOTH {
             dynamics.d[axis.index()] += axis.position_sign() * rho_nom * residual[axis.index()];
         }
-        let reference = self.reference.sample(t);
+        let path = self.reference.path(t);
+        let reference = self.reference.blend(t, path);
         let input = ControlInput {
             reference,
             position: model::position(&x_hat, rho_nom),
@@ -243,7 +244,7 @@ impl Simulation {
             position_hat: input.position,
             reference_pos: reference.pos,
             reference_vel: reference.vel,
-            path_pos: self.reference.path(t).pos,
+            path_pos: path.pos,
             error: input.error(),
             error_rate: input.error_rate(),
             surface: out.surface,
@@ -267,6 +268,10 @@ impl Simulation {
     fn divergence(&self, x: &State, what: &str) -> Option<String> {
         const NAMES: [&str; 8] = ["θ", "θ̇", "α", "α̇", "φ", "φ̇", "β", "β̇"];
         let max_rate = MAX_RATE_RAD_PER_STEP / self.scenario.dt_secs;
+        let within = |pair: &[f64]| pair[0].abs() <= MAX_ANGLE_RAD && pair[1].abs() <= max_rate;
+        if x.as_slice().chunks_exact(2).all(within) {
+            return None;
+        }
         x.iter().enumerate().find_map(|(i, &v)| {
             let is_rate = i % 2 == 1;
             let limit = if is_rate { max_rate } else { MAX_ANGLE_RAD };
