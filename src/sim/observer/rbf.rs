@@ -31,8 +31,8 @@ impl Default for RbfConfig {
         Self {
             enabled: true,
             nodes: 18,
-            width: 1.0,
-            learning_rate: 20.0,
+            width: 3.0,
+            learning_rate: 10.0,
             sigma: 0.01,
             filter: true,
             filter_pole_radps: 2.0,
