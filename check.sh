@@ -2,24 +2,35 @@
 # Runs every check CI runs, installing what a fresh machine lacks. Usage: ./check.sh
 set -euo pipefail
 cd "$(dirname "$0")"
+source ./tools.sh
 
 step() { printf '\n==> %s\n' "$*"; }
 
-step "toolchain"
-for component in rustfmt clippy; do
-  rustup component list --installed 2>/dev/null | grep -q "^$component" || rustup component add "$component"
-done
+step "tools"
+install_rust_tools
+install_system_packages
 
 step "format"
 cargo fmt --check
 
-step "clippy (core)"
+step "clippy"
+cargo clippy --all-targets -- -D warnings
 cargo clippy --all-targets --no-default-features -- -D warnings
+cargo clippy --target wasm32-unknown-unknown --bins --lib -- -D warnings
 
-step "tests (core)"
+step "tests (core alone)"
 cargo test --no-default-features
+
+step "tests (everything, UI tests on lavapipe)"
+cargo test
 
 step "benchmarks build"
 cargo bench --no-default-features --no-run
+
+step "web build"
+trunk build --release
+
+step "end to end: browser and native window"
+tests/e2e/run.sh
 
 step "all checks passed"

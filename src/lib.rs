@@ -16,5 +16,8 @@
 //!
 //! - [`sim`]: the core (model, references, noise, observers, controllers, scenarios, presets,
 //!   metrics, export). It never touches the screen and builds without the `app` feature.
+//! - [`app`] (feature `app`): the eframe application, natively and in the browser.
 
+#[cfg(feature = "app")]
+pub mod app;
 pub mod sim;

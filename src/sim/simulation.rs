@@ -3,7 +3,7 @@
 
 use nalgebra::Vector2;
 
-use super::control::{self, ControlInput, Controller};
+use super::control::{self, ControlInput, Controller, ControllerConfig};
 use super::error::SimError;
 use super::metrics::Metrics;
 use super::model::{self, Axis, Model, State, Torque, rk4_step};
@@ -192,6 +192,26 @@ impl Simulation {
         self.x = x_next;
         self.sample();
         Ok(self.step < self.total_steps)
+    }
+
+    /// Applies new controller settings from the current step on (the history keeps the old
+    /// ones): gains, ζ, switching, torque limit, safety. Validated like the whole scenario.
+    pub fn set_controller(&mut self, config: ControllerConfig) -> Result<(), SimError> {
+        let mut scenario = self.scenario.clone();
+        scenario.controller = config;
+        scenario.validate()?;
+        self.scenario = scenario;
+        self.controller = control::build(&config, self.j_at_rest);
+        Ok(())
+    }
+
+    /// Applies a new metrics window and threshold.
+    pub fn set_metrics(&mut self, config: super::scenario::MetricsConfig) -> Result<(), SimError> {
+        let mut scenario = self.scenario.clone();
+        scenario.metrics = config;
+        scenario.validate()?;
+        self.scenario = scenario;
+        Ok(())
     }
 
     /// Runs to the end. The error is the divergence, if one stopped the run.

@@ -1,0 +1,75 @@
+//! Decimation for plots: the whole history is kept, but at most two points per pixel column
+//! are drawn (the minimum and the maximum of the samples that fall in it, in time order), so
+//! peaks survive and long runs stay fast.
+
+/// Min/max decimation of `y(i)` at times `t0 + i·dt`, `i in range`, into `columns` columns.
+pub fn min_max(
+    range: std::ops::Range<usize>,
+    t_of: impl Fn(usize) -> f64,
+    y_of: impl Fn(usize) -> f64,
+    columns: usize,
+) -> Vec<[f64; 2]> {
+    let n = range.len();
+    let columns = columns.max(1);
+    if n <= 2 * columns {
+        return range.map(|i| [t_of(i), y_of(i)]).collect();
+    }
+    let mut out = Vec::with_capacity(2 * columns + 1);
+    for c in 0..columns {
+        let start = range.start + c * n / columns;
+        let end = range.start + (c + 1) * n / columns;
+        let (mut lo, mut hi) = (start, start);
+        for i in start..end {
+            let y = y_of(i);
+            if y < y_of(lo) {
+                lo = i;
+            }
+            if y > y_of(hi) {
+                hi = i;
+            }
+        }
+        let (first, second) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push([t_of(first), y_of(first)]);
+        if second != first {
+            out.push([t_of(second), y_of(second)]);
+        }
+    }
+    out
+}
+
+/// Every `k`-th point of `range` so that at most `max_points` remain (the last one kept).
+pub fn stride(range: std::ops::Range<usize>, max_points: usize) -> impl Iterator<Item = usize> {
+    let n = range.len();
+    let step = n.div_ceil(max_points.max(1)).max(1);
+    let last = range.end.checked_sub(1);
+    range
+        .step_by(step)
+        .chain(last.filter(move |l| n > 0 && (l % step) != 0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keeps_extremes_and_bounds_the_point_count() {
+        let ys: Vec<f64> = (0..20_000).map(|i| ((i as f64) * 0.01).sin()).collect();
+        let mut spiky = ys.clone();
+        spiky[12_345] = 50.0;
+        let out = min_max(0..spiky.len(), |i| i as f64 * 1e-3, |i| spiky[i], 400);
+        assert!(out.len() <= 800);
+        assert!(out.iter().any(|p| p[1] == 50.0), "the spike survives");
+        assert!(out.windows(2).all(|w| w[0][0] <= w[1][0]), "time order");
+        let small = min_max(0..10, |i| i as f64, |i| ys[i], 400);
+        assert_eq!(small.len(), 10);
+    }
+
+    #[test]
+    fn stride_bounds_points_and_keeps_the_last() {
+        let idx: Vec<usize> = stride(0..10_001, 1000).collect();
+        assert!(idx.len() <= 1001);
+        assert_eq!(idx.first(), Some(&0));
+        assert_eq!(idx.last(), Some(&10_000));
+        assert_eq!(stride(0..0, 10).count(), 0);
+    }
+}

@@ -1,0 +1,158 @@
+//! Share links and saved state: the scenario travels in the URL fragment or in eframe's
+//! storage, and is validated like any other input. A bad or hostile link says what is wrong
+//! and loads the defaults; its size is bounded before anything is decoded.
+
+use base64::Engine;
+use base64::engine::general_purpose::URL_SAFE_NO_PAD;
+use serde::{Deserialize, Serialize};
+
+use crate::sim::Scenario;
+use crate::sim::presets::preset;
+use crate::sim::scenario::MAX_SCENARIO_BYTES;
+
+/// Longest fragment read, characters (a base64 scenario of the largest allowed size).
+pub const MAX_FRAGMENT_CHARS: usize = MAX_SCENARIO_BYTES * 4 / 3 + 64;
+
+/// What a link asks for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkRequest {
+    pub scenario: Scenario,
+    /// The preset's name, when the link names one.
+    pub preset: Option<String>,
+    /// Start playing at once.
+    pub play: bool,
+}
+
+/// Parses `#preset=NAME&play=1` or `#scenario=BASE64URL(JSON)&play=1`. `Ok(None)` for an
+/// empty fragment.
+pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
+    if fragment.len() > MAX_FRAGMENT_CHARS {
+        return Err(format!(
+            "the link is {} characters long, more than the {MAX_FRAGMENT_CHARS} a scenario needs",
+            fragment.len()
+        ));
+    }
+    let fragment = fragment.trim_start_matches('#').trim();
+    if fragment.is_empty() {
+        return Ok(None);
+    }
+    let (mut scenario, mut name, mut play) = (None, None, false);
+    for pair in fragment.split('&').filter(|p| !p.is_empty()) {
+        let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
+        match key {
+            "preset" => {
+                scenario = Some(preset(value).map_err(|e| e.to_string())?);
+                name = Some(value.to_string());
+            }
+            "scenario" => {
+                let bytes = URL_SAFE_NO_PAD
+                    .decode(value)
+                    .map_err(|e| format!("the link's scenario is not valid base64: {e}"))?;
+                let text = String::from_utf8(bytes)
+                    .map_err(|_| "the link's scenario is not UTF-8 text".to_string())?;
+                scenario = Some(Scenario::from_json(&text).map_err(|e| e.to_string())?);
+            }
+            "play" => play = matches!(value, "1" | "true" | ""),
+            other => {
+                let shown: String = other.chars().take(32).collect();
+                return Err(format!("the link has an unknown part `{shown}` (expected preset, scenario or play)"));
+            }
+        }
+    }
+    match scenario {
+        Some(scenario) => Ok(Some(LinkRequest { scenario, preset: name, play })),
+        None => Err("the link names neither a preset nor a scenario".into()),
+    }
+}
+
+/// The fragment that reproduces `scenario` (without the leading `#`).
+pub fn scenario_fragment(scenario: &Scenario, play: bool) -> String {
+    let encoded = URL_SAFE_NO_PAD.encode(scenario.to_json());
+    format!("scenario={encoded}{}", if play { "&play=1" } else { "" })
+}
+
+/// Key of the saved state in eframe's storage.
+pub const STORAGE_KEY: &str = "sphere-lab/state";
+/// Version of [`SavedState`].
+pub const SAVED_STATE_VERSION: u32 = 1;
+
+/// What the app keeps between sessions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SavedState {
+    pub version: u32,
+    /// The scenario, as its JSON text, so that it goes through the same validation as a file.
+    pub scenario_json: String,
+    pub preset: Option<String>,
+    pub speed: f64,
+}
+
+impl SavedState {
+    pub fn to_string(&self) -> String {
+        serde_json::to_string(self).unwrap_or_default()
+    }
+
+    /// The stored scenario, or why it was discarded.
+    pub fn parse(text: &str) -> Result<(Scenario, Option<String>, f64), String> {
+        if text.len() > MAX_FRAGMENT_CHARS {
+            return Err("the saved state is too large".into());
+        }
+        let saved: SavedState =
+            serde_json::from_str(text).map_err(|e| format!("the saved state is unreadable: {e}"))?;
+        if saved.version != SAVED_STATE_VERSION {
+            return Err(format!("the saved state has version {}, this build reads {SAVED_STATE_VERSION}", saved.version));
+        }
+        let scenario = Scenario::from_json(&saved.scenario_json).map_err(|e| format!("the saved scenario is invalid: {e}"))?;
+        let speed = if crate::app::clock::SPEED_RANGE.contains(&saved.speed) { saved.speed } else { 1.0 };
+        Ok((scenario, saved.preset, speed))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn preset_and_scenario_links_round_trip() {
+        let r = parse_fragment("#preset=fig4-7-corrected&play=1").unwrap().unwrap();
+        assert!(r.play);
+        assert_eq!(r.preset.as_deref(), Some("fig4-7-corrected"));
+        let mut s = preset("fig8-9-corrected").unwrap();
+        s.controller.smc.lambda = [12.5, 7.0];
+        let back = parse_fragment(&scenario_fragment(&s, false)).unwrap().unwrap();
+        assert_eq!(back.scenario, s);
+        assert!(!back.play);
+        assert_eq!(parse_fragment("").unwrap(), None);
+    }
+
+    #[test]
+    fn bad_links_say_what_is_wrong() {
+        let too_long = "a".repeat(MAX_FRAGMENT_CHARS + 1);
+        let bad_value = URL_SAFE_NO_PAD.encode(r#"{"plant": {"shell_mass_kg": -1}}"#);
+        let cases = [
+            ("#preset=nope", "unknown preset"),
+            ("#scenario=!!!", "base64"),
+            (&format!("#scenario={bad_value}") as &str, "plant.shell_mass_kg"),
+            ("#evil=1", "unknown part"),
+            ("#play=1", "neither"),
+            (&too_long as &str, "characters long"),
+        ];
+        for (fragment, expected) in cases {
+            let err = parse_fragment(fragment).unwrap_err();
+            assert!(err.contains(expected), "{fragment:.40}: {err}");
+        }
+    }
+
+    #[test]
+    fn saved_state_round_trips_and_rejects_garbage() {
+        let s = preset("on-reference").unwrap();
+        let saved = SavedState { version: SAVED_STATE_VERSION, scenario_json: s.to_json(), preset: Some("on-reference".into()), speed: 2.0 };
+        let (back, name, speed) = SavedState::parse(&saved.to_string()).unwrap();
+        assert_eq!((back, name.as_deref(), speed), (s, Some("on-reference"), 2.0));
+        assert!(SavedState::parse("{not json").unwrap_err().contains("unreadable"));
+        let old = SavedState { version: 0, ..saved.clone() };
+        assert!(SavedState::parse(&old.to_string()).unwrap_err().contains("version"));
+        let bad = SavedState { scenario_json: "{\"dt_secs\": 5}".into(), ..saved };
+        assert!(SavedState::parse(&bad.to_string()).unwrap_err().contains("dt_secs"));
+    }
+}

@@ -1,0 +1,33 @@
+//! What differs between the browser and the desktop, behind one small trait.
+
+/// Services the app needs from where it runs.
+pub trait Platform {
+    /// Offers `bytes` to the user as a file called `name`; says where it went.
+    fn save_file(&self, name: &str, mime: &str, bytes: &[u8]) -> Result<String, String>;
+    /// The address a share link's fragment is appended to.
+    fn link_base(&self) -> String;
+    /// Publishes a value for automated tests (the web page's `document.body.dataset`).
+    fn set_marker(&self, _key: &str, _value: &str) {}
+}
+
+/// The desktop: files go to the working directory.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Desktop;
+
+impl Platform for Desktop {
+    fn save_file(&self, name: &str, _mime: &str, bytes: &[u8]) -> Result<String, String> {
+        let path = std::env::current_dir()
+            .map_err(|e| format!("no working directory: {e}"))?
+            .join(name);
+        let tmp = path.with_extension("partial");
+        std::fs::write(&tmp, bytes)
+            .and_then(|()| std::fs::rename(&tmp, &path))
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Ok(format!("saved {}", path.display()))
+    }
+
+    fn link_base(&self) -> String {
+        // Append to the web app's address, or pass to `sphere-lab --link`.
+        String::new()
+    }
+}

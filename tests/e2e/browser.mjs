@@ -1,0 +1,47 @@
+// Browser end-to-end test: loads the built web app from a local server with a preset and
+// autoplay in the URL fragment, waits until it is ready, checks that frames and simulated
+// time advance, that no page error occurred, and takes screenshots for the pixel checks
+// done by run.sh. Usage: node browser.mjs URL OUT_DIR
+import { chromium } from "playwright-core";
+import { mkdtempSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
+
+const [url, outDir] = process.argv.slice(2);
+const fail = (msg) => { console.error(`browser test FAILED: ${msg}`); process.exit(1); };
+
+const userDataDir = mkdtempSync(join(tmpdir(), "sphere-lab-chromium-"));
+const browser = await chromium.launchPersistentContext(userDataDir, {
+  executablePath: "/usr/bin/chromium",
+  headless: true,
+  viewport: { width: 1280, height: 800 },
+  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync"],
+});
+const errors = [];
+try {
+  const page = browser.pages()[0] ?? await browser.newPage();
+  page.on("pageerror", (e) => errors.push(`pageerror: ${e.message}`));
+  page.on("console", (m) => { if (m.type() === "error") errors.push(`console: ${m.text()}`); });
+  const started = Date.now();
+  await page.goto(url);
+  await page.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null, { timeout: 90_000 });
+  const firstFrameMs = Date.now() - started;
+  const read = () => page.evaluate(() => ({ ...document.body.dataset }));
+  const a = await read();
+  if (a.error) fail(`the app reports an error: ${a.error}`);
+  if (a.preset !== "fig4-7-corrected") fail(`preset from the URL not loaded: ${a.preset}`);
+  await page.screenshot({ path: join(outDir, "web-1.png") });
+  await page.waitForTimeout(3000);
+  const b = await read();
+  await page.screenshot({ path: join(outDir, "web-2.png") });
+  const frames = [Number(a.frames), Number(b.frames)];
+  const simTime = [Number(a.simTime), Number(b.simTime)];
+  if (!(frames[1] > frames[0])) fail(`frames do not advance: ${frames}`);
+  if (!(simTime[1] > simTime[0])) fail(`simulated time does not advance: ${simTime}`);
+  if (b.playing !== "1") fail("not playing although the link asked for autoplay");
+  if (errors.length) fail(errors.join("\n"));
+  console.log(`browser test passed: first frame after ${firstFrameMs} ms, frames ${frames[0]} → ${frames[1]}, simTime ${simTime[0]} → ${simTime[1]} s`);
+} finally {
+  await browser.close();
+}

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# End-to-end checks: the web build in headless Chromium, and the native window under Xvfb.
+# Expects `trunk build --release` to have produced dist/ and `cargo build` target/debug/sphere-lab.
+set -euo pipefail
+cd "$(dirname "$0")"
+root=$(cd ../.. && pwd)
+out=$(mktemp -d)
+trap 'kill ${server:-} ${xvfb:-} 2>/dev/null || true' EXIT
+
+# Pixel check: the standard deviation of a region (0 for a blank one), via ImageMagick.
+spread() { convert "$1" -crop "$2" +repage -colorspace Gray -format '%[fx:standard_deviation]' info:; }
+not_blank() {
+  local s; s=$(spread "$1" "$2")
+  awk -v s="$s" 'BEGIN { exit !(s > 0.02) }' || { echo "region $2 of $1 is blank (σ = $s)"; exit 1; }
+}
+
+[ -d node_modules/playwright-core ] || npm install --no-audit --no-fund --silent
+
+# --- browser ---
+port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+/usr/bin/python3 -m http.server "$port" --bind 127.0.0.1 --directory "$root/dist" > "$out/server.log" 2>&1 &
+server=$!
+for _ in $(seq 50); do curl -sf "http://127.0.0.1:$port/" > /dev/null && break; sleep 0.1; done
+node browser.mjs "http://127.0.0.1:$port/#preset=fig4-7-corrected&play=1" "$out"
+# The plot area (right half, below the status bar) must show something.
+not_blank "$out/web-2.png" 600x300+660+120
+cmp -s "$out/web-1.png" "$out/web-2.png" && { echo "the page did not change while playing"; exit 1; }
+wasm=$(ls "$root"/dist/*.wasm | head -1)
+echo "web build: $(stat -c %s "$wasm") bytes raw, $(brotli -c -q 11 "$wasm" 2>/dev/null | wc -c || echo '?') bytes brotli"
+
+# --- native window ---
+Xvfb :99 -screen 0 1280x800x24 -nolisten tcp > "$out/xvfb.log" 2>&1 &
+xvfb=$!
+sleep 1
+export DISPLAY=:99 XDG_RUNTIME_DIR=$(mktemp -d)
+"$root/target/debug/sphere-lab" --fresh --preset fig4-7-corrected --play --quit-after-frames 240 > "$out/native.log" 2>&1 &
+app=$!
+sleep 6
+import -window root "$out/native.png"
+wait "$app" || { echo "native app exited with $?"; cat "$out/native.log"; exit 1; }
+not_blank "$out/native.png" 600x300+660+120
+echo "native smoke test passed (screenshots in $out)"

@@ -1,0 +1,151 @@
+//! UI tests with egui_kittest: the real app, driven through its widgets by their labels.
+//! Presets load from the panel, play/step/reset work, a gain typed into the panel is used by
+//! the running simulation from then on, an invalid value is rejected with the core's message
+//! while the app keeps running, and the default layout matches its snapshot.
+
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use sphere_lab::app::platform::Desktop;
+use sphere_lab::app::{AppOptions, SphereLabApp};
+use sphere_lab::sim::presets::PRESETS;
+
+fn harness(options: AppOptions) -> Harness<'static, SphereLabApp> {
+    let options = AppOptions { fresh: true, ..options };
+    Harness::builder()
+        .with_size([1280.0, 800.0])
+        .build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop), options))
+}
+
+fn time(h: &Harness<'_, SphereLabApp>) -> f64 {
+    h.state().simulation().time()
+}
+
+#[test]
+fn every_preset_loads_from_the_panel() {
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    for p in PRESETS {
+        h.get_by_label("preset").click();
+        h.run_steps(2);
+        h.get_by_label(p.title).click();
+        h.run_steps(2);
+        assert_eq!(h.state().preset_name(), Some(p.name));
+        assert_eq!(h.state().simulation().scenario().name, p.name);
+        assert_eq!(time(&h), 0.0);
+    }
+}
+
+#[test]
+fn play_step_and_reset() {
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    h.get_by_label("Play").click();
+    h.run_steps(30);
+    assert!(h.state().is_playing());
+    let t = time(&h);
+    assert!(t > 0.2, "30 frames of 1/60 s advance about 0.5 s, got {t}");
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    let paused = time(&h);
+    h.run_steps(10);
+    assert_eq!(time(&h), paused);
+    h.get_by_label("+10 ms").click();
+    h.run_steps(1);
+    assert!((time(&h) - paused - 0.01).abs() < 1e-9);
+    h.get_by_label("Reset").click();
+    h.run_steps(1);
+    assert_eq!(time(&h), 0.0);
+    h.key_press(egui::Key::Period);
+    h.run_steps(1);
+    assert!((time(&h) - 0.001).abs() < 1e-12, "'.' steps 1 ms");
+}
+
+fn type_into(h: &mut Harness<'_, SphereLabApp>, label: &str, text: &str) {
+    h.get_by_label(label).click();
+    h.run_steps(2);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.get_by_label(label).type_text(text);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+}
+
+#[test]
+fn a_gain_typed_in_the_panel_is_used_from_then_on() {
+    let mut h = harness(AppOptions { link: Some("preset=fig4-7-corrected".into()), ..AppOptions::default() });
+    h.run_steps(2);
+    h.get_by_label("+100 ms").click();
+    h.run_steps(1);
+    type_into(&mut h, "λ x", "12");
+    let app = h.state();
+    assert_eq!(app.draft().controller.smc.lambda[0], 12.0, "{:?}", app.field_error());
+    assert_eq!(app.simulation().scenario().controller.smc.lambda[0], 12.0);
+    assert!((time(&h) - 0.1).abs() < 1e-9, "a gain change does not restart the run");
+    // The next steps use λ = 12: S_x = ė_x + 12 e_x.
+    h.get_by_label("+10 ms").click();
+    h.run_steps(1);
+    let r = *h.state().simulation().records().last().unwrap();
+    let s_expected = r.error_rate.x + 12.0 * (r.position_hat.x - r.reference_pos.x);
+    assert!((r.surface.x - s_expected).abs() < 1e-12);
+}
+
+#[test]
+fn an_invalid_value_is_rejected_with_the_cores_message() {
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    h.get_by_label("Robot").click();
+    h.run_steps(2);
+    let before = h.state().draft().clone();
+    type_into(&mut h, "Ms", "-5");
+    let app = h.state();
+    let (field, message) = app.field_error().cloned().expect("rejected");
+    assert_eq!(field, "plant.shell_mass_kg");
+    assert!(message.contains("allowed"), "{message}");
+    assert_eq!(app.draft(), &before, "never applied");
+    assert!(h.query_by_label_contains("rejected: plant.shell_mass_kg").is_some(), "message shown beside the field");
+    // Still running.
+    h.get_by_label("Play").click();
+    h.run_steps(10);
+    assert!(time(&h) > 0.0);
+}
+
+#[test]
+fn a_diverging_run_is_reported_and_the_app_stays_usable() {
+    let mut h = harness(AppOptions { link: Some("preset=fig4-7-printed&play=1".into()), ..AppOptions::default() });
+    // 10 N·m spins the pendulum up until the run stops (about 2 s of simulated time).
+    for _ in 0..400 {
+        h.run_steps(10);
+        if h.state().simulation().failure().is_some() {
+            break;
+        }
+        let _ = h.state_mut();
+    }
+    let app = h.state();
+    assert!(app.simulation().failure().is_some(), "still running at {}", time(&h));
+    assert!(!app.is_playing());
+    assert!(app.notices().iter().any(|n| n.text.contains("diverged")));
+    h.get_by_label("Reset").click();
+    h.run_steps(1);
+    assert_eq!(time(&h), 0.0);
+    assert!(h.state().simulation().failure().is_none());
+}
+
+#[test]
+fn bad_links_load_defaults_with_a_notice() {
+    let mut h = harness(AppOptions { link: Some("scenario=%%%".into()), ..AppOptions::default() });
+    h.run_steps(2);
+    let app = h.state();
+    assert!(app.notices().iter().any(|n| n.text.contains("Link not loaded")));
+    assert_eq!(app.preset_name(), Some(sphere_lab::app::DEFAULT_PRESET));
+}
+
+#[test]
+fn default_layout_snapshot() {
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .wgpu()
+        .build_eframe(|cc| SphereLabApp::new(cc, Box::new(Desktop), AppOptions { fresh: true, warm_start_secs: 6.0, ..AppOptions::default() }));
+    h.run_steps(4);
+    h.snapshot("default_layout");
+}

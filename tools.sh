@@ -1,0 +1,34 @@
+# Installs what building, running and testing Sphere Lab needs, when it is missing.
+# Sourced by ./check.sh and ./run-web.sh. Versions fit together (see the README).
+
+TRUNK_VERSION=0.21.14
+WASM_BINDGEN_VERSION=0.2.130
+
+install_rust_tools() {
+  for component in rustfmt clippy; do
+    rustup component list --installed 2>/dev/null | grep -q "^$component" || rustup component add "$component"
+  done
+  rustup target list --installed | grep -q '^wasm32-unknown-unknown$' || rustup target add wasm32-unknown-unknown
+  if ! trunk --version 2>/dev/null | grep -q "$TRUNK_VERSION"; then
+    cargo install --locked "trunk@$TRUNK_VERSION"
+  fi
+  if ! wasm-bindgen --version 2>/dev/null | grep -q "$WASM_BINDGEN_VERSION"; then
+    # Without --locked: its lock file pins a crate the registry no longer serves.
+    cargo install "wasm-bindgen-cli@$WASM_BINDGEN_VERSION"
+  fi
+}
+
+install_system_packages() {
+  local missing=()
+  command -v chromium > /dev/null || missing+=(chromium)
+  command -v Xvfb > /dev/null || missing+=(xvfb)
+  command -v import > /dev/null || missing+=(imagemagick)
+  command -v brotli > /dev/null || missing+=(brotli)
+  command -v node > /dev/null || missing+=(nodejs npm)
+  [ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || [ -n "$(ls /usr/share/vulkan/icd.d/lvp_icd*.json 2>/dev/null)" ] || missing+=(mesa-vulkan-drivers)
+  [ -n "$(ls /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so 2>/dev/null)" ] || missing+=(libgl1-mesa-dri)
+  if [ ${#missing[@]} -gt 0 ]; then
+    apt-get update
+    DEBIAN_FRONTEND=noninteractive apt-get install -y "${missing[@]}"
+  fi
+}
