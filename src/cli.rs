@@ -253,8 +253,15 @@ fn print_summary(report: &RunReport<'_>) {
         "window              {:.1}–{:.1} s",
         m.window_secs[0], m.window_secs[1]
     );
-    println!("RMS error           {:.6e} m", m.rms_error_m);
-    println!("max error           {:.6e} m", m.max_error_m);
+    let windowed = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.6e}")
+        } else {
+            "— (run ends before the window)".into()
+        }
+    };
+    println!("RMS error           {} m", windowed(m.rms_error_m));
+    println!("max error           {} m", windowed(m.max_error_m));
     match m.settling_time_secs {
         Some(t) => println!("settling time       {t:.3} s"),
         None => println!("settling time       not settled"),
@@ -262,7 +269,10 @@ fn print_summary(report: &RunReport<'_>) {
     println!("peak torque         {:.4} N·m", m.peak_torque_nm);
     println!("saturation          {:.2} %", 100.0 * m.saturation_share);
     println!("∫τ² dt              {:.4} N²m²s", m.torque_energy);
-    println!("tilt estimate RMS   {:.4e} rad", m.tilt_estimate_rms_rad);
+    println!(
+        "tilt estimate RMS   {} rad",
+        windowed(m.tilt_estimate_rms_rad)
+    );
     println!("max |tilt|          {:.4} rad", m.max_tilt_rad);
     println!("over the top        {}", m.over_top_count);
     println!(

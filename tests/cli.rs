@@ -92,12 +92,9 @@ fn runs_a_preset_to_csv_and_metrics() {
     let report: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(&metrics).unwrap()).unwrap();
     assert_eq!(report["scenario"], "fig4-7-corrected");
-    assert!(
-        report["metrics"]["rms_error_m"]
-            .as_f64()
-            .unwrap()
-            .is_finite()
-    );
+    // 2 s end before the 5–20 s window: the windowed figures say "not yet" (null).
+    assert!(report["metrics"]["rms_error_m"].is_null());
+    assert!(report["metrics"]["peak_torque_nm"].as_f64().unwrap() > 0.0);
     assert!(report["steps_per_sec"].as_f64().unwrap() > 0.0);
     assert!(report["events"].is_array());
     assert!(

@@ -12,7 +12,10 @@ use sphere_lab::app::{AppOptions, SphereLabApp};
 use sphere_lab::sim::presets::PRESETS;
 
 fn harness(options: AppOptions) -> Harness<'static, SphereLabApp> {
-    let options = AppOptions { fresh: true, ..options };
+    let options = AppOptions {
+        fresh: true,
+        ..options
+    };
     Harness::builder()
         .with_size([1280.0, 800.0])
         .build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop), options))
@@ -73,15 +76,26 @@ fn type_into(h: &mut Harness<'_, SphereLabApp>, label: &str, text: &str) {
 
 #[test]
 fn a_gain_typed_in_the_panel_is_used_from_then_on() {
-    let mut h = harness(AppOptions { link: Some("preset=fig4-7-corrected".into()), ..AppOptions::default() });
+    let mut h = harness(AppOptions {
+        link: Some("preset=fig4-7-corrected".into()),
+        ..AppOptions::default()
+    });
     h.run_steps(2);
     h.get_by_label("+100 ms").click();
     h.run_steps(1);
     type_into(&mut h, "λ x", "12");
     let app = h.state();
-    assert_eq!(app.draft().controller.smc.lambda[0], 12.0, "{:?}", app.field_error());
+    assert_eq!(
+        app.draft().controller.smc.lambda[0],
+        12.0,
+        "{:?}",
+        app.field_error()
+    );
     assert_eq!(app.simulation().scenario().controller.smc.lambda[0], 12.0);
-    assert!((time(&h) - 0.1).abs() < 1e-9, "a gain change does not restart the run");
+    assert!(
+        (time(&h) - 0.1).abs() < 1e-9,
+        "a gain change does not restart the run"
+    );
     // The next steps use λ = 12: S_x = ė_x + 12 e_x.
     h.get_by_label("+10 ms").click();
     h.run_steps(1);
@@ -103,7 +117,11 @@ fn an_invalid_value_is_rejected_with_the_cores_message() {
     assert_eq!(field, "plant.shell_mass_kg");
     assert!(message.contains("allowed"), "{message}");
     assert_eq!(app.draft(), &before, "never applied");
-    assert!(h.query_by_label_contains("rejected: plant.shell_mass_kg").is_some(), "message shown beside the field");
+    assert!(
+        h.query_by_label_contains("rejected: plant.shell_mass_kg")
+            .is_some(),
+        "message shown beside the field"
+    );
     // Still running.
     h.get_by_label("Play").click();
     h.run_steps(10);
@@ -112,7 +130,10 @@ fn an_invalid_value_is_rejected_with_the_cores_message() {
 
 #[test]
 fn a_diverging_run_is_reported_and_the_app_stays_usable() {
-    let mut h = harness(AppOptions { link: Some("preset=fig4-7-printed&play=1".into()), ..AppOptions::default() });
+    let mut h = harness(AppOptions {
+        link: Some("preset=fig4-7-printed&play=1".into()),
+        ..AppOptions::default()
+    });
     // 10 N·m spins the pendulum up until the run stops (about 2 s of simulated time).
     for _ in 0..400 {
         h.run_steps(10);
@@ -122,7 +143,11 @@ fn a_diverging_run_is_reported_and_the_app_stays_usable() {
         let _ = h.state_mut();
     }
     let app = h.state();
-    assert!(app.simulation().failure().is_some(), "still running at {}", time(&h));
+    assert!(
+        app.simulation().failure().is_some(),
+        "still running at {}",
+        time(&h)
+    );
     assert!(!app.is_playing());
     assert!(app.notices().iter().any(|n| n.text.contains("diverged")));
     h.get_by_label("Reset").click();
@@ -133,10 +158,17 @@ fn a_diverging_run_is_reported_and_the_app_stays_usable() {
 
 #[test]
 fn bad_links_load_defaults_with_a_notice() {
-    let mut h = harness(AppOptions { link: Some("scenario=%%%".into()), ..AppOptions::default() });
+    let mut h = harness(AppOptions {
+        link: Some("scenario=%%%".into()),
+        ..AppOptions::default()
+    });
     h.run_steps(2);
     let app = h.state();
-    assert!(app.notices().iter().any(|n| n.text.contains("Link not loaded")));
+    assert!(
+        app.notices()
+            .iter()
+            .any(|n| n.text.contains("Link not loaded"))
+    );
     assert_eq!(app.preset_name(), Some(sphere_lab::app::DEFAULT_PRESET));
 }
 
@@ -145,7 +177,17 @@ fn default_layout_snapshot() {
     let mut h = Harness::builder()
         .with_size([1280.0, 800.0])
         .wgpu()
-        .build_eframe(|cc| SphereLabApp::new(cc, Box::new(Desktop), AppOptions { fresh: true, warm_start_secs: 6.0, ..AppOptions::default() }));
+        .build_eframe(|cc| {
+            SphereLabApp::new(
+                cc,
+                Box::new(Desktop),
+                AppOptions {
+                    fresh: true,
+                    warm_start_secs: 6.0,
+                    ..AppOptions::default()
+                },
+            )
+        });
     h.run_steps(4);
     h.snapshot("default_layout");
 }

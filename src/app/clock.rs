@@ -31,7 +31,11 @@ impl Default for Clock {
 
 impl Clock {
     pub fn new(playing: bool, speed: f64) -> Self {
-        Self { playing, speed, backlog_secs: 0.0 }
+        Self {
+            playing,
+            speed,
+            backlog_secs: 0.0,
+        }
     }
 
     /// How many steps of `dt_secs` to take for a frame that lasted `frame_secs`.
@@ -61,7 +65,9 @@ mod tests {
     #[test]
     fn steps_add_up_to_real_time_times_speed() {
         let mut clock = Clock::new(true, 2.0);
-        let total: u64 = (0..600).map(|_| clock.steps_for_frame(1.0 / 60.0, 1e-3)).sum();
+        let total: u64 = (0..600)
+            .map(|_| clock.steps_for_frame(1.0 / 60.0, 1e-3))
+            .sum();
         assert!((19_999..=20_000).contains(&total), "{total}");
     }
 
@@ -72,7 +78,11 @@ mod tests {
         clock.playing = true;
         assert_eq!(clock.steps_for_frame(f64::NAN, 1e-3), 0);
         assert_eq!(clock.steps_for_frame(-1.0, 1e-3), 0);
-        assert_eq!(clock.steps_for_frame(60.0, 1e-3), 100, "a long pause counts as 0.1 s");
+        assert_eq!(
+            clock.steps_for_frame(60.0, 1e-3),
+            100,
+            "a long pause counts as 0.1 s"
+        );
     }
 
     /// The simulation advances in whole fixed steps, so the trajectory is bit-identical
@@ -96,7 +106,10 @@ mod tests {
                     }
                 }
             }
-            sim.records().iter().map(|r| (r.t.to_bits(), r.x, r.torque)).collect::<Vec<_>>()
+            sim.records()
+                .iter()
+                .map(|r| (r.t.to_bits(), r.x, r.torque))
+                .collect::<Vec<_>>()
         };
         let steady = run(&|_| 1.0 / 60.0);
         let fast = run(&|_| 1.0 / 144.0);

@@ -55,12 +55,18 @@ pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
             "play" => play = matches!(value, "1" | "true" | ""),
             other => {
                 let shown: String = other.chars().take(32).collect();
-                return Err(format!("the link has an unknown part `{shown}` (expected preset, scenario or play)"));
+                return Err(format!(
+                    "the link has an unknown part `{shown}` (expected preset, scenario or play)"
+                ));
             }
         }
     }
     match scenario {
-        Some(scenario) => Ok(Some(LinkRequest { scenario, preset: name, play })),
+        Some(scenario) => Ok(Some(LinkRequest {
+            scenario,
+            preset: name,
+            play,
+        })),
         None => Err("the link names neither a preset nor a scenario".into()),
     }
 }
@@ -97,13 +103,21 @@ impl SavedState {
         if text.len() > MAX_FRAGMENT_CHARS {
             return Err("the saved state is too large".into());
         }
-        let saved: SavedState =
-            serde_json::from_str(text).map_err(|e| format!("the saved state is unreadable: {e}"))?;
+        let saved: SavedState = serde_json::from_str(text)
+            .map_err(|e| format!("the saved state is unreadable: {e}"))?;
         if saved.version != SAVED_STATE_VERSION {
-            return Err(format!("the saved state has version {}, this build reads {SAVED_STATE_VERSION}", saved.version));
+            return Err(format!(
+                "the saved state has version {}, this build reads {SAVED_STATE_VERSION}",
+                saved.version
+            ));
         }
-        let scenario = Scenario::from_json(&saved.scenario_json).map_err(|e| format!("the saved scenario is invalid: {e}"))?;
-        let speed = if crate::app::clock::SPEED_RANGE.contains(&saved.speed) { saved.speed } else { 1.0 };
+        let scenario = Scenario::from_json(&saved.scenario_json)
+            .map_err(|e| format!("the saved scenario is invalid: {e}"))?;
+        let speed = if crate::app::clock::SPEED_RANGE.contains(&saved.speed) {
+            saved.speed
+        } else {
+            1.0
+        };
         Ok((scenario, saved.preset, speed))
     }
 }
@@ -114,12 +128,16 @@ mod tests {
 
     #[test]
     fn preset_and_scenario_links_round_trip() {
-        let r = parse_fragment("#preset=fig4-7-corrected&play=1").unwrap().unwrap();
+        let r = parse_fragment("#preset=fig4-7-corrected&play=1")
+            .unwrap()
+            .unwrap();
         assert!(r.play);
         assert_eq!(r.preset.as_deref(), Some("fig4-7-corrected"));
         let mut s = preset("fig8-9-corrected").unwrap();
         s.controller.smc.lambda = [12.5, 7.0];
-        let back = parse_fragment(&scenario_fragment(&s, false)).unwrap().unwrap();
+        let back = parse_fragment(&scenario_fragment(&s, false))
+            .unwrap()
+            .unwrap();
         assert_eq!(back.scenario, s);
         assert!(!back.play);
         assert_eq!(parse_fragment("").unwrap(), None);
@@ -132,7 +150,10 @@ mod tests {
         let cases = [
             ("#preset=nope", "unknown preset"),
             ("#scenario=!!!", "base64"),
-            (&format!("#scenario={bad_value}") as &str, "plant.shell_mass_kg"),
+            (
+                &format!("#scenario={bad_value}") as &str,
+                "plant.shell_mass_kg",
+            ),
             ("#evil=1", "unknown part"),
             ("#play=1", "neither"),
             (&too_long as &str, "characters long"),
@@ -146,13 +167,39 @@ mod tests {
     #[test]
     fn saved_state_round_trips_and_rejects_garbage() {
         let s = preset("on-reference").unwrap();
-        let saved = SavedState { version: SAVED_STATE_VERSION, scenario_json: s.to_json(), preset: Some("on-reference".into()), speed: 2.0 };
+        let saved = SavedState {
+            version: SAVED_STATE_VERSION,
+            scenario_json: s.to_json(),
+            preset: Some("on-reference".into()),
+            speed: 2.0,
+        };
         let (back, name, speed) = SavedState::parse(&saved.to_string()).unwrap();
-        assert_eq!((back, name.as_deref(), speed), (s, Some("on-reference"), 2.0));
-        assert!(SavedState::parse("{not json").unwrap_err().contains("unreadable"));
-        let old = SavedState { version: 0, ..saved.clone() };
-        assert!(SavedState::parse(&old.to_string()).unwrap_err().contains("version"));
-        let bad = SavedState { scenario_json: "{\"dt_secs\": 5}".into(), ..saved };
-        assert!(SavedState::parse(&bad.to_string()).unwrap_err().contains("dt_secs"));
+        assert_eq!(
+            (back, name.as_deref(), speed),
+            (s, Some("on-reference"), 2.0)
+        );
+        assert!(
+            SavedState::parse("{not json")
+                .unwrap_err()
+                .contains("unreadable")
+        );
+        let old = SavedState {
+            version: 0,
+            ..saved.clone()
+        };
+        assert!(
+            SavedState::parse(&old.to_string())
+                .unwrap_err()
+                .contains("version")
+        );
+        let bad = SavedState {
+            scenario_json: "{\"dt_secs\": 5}".into(),
+            ..saved
+        };
+        assert!(
+            SavedState::parse(&bad.to_string())
+                .unwrap_err()
+                .contains("dt_secs")
+        );
     }
 }

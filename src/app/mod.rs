@@ -16,7 +16,7 @@ use web_time::Instant;
 use crate::sim::presets::preset;
 use crate::sim::{Metrics, Scenario, Simulation};
 use clock::Clock;
-use link::{LinkRequest, SavedState, STORAGE_KEY};
+use link::{LinkRequest, STORAGE_KEY, SavedState};
 use platform::Platform;
 
 /// Preset loaded when nothing else is asked for.
@@ -75,7 +75,11 @@ pub struct SphereLabApp {
 }
 
 impl SphereLabApp {
-    pub fn new(cc: &eframe::CreationContext<'_>, platform: Box<dyn Platform>, options: AppOptions) -> Self {
+    pub fn new(
+        cc: &eframe::CreationContext<'_>,
+        platform: Box<dyn Platform>,
+        options: AppOptions,
+    ) -> Self {
         install_math_font(&cc.egui_ctx);
         let mut notices = Vec::new();
         let mut start: Option<(Scenario, Option<String>)> = None;
@@ -83,12 +87,19 @@ impl SphereLabApp {
         let mut play = options.play;
         if let Some(fragment) = options.link.as_deref() {
             match link::parse_fragment(fragment) {
-                Ok(Some(LinkRequest { scenario, preset, play: p })) => {
+                Ok(Some(LinkRequest {
+                    scenario,
+                    preset,
+                    play: p,
+                })) => {
                     play |= p;
                     start = Some((scenario, preset));
                 }
                 Ok(None) => {}
-                Err(e) => notices.push(Notice { level: Level::Error, text: format!("Link not loaded: {e}. Defaults loaded.") }),
+                Err(e) => notices.push(Notice {
+                    level: Level::Error,
+                    text: format!("Link not loaded: {e}. Defaults loaded."),
+                }),
             }
         }
         if start.is_none() && !options.fresh {
@@ -98,15 +109,22 @@ impl SphereLabApp {
                         speed = saved_speed;
                         start = Some((scenario, name));
                     }
-                    Err(e) => notices.push(Notice { level: Level::Warning, text: format!("Saved state discarded: {e}. Defaults loaded.") }),
+                    Err(e) => notices.push(Notice {
+                        level: Level::Warning,
+                        text: format!("Saved state discarded: {e}. Defaults loaded."),
+                    }),
                 }
             }
         }
-        let (scenario, preset_name) = start.unwrap_or_else(|| (default_scenario(), Some(DEFAULT_PRESET.to_string())));
+        let (scenario, preset_name) =
+            start.unwrap_or_else(|| (default_scenario(), Some(DEFAULT_PRESET.to_string())));
         let sim = match Simulation::new(scenario.clone()) {
             Ok(sim) => sim,
             Err(e) => {
-                notices.push(Notice { level: Level::Error, text: format!("Scenario not loaded: {e}. Defaults loaded.") });
+                notices.push(Notice {
+                    level: Level::Error,
+                    text: format!("Scenario not loaded: {e}. Defaults loaded."),
+                });
                 Simulation::new(default_scenario()).unwrap_or_else(|_| unreachable_default())
             }
         };
@@ -162,11 +180,18 @@ impl SphereLabApp {
     /// Sets the playback speed (clamped to [`clock::SPEED_RANGE`]).
     pub fn set_speed(&mut self, speed: f64) {
         let (lo, hi) = (*clock::SPEED_RANGE.start(), *clock::SPEED_RANGE.end());
-        self.clock.speed = if speed.is_finite() { speed.clamp(lo, hi) } else { 1.0 };
+        self.clock.speed = if speed.is_finite() {
+            speed.clamp(lo, hi)
+        } else {
+            1.0
+        };
     }
 
     fn warm_start(&mut self) {
-        let target = self.options.warm_start_secs.clamp(0.0, self.sim.scenario().duration_secs);
+        let target = self
+            .options
+            .warm_start_secs
+            .clamp(0.0, self.sim.scenario().duration_secs);
         while self.sim.time() + 0.5 * self.sim.scenario().dt_secs < target {
             if !matches!(self.sim.step(), Ok(true)) {
                 break;
@@ -175,7 +200,10 @@ impl SphereLabApp {
     }
 
     fn notify(&mut self, level: Level, text: impl Into<String>) {
-        self.notices.push(Notice { level, text: text.into() });
+        self.notices.push(Notice {
+            level,
+            text: text.into(),
+        });
         if self.notices.len() > 8 {
             self.notices.remove(0);
         }
@@ -259,7 +287,10 @@ impl SphereLabApp {
                 Err(e) => {
                     self.clock.playing = false;
                     if !self.notices.iter().any(|n| n.text.contains("diverged")) {
-                        self.notify(Level::Error, format!("{e}. The run is stopped; reset or change the settings."));
+                        self.notify(
+                            Level::Error,
+                            format!("{e}. The run is stopped; reset or change the settings."),
+                        );
                     }
                     break;
                 }
@@ -322,7 +353,11 @@ impl SphereLabApp {
         p.set_marker("preset", self.preset.as_deref().unwrap_or(""));
         p.set_marker("playing", if self.clock.playing { "1" } else { "0" });
         let error = self.sim.failure().map(ToString::to_string).or_else(|| {
-            self.notices.iter().rev().find(|n| n.level == Level::Error).map(|n| n.text.clone())
+            self.notices
+                .iter()
+                .rev()
+                .find(|n| n.level == Level::Error)
+                .map(|n| n.text.clone())
         });
         p.set_marker("error", error.as_deref().unwrap_or(""));
     }
@@ -335,13 +370,18 @@ impl SphereLabApp {
             }
         }
         self.publish_markers();
-        if self.options.quit_after_frames.is_some_and(|n| self.frames >= n) {
+        if self
+            .options
+            .quit_after_frames
+            .is_some_and(|n| self.frames >= n)
+        {
             if self.options.frame_timing {
                 print_frame_timing(&mut self.frame_cpu_ms, self.clock.speed);
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
-        if self.clock.playing {
+        // Keep drawing while playing, and for a frame budget even when paused.
+        if self.clock.playing || self.options.quit_after_frames.is_some() {
             ctx.request_repaint();
         }
     }
@@ -362,9 +402,13 @@ fn restarts(running: &Scenario, candidate: &Scenario) -> bool {
 /// accents, ∫, ≈): a subset of DejaVu Sans is the fallback of both families.
 fn install_math_font(ctx: &egui::Context) {
     use egui::epaint::text::{FontInsert, FontPriority, InsertFontFamily};
-    let data = egui::FontData::from_static(include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf"));
+    let data =
+        egui::FontData::from_static(include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf"));
     let families = [egui::FontFamily::Proportional, egui::FontFamily::Monospace]
-        .map(|family| InsertFontFamily { family, priority: FontPriority::Lowest })
+        .map(|family| InsertFontFamily {
+            family,
+            priority: FontPriority::Lowest,
+        })
         .to_vec();
     ctx.add_font(FontInsert::new("DejaVuSans-subset", data, families));
 }
@@ -406,7 +450,9 @@ impl eframe::App for SphereLabApp {
         self.frame_start = Some(Instant::now());
         self.keyboard(ctx);
         let frame_secs = f64::from(ctx.input(|i| i.unstable_dt));
-        let steps = self.clock.steps_for_frame(frame_secs, self.sim.scenario().dt_secs);
+        let steps = self
+            .clock
+            .steps_for_frame(frame_secs, self.sim.scenario().dt_secs);
         self.advance(steps);
     }
 

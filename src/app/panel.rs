@@ -56,14 +56,19 @@ impl SphereLabApp {
                     egui::DragValue::new(&mut v)
                         .speed(speed)
                         .max_decimals(6)
-                        .suffix(if unit.is_empty() { String::new() } else { format!(" {unit}") }),
+                        .suffix(if unit.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" {unit}")
+                        }),
                 );
                 let draft = &self.draft;
-                r.labelled_by(name.id).on_hover_ui(|ui| {
-                    ui.label(tip);
-                    ui.weak(format!("{path} — {}", allowed(path, draft)));
-                })
-                .changed()
+                r.labelled_by(name.id)
+                    .on_hover_ui(|ui| {
+                        ui.label(tip);
+                        ui.weak(format!("{path} — {}", allowed(path, draft)));
+                    })
+                    .changed()
             })
             .inner;
         if changed {
@@ -73,20 +78,38 @@ impl SphereLabApp {
     }
 
     /// The same number for the X and Y axes.
-    fn pair(&mut self, ui: &mut egui::Ui, label: &str, unit: &str, tip: &str, paths: [&str; 2], get: [Get; 2]) {
+    fn pair(
+        &mut self,
+        ui: &mut egui::Ui,
+        label: &str,
+        unit: &str,
+        tip: &str,
+        paths: [&str; 2],
+        get: [Get; 2],
+    ) {
         self.num(ui, &format!("{label} x"), unit, tip, paths[0], get[0]);
         self.num(ui, &format!("{label} y"), unit, tip, paths[1], get[1]);
     }
 
     fn error_below(&self, ui: &mut egui::Ui, path: &str) {
         if let Some((field, message)) = &self.field_error {
-            if field == path || field.starts_with(&format!("{path}[")) || path.starts_with(&format!("{field}[")) {
+            if field == path
+                || field.starts_with(&format!("{path}["))
+                || path.starts_with(&format!("{field}["))
+            {
                 ui.colored_label(ui.visuals().error_fg_color, format!("rejected: {message}"));
             }
         }
     }
 
-    fn flag(&mut self, ui: &mut egui::Ui, label: &str, tip: &str, path: &str, get: fn(&mut Scenario) -> &mut bool) {
+    fn flag(
+        &mut self,
+        ui: &mut egui::Ui,
+        label: &str,
+        tip: &str,
+        path: &str,
+        get: fn(&mut Scenario) -> &mut bool,
+    ) {
         let mut v = *get(&mut self.draft);
         if ui.checkbox(&mut v, label).on_hover_text(tip).changed() {
             self.try_edit(path, |s| *get(s) = v);
@@ -107,7 +130,9 @@ impl SphereLabApp {
             ("Export and share", false, Self::export_ui),
         ];
         for (title, open, section) in sections {
-            egui::CollapsingHeader::new(title).default_open(open).show(ui, |ui| section(self, ui));
+            egui::CollapsingHeader::new(title)
+                .default_open(open)
+                .show(ui, |ui| section(self, ui));
         }
     }
 
@@ -124,7 +149,10 @@ impl SphereLabApp {
             .height(600.0)
             .show_ui(ui, |ui| {
                 for p in PRESETS {
-                    if ui.selectable_label(current.as_deref() == Some(p.name), p.title).clicked() {
+                    if ui
+                        .selectable_label(current.as_deref() == Some(p.name), p.title)
+                        .clicked()
+                    {
                         chosen = Some(p.name);
                     }
                 }
@@ -145,78 +173,269 @@ impl SphereLabApp {
                 self.clock.playing = !self.clock.playing;
             }
             for (text, secs) in [("+1 ms", 0.001), ("+10 ms", 0.01), ("+100 ms", 0.1)] {
-                if ui.button(text).on_hover_text("Step and pause (. steps 1 ms, , steps 100 ms)").clicked() {
+                if ui
+                    .button(text)
+                    .on_hover_text("Step and pause (. steps 1 ms, , steps 100 ms)")
+                    .clicked()
+                {
                     self.step_by(secs);
                 }
             }
-            if ui.button("Reset").on_hover_text("R: back to t = 0").clicked() {
+            if ui
+                .button("Reset")
+                .on_hover_text("R: back to t = 0")
+                .clicked()
+            {
                 self.reset();
             }
         });
         ui.horizontal(|ui| {
-            ui.add(egui::Slider::new(&mut self.clock.speed, clock::SPEED_RANGE).logarithmic(true).suffix("×").text("speed"));
+            ui.add(
+                egui::Slider::new(&mut self.clock.speed, clock::SPEED_RANGE)
+                    .logarithmic(true)
+                    .suffix("×")
+                    .text("speed"),
+            );
             ui.checkbox(&mut self.looping, "loop");
         });
         let t = self.sim.time();
-        ui.label(format!("t = {t:.3} s of {:.1} s", self.sim.scenario().duration_secs));
-        self.num(ui, "duration", "s", "Simulated time (restarts the run)", "duration_secs", |s| &mut s.duration_secs);
-        self.num(ui, "step dt", "s", "Integration and sampling step; the paper samples at 1 ms (restarts)", "dt_secs", |s| &mut s.dt_secs);
+        ui.label(format!(
+            "t = {t:.3} s of {:.1} s",
+            self.sim.scenario().duration_secs
+        ));
+        self.num(
+            ui,
+            "duration",
+            "s",
+            "Simulated time (restarts the run)",
+            "duration_secs",
+            |s| &mut s.duration_secs,
+        );
+        self.num(
+            ui,
+            "step dt",
+            "s",
+            "Integration and sampling step; the paper samples at 1 ms (restarts)",
+            "dt_secs",
+            |s| &mut s.dt_secs,
+        );
         ui.weak("Controller and metrics changes apply live; everything else restarts the run.");
     }
 
     fn reference_ui(&mut self, ui: &mut egui::Ui) {
         let shape = self.draft.reference.shape;
-        egui::ComboBox::from_label("path").selected_text(shape.label()).show_ui(ui, |ui| {
-            for s in PathShape::ALL {
-                if ui.selectable_label(s == shape, s.label()).clicked() {
-                    self.try_edit("reference.shape", |d| d.reference.shape = s);
+        egui::ComboBox::from_label("path")
+            .selected_text(shape.label())
+            .show_ui(ui, |ui| {
+                for s in PathShape::ALL {
+                    if ui.selectable_label(s == shape, s.label()).clicked() {
+                        self.try_edit("reference.shape", |d| d.reference.shape = s);
+                    }
                 }
-            }
-        });
+            });
         if shape == PathShape::Line {
-            self.num(ui, "line speed", "m/s", "Speed along the line", "reference.line_speed_mps", |s| &mut s.reference.line_speed_mps);
-            self.num(ui, "heading", "rad", "Direction of the line from +X towards +Y", "reference.line_heading_rad", |s| &mut s.reference.line_heading_rad);
+            self.num(
+                ui,
+                "line speed",
+                "m/s",
+                "Speed along the line",
+                "reference.line_speed_mps",
+                |s| &mut s.reference.line_speed_mps,
+            );
+            self.num(
+                ui,
+                "heading",
+                "rad",
+                "Direction of the line from +X towards +Y",
+                "reference.line_heading_rad",
+                |s| &mut s.reference.line_heading_rad,
+            );
         } else {
-            self.num(ui, "size A", "m", "Radius / half-width (eq. 61: A = 1)", "reference.size_m", |s| &mut s.reference.size_m);
-            self.num(ui, "rate ω", "rad/s", "Angular rate (eq. 61: ω = 1)", "reference.angular_rate_radps", |s| &mut s.reference.angular_rate_radps);
+            self.num(
+                ui,
+                "size A",
+                "m",
+                "Radius / half-width (eq. 61: A = 1)",
+                "reference.size_m",
+                |s| &mut s.reference.size_m,
+            );
+            self.num(
+                ui,
+                "rate ω",
+                "rad/s",
+                "Angular rate (eq. 61: ω = 1)",
+                "reference.angular_rate_radps",
+                |s| &mut s.reference.angular_rate_radps,
+            );
         }
         self.flag(ui, "soft start", "Begin at the robot's position and velocity and blend into the path (degree-7, continuous up to jerk)", "reference.soft_start", |s| &mut s.reference.soft_start);
         if self.draft.reference.soft_start {
-            self.num(ui, "blend time", "s", "Duration of the soft start", "reference.soft_start_secs", |s| &mut s.reference.soft_start_secs);
+            self.num(
+                ui,
+                "blend time",
+                "s",
+                "Duration of the soft start",
+                "reference.soft_start_secs",
+                |s| &mut s.reference.soft_start_secs,
+            );
         }
     }
 
     fn initial_ui(&mut self, ui: &mut egui::Ui) {
-        self.pair(ui, "position G(0)", "m", "Initial shell centre (eq. 61: G(0) = (0.5, 0))", ["initial.position_m[0]", "initial.position_m[1]"], [|s| &mut s.initial.position_m[0], |s| &mut s.initial.position_m[1]]);
-        self.pair(ui, "velocity Ġ(0)", "m/s", "Initial velocity", ["initial.velocity_mps[0]", "initial.velocity_mps[1]"], [|s| &mut s.initial.velocity_mps[0], |s| &mut s.initial.velocity_mps[1]]);
-        self.pair(ui, "pendulum tilt δ(0)", "rad", "δx = α − θ, δy = β − φ; 0 hangs down", ["initial.tilt_rad[0]", "initial.tilt_rad[1]"], [|s| &mut s.initial.tilt_rad[0], |s| &mut s.initial.tilt_rad[1]]);
-        self.pair(ui, "tilt rate dδ/dt(0)", "rad/s", "Initial tilt rates", ["initial.tilt_rate_radps[0]", "initial.tilt_rate_radps[1]"], [|s| &mut s.initial.tilt_rate_radps[0], |s| &mut s.initial.tilt_rate_radps[1]]);
-        self.pair(ui, "estimate error in δ", "rad", "The observer's initial error in the tilts", ["initial.estimate_tilt_error_rad[0]", "initial.estimate_tilt_error_rad[1]"], [|s| &mut s.initial.estimate_tilt_error_rad[0], |s| &mut s.initial.estimate_tilt_error_rad[1]]);
-        self.pair(ui, "estimate error Ĝ − G", "m", "The observer's initial error in the position", ["initial.estimate_position_error_m[0]", "initial.estimate_position_error_m[1]"], [|s| &mut s.initial.estimate_position_error_m[0], |s| &mut s.initial.estimate_position_error_m[1]]);
+        self.pair(
+            ui,
+            "position G(0)",
+            "m",
+            "Initial shell centre (eq. 61: G(0) = (0.5, 0))",
+            ["initial.position_m[0]", "initial.position_m[1]"],
+            [
+                |s| &mut s.initial.position_m[0],
+                |s| &mut s.initial.position_m[1],
+            ],
+        );
+        self.pair(
+            ui,
+            "velocity Ġ(0)",
+            "m/s",
+            "Initial velocity",
+            ["initial.velocity_mps[0]", "initial.velocity_mps[1]"],
+            [
+                |s| &mut s.initial.velocity_mps[0],
+                |s| &mut s.initial.velocity_mps[1],
+            ],
+        );
+        self.pair(
+            ui,
+            "pendulum tilt δ(0)",
+            "rad",
+            "δx = α − θ, δy = β − φ; 0 hangs down",
+            ["initial.tilt_rad[0]", "initial.tilt_rad[1]"],
+            [
+                |s| &mut s.initial.tilt_rad[0],
+                |s| &mut s.initial.tilt_rad[1],
+            ],
+        );
+        self.pair(
+            ui,
+            "tilt rate dδ/dt(0)",
+            "rad/s",
+            "Initial tilt rates",
+            ["initial.tilt_rate_radps[0]", "initial.tilt_rate_radps[1]"],
+            [
+                |s| &mut s.initial.tilt_rate_radps[0],
+                |s| &mut s.initial.tilt_rate_radps[1],
+            ],
+        );
+        self.pair(
+            ui,
+            "estimate error in δ",
+            "rad",
+            "The observer's initial error in the tilts",
+            [
+                "initial.estimate_tilt_error_rad[0]",
+                "initial.estimate_tilt_error_rad[1]",
+            ],
+            [
+                |s| &mut s.initial.estimate_tilt_error_rad[0],
+                |s| &mut s.initial.estimate_tilt_error_rad[1],
+            ],
+        );
+        self.pair(
+            ui,
+            "estimate error Ĝ − G",
+            "m",
+            "The observer's initial error in the position",
+            [
+                "initial.estimate_position_error_m[0]",
+                "initial.estimate_position_error_m[1]",
+            ],
+            [
+                |s| &mut s.initial.estimate_position_error_m[0],
+                |s| &mut s.initial.estimate_position_error_m[1],
+            ],
+        );
     }
 
     fn robot_ui(&mut self, ui: &mut egui::Ui) {
         ui.label(RichText::new("plant (section 6)").strong());
-        self.num(ui, "Ms", "kg", "Shell mass", "plant.shell_mass_kg", |s| &mut s.plant.shell_mass_kg);
-        self.num(ui, "Mp", "kg", "Pendulum mass", "plant.pendulum_mass_kg", |s| &mut s.plant.pendulum_mass_kg);
-        self.num(ui, "ρ", "m", "Shell radius", "plant.shell_radius_m", |s| &mut s.plant.shell_radius_m);
-        self.num(ui, "h", "m", "Pendulum length (the l of section 6)", "plant.pendulum_length_m", |s| &mut s.plant.pendulum_length_m);
-        self.num(ui, "g", "m/s²", "Gravity", "plant.gravity_mps2", |s| &mut s.plant.gravity_mps2);
-        let p = self.draft.plant;
-        ui.weak(format!("Is = ⅔ Ms ρ² = {:.5} kg·m², Ip = Mp h²/12 + Mp (h/2)² = {:.5} kg·m² (eq. 12)", p.shell_inertia(), p.pendulum_inertia()));
-        ui.label(RichText::new("nominal model (observer and controller)").strong());
-        self.num(ui, "Ms mismatch", "%", "Nominal shell mass relative to the plant", "nominal_mismatch.shell_mass_pct", |s| &mut s.nominal_mismatch.shell_mass_pct);
-        self.num(ui, "Mp mismatch", "%", "Nominal pendulum mass relative to the plant", "nominal_mismatch.pendulum_mass_pct", |s| &mut s.nominal_mismatch.pendulum_mass_pct);
-        self.num(ui, "ρ mismatch", "%", "Nominal radius relative to the plant", "nominal_mismatch.shell_radius_pct", |s| &mut s.nominal_mismatch.shell_radius_pct);
-        self.num(ui, "h mismatch", "%", "Nominal pendulum length relative to the plant", "nominal_mismatch.pendulum_length_pct", |s| &mut s.nominal_mismatch.pendulum_length_pct);
-        let map = self.draft.input_map;
-        egui::ComboBox::from_label("input map").selected_text(map.label()).show_ui(ui, |ui| {
-            for m in [InputMap::Paper, InputMap::Motor] {
-                if ui.selectable_label(m == map, m.label()).on_hover_text("Where the motor torque acts in eq. 16").clicked() {
-                    self.try_edit("input_map", |d| d.input_map = m);
-                }
-            }
+        self.num(ui, "Ms", "kg", "Shell mass", "plant.shell_mass_kg", |s| {
+            &mut s.plant.shell_mass_kg
         });
+        self.num(
+            ui,
+            "Mp",
+            "kg",
+            "Pendulum mass",
+            "plant.pendulum_mass_kg",
+            |s| &mut s.plant.pendulum_mass_kg,
+        );
+        self.num(ui, "ρ", "m", "Shell radius", "plant.shell_radius_m", |s| {
+            &mut s.plant.shell_radius_m
+        });
+        self.num(
+            ui,
+            "h",
+            "m",
+            "Pendulum length (the l of section 6)",
+            "plant.pendulum_length_m",
+            |s| &mut s.plant.pendulum_length_m,
+        );
+        self.num(ui, "g", "m/s²", "Gravity", "plant.gravity_mps2", |s| {
+            &mut s.plant.gravity_mps2
+        });
+        let p = self.draft.plant;
+        ui.weak(format!(
+            "Is = ⅔ Ms ρ² = {:.5} kg·m², Ip = Mp h²/12 + Mp (h/2)² = {:.5} kg·m² (eq. 12)",
+            p.shell_inertia(),
+            p.pendulum_inertia()
+        ));
+        ui.label(RichText::new("nominal model (observer and controller)").strong());
+        self.num(
+            ui,
+            "Ms mismatch",
+            "%",
+            "Nominal shell mass relative to the plant",
+            "nominal_mismatch.shell_mass_pct",
+            |s| &mut s.nominal_mismatch.shell_mass_pct,
+        );
+        self.num(
+            ui,
+            "Mp mismatch",
+            "%",
+            "Nominal pendulum mass relative to the plant",
+            "nominal_mismatch.pendulum_mass_pct",
+            |s| &mut s.nominal_mismatch.pendulum_mass_pct,
+        );
+        self.num(
+            ui,
+            "ρ mismatch",
+            "%",
+            "Nominal radius relative to the plant",
+            "nominal_mismatch.shell_radius_pct",
+            |s| &mut s.nominal_mismatch.shell_radius_pct,
+        );
+        self.num(
+            ui,
+            "h mismatch",
+            "%",
+            "Nominal pendulum length relative to the plant",
+            "nominal_mismatch.pendulum_length_pct",
+            |s| &mut s.nominal_mismatch.pendulum_length_pct,
+        );
+        let map = self.draft.input_map;
+        egui::ComboBox::from_label("input map")
+            .selected_text(map.label())
+            .show_ui(ui, |ui| {
+                for m in [InputMap::Paper, InputMap::Motor] {
+                    if ui
+                        .selectable_label(m == map, m.label())
+                        .on_hover_text("Where the motor torque acts in eq. 16")
+                        .clicked()
+                    {
+                        self.try_edit("input_map", |d| d.input_map = m);
+                    }
+                }
+            });
         let model = Model::new(p, map);
         let j = model.output_dynamics(&crate::sim::model::State::zeros()).j;
         ui.weak(format!(
@@ -232,47 +451,160 @@ impl SphereLabApp {
 
     fn controller_ui(&mut self, ui: &mut egui::Ui) {
         let kind = self.draft.controller.kind;
-        egui::ComboBox::from_label("control law").selected_text(kind.label()).show_ui(ui, |ui| {
-            for k in ControllerKind::ALL {
-                if ui.selectable_label(k == kind, k.label()).clicked() {
-                    self.try_edit("controller.kind", |d| d.controller.kind = k);
+        egui::ComboBox::from_label("control law")
+            .selected_text(kind.label())
+            .show_ui(ui, |ui| {
+                for k in ControllerKind::ALL {
+                    if ui.selectable_label(k == kind, k.label()).clicked() {
+                        self.try_edit("controller.kind", |d| d.controller.kind = k);
+                    }
                 }
-            }
-        });
+            });
         match kind {
             ControllerKind::Smc => self.smc_ui(ui),
             ControllerKind::FeedbackLinearization => {
-                self.pair(ui, "K_p", "1/s²", "Position gain (the paper gives none)", ["controller.fl.kp[0]", "controller.fl.kp[1]"], [|s| &mut s.controller.fl.kp[0], |s| &mut s.controller.fl.kp[1]]);
-                self.pair(ui, "K_d", "1/s", "Velocity gain (the paper gives none)", ["controller.fl.kd[0]", "controller.fl.kd[1]"], [|s| &mut s.controller.fl.kd[0], |s| &mut s.controller.fl.kd[1]]);
+                self.pair(
+                    ui,
+                    "K_p",
+                    "1/s²",
+                    "Position gain (the paper gives none)",
+                    ["controller.fl.kp[0]", "controller.fl.kp[1]"],
+                    [
+                        |s| &mut s.controller.fl.kp[0],
+                        |s| &mut s.controller.fl.kp[1],
+                    ],
+                );
+                self.pair(
+                    ui,
+                    "K_d",
+                    "1/s",
+                    "Velocity gain (the paper gives none)",
+                    ["controller.fl.kd[0]", "controller.fl.kd[1]"],
+                    [
+                        |s| &mut s.controller.fl.kd[0],
+                        |s| &mut s.controller.fl.kd[1],
+                    ],
+                );
             }
         }
-        self.num(ui, "torque limit", "N·m", "Saturation of each torque (section 6: 10 N·m)", "controller.torque_limit_nm", |s| &mut s.controller.torque_limit_nm);
+        self.num(
+            ui,
+            "torque limit",
+            "N·m",
+            "Saturation of each torque (section 6: 10 N·m)",
+            "controller.torque_limit_nm",
+            |s| &mut s.controller.torque_limit_nm,
+        );
         ui.label(RichText::new("safety").strong());
-        self.flag(ui, "J guard", "Keep |J_ii| ≥ j_min with its sign at rest, instead of dividing by a J near zero", "controller.safety.j_guard", |s| &mut s.controller.safety.j_guard);
-        self.num(ui, "j_min", "m/s²/N·m", "J guard threshold (also the 'J near zero' event)", "controller.safety.j_min", |s| &mut s.controller.safety.j_min);
-        self.flag(ui, "acceleration clip", "Clip the demanded acceleration d²G/dt² per axis", "controller.safety.accel_clip", |s| &mut s.controller.safety.accel_clip);
-        self.num(ui, "max accel.", "m/s²", "Largest demanded acceleration per axis", "controller.safety.accel_max_mps2", |s| &mut s.controller.safety.accel_max_mps2);
+        self.flag(
+            ui,
+            "J guard",
+            "Keep |J_ii| ≥ j_min with its sign at rest, instead of dividing by a J near zero",
+            "controller.safety.j_guard",
+            |s| &mut s.controller.safety.j_guard,
+        );
+        self.num(
+            ui,
+            "j_min",
+            "m/s²/N·m",
+            "J guard threshold (also the 'J near zero' event)",
+            "controller.safety.j_min",
+            |s| &mut s.controller.safety.j_min,
+        );
+        self.flag(
+            ui,
+            "acceleration clip",
+            "Clip the demanded acceleration d²G/dt² per axis",
+            "controller.safety.accel_clip",
+            |s| &mut s.controller.safety.accel_clip,
+        );
+        self.num(
+            ui,
+            "max accel.",
+            "m/s²",
+            "Largest demanded acceleration per axis",
+            "controller.safety.accel_max_mps2",
+            |s| &mut s.controller.safety.accel_max_mps2,
+        );
     }
 
     fn smc_ui(&mut self, ui: &mut egui::Ui) {
-        self.pair(ui, "λ", "1/s", "Sliding surface S = ė + λe (eq. 46); paper: 50", ["controller.smc.lambda[0]", "controller.smc.lambda[1]"], [|s| &mut s.controller.smc.lambda[0], |s| &mut s.controller.smc.lambda[1]]);
-        self.pair(ui, "γ", "1/s", "Reaching gain (eq. 48); paper: 40, 4", ["controller.smc.gamma[0]", "controller.smc.gamma[1]"], [|s| &mut s.controller.smc.gamma[0], |s| &mut s.controller.smc.gamma[1]]);
-        self.pair(ui, "k", "m/s²", "Switching gain (eq. 50); paper: 0.1", ["controller.smc.k[0]", "controller.smc.k[1]"], [|s| &mut s.controller.smc.k[0], |s| &mut s.controller.smc.k[1]]);
+        self.pair(
+            ui,
+            "λ",
+            "1/s",
+            "Sliding surface S = ė + λe (eq. 46); paper: 50",
+            ["controller.smc.lambda[0]", "controller.smc.lambda[1]"],
+            [
+                |s| &mut s.controller.smc.lambda[0],
+                |s| &mut s.controller.smc.lambda[1],
+            ],
+        );
+        self.pair(
+            ui,
+            "γ",
+            "1/s",
+            "Reaching gain (eq. 48); paper: 40, 4",
+            ["controller.smc.gamma[0]", "controller.smc.gamma[1]"],
+            [
+                |s| &mut s.controller.smc.gamma[0],
+                |s| &mut s.controller.smc.gamma[1],
+            ],
+        );
+        self.pair(
+            ui,
+            "k",
+            "m/s²",
+            "Switching gain (eq. 50); paper: 0.1",
+            ["controller.smc.k[0]", "controller.smc.k[1]"],
+            [
+                |s| &mut s.controller.smc.k[0],
+                |s| &mut s.controller.smc.k[1],
+            ],
+        );
         let zeta = self.draft.controller.smc.zeta.choice;
-        egui::ComboBox::from_label("ζ").selected_text(zeta.label()).show_ui(ui, |ui| {
-            for z in ZetaChoice::ALL {
-                if ui.selectable_label(z == zeta, z.label()).clicked() {
-                    self.try_edit("controller.smc.zeta.choice", |d| d.controller.smc.zeta.choice = z);
+        egui::ComboBox::from_label("ζ")
+            .selected_text(zeta.label())
+            .show_ui(ui, |ui| {
+                for z in ZetaChoice::ALL {
+                    if ui.selectable_label(z == zeta, z.label()).clicked() {
+                        self.try_edit("controller.smc.zeta.choice", |d| {
+                            d.controller.smc.zeta.choice = z
+                        });
+                    }
                 }
-            }
-        });
+            });
         if zeta == ZetaChoice::Printed {
-            ui.colored_label(Color32::from_rgb(230, 140, 40), "printed ζ is not symmetric: γζ⁻¹ = [[20, −20], [4, 4]] couples the axes");
+            ui.colored_label(
+                Color32::from_rgb(230, 140, 40),
+                "printed ζ is not symmetric: γζ⁻¹ = [[20, −20], [4, 4]] couples the axes",
+            );
         }
         if zeta == ZetaChoice::Custom {
-            self.num(ui, "a", "", "ζ = [[a, b], [b, c]], positive definite", "controller.smc.zeta.custom[0]", |s| &mut s.controller.smc.zeta.custom[0]);
-            self.num(ui, "b", "", "ζ = [[a, b], [b, c]], positive definite", "controller.smc.zeta.custom[1]", |s| &mut s.controller.smc.zeta.custom[1]);
-            self.num(ui, "c", "", "ζ = [[a, b], [b, c]], positive definite", "controller.smc.zeta.custom[2]", |s| &mut s.controller.smc.zeta.custom[2]);
+            self.num(
+                ui,
+                "a",
+                "",
+                "ζ = [[a, b], [b, c]], positive definite",
+                "controller.smc.zeta.custom[0]",
+                |s| &mut s.controller.smc.zeta.custom[0],
+            );
+            self.num(
+                ui,
+                "b",
+                "",
+                "ζ = [[a, b], [b, c]], positive definite",
+                "controller.smc.zeta.custom[1]",
+                |s| &mut s.controller.smc.zeta.custom[1],
+            );
+            self.num(
+                ui,
+                "c",
+                "",
+                "ζ = [[a, b], [b, c]], positive definite",
+                "controller.smc.zeta.custom[2]",
+                |s| &mut s.controller.smc.zeta.custom[2],
+            );
             self.error_below(ui, "controller.smc.zeta.custom");
         }
         let switching = self.draft.controller.smc.switching;
@@ -280,30 +612,44 @@ impl SphereLabApp {
             ui.label("switching");
             for (sw, label) in [(Switching::Tanh, "tanh(S/ε)"), (Switching::Sign, "sgn(S)")] {
                 if ui.selectable_label(sw == switching, label).clicked() {
-                    self.try_edit("controller.smc.switching", |d| d.controller.smc.switching = sw);
+                    self.try_edit("controller.smc.switching", |d| {
+                        d.controller.smc.switching = sw
+                    });
                 }
             }
         });
         if switching == Switching::Tanh {
-            self.num(ui, "ε", "m/s", "Boundary layer of tanh(S/ε); the paper gives none (1 = plain tanh)", "controller.smc.boundary_layer", |s| &mut s.controller.smc.boundary_layer);
+            self.num(
+                ui,
+                "ε",
+                "m/s",
+                "Boundary layer of tanh(S/ε); the paper gives none (1 = plain tanh)",
+                "controller.smc.boundary_layer",
+                |s| &mut s.controller.smc.boundary_layer,
+            );
         }
     }
 
     fn observer_ui(&mut self, ui: &mut egui::Ui) {
         let kind = self.draft.observer.kind;
-        egui::ComboBox::from_label("observer").selected_text(kind.label()).show_ui(ui, |ui| {
-            for k in ObserverKind::ALL {
-                if ui.selectable_label(k == kind, k.label()).clicked() {
-                    self.try_edit("observer.kind", |d| d.observer.kind = k);
+        egui::ComboBox::from_label("observer")
+            .selected_text(kind.label())
+            .show_ui(ui, |ui| {
+                for k in ObserverKind::ALL {
+                    if ui.selectable_label(k == kind, k.label()).clicked() {
+                        self.try_edit("observer.kind", |d| d.observer.kind = k);
+                    }
                 }
-            }
-        });
+            });
         match kind {
             ObserverKind::TrueState => {
                 ui.weak("The controller sees the plant state: the paper's full-state comparisons.");
             }
             ObserverKind::PaperLiteral => {
-                let zeros = paper_error_eigenvalues().iter().filter(|e| e.norm() < 1e-6).count();
+                let zeros = paper_error_eigenvalues()
+                    .iter()
+                    .filter(|e| e.norm() < 1e-6)
+                    .count();
                 ui.colored_label(
                     ui.visuals().warn_fg_color,
                     format!("eq. 25: A − K0Cᵀ keeps {zeros} of 8 eigenvalues at 0 — α and β are not observable this way"),
@@ -318,43 +664,121 @@ impl SphereLabApp {
 
     fn poles_ui(&mut self, ui: &mut egui::Ui) {
         for axis in 0..2 {
-            ui.label(RichText::new(if axis == 0 { "poles, X subsystem" } else { "poles, Y subsystem" }).strong());
-            let tip = "Observer pole of the shell-angle correction (real; slow filters position noise)";
-            let theta: [Get; 2] = [|s| &mut s.observer.poles[0].theta, |s| &mut s.observer.poles[1].theta];
+            ui.label(
+                RichText::new(if axis == 0 {
+                    "poles, X subsystem"
+                } else {
+                    "poles, Y subsystem"
+                })
+                .strong(),
+            );
+            let tip =
+                "Observer pole of the shell-angle correction (real; slow filters position noise)";
+            let theta: [Get; 2] = [
+                |s| &mut s.observer.poles[0].theta,
+                |s| &mut s.observer.poles[1].theta,
+            ];
             let name = ["x", "y"][axis];
             let path = format!("observer.poles[{axis}].theta");
-            self.num(ui, &format!("θ pole {name}"), "1/s", tip, &path, theta[axis]);
+            self.num(
+                ui,
+                &format!("θ pole {name}"),
+                "1/s",
+                tip,
+                &path,
+                theta[axis],
+            );
             type Re = [[Get; 2]; 3];
             let re: [Re; 2] = [
                 [
-                    [|s| &mut s.observer.poles[0].rate[0][0], |s| &mut s.observer.poles[0].rate[0][1]],
-                    [|s| &mut s.observer.poles[0].rate[1][0], |s| &mut s.observer.poles[0].rate[1][1]],
-                    [|s| &mut s.observer.poles[0].rate[2][0], |s| &mut s.observer.poles[0].rate[2][1]],
+                    [
+                        |s| &mut s.observer.poles[0].rate[0][0],
+                        |s| &mut s.observer.poles[0].rate[0][1],
+                    ],
+                    [
+                        |s| &mut s.observer.poles[0].rate[1][0],
+                        |s| &mut s.observer.poles[0].rate[1][1],
+                    ],
+                    [
+                        |s| &mut s.observer.poles[0].rate[2][0],
+                        |s| &mut s.observer.poles[0].rate[2][1],
+                    ],
                 ],
                 [
-                    [|s| &mut s.observer.poles[1].rate[0][0], |s| &mut s.observer.poles[1].rate[0][1]],
-                    [|s| &mut s.observer.poles[1].rate[1][0], |s| &mut s.observer.poles[1].rate[1][1]],
-                    [|s| &mut s.observer.poles[1].rate[2][0], |s| &mut s.observer.poles[1].rate[2][1]],
+                    [
+                        |s| &mut s.observer.poles[1].rate[0][0],
+                        |s| &mut s.observer.poles[1].rate[0][1],
+                    ],
+                    [
+                        |s| &mut s.observer.poles[1].rate[1][0],
+                        |s| &mut s.observer.poles[1].rate[1][1],
+                    ],
+                    [
+                        |s| &mut s.observer.poles[1].rate[2][0],
+                        |s| &mut s.observer.poles[1].rate[2][1],
+                    ],
                 ],
             ];
             for (j, [get_re, get_im]) in re[axis].into_iter().enumerate() {
                 ui.horizontal(|ui| {
-                    self.num(ui, &format!("rate pole {} {name}", j + 1), "", "Poles of the observer on the shell rate for (shell rate, δ, dδ/dt)", &format!("observer.poles[{axis}].rate[{j}][0]"), get_re);
-                    self.num(ui, &format!("im {} {name}", j + 1), "", "Imaginary part; complex poles come as a conjugate pair", &format!("observer.poles[{axis}].rate[{j}][1]"), get_im);
+                    self.num(
+                        ui,
+                        &format!("rate pole {} {name}", j + 1),
+                        "",
+                        "Poles of the observer on the shell rate for (shell rate, δ, dδ/dt)",
+                        &format!("observer.poles[{axis}].rate[{j}][0]"),
+                        get_re,
+                    );
+                    self.num(
+                        ui,
+                        &format!("im {} {name}", j + 1),
+                        "",
+                        "Imaginary part; complex poles come as a conjugate pair",
+                        &format!("observer.poles[{axis}].rate[{j}][1]"),
+                        get_im,
+                    );
                 });
             }
             self.error_below(ui, &format!("observer.poles[{axis}].rate"));
         }
         match observer_gains(&self.draft) {
             Ok(gains) => {
-                let lin = Model::new(self.draft.nominal_params(), self.draft.input_map).linearize_at_rest();
+                let lin = Model::new(self.draft.nominal_params(), self.draft.input_map)
+                    .linearize_at_rest();
                 for (axis, gain) in ["X", "Y"].iter().zip(gains) {
                     let eig = gain.error_eigenvalues(&lin);
-                    let text: Vec<String> = eig.iter().map(|e| if e.im.abs() < 1e-9 { format!("{:.3}", e.re) } else { format!("{:.3}{:+.3}i", e.re, e.im) }).collect();
-                    ui.weak(format!("{axis}: L_θ = {:.3}, L_ω = [{:.3}, {:.3}, {:.3}]", gain.l_angle, gain.l_rate[0], gain.l_rate[1], gain.l_rate[2]));
+                    let text: Vec<String> = eig
+                        .iter()
+                        .map(|e| {
+                            if e.im.abs() < 1e-9 {
+                                format!("{:.3}", e.re)
+                            } else {
+                                format!("{:.3}{:+.3}i", e.re, e.im)
+                            }
+                        })
+                        .collect();
+                    ui.weak(format!(
+                        "{axis}: L_θ = {:.3}, L_ω = [{:.3}, {:.3}, {:.3}]",
+                        gain.l_angle, gain.l_rate[0], gain.l_rate[1], gain.l_rate[2]
+                    ));
                     let stable = eig.iter().all(|e| e.re < 0.0);
-                    let color = if stable { ui.visuals().weak_text_color() } else { ui.visuals().error_fg_color };
-                    ui.colored_label(color, format!("   achieved eigenvalues {}{}", text.join(", "), if stable { "" } else { " — NOT all in the left half plane" }));
+                    let color = if stable {
+                        ui.visuals().weak_text_color()
+                    } else {
+                        ui.visuals().error_fg_color
+                    };
+                    ui.colored_label(
+                        color,
+                        format!(
+                            "   achieved eigenvalues {}{}",
+                            text.join(", "),
+                            if stable {
+                                ""
+                            } else {
+                                " — NOT all in the left half plane"
+                            }
+                        ),
+                    );
                 }
             }
             Err(e) => {
@@ -365,54 +789,157 @@ impl SphereLabApp {
 
     fn rbf_ui(&mut self, ui: &mut egui::Ui) {
         ui.label(RichText::new("RBF network (eqs. 31–33)").strong());
-        self.flag(ui, "enabled", "Learn the residual the nominal model misses", "observer.rbf.enabled", |s| &mut s.observer.rbf.enabled);
+        self.flag(
+            ui,
+            "enabled",
+            "Learn the residual the nominal model misses",
+            "observer.rbf.enabled",
+            |s| &mut s.observer.rbf.enabled,
+        );
         let mut nodes = self.draft.observer.rbf.nodes as u32;
         ui.horizontal(|ui| {
             ui.label("nodes");
-            if ui.add(egui::DragValue::new(&mut nodes).speed(0.2)).on_hover_text("Gaussian nodes per axis; paper: 18; allowed 1–64").changed() {
-                self.try_edit("observer.rbf.nodes", |s| s.observer.rbf.nodes = nodes as usize);
+            if ui
+                .add(egui::DragValue::new(&mut nodes).speed(0.2))
+                .on_hover_text("Gaussian nodes per axis; paper: 18; allowed 1–64")
+                .changed()
+            {
+                self.try_edit("observer.rbf.nodes", |s| {
+                    s.observer.rbf.nodes = nodes as usize
+                });
             }
         });
         self.error_below(ui, "observer.rbf.nodes");
-        self.num(ui, "width η", "", "Gaussian width in normalized inputs", "observer.rbf.width", |s| &mut s.observer.rbf.width);
-        self.num(ui, "learning rate γ", "", "Adaptation gain of eq. 33", "observer.rbf.learning_rate", |s| &mut s.observer.rbf.learning_rate);
-        self.num(ui, "σ-modification", "", "Leakage that keeps the weights bounded (0 = as printed)", "observer.rbf.sigma", |s| &mut s.observer.rbf.sigma);
-        self.flag(ui, "filter 1/(s + p)", "Filter the basis before adapting (eq. 64: p = 2)", "observer.rbf.filter", |s| &mut s.observer.rbf.filter);
-        self.num(ui, "filter pole p", "rad/s", "eq. 64: 2", "observer.rbf.filter_pole_radps", |s| &mut s.observer.rbf.filter_pole_radps);
+        self.num(
+            ui,
+            "width η",
+            "",
+            "Gaussian width in normalized inputs",
+            "observer.rbf.width",
+            |s| &mut s.observer.rbf.width,
+        );
+        self.num(
+            ui,
+            "learning rate γ",
+            "",
+            "Adaptation gain of eq. 33",
+            "observer.rbf.learning_rate",
+            |s| &mut s.observer.rbf.learning_rate,
+        );
+        self.num(
+            ui,
+            "σ-modification",
+            "",
+            "Leakage that keeps the weights bounded (0 = as printed)",
+            "observer.rbf.sigma",
+            |s| &mut s.observer.rbf.sigma,
+        );
+        self.flag(
+            ui,
+            "filter 1/(s + p)",
+            "Filter the basis before adapting (eq. 64: p = 2)",
+            "observer.rbf.filter",
+            |s| &mut s.observer.rbf.filter,
+        );
+        self.num(
+            ui,
+            "filter pole p",
+            "rad/s",
+            "eq. 64: 2",
+            "observer.rbf.filter_pole_radps",
+            |s| &mut s.observer.rbf.filter_pole_radps,
+        );
     }
 
     fn noise_ui(&mut self, ui: &mut egui::Ui) {
-        self.flag(ui, "measurement noise", "Band-limited white noise on the measured θ and φ (section 6)", "noise.enabled", |s| &mut s.noise.enabled);
-        self.num(ui, "power", "rad²·s", "Noise power; paper: 0.01", "noise.power", |s| &mut s.noise.power);
-        self.num(ui, "sample time", "s", "Hold time of each sample; paper: 0.1", "noise.sample_time_secs", |s| &mut s.noise.sample_time_secs);
-        self.num(ui, "filter τ", "s", "Filter 1/(τs + 1); paper: 2", "noise.filter_time_constant_secs", |s| &mut s.noise.filter_time_constant_secs);
+        self.flag(
+            ui,
+            "measurement noise",
+            "Band-limited white noise on the measured θ and φ (section 6)",
+            "noise.enabled",
+            |s| &mut s.noise.enabled,
+        );
+        self.num(
+            ui,
+            "power",
+            "rad²·s",
+            "Noise power; paper: 0.01",
+            "noise.power",
+            |s| &mut s.noise.power,
+        );
+        self.num(
+            ui,
+            "sample time",
+            "s",
+            "Hold time of each sample; paper: 0.1",
+            "noise.sample_time_secs",
+            |s| &mut s.noise.sample_time_secs,
+        );
+        self.num(
+            ui,
+            "filter τ",
+            "s",
+            "Filter 1/(τs + 1); paper: 2",
+            "noise.filter_time_constant_secs",
+            |s| &mut s.noise.filter_time_constant_secs,
+        );
         let mut seed = self.draft.noise.seed;
         ui.horizontal(|ui| {
             ui.label("seed");
-            if ui.add(egui::DragValue::new(&mut seed).speed(1.0)).on_hover_text("Same seed, same run").changed() {
+            if ui
+                .add(egui::DragValue::new(&mut seed).speed(1.0))
+                .on_hover_text("Same seed, same run")
+                .changed()
+            {
                 self.try_edit("noise.seed", |s| s.noise.seed = seed);
             }
         });
-        ui.weak(format!("filtered standard deviation ≈ {:.4} rad on θ and φ ({:.4} m in position)", self.draft.noise.filtered_std(), self.draft.noise.filtered_std() * self.draft.plant.shell_radius_m));
+        ui.weak(format!(
+            "filtered standard deviation ≈ {:.4} rad on θ and φ ({:.4} m in position)",
+            self.draft.noise.filtered_std(),
+            self.draft.noise.filtered_std() * self.draft.plant.shell_radius_m
+        ));
     }
 
     fn export_ui(&mut self, ui: &mut egui::Ui) {
         let base_name = self.preset.clone().unwrap_or_else(|| "scenario".into());
         ui.horizontal_wrapped(|ui| {
-            if ui.button("Copy link").on_hover_text("A link that opens exactly this scenario").clicked() {
-                let url = format!("{}#{}", self.platform.link_base(), link::scenario_fragment(&self.draft, false));
+            if ui
+                .button("Copy link")
+                .on_hover_text("A link that opens exactly this scenario")
+                .clicked()
+            {
+                let url = format!(
+                    "{}#{}",
+                    self.platform.link_base(),
+                    link::scenario_fragment(&self.draft, false)
+                );
                 ui.ctx().copy_text(url);
                 self.notify(Level::Info, "Link copied to the clipboard.");
             }
-            if ui.button("Export CSV").on_hover_text("Every step of the run so far").clicked() {
+            if ui
+                .button("Export CSV")
+                .on_hover_text("Every step of the run so far")
+                .clicked()
+            {
                 let mut bytes = Vec::new();
                 let result = write_csv(self.sim.records(), &mut bytes)
                     .map_err(|e| e.to_string())
-                    .and_then(|()| self.platform.save_file(&format!("sphere-lab-{base_name}.csv"), "text/csv", &bytes));
+                    .and_then(|()| {
+                        self.platform.save_file(
+                            &format!("sphere-lab-{base_name}.csv"),
+                            "text/csv",
+                            &bytes,
+                        )
+                    });
                 self.report(result);
             }
             if ui.button("Save JSON").clicked() {
-                let result = self.platform.save_file(&format!("sphere-lab-{base_name}.json"), "application/json", self.draft.to_json().as_bytes());
+                let result = self.platform.save_file(
+                    &format!("sphere-lab-{base_name}.json"),
+                    "application/json",
+                    self.draft.to_json().as_bytes(),
+                );
                 self.report(result);
             }
             if ui.button("Load JSON…").clicked() {
@@ -420,9 +947,30 @@ impl SphereLabApp {
             }
         });
         ui.label(RichText::new("metrics").strong());
-        self.num(ui, "window from", "s", "Start of the RMS / max window", "metrics.window_start_secs", |s| &mut s.metrics.window_start_secs);
-        self.num(ui, "window to", "s", "End of the window", "metrics.window_end_secs", |s| &mut s.metrics.window_end_secs);
-        self.num(ui, "settled below", "m", "Settling threshold on the path error", "metrics.settle_threshold_m", |s| &mut s.metrics.settle_threshold_m);
+        self.num(
+            ui,
+            "window from",
+            "s",
+            "Start of the RMS / max window",
+            "metrics.window_start_secs",
+            |s| &mut s.metrics.window_start_secs,
+        );
+        self.num(
+            ui,
+            "window to",
+            "s",
+            "End of the window",
+            "metrics.window_end_secs",
+            |s| &mut s.metrics.window_end_secs,
+        );
+        self.num(
+            ui,
+            "settled below",
+            "m",
+            "Settling threshold on the path error",
+            "metrics.settle_threshold_m",
+            |s| &mut s.metrics.settle_threshold_m,
+        );
     }
 
     fn report(&mut self, result: Result<String, String>) {
@@ -459,11 +1007,25 @@ impl SphereLabApp {
 
     fn events_ui(&mut self, ui: &mut egui::Ui) {
         let monitor = self.sim.monitor();
-        let serious = monitor.events.iter().filter(|e| matches!(e.kind, EventKind::OverTop { .. } | EventKind::PastHorizontal { .. } | EventKind::JNearZero { .. } | EventKind::Diverged { .. }));
+        let serious = monitor.events.iter().filter(|e| {
+            matches!(
+                e.kind,
+                EventKind::OverTop { .. }
+                    | EventKind::PastHorizontal { .. }
+                    | EventKind::JNearZero { .. }
+                    | EventKind::Diverged { .. }
+            )
+        });
         let latest: Vec<String> = serious.clone().rev().take(3).map(|e| e.message()).collect();
-        let printed = self.draft.controller.smc.zeta.choice == ZetaChoice::Printed || self.draft.observer.kind == ObserverKind::PaperLiteral;
+        let printed = self.draft.controller.smc.zeta.choice == ZetaChoice::Printed
+            || self.draft.observer.kind == ObserverKind::PaperLiteral;
         if latest.is_empty() && !printed {
-            let safety = monitor.events.iter().rev().find(|e| matches!(e.kind, EventKind::AccelClip { .. } | EventKind::JGuard { .. }));
+            let safety = monitor.events.iter().rev().find(|e| {
+                matches!(
+                    e.kind,
+                    EventKind::AccelClip { .. } | EventKind::JGuard { .. }
+                )
+            });
             if let Some(e) = safety {
                 ui.weak(format!("safety: {}", e.message()));
             }
@@ -471,46 +1033,115 @@ impl SphereLabApp {
         }
         ui.horizontal_wrapped(|ui| {
             let total = monitor.events.len() + monitor.dropped;
-            ui.colored_label(ui.visuals().warn_fg_color, format!("{total} events: {}", latest.join(" · ")));
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!("{total} events: {}", latest.join(" · ")),
+            );
         });
         if printed {
-            egui::CollapsingHeader::new(RichText::new("This is the paper's design as printed — why it fails").color(ui.visuals().warn_fg_color))
-                .id_salt("why")
-                .show(ui, |ui| ui.label(WHY_PRINTED_FAILS));
+            egui::CollapsingHeader::new(
+                RichText::new("This is the paper's design as printed — why it fails")
+                    .color(ui.visuals().warn_fg_color),
+            )
+            .id_salt("why")
+            .show(ui, |ui| ui.label(WHY_PRINTED_FAILS));
         }
     }
 
     fn metrics_ui(&mut self, ui: &mut egui::Ui) {
         let m = self.current_metrics().clone();
-        let settle = m.settling_time_secs.map_or("—".to_string(), |t| format!("{t:.2} s"));
+        let settle = m
+            .settling_time_secs
+            .map_or("—".to_string(), |t| format!("{t:.2} s"));
+        let sci = |v: f64, unit: &str| {
+            if v.is_finite() {
+                format!("{v:.3e} {unit}")
+            } else {
+                format!("— (from {:.1} s)", m.window_secs[0])
+            }
+        };
         ui.horizontal_wrapped(|ui| {
             let item = |ui: &mut egui::Ui, name: &str, value: String, tip: &str| {
                 ui.label(RichText::new(name).weak()).on_hover_text(tip);
                 ui.label(RichText::new(value).monospace());
                 ui.separator();
             };
-            item(ui, "RMS", format!("{:.3e} m", m.rms_error_m), &format!("RMS distance to the path over {:.1}–{:.1} s", m.window_secs[0], m.window_secs[1]));
-            item(ui, "max", format!("{:.3e} m", m.max_error_m), "Largest distance to the path over the window");
-            item(ui, "settled", settle, "Time after which the error stays below the threshold");
-            item(ui, "peak τ", format!("{:.3} N·m", m.peak_torque_nm), "Largest applied torque");
-            item(ui, "saturated", format!("{:.1} %", 100.0 * m.saturation_share), "Share of steps with a torque at its limit");
-            item(ui, "∫τ²", format!("{:.3}", m.torque_energy), "∫(τx² + τy²) dt, N²m²s");
-            item(ui, "δ est. RMS", format!("{:.2e} rad", m.tilt_estimate_rms_rad), "RMS tilt estimation error over the window");
-            item(ui, "over top", m.over_top_count.to_string(), "Times a pendulum went over the top");
+            item(
+                ui,
+                "RMS",
+                sci(m.rms_error_m, "m"),
+                &format!(
+                    "RMS distance to the path over {:.1}–{:.1} s",
+                    m.window_secs[0], m.window_secs[1]
+                ),
+            );
+            item(
+                ui,
+                "max",
+                sci(m.max_error_m, "m"),
+                "Largest distance to the path over the window",
+            );
+            item(
+                ui,
+                "settled",
+                settle,
+                "Time after which the error stays below the threshold",
+            );
+            item(
+                ui,
+                "peak τ",
+                format!("{:.3} N·m", m.peak_torque_nm),
+                "Largest applied torque",
+            );
+            item(
+                ui,
+                "saturated",
+                format!("{:.1} %", 100.0 * m.saturation_share),
+                "Share of steps with a torque at its limit",
+            );
+            item(
+                ui,
+                "∫τ²",
+                format!("{:.3}", m.torque_energy),
+                "∫(τx² + τy²) dt, N²m²s",
+            );
+            item(
+                ui,
+                "δ est. RMS",
+                sci(m.tilt_estimate_rms_rad, "rad"),
+                "RMS tilt estimation error over the window",
+            );
+            item(
+                ui,
+                "over top",
+                m.over_top_count.to_string(),
+                "Times a pendulum went over the top",
+            );
         });
     }
 
     pub(super) fn help_ui(&mut self, ctx: &egui::Context) {
         let mut open = self.show_help;
-        egui::Window::new("Keyboard").open(&mut open).collapsible(false).show(ctx, |ui| {
-            egui::Grid::new("keys").show(ui, |ui| {
-                for (key, what) in [("Space", "play / pause"), (".", "step 1 ms"), (",", "step 100 ms"), ("R", "reset to t = 0"), ("L", "loop on / off"), ("+ / −", "speed × 2 / ÷ 2"), ("H, ?, F1", "this help")] {
-                    ui.label(RichText::new(key).monospace());
-                    ui.label(what);
-                    ui.end_row();
-                }
+        egui::Window::new("Keyboard")
+            .open(&mut open)
+            .collapsible(false)
+            .show(ctx, |ui| {
+                egui::Grid::new("keys").show(ui, |ui| {
+                    for (key, what) in [
+                        ("Space", "play / pause"),
+                        (".", "step 1 ms"),
+                        (",", "step 100 ms"),
+                        ("R", "reset to t = 0"),
+                        ("L", "loop on / off"),
+                        ("+ / −", "speed × 2 / ÷ 2"),
+                        ("H, ?, F1", "this help"),
+                    ] {
+                        ui.label(RichText::new(key).monospace());
+                        ui.label(what);
+                        ui.end_row();
+                    }
+                });
             });
-        });
         self.show_help = open;
     }
 
@@ -520,13 +1151,22 @@ impl SphereLabApp {
         };
         let mut open = true;
         let mut load = false;
-        egui::Window::new("Load scenario JSON").open(&mut open).show(ctx, |ui| {
-            ui.label("Paste a scenario (as saved, or from `sphere-lab preset NAME`):");
-            egui::ScrollArea::vertical().max_height(300.0).show(ui, |ui| {
-                ui.add(egui::TextEdit::multiline(&mut text).code_editor().desired_rows(12).desired_width(f32::INFINITY));
+        egui::Window::new("Load scenario JSON")
+            .open(&mut open)
+            .show(ctx, |ui| {
+                ui.label("Paste a scenario (as saved, or from `sphere-lab preset NAME`):");
+                egui::ScrollArea::vertical()
+                    .max_height(300.0)
+                    .show(ui, |ui| {
+                        ui.add(
+                            egui::TextEdit::multiline(&mut text)
+                                .code_editor()
+                                .desired_rows(12)
+                                .desired_width(f32::INFINITY),
+                        );
+                    });
+                load = ui.button("Load").clicked();
             });
-            load = ui.button("Load").clicked();
-        });
         if load {
             match Scenario::from_json(&text) {
                 Ok(scenario) => {

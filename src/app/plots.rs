@@ -20,7 +20,14 @@ const XY_POINTS: usize = 4000;
 /// One time series: name, colour, style, value per record.
 type Series = (&'static str, Color32, LineStyle, fn(&StepRecord) -> f64);
 
-fn time_plot(ui: &mut egui::Ui, id: &str, y_label: &str, records: &[StepRecord], series: &[Series], extra: impl FnOnce(&mut PlotUi<'_>)) {
+fn time_plot(
+    ui: &mut egui::Ui,
+    id: &str,
+    y_label: &str,
+    records: &[StepRecord],
+    series: &[Series],
+    extra: impl FnOnce(&mut PlotUi<'_>),
+) {
     Plot::new(id)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .link_axis(Id::unique("time-axis"), [true, false])
@@ -30,7 +37,11 @@ fn time_plot(ui: &mut egui::Ui, id: &str, y_label: &str, records: &[StepRecord],
         .y_axis_min_width(36.0)
         .show(ui, |plot_ui| {
             let n = records.len();
-            let dt = if n > 1 { records[1].t - records[0].t } else { 1e-3 };
+            let dt = if n > 1 {
+                records[1].t - records[0].t
+            } else {
+                1e-3
+            };
             let range = if plot_ui.auto_bounds().x {
                 0..n
             } else {
@@ -41,8 +52,17 @@ fn time_plot(ui: &mut egui::Ui, id: &str, y_label: &str, records: &[StepRecord],
             };
             let columns = plot_ui.response().rect.width().max(16.0) as usize;
             for &(name, color, style, value) in series {
-                let points = decimate::min_max(range.clone(), |i| records[i].t, |i| value(&records[i]), columns);
-                plot_ui.line(Line::new(name, PlotPoints::new(points)).color(color).style(style));
+                let points = decimate::min_max(
+                    range.clone(),
+                    |i| records[i].t,
+                    |i| value(&records[i]),
+                    columns,
+                );
+                plot_ui.line(
+                    Line::new(name, PlotPoints::new(points))
+                        .color(color)
+                        .style(style),
+                );
             }
             extra(plot_ui);
         });
@@ -50,19 +70,52 @@ fn time_plot(ui: &mut egui::Ui, id: &str, y_label: &str, records: &[StepRecord],
 
 fn xy_plot(ui: &mut egui::Ui, records: &[StepRecord]) {
     let idx: Vec<usize> = decimate::stride(0..records.len(), XY_POINTS).collect();
-    let collect = |f: fn(&StepRecord) -> [f64; 2]| -> Vec<[f64; 2]> { idx.iter().map(|&i| f(&records[i])).collect() };
+    let collect = |f: fn(&StepRecord) -> [f64; 2]| -> Vec<[f64; 2]> {
+        idx.iter().map(|&i| f(&records[i])).collect()
+    };
     Plot::new("xy")
         .data_aspect(1.0)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .x_axis_label("X [m]")
         .y_axis_label("Y [m]")
         .show(ui, |plot_ui| {
-            plot_ui.line(Line::new("path", PlotPoints::new(collect(|r| [r.path_pos.x, r.path_pos.y]))).color(GREY).style(LineStyle::dashed_loose()));
-            plot_ui.line(Line::new("reference", PlotPoints::new(collect(|r| [r.reference_pos.x, r.reference_pos.y]))).color(GREEN));
-            plot_ui.line(Line::new("robot", PlotPoints::new(collect(|r| [r.position.x, r.position.y]))).color(BLUE).width(2.0));
-            plot_ui.line(Line::new("estimate", PlotPoints::new(collect(|r| [r.position_hat.x, r.position_hat.y]))).color(ORANGE).style(LineStyle::dashed_dense()));
+            plot_ui.line(
+                Line::new(
+                    "path",
+                    PlotPoints::new(collect(|r| [r.path_pos.x, r.path_pos.y])),
+                )
+                .color(GREY)
+                .style(LineStyle::dashed_loose()),
+            );
+            plot_ui.line(
+                Line::new(
+                    "reference",
+                    PlotPoints::new(collect(|r| [r.reference_pos.x, r.reference_pos.y])),
+                )
+                .color(GREEN),
+            );
+            plot_ui.line(
+                Line::new(
+                    "robot",
+                    PlotPoints::new(collect(|r| [r.position.x, r.position.y])),
+                )
+                .color(BLUE)
+                .width(2.0),
+            );
+            plot_ui.line(
+                Line::new(
+                    "estimate",
+                    PlotPoints::new(collect(|r| [r.position_hat.x, r.position_hat.y])),
+                )
+                .color(ORANGE)
+                .style(LineStyle::dashed_dense()),
+            );
             if let Some(last) = records.last() {
-                plot_ui.points(egui_plot::Points::new("now", vec![[last.position.x, last.position.y]]).radius(4.0).color(BLUE));
+                plot_ui.points(
+                    egui_plot::Points::new("now", vec![[last.position.x, last.position.y]])
+                        .radius(4.0)
+                        .color(BLUE),
+                );
             }
         });
 }
@@ -83,36 +136,82 @@ pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, top_left: impl FnOnce(&mut 
     let cell = egui::vec2(half, row_height);
     ui.horizontal(|ui| {
         ui.allocate_ui(cell, |ui| {
-            time_plot(ui, "error", "path error [m]", records, &[
-                ("e_x = X − X_d", BLUE, LineStyle::Solid, |r| r.position.x - r.path_pos.x),
-                ("e_y = Y − Y_d", ORANGE, LineStyle::Solid, |r| r.position.y - r.path_pos.y),
-            ], |_| {});
+            time_plot(
+                ui,
+                "error",
+                "path error [m]",
+                records,
+                &[
+                    ("e_x = X − X_d", BLUE, LineStyle::Solid, |r| {
+                        r.position.x - r.path_pos.x
+                    }),
+                    ("e_y = Y − Y_d", ORANGE, LineStyle::Solid, |r| {
+                        r.position.y - r.path_pos.y
+                    }),
+                ],
+                |_| {},
+            );
         });
         ui.allocate_ui(cell, |ui| {
-            time_plot(ui, "torque", "torque [N·m]", records, &[
-                ("τ_x", BLUE, LineStyle::Solid, |r| r.torque.x),
-                ("τ_y", ORANGE, LineStyle::Solid, |r| r.torque.y),
-            ], |plot_ui| {
-                plot_ui.hline(HLine::new("+limit", limit).color(RED).style(LineStyle::dashed_loose()));
-                plot_ui.hline(HLine::new("−limit", -limit).color(RED).style(LineStyle::dashed_loose()));
-            });
+            time_plot(
+                ui,
+                "torque",
+                "torque [N·m]",
+                records,
+                &[
+                    ("τ_x", BLUE, LineStyle::Solid, |r| r.torque.x),
+                    ("τ_y", ORANGE, LineStyle::Solid, |r| r.torque.y),
+                ],
+                |plot_ui| {
+                    plot_ui.hline(
+                        HLine::new("+limit", limit)
+                            .color(RED)
+                            .style(LineStyle::dashed_loose()),
+                    );
+                    plot_ui.hline(
+                        HLine::new("−limit", -limit)
+                            .color(RED)
+                            .style(LineStyle::dashed_loose()),
+                    );
+                },
+            );
         });
     });
     ui.horizontal(|ui| {
         ui.allocate_ui(cell, |ui| {
-            time_plot(ui, "tilt", "tilt [rad]", records, &[
-                ("δ_x", BLUE, LineStyle::Solid, |r| r.tilt().x),
-                ("δ_x estimate", BLUE, LineStyle::dashed_dense(), |r| r.tilt_hat().x),
-                ("δ_y", ORANGE, LineStyle::Solid, |r| r.tilt().y),
-                ("δ_y estimate", ORANGE, LineStyle::dashed_dense(), |r| r.tilt_hat().y),
-            ], |_| {});
+            time_plot(
+                ui,
+                "tilt",
+                "tilt [rad]",
+                records,
+                &[
+                    ("δ_x", BLUE, LineStyle::Solid, |r| r.tilt().x),
+                    ("δ_x estimate", BLUE, LineStyle::dashed_dense(), |r| {
+                        r.tilt_hat().x
+                    }),
+                    ("δ_y", ORANGE, LineStyle::Solid, |r| r.tilt().y),
+                    ("δ_y estimate", ORANGE, LineStyle::dashed_dense(), |r| {
+                        r.tilt_hat().y
+                    }),
+                ],
+                |_| {},
+            );
         });
         ui.allocate_ui(cell, |ui| {
-            time_plot(ui, "surface", "S [m/s], V₂", records, &[
-                ("S_x", BLUE, LineStyle::Solid, |r| r.surface.x),
-                ("S_y", ORANGE, LineStyle::Solid, |r| r.surface.y),
-                ("V₂ = ½ SᵀζS", GREEN, LineStyle::dashed_dense(), |r| r.lyapunov),
-            ], |_| {});
+            time_plot(
+                ui,
+                "surface",
+                "S [m/s], V₂",
+                records,
+                &[
+                    ("S_x", BLUE, LineStyle::Solid, |r| r.surface.x),
+                    ("S_y", ORANGE, LineStyle::Solid, |r| r.surface.y),
+                    ("V₂ = ½ SᵀζS", GREEN, LineStyle::dashed_dense(), |r| {
+                        r.lyapunov
+                    }),
+                ],
+                |_| {},
+            );
         });
     });
 }

@@ -10,7 +10,12 @@ pub fn view3d_ui(ui: &mut egui::Ui, sim: &Simulation) {
     let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
     let painter = ui.painter_at(rect);
     let visuals = ui.visuals();
-    painter.rect_stroke(rect, 4.0, visuals.widgets.noninteractive.bg_stroke, StrokeKind::Inside);
+    painter.rect_stroke(
+        rect,
+        4.0,
+        visuals.widgets.noninteractive.bg_stroke,
+        StrokeKind::Inside,
+    );
     painter.text(
         rect.left_top() + Vec2::new(8.0, 6.0),
         egui::Align2::LEFT_TOP,
@@ -30,13 +35,32 @@ pub fn view3d_ui(ui: &mut egui::Ui, sim: &Simulation) {
     };
     let radius = (sim.scenario().plant.shell_radius_m as f32 * scale).max(2.0);
     let desired = to_screen(record.reference_pos);
-    painter.line_segment([centre, desired], Stroke::new(1.0, Color32::from_rgb(220, 80, 80)));
-    painter.circle_stroke(desired, 4.0, Stroke::new(1.5, Color32::from_rgb(220, 80, 80)));
-    painter.circle(centre, radius, Color32::from_rgba_unmultiplied(90, 140, 220, 60), Stroke::new(1.5, Color32::from_rgb(90, 140, 220)));
+    painter.line_segment(
+        [centre, desired],
+        Stroke::new(1.0, Color32::from_rgb(220, 80, 80)),
+    );
+    painter.circle_stroke(
+        desired,
+        4.0,
+        Stroke::new(1.5, Color32::from_rgb(220, 80, 80)),
+    );
+    painter.circle(
+        centre,
+        radius,
+        Color32::from_rgba_unmultiplied(90, 140, 220, 60),
+        Stroke::new(1.5, Color32::from_rgb(90, 140, 220)),
+    );
     let tilt = record.tilt();
     let h = sim.scenario().plant.pendulum_length_m as f32 * scale;
     // NOTES §7: the bob sits at (h sin δx, −h sin δy) from the shell centre.
     let bob = centre + Vec2::new(h * tilt.x.sin() as f32, h * tilt.y.sin() as f32);
-    painter.line_segment([centre, bob], Stroke::new(2.0, Color32::from_rgb(240, 170, 60)));
-    painter.circle_filled(bob, (radius * 0.25).max(2.0), Color32::from_rgb(240, 170, 60));
+    painter.line_segment(
+        [centre, bob],
+        Stroke::new(2.0, Color32::from_rgb(240, 170, 60)),
+    );
+    painter.circle_filled(
+        bob,
+        (radius * 0.25).max(2.0),
+        Color32::from_rgb(240, 170, 60),
+    );
 }

@@ -20,7 +20,8 @@ impl Platform for Browser {
         let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes));
         let options = web_sys::BlobPropertyBag::new();
         options.set_type(mime);
-        let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options).map_err(fail)?;
+        let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options)
+            .map_err(fail)?;
         let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(fail)?;
         let anchor: web_sys::HtmlAnchorElement = doc
             .create_element("a")
@@ -74,8 +75,13 @@ pub fn start() {
             show_page_error("Sphere Lab cannot start: the page has no canvas.");
             return;
         };
-        let hash = web_sys::window().and_then(|w| w.location().hash().ok()).unwrap_or_default();
-        let options = AppOptions { link: (!hash.is_empty()).then_some(hash), ..AppOptions::default() };
+        let hash = web_sys::window()
+            .and_then(|w| w.location().hash().ok())
+            .unwrap_or_default();
+        let options = AppOptions {
+            link: (!hash.is_empty()).then_some(hash),
+            ..AppOptions::default()
+        };
         let result = eframe::WebRunner::new()
             .start(
                 canvas,

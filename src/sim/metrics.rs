@@ -9,7 +9,8 @@ use super::simulation::Simulation;
 pub struct Metrics {
     /// Simulated time covered, s.
     pub simulated_secs: f64,
-    /// The window actually used for the windowed figures, s (clipped to the run).
+    /// The window actually used for the windowed figures, s (its end clipped to the run).
+    /// The windowed figures are NaN (`null` in JSON) until the run reaches the window.
     pub window_secs: [f64; 2],
     /// RMS distance to the path over the window, m.
     pub rms_error_m: f64,
@@ -42,10 +43,7 @@ impl Metrics {
         let config = sim.scenario().metrics;
         let dt = sim.scenario().dt_secs;
         let end = records.last().map_or(0.0, |r| r.t);
-        let window = [
-            config.window_start_secs.min(end),
-            config.window_end_secs.min(end),
-        ];
+        let window = [config.window_start_secs, config.window_end_secs.min(end)];
         let in_window = |r: &&StepRecord| r.t >= window[0] - 1e-9 && r.t <= window[1] + 1e-9;
         let (mut sum_sq, mut max_err, mut tilt_sq, mut n) = (0.0, 0.0_f64, 0.0, 0usize);
         for r in records.iter().filter(in_window) {
@@ -75,7 +73,7 @@ impl Metrics {
             simulated_secs: end,
             window_secs: window,
             rms_error_m: rms(sum_sq),
-            max_error_m: max_err,
+            max_error_m: if n > 0 { max_err } else { f64::NAN },
             settling_time_secs,
             peak_torque_nm: applied.iter().map(|r| r.torque.amax()).fold(0.0, f64::max),
             saturation_share: applied

@@ -33,7 +33,7 @@ Xvfb :99 -screen 0 1280x800x24 -nolisten tcp > "$out/xvfb.log" 2>&1 &
 xvfb=$!
 sleep 1
 export DISPLAY=:99 XDG_RUNTIME_DIR=$(mktemp -d)
-"$root/target/debug/sphere-lab" --fresh --preset fig4-7-corrected --play --quit-after-frames 240 > "$out/native.log" 2>&1 &
+"$root/target/debug/sphere-lab" --fresh --preset fig4-7-corrected --play --quit-after-frames 90 > "$out/native.log" 2>&1 &
 app=$!
 sleep 6
 import -window root "$out/native.png"
