@@ -40,7 +40,7 @@ impl Clock {
 
     /// How many steps of `dt_secs` to take for a frame that lasted `frame_secs`.
     pub fn steps_for_frame(&mut self, frame_secs: f64, dt_secs: f64) -> u64 {
-        if !self.playing || !(frame_secs.is_finite() && dt_secs > 0.0) {
+        if !(self.playing && frame_secs.is_finite() && dt_secs > 0.0) {
             self.backlog_secs = 0.0;
             return 0;
         }

@@ -94,7 +94,7 @@ pub struct SavedState {
 }
 
 impl SavedState {
-    pub fn to_string(&self) -> String {
+    pub fn to_json(&self) -> String {
         serde_json::to_string(self).unwrap_or_default()
     }
 
@@ -173,7 +173,7 @@ mod tests {
             preset: Some("on-reference".into()),
             speed: 2.0,
         };
-        let (back, name, speed) = SavedState::parse(&saved.to_string()).unwrap();
+        let (back, name, speed) = SavedState::parse(&saved.to_json()).unwrap();
         assert_eq!(
             (back, name.as_deref(), speed),
             (s, Some("on-reference"), 2.0)
@@ -188,7 +188,7 @@ mod tests {
             ..saved.clone()
         };
         assert!(
-            SavedState::parse(&old.to_string())
+            SavedState::parse(&old.to_json())
                 .unwrap_err()
                 .contains("version")
         );
@@ -197,7 +197,7 @@ mod tests {
             ..saved
         };
         assert!(
-            SavedState::parse(&bad.to_string())
+            SavedState::parse(&bad.to_json())
                 .unwrap_err()
                 .contains("dt_secs")
         );

@@ -102,18 +102,17 @@ impl SphereLabApp {
                 }),
             }
         }
-        if start.is_none() && !options.fresh {
-            if let Some(text) = cc.storage.and_then(|s| s.get_string(STORAGE_KEY)) {
-                match SavedState::parse(&text) {
-                    Ok((scenario, name, saved_speed)) => {
-                        speed = saved_speed;
-                        start = Some((scenario, name));
-                    }
-                    Err(e) => notices.push(Notice {
-                        level: Level::Warning,
-                        text: format!("Saved state discarded: {e}. Defaults loaded."),
-                    }),
+        let saved = cc.storage.and_then(|s| s.get_string(STORAGE_KEY));
+        if let Some(text) = saved.filter(|_| start.is_none() && !options.fresh) {
+            match SavedState::parse(&text) {
+                Ok((scenario, name, saved_speed)) => {
+                    speed = saved_speed;
+                    start = Some((scenario, name));
                 }
+                Err(e) => notices.push(Notice {
+                    level: Level::Warning,
+                    text: format!("Saved state discarded: {e}. Defaults loaded."),
+                }),
             }
         }
         let (scenario, preset_name) =
@@ -364,10 +363,12 @@ impl SphereLabApp {
 
     fn finish_frame(&mut self, ctx: &egui::Context) {
         self.frames += 1;
-        if let Some(start) = self.frame_start.take() {
-            if self.options.frame_timing {
-                self.frame_cpu_ms.push(start.elapsed().as_secs_f64() * 1e3);
-            }
+        if let Some(start) = self
+            .frame_start
+            .take()
+            .filter(|_| self.options.frame_timing)
+        {
+            self.frame_cpu_ms.push(start.elapsed().as_secs_f64() * 1e3);
         }
         self.publish_markers();
         if self
@@ -482,6 +483,6 @@ impl eframe::App for SphereLabApp {
             preset: self.preset.clone(),
             speed: self.clock.speed,
         };
-        storage.set_string(STORAGE_KEY, state.to_string());
+        storage.set_string(STORAGE_KEY, state.to_json());
     }
 }

@@ -92,13 +92,14 @@ impl SphereLabApp {
     }
 
     fn error_below(&self, ui: &mut egui::Ui, path: &str) {
-        if let Some((field, message)) = &self.field_error {
-            if field == path
-                || field.starts_with(&format!("{path}["))
-                || path.starts_with(&format!("{field}["))
-            {
-                ui.colored_label(ui.visuals().error_fg_color, format!("rejected: {message}"));
-            }
+        let Some((field, message)) = &self.field_error else {
+            return;
+        };
+        let related = field == path
+            || field.starts_with(&format!("{path}["))
+            || path.starts_with(&format!("{field}["));
+        if related {
+            ui.colored_label(ui.visuals().error_fg_color, format!("rejected: {message}"));
         }
     }
 
@@ -120,7 +121,8 @@ impl SphereLabApp {
         ui.heading("Sphere Lab");
         self.presets_ui(ui);
         self.simulation_ui(ui);
-        let sections: [(&str, bool, fn(&mut Self, &mut egui::Ui)); 7] = [
+        type Section = fn(&mut SphereLabApp, &mut egui::Ui);
+        let sections: [(&str, bool, Section); 7] = [
             ("Reference", false, Self::reference_ui),
             ("Initial conditions", false, Self::initial_ui),
             ("Robot", false, Self::robot_ui),

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Measures the native app's CPU time per frame (logic + UI + plots + simulation, not the GPU)
+# at 1280×800 under Xvfb, with a full 20 s history in every plot, at 1× and 10× speed.
+# Usage: scripts/frame-timing.sh   (builds the release binary first)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release
+bin=target/release/sphere-lab
+# The corrected figs. 4–7 preset, lengthened to 60 s so that it keeps running after 20 s.
+fragment=$("$bin" preset fig4-7-corrected | /usr/bin/python3 -c '
+import base64, json, sys
+s = json.load(sys.stdin); s["duration_secs"] = 60.0
+print("scenario=" + base64.urlsafe_b64encode(json.dumps(s).encode()).decode().rstrip("="))')
+Xvfb :98 -screen 0 1280x800x24 -nolisten tcp > /dev/null 2>&1 &
+xvfb=$!
+trap 'kill $xvfb 2>/dev/null || true' EXIT
+sleep 1
+for speed in 1 10; do
+  DISPLAY=:98 XDG_RUNTIME_DIR=$(mktemp -d) "$bin" --fresh --link "$fragment" --play --warm-start 20 \
+    --speed "$speed" --quit-after-frames 300 --frame-timing
+done
