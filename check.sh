@@ -3,6 +3,8 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 source ./tools.sh
+# wgpu's Vulkan loader (lavapipe in the UI tests) wants one.
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 
 step() { printf '\n==> %s\n' "$*"; }
 
@@ -13,7 +15,7 @@ install_system_packages
 step "format"
 cargo fmt --check
 
-step "clippy"
+step "clippy (also compiles the benchmarks)"
 cargo clippy --all-targets -- -D warnings
 cargo clippy --all-targets --no-default-features -- -D warnings
 cargo clippy --target wasm32-unknown-unknown --bins --lib -- -D warnings
@@ -23,9 +25,6 @@ cargo test --no-default-features
 
 step "tests (everything, UI tests on lavapipe)"
 cargo test
-
-step "benchmarks build"
-cargo bench --no-default-features --no-run
 
 step "web build"
 trunk build --release

@@ -191,3 +191,29 @@ fn default_layout_snapshot() {
     h.run_steps(4);
     h.snapshot("default_layout");
 }
+
+#[test]
+fn small_window_still_works() {
+    let mut h = Harness::builder()
+        .with_size([800.0, 600.0])
+        .build_eframe(|cc| {
+            SphereLabApp::new(
+                cc,
+                Box::new(Desktop),
+                AppOptions {
+                    fresh: true,
+                    ..AppOptions::default()
+                },
+            )
+        });
+    h.run_steps(2);
+    h.get_by_label("Play").click();
+    h.run_steps(20);
+    assert!(time(&h) > 0.0);
+    h.key_press(egui::Key::H);
+    h.run_steps(2);
+    assert!(
+        h.query_by_label("play / pause").is_some(),
+        "help lists the keys"
+    );
+}
