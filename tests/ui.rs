@@ -21,6 +21,14 @@ fn harness(options: AppOptions) -> Harness<'static, SphereLabApp> {
         .build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop), options))
 }
 
+/// The app opened with a share-link fragment.
+fn linked(fragment: &str) -> Harness<'static, SphereLabApp> {
+    harness(AppOptions {
+        link: Some(fragment.into()),
+        ..AppOptions::default()
+    })
+}
+
 fn time(h: &Harness<'_, SphereLabApp>) -> f64 {
     h.state().simulation().time()
 }
@@ -76,10 +84,7 @@ fn type_into(h: &mut Harness<'_, SphereLabApp>, label: &str, text: &str) {
 
 #[test]
 fn a_gain_typed_in_the_panel_is_used_from_then_on() {
-    let mut h = harness(AppOptions {
-        link: Some("preset=fig4-7-corrected".into()),
-        ..AppOptions::default()
-    });
+    let mut h = linked("preset=fig4-7-corrected");
     h.run_steps(2);
     h.get_by_label("+100 ms").click();
     h.run_steps(1);
@@ -130,10 +135,7 @@ fn an_invalid_value_is_rejected_with_the_cores_message() {
 
 #[test]
 fn a_diverging_run_is_reported_and_the_app_stays_usable() {
-    let mut h = harness(AppOptions {
-        link: Some("preset=fig4-7-printed&play=1".into()),
-        ..AppOptions::default()
-    });
+    let mut h = linked("preset=fig4-7-printed&play=1");
     // 10 N·m spins the pendulum up until the run stops (about 2 s of simulated time).
     for _ in 0..400 {
         h.run_steps(10);
@@ -158,10 +160,7 @@ fn a_diverging_run_is_reported_and_the_app_stays_usable() {
 
 #[test]
 fn bad_links_load_defaults_with_a_notice() {
-    let mut h = harness(AppOptions {
-        link: Some("scenario=%%%".into()),
-        ..AppOptions::default()
-    });
+    let mut h = linked("scenario=%%%");
     h.run_steps(2);
     let app = h.state();
     assert!(
