@@ -6,10 +6,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release
 bin=target/release/sphere-lab
-# The corrected figs. 4–7 preset, lengthened to 60 s so that it keeps running after 20 s.
+# The corrected figs. 4–7 preset, lengthened to 120 s so that it keeps running after 20 s.
 fragment=$("$bin" preset fig4-7-corrected | /usr/bin/python3 -c '
 import base64, json, sys
-s = json.load(sys.stdin); s["duration_secs"] = 60.0
+s = json.load(sys.stdin); s["duration_secs"] = 120.0
 print("scenario=" + base64.urlsafe_b64encode(json.dumps(s).encode()).decode().rstrip("="))')
 Xvfb :98 -screen 0 1280x800x24 -nolisten tcp > /dev/null 2>&1 &
 xvfb=$!

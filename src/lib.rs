@@ -17,7 +17,10 @@
 //! - [`sim`]: the core (model, references, noise, observers, controllers, scenarios, presets,
 //!   metrics, export). It never touches the screen and builds without the `app` feature.
 //! - [`app`] (feature `app`): the eframe application, natively and in the browser.
+//! - [`render`] (feature `app`): the 3D view; so far its geometry (rolling shell, pendulum).
 
 #[cfg(feature = "app")]
 pub mod app;
+#[cfg(feature = "app")]
+pub mod render;
 pub mod sim;

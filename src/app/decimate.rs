@@ -19,13 +19,14 @@ pub fn min_max(
         let start = range.start + c * n / columns;
         let end = range.start + (c + 1) * n / columns;
         let (mut lo, mut hi) = (start, start);
-        for i in start..end {
+        let (mut y_lo, mut y_hi) = (y_of(start), y_of(start));
+        for i in start + 1..end {
             let y = y_of(i);
-            if y < y_of(lo) {
-                lo = i;
+            if y < y_lo {
+                (lo, y_lo) = (i, y);
             }
-            if y > y_of(hi) {
-                hi = i;
+            if y > y_hi {
+                (hi, y_hi) = (i, y);
             }
         }
         let (first, second) = if lo <= hi { (lo, hi) } else { (hi, lo) };

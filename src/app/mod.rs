@@ -56,7 +56,7 @@ pub struct Notice {
 pub struct SphereLabApp {
     platform: Box<dyn Platform>,
     sim: Simulation,
-    pub(crate) clock: Clock,
+    clock: Clock,
     /// The scenario as edited in the panel; always valid (rejected edits never land here).
     draft: Scenario,
     preset: Option<String>,
@@ -65,6 +65,7 @@ pub struct SphereLabApp {
     notices: Vec<Notice>,
     metrics: Metrics,
     metrics_len: usize,
+    metrics_at: Option<Instant>,
     looping: bool,
     show_help: bool,
     json_text: Option<String>,
@@ -72,6 +73,9 @@ pub struct SphereLabApp {
     options: AppOptions,
     frame_start: Option<Instant>,
     frame_cpu_ms: Vec<f64>,
+    plot_data: plots::PlotData,
+    /// Counts restarts, so the plot columns know when to start over.
+    run: u64,
 }
 
 impl SphereLabApp {
@@ -132,6 +136,7 @@ impl SphereLabApp {
             draft: sim.scenario().clone(),
             metrics: sim.metrics(),
             metrics_len: 0,
+            metrics_at: None,
             sim,
             clock: Clock::new(play, speed),
             preset: preset_name,
@@ -144,6 +149,8 @@ impl SphereLabApp {
             options,
             frame_start: None,
             frame_cpu_ms: Vec::new(),
+            plot_data: plots::PlotData::default(),
+            run: 0,
         };
         app.warm_start();
         app
@@ -227,6 +234,7 @@ impl SphereLabApp {
                 self.sim = sim;
                 self.field_error = None;
                 self.metrics_len = 0;
+                self.run += 1;
             }
             Err(e) => self.notify(Level::Error, format!("Not applied: {e}")),
         }
@@ -304,10 +312,17 @@ impl SphereLabApp {
         self.advance(steps);
     }
 
+    /// The metrics of the run, recomputed (an O(history) pass) when the run changed, at most
+    /// five times a second while playing.
     fn current_metrics(&mut self) -> &Metrics {
-        if self.metrics_len != self.sim.records().len() {
+        let changed = self.metrics_len != self.sim.records().len();
+        let stale = self
+            .metrics_at
+            .is_none_or(|at| at.elapsed().as_secs_f64() > 0.2);
+        if changed && (stale || !self.clock.playing) {
             self.metrics = self.sim.metrics();
             self.metrics_len = self.sim.records().len();
+            self.metrics_at = Some(Instant::now());
         }
         &self.metrics
     }
@@ -381,8 +396,13 @@ impl SphereLabApp {
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
-        // Keep drawing while playing, and for a frame budget even when paused.
-        if self.clock.playing || self.options.quit_after_frames.is_some() {
+        // Keep drawing while playing, and until a frame budget is used up even when paused.
+        if self.clock.playing
+            || self
+                .options
+                .quit_after_frames
+                .is_some_and(|n| self.frames < n)
+        {
             ctx.request_repaint();
         }
     }
@@ -466,9 +486,10 @@ impl eframe::App for SphereLabApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.panel_ui(ui));
             });
+        self.plot_data.sync(self.sim.records(), self.run);
         egui::CentralPanel::default().show(ui, |ui| {
             let sim = &self.sim;
-            plots::plots_ui(ui, sim, |ui| view3d::view3d_ui(ui, sim));
+            plots::plots_ui(ui, sim, &self.plot_data, |ui| view3d::view3d_ui(ui, sim));
         });
         self.help_ui(ui.ctx());
         self.json_ui(ui.ctx());

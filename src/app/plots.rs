@@ -1,8 +1,12 @@
 //! Live plots of the run: XY path, tracking error, torques, true vs estimated tilts, sliding
 //! surfaces. Time axes are linked; everything is drawn decimated to the plot's width.
+//!
+//! The plotted quantities are kept as contiguous columns that grow with the run
+//! ([`PlotData`]), so a frame scans a few arrays of numbers instead of the whole history of
+//! records.
 
 use egui::{Color32, Id};
-use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, PlotUi};
+use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, PlotUi, Points};
 
 use super::decimate;
 use crate::sim::Simulation;
@@ -14,20 +18,102 @@ const GREEN: Color32 = Color32::from_rgb(60, 180, 90);
 const RED: Color32 = Color32::from_rgb(220, 70, 70);
 const GREY: Color32 = Color32::from_rgb(150, 150, 150);
 
-/// Most points of the XY path.
-const XY_POINTS: usize = 4000;
+/// Most points of each XY line.
+const XY_POINTS: usize = 2000;
 
-/// One time series: name, colour, style, value per record.
-type Series = (&'static str, Color32, LineStyle, fn(&StepRecord) -> f64);
+/// The columns kept per step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(usize)]
+enum Col {
+    PathX,
+    PathY,
+    RefX,
+    RefY,
+    PosX,
+    PosY,
+    HatX,
+    HatY,
+    ErrX,
+    ErrY,
+    TauX,
+    TauY,
+    TiltX,
+    TiltHatX,
+    TiltY,
+    TiltHatY,
+    SurfX,
+    SurfY,
+    Lyapunov,
+}
+
+const COLUMNS: usize = Col::Lyapunov as usize + 1;
+
+fn columns_of(r: &StepRecord) -> [f64; COLUMNS] {
+    let (tilt, tilt_hat) = (r.tilt(), r.tilt_hat());
+    [
+        r.path_pos.x,
+        r.path_pos.y,
+        r.reference_pos.x,
+        r.reference_pos.y,
+        r.position.x,
+        r.position.y,
+        r.position_hat.x,
+        r.position_hat.y,
+        r.position.x - r.path_pos.x,
+        r.position.y - r.path_pos.y,
+        r.torque.x,
+        r.torque.y,
+        tilt.x,
+        tilt_hat.x,
+        tilt.y,
+        tilt_hat.y,
+        r.surface.x,
+        r.surface.y,
+        r.lyapunov,
+    ]
+}
+
+/// The plotted columns of one run, extended incrementally.
+#[derive(Default)]
+pub struct PlotData {
+    run: u64,
+    t: Vec<f64>,
+    cols: Vec<Vec<f64>>,
+}
+
+impl PlotData {
+    /// Brings the columns up to date with `records` of run number `run`.
+    pub fn sync(&mut self, records: &[StepRecord], run: u64) {
+        if run != self.run || records.len() < self.t.len() || self.cols.len() != COLUMNS {
+            self.run = run;
+            self.t.clear();
+            self.cols = vec![Vec::with_capacity(records.len()); COLUMNS];
+        }
+        for r in &records[self.t.len()..] {
+            self.t.push(r.t);
+            for (col, v) in self.cols.iter_mut().zip(columns_of(r)) {
+                col.push(v);
+            }
+        }
+    }
+
+    fn col(&self, c: Col) -> &[f64] {
+        &self.cols[c as usize]
+    }
+}
+
+/// One time series: name, colour, style, column.
+type Series = (&'static str, Color32, LineStyle, Col);
 
 fn time_plot(
     ui: &mut egui::Ui,
     id: &str,
     y_label: &str,
-    records: &[StepRecord],
+    data: &PlotData,
     series: &[Series],
     extra: impl FnOnce(&mut PlotUi<'_>),
 ) {
+    let t = &data.t;
     Plot::new(id)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .link_axis(Id::unique("time-axis"), [true, false])
@@ -36,28 +122,21 @@ fn time_plot(
         .y_axis_label(y_label)
         .y_axis_min_width(36.0)
         .show(ui, |plot_ui| {
-            let n = records.len();
-            let dt = if n > 1 {
-                records[1].t - records[0].t
-            } else {
-                1e-3
-            };
-            let range = if plot_ui.auto_bounds().x {
+            let n = t.len();
+            let range = if plot_ui.auto_bounds().x || n < 2 {
                 0..n
             } else {
+                // Zoomed in: decimate only what is visible.
+                let dt = t[1] - t[0];
                 let b = plot_ui.plot_bounds();
                 let lo = ((b.min()[0] / dt).floor().max(0.0) as usize).min(n);
                 let hi = ((b.max()[0] / dt).ceil().max(0.0) as usize + 2).min(n);
                 lo..hi.max(lo)
             };
-            let columns = plot_ui.response().rect.width().max(16.0) as usize;
-            for &(name, color, style, value) in series {
-                let points = decimate::min_max(
-                    range.clone(),
-                    |i| records[i].t,
-                    |i| value(&records[i]),
-                    columns,
-                );
+            let width = plot_ui.response().rect.width().max(16.0) as usize;
+            for &(name, color, style, c) in series {
+                let ys = data.col(c);
+                let points = decimate::min_max(range.clone(), |i| t[i], |i| ys[i], width);
                 plot_ui.line(
                     Line::new(name, PlotPoints::new(points))
                         .color(color)
@@ -68,10 +147,11 @@ fn time_plot(
         });
 }
 
-fn xy_plot(ui: &mut egui::Ui, records: &[StepRecord]) {
-    let idx: Vec<usize> = decimate::stride(0..records.len(), XY_POINTS).collect();
-    let collect = |f: fn(&StepRecord) -> [f64; 2]| -> Vec<[f64; 2]> {
-        idx.iter().map(|&i| f(&records[i])).collect()
+fn xy_plot(ui: &mut egui::Ui, data: &PlotData) {
+    let idx: Vec<usize> = decimate::stride(0..data.t.len(), XY_POINTS).collect();
+    let pairs = |x: Col, y: Col| -> Vec<[f64; 2]> {
+        let (xs, ys) = (data.col(x), data.col(y));
+        idx.iter().map(|&i| [xs[i], ys[i]]).collect()
     };
     Plot::new("xy")
         .data_aspect(1.0)
@@ -80,138 +160,93 @@ fn xy_plot(ui: &mut egui::Ui, records: &[StepRecord]) {
         .y_axis_label("Y [m]")
         .show(ui, |plot_ui| {
             plot_ui.line(
-                Line::new(
-                    "path",
-                    PlotPoints::new(collect(|r| [r.path_pos.x, r.path_pos.y])),
-                )
-                .color(GREY)
-                .style(LineStyle::dashed_loose()),
+                Line::new("path", PlotPoints::new(pairs(Col::PathX, Col::PathY)))
+                    .color(GREY)
+                    .style(LineStyle::dashed_loose()),
             );
             plot_ui.line(
-                Line::new(
-                    "reference",
-                    PlotPoints::new(collect(|r| [r.reference_pos.x, r.reference_pos.y])),
-                )
-                .color(GREEN),
+                Line::new("reference", PlotPoints::new(pairs(Col::RefX, Col::RefY))).color(GREEN),
             );
             plot_ui.line(
-                Line::new(
-                    "robot",
-                    PlotPoints::new(collect(|r| [r.position.x, r.position.y])),
-                )
-                .color(BLUE)
-                .width(2.0),
+                Line::new("robot", PlotPoints::new(pairs(Col::PosX, Col::PosY)))
+                    .color(BLUE)
+                    .width(2.0),
             );
             plot_ui.line(
-                Line::new(
-                    "estimate",
-                    PlotPoints::new(collect(|r| [r.position_hat.x, r.position_hat.y])),
-                )
-                .color(ORANGE)
-                .style(LineStyle::dashed_dense()),
+                Line::new("estimate", PlotPoints::new(pairs(Col::HatX, Col::HatY)))
+                    .color(ORANGE)
+                    .style(LineStyle::dashed_dense()),
             );
-            if let Some(last) = records.last() {
-                plot_ui.points(
-                    egui_plot::Points::new("now", vec![[last.position.x, last.position.y]])
-                        .radius(4.0)
-                        .color(BLUE),
-                );
+            if let Some(&last) = idx.last() {
+                let now = [data.col(Col::PosX)[last], data.col(Col::PosY)[last]];
+                plot_ui.points(Points::new("now", vec![now]).radius(4.0).color(BLUE));
             }
         });
 }
 
 /// The plot area: XY path beside the 3D view on top, four time plots below.
-pub fn plots_ui(ui: &mut egui::Ui, sim: &Simulation, top_left: impl FnOnce(&mut egui::Ui)) {
-    let records = sim.records();
+pub fn plots_ui(
+    ui: &mut egui::Ui,
+    sim: &Simulation,
+    data: &PlotData,
+    top_left: impl FnOnce(&mut egui::Ui),
+) {
     let limit = sim.scenario().controller.torque_limit_nm;
     let full = ui.available_size();
     let top_height = (full.y * 0.42).max(120.0);
     let row_height = ((full.y - top_height) / 2.0 - 8.0).max(80.0);
-    ui.horizontal(|ui| {
-        let half = (full.x / 2.0 - 6.0).max(80.0);
-        ui.allocate_ui(egui::vec2(half, top_height), top_left);
-        ui.allocate_ui(egui::vec2(half, top_height), |ui| xy_plot(ui, records));
-    });
     let half = (full.x / 2.0 - 6.0).max(80.0);
+    ui.horizontal(|ui| {
+        ui.allocate_ui(egui::vec2(half, top_height), top_left);
+        ui.allocate_ui(egui::vec2(half, top_height), |ui| xy_plot(ui, data));
+    });
     let cell = egui::vec2(half, row_height);
+    let solid = LineStyle::Solid;
+    let dashed = LineStyle::dashed_dense();
     ui.horizontal(|ui| {
         ui.allocate_ui(cell, |ui| {
-            time_plot(
-                ui,
-                "error",
-                "path error [m]",
-                records,
-                &[
-                    ("e_x = X − X_d", BLUE, LineStyle::Solid, |r| {
-                        r.position.x - r.path_pos.x
-                    }),
-                    ("e_y = Y − Y_d", ORANGE, LineStyle::Solid, |r| {
-                        r.position.y - r.path_pos.y
-                    }),
-                ],
-                |_| {},
-            );
+            let series = [
+                ("e_x = X − X_d", BLUE, solid, Col::ErrX),
+                ("e_y = Y − Y_d", ORANGE, solid, Col::ErrY),
+            ];
+            time_plot(ui, "error", "path error [m]", data, &series, |_| {});
         });
         ui.allocate_ui(cell, |ui| {
-            time_plot(
-                ui,
-                "torque",
-                "torque [N·m]",
-                records,
-                &[
-                    ("τ_x", BLUE, LineStyle::Solid, |r| r.torque.x),
-                    ("τ_y", ORANGE, LineStyle::Solid, |r| r.torque.y),
-                ],
-                |plot_ui| {
-                    plot_ui.hline(
-                        HLine::new("+limit", limit)
-                            .color(RED)
-                            .style(LineStyle::dashed_loose()),
-                    );
-                    plot_ui.hline(
-                        HLine::new("−limit", -limit)
-                            .color(RED)
-                            .style(LineStyle::dashed_loose()),
-                    );
-                },
-            );
+            let series = [
+                ("τ_x", BLUE, solid, Col::TauX),
+                ("τ_y", ORANGE, solid, Col::TauY),
+            ];
+            time_plot(ui, "torque", "torque [N·m]", data, &series, |plot_ui| {
+                plot_ui.hline(
+                    HLine::new("+limit", limit)
+                        .color(RED)
+                        .style(LineStyle::dashed_loose()),
+                );
+                plot_ui.hline(
+                    HLine::new("−limit", -limit)
+                        .color(RED)
+                        .style(LineStyle::dashed_loose()),
+                );
+            });
         });
     });
     ui.horizontal(|ui| {
         ui.allocate_ui(cell, |ui| {
-            time_plot(
-                ui,
-                "tilt",
-                "tilt [rad]",
-                records,
-                &[
-                    ("δ_x", BLUE, LineStyle::Solid, |r| r.tilt().x),
-                    ("δ_x estimate", BLUE, LineStyle::dashed_dense(), |r| {
-                        r.tilt_hat().x
-                    }),
-                    ("δ_y", ORANGE, LineStyle::Solid, |r| r.tilt().y),
-                    ("δ_y estimate", ORANGE, LineStyle::dashed_dense(), |r| {
-                        r.tilt_hat().y
-                    }),
-                ],
-                |_| {},
-            );
+            let series = [
+                ("δ_x", BLUE, solid, Col::TiltX),
+                ("δ_x estimate", BLUE, dashed, Col::TiltHatX),
+                ("δ_y", ORANGE, solid, Col::TiltY),
+                ("δ_y estimate", ORANGE, dashed, Col::TiltHatY),
+            ];
+            time_plot(ui, "tilt", "tilt [rad]", data, &series, |_| {});
         });
         ui.allocate_ui(cell, |ui| {
-            time_plot(
-                ui,
-                "surface",
-                "S [m/s], V₂",
-                records,
-                &[
-                    ("S_x", BLUE, LineStyle::Solid, |r| r.surface.x),
-                    ("S_y", ORANGE, LineStyle::Solid, |r| r.surface.y),
-                    ("V₂ = ½ SᵀζS", GREEN, LineStyle::dashed_dense(), |r| {
-                        r.lyapunov
-                    }),
-                ],
-                |_| {},
-            );
+            let series = [
+                ("S_x", BLUE, solid, Col::SurfX),
+                ("S_y", ORANGE, solid, Col::SurfY),
+                ("V₂ = ½ SᵀζS", GREEN, dashed, Col::Lyapunov),
+            ];
+            time_plot(ui, "surface", "S [m/s], V₂", data, &series, |_| {});
         });
     });
 }
