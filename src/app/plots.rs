@@ -87,7 +87,9 @@ impl PlotData {
         if run != self.run || records.len() < self.t.len() || self.cols.len() != COLUMNS {
             self.run = run;
             self.t.clear();
-            self.cols = vec![Vec::with_capacity(records.len()); COLUMNS];
+            self.cols = (0..COLUMNS)
+                .map(|_| Vec::with_capacity(records.len()))
+                .collect();
         }
         for r in &records[self.t.len()..] {
             self.t.push(r.t);
