@@ -19,7 +19,9 @@ const RED: Color32 = Color32::from_rgb(220, 70, 70);
 const GREY: Color32 = Color32::from_rgb(150, 150, 150);
 
 /// Most points of each XY line.
-const XY_POINTS: usize = 2000;
+const XY_POINTS: usize = 1000;
+/// Pixels per decimation column of the time plots (a min/max pair per column).
+const PIXELS_PER_COLUMN: f32 = 2.0;
 
 /// The columns kept per step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -135,7 +137,7 @@ fn time_plot(
                 let hi = ((b.max()[0] / dt).ceil().max(0.0) as usize + 2).min(n);
                 lo..hi.max(lo)
             };
-            let width = plot_ui.response().rect.width().max(16.0) as usize;
+            let width = (plot_ui.response().rect.width() / PIXELS_PER_COLUMN).max(16.0) as usize;
             for &(name, color, style, c) in series {
                 let ys = data.col(c);
                 let points = decimate::min_max(range.clone(), |i| t[i], |i| ys[i], width);
