@@ -23,6 +23,7 @@ install_system_packages() {
   command -v chromium > /dev/null || missing+=(chromium)
   command -v Xvfb > /dev/null || missing+=(xvfb)
   command -v import > /dev/null || missing+=(imagemagick)
+  command -v curl > /dev/null || missing+=(curl)
   command -v brotli > /dev/null || missing+=(brotli)
   command -v node > /dev/null || missing+=(nodejs npm)
   [ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || [ -n "$(ls /usr/share/vulkan/icd.d/lvp_icd*.json 2>/dev/null)" ] || missing+=(mesa-vulkan-drivers)

@@ -33,10 +33,15 @@ Xvfb :99 -screen 0 1280x800x24 -nolisten tcp > "$out/xvfb.log" 2>&1 &
 xvfb=$!
 sleep 1
 export DISPLAY=:99 XDG_RUNTIME_DIR=$(mktemp -d)
-"$root/target/debug/sphere-lab" --fresh --preset fig4-7-corrected --play --quit-after-frames 90 > "$out/native.log" 2>&1 &
+"$root/target/debug/sphere-lab" --fresh --preset fig4-7-corrected --play --quit-after-frames 120 > "$out/native.log" 2>&1 &
 app=$!
-sleep 6
-import -window root "$out/native.png"
+# Screenshot while the window is up, whatever the machine's frame rate; keep the last one.
+shots=0
+while kill -0 "$app" 2>/dev/null; do
+  sleep 0.5
+  kill -0 "$app" 2>/dev/null && import -window root "$out/native-next.png" 2>/dev/null && mv "$out/native-next.png" "$out/native.png" && shots=$((shots + 1))
+done
 wait "$app" || { echo "native app exited with $?"; cat "$out/native.log"; exit 1; }
+[ "$shots" -gt 0 ] || { echo "no screenshot of the native window"; exit 1; }
 not_blank "$out/native.png" 600x300+660+120
 echo "native smoke test passed (screenshots in $out)"
