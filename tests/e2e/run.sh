@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # End-to-end checks: the web build in headless Chromium, and the native window under Xvfb.
-# Expects `trunk build --release` to have produced dist/ and `cargo build` target/debug/sphere-lab.
+# Expects `trunk build --release` to have produced dist/ and `cargo build` the debug binary
+# (in $CARGO_TARGET_DIR when set).
 set -euo pipefail
 cd "$(dirname "$0")"
 root=$(cd ../.. && pwd)
+target_dir=${CARGO_TARGET_DIR:-$root/target}
 out=$(mktemp -d)
 trap 'kill ${server:-} ${xvfb:-} 2>/dev/null || true' EXIT
 
@@ -33,7 +35,7 @@ Xvfb :99 -screen 0 1280x800x24 -nolisten tcp > "$out/xvfb.log" 2>&1 &
 xvfb=$!
 sleep 1
 export DISPLAY=:99 XDG_RUNTIME_DIR=$(mktemp -d)
-"$root/target/debug/sphere-lab" --fresh --preset fig4-7-corrected --play --quit-after-frames 120 > "$out/native.log" 2>&1 &
+"$target_dir/debug/sphere-lab" --fresh --preset fig4-7-corrected --play --quit-after-frames 120 > "$out/native.log" 2>&1 &
 app=$!
 # Screenshot while the window is up, whatever the machine's frame rate; keep the last one.
 shots=0
