@@ -33,6 +33,8 @@ pub struct Simulation {
     controller: Box<dyn Controller>,
     j_at_rest: Vector2<f64>,
     x: State,
+    /// The measurement at the current instant (noise included).
+    y: super::observer::Output,
     step: u64,
     total_steps: u64,
     history: Vec<StepRecord>,
@@ -106,6 +108,7 @@ impl Simulation {
             plant,
             nominal,
             x: x0,
+            y: measure(&x0),
             step: 0,
             total_steps,
             history: Vec::with_capacity(total_steps as usize + 1),
@@ -161,7 +164,7 @@ impl Simulation {
         }
         let dt = self.scenario.dt_secs;
         let u = self.history.last().map_or(Torque::zeros(), |r| r.torque);
-        let y_start = self.measurement(&self.x);
+        let y_start = self.y;
         let plant = self.plant;
         let x_next = rk4_step(&self.x, dt, |x, _| plant.derivative(x, &u));
         self.noise.advance();
@@ -190,6 +193,7 @@ impl Simulation {
             return Err(err);
         }
         self.x = x_next;
+        self.y = y_end;
         self.sample();
         Ok(self.step < self.total_steps)
     }
