@@ -216,3 +216,138 @@ fn small_window_still_works() {
         "help lists the keys"
     );
 }
+
+fn wgpu_harness(options: AppOptions) -> Harness<'static, SphereLabApp> {
+    let options = AppOptions {
+        fresh: true,
+        ..options
+    };
+    Harness::builder()
+        .with_size([1280.0, 800.0])
+        .wgpu()
+        .build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop), options))
+}
+
+/// The 3D area of the rendered frame.
+fn view3d_image(h: &mut Harness<'_, SphereLabApp>) -> image::RgbaImage {
+    let rect = h.state().view3d().rect;
+    let ppp = h.ctx.pixels_per_point();
+    let full = h.render().unwrap();
+    let px = |v: f32| (v * ppp).round() as u32;
+    image::imageops::crop_imm(
+        &full,
+        px(rect.min.x),
+        px(rect.min.y),
+        px(rect.width()),
+        px(rect.height()),
+    )
+    .to_image()
+}
+
+/// The 3D view of figs. 10–11 (observer-based SMC, corrected) at t = 3 s, followed by the
+/// camera, with the estimate ghost and the torque arrows on.
+#[test]
+fn view3d_snapshot() {
+    let mut h = wgpu_harness(AppOptions {
+        link: Some("preset=fig10-11-obs-corrected".into()),
+        warm_start_secs: 3.0,
+        ..AppOptions::default()
+    });
+    h.run_steps(2);
+    assert!(h.state().view3d().has_gpu());
+    h.get_by_label("Follow").click();
+    h.get_by_label("Torque").click();
+    h.run_steps(3);
+    let image = view3d_image(&mut h);
+    egui_kittest::image_snapshot(&image, "view3d_fig10-11_3s");
+}
+
+/// Playing changes the 3D view from one frame to the next, and the drawn area is not blank.
+#[test]
+fn view3d_draws_and_moves() {
+    let mut h = wgpu_harness(AppOptions {
+        link: Some("preset=fig4-7-corrected&play=1".into()),
+        ..AppOptions::default()
+    });
+    h.run_steps(3);
+    let first = view3d_image(&mut h);
+    h.run_steps(20);
+    let second = view3d_image(&mut h);
+    let distinct: std::collections::HashSet<_> = first.pixels().map(|p| p.0).collect();
+    assert!(
+        distinct.len() > 50,
+        "the 3D view looks blank: {} colours",
+        distinct.len()
+    );
+    let changed = first
+        .pixels()
+        .zip(second.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(changed > 100, "only {changed} pixels changed while playing");
+}
+
+#[test]
+fn dragging_orbits_and_the_camera_stays_above_the_ground() {
+    let mut h = wgpu_harness(AppOptions::default());
+    h.run_steps(2);
+    let before = *h.state().view3d().camera();
+    let centre = h.state().view3d().rect.center();
+    h.drag_at(centre);
+    h.run_steps(1);
+    for i in 1..=10 {
+        h.hover_at(centre + egui::vec2(15.0 * i as f32, 40.0 * i as f32));
+        h.run_steps(1);
+    }
+    h.drop_at(centre + egui::vec2(150.0, 400.0));
+    h.run_steps(2);
+    let after = *h.state().view3d().camera();
+    assert_ne!(after.yaw_rad, before.yaw_rad, "a drag turns the camera");
+    assert!(
+        after.pitch_rad > before.pitch_rad,
+        "dragging down raises the eye"
+    );
+    assert!(after.eye().z > 0.0);
+    h.get_by_label("Reset view").click();
+    h.run_steps(1);
+    assert_eq!(h.state().view3d().camera().pitch_rad, before.pitch_rad);
+}
+
+/// Without a wgpu render state the view says so and the rest of the app works.
+#[test]
+fn without_a_render_state_the_view_says_so() {
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    assert!(!h.state().view3d().has_gpu());
+    assert!(
+        h.query_by_label_contains("3D view unavailable").is_some(),
+        "the view explains why it is empty"
+    );
+    h.get_by_label("Play").click();
+    h.run_steps(10);
+    assert!(time(&h) > 0.0);
+}
+
+/// Any window size draws without panicking; a zero-sized window runs its frames (the test
+/// renderer itself cannot make a 0 × 0 image, so that one is not rendered).
+#[test]
+fn any_size_renders() {
+    let mut h = wgpu_harness(AppOptions {
+        play: true,
+        ..AppOptions::default()
+    });
+    for size in [
+        [0.0, 0.0],
+        [1.0, 1.0],
+        [300.0, 2000.0],
+        [2000.0, 90.0],
+        [1280.0, 800.0],
+    ] {
+        h.set_size(egui::Vec2::from(size));
+        h.run_steps(2);
+        if size[0] > 0.0 {
+            h.render().unwrap();
+        }
+    }
+    assert!(time(&h) > 0.0);
+}

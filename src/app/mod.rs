@@ -7,7 +7,7 @@ pub mod link;
 mod panel;
 pub mod platform;
 mod plots;
-mod view3d;
+pub mod view3d;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 
@@ -74,8 +74,9 @@ pub struct SphereLabApp {
     frame_start: Option<Instant>,
     frame_cpu_ms: Vec<f64>,
     plot_data: plots::PlotData,
-    /// Counts restarts, so the plot columns know when to start over.
+    /// Counts restarts, so the plot columns and the 3D view know when to start over.
     run: u64,
+    view3d: view3d::View3d,
 }
 
 impl SphereLabApp {
@@ -151,6 +152,7 @@ impl SphereLabApp {
             frame_cpu_ms: Vec::new(),
             plot_data: plots::PlotData::default(),
             run: 0,
+            view3d: view3d::View3d::new(cc),
         };
         app.warm_start();
         app
@@ -159,6 +161,11 @@ impl SphereLabApp {
     /// The running simulation.
     pub fn simulation(&self) -> &Simulation {
         &self.sim
+    }
+
+    /// The 3D view (camera, rect, whether it has a GPU).
+    pub fn view3d(&self) -> &view3d::View3d {
+        &self.view3d
     }
 
     /// The scenario as edited in the panel.
@@ -374,9 +381,20 @@ impl SphereLabApp {
                 .map(|n| n.text.clone())
         });
         p.set_marker("error", error.as_deref().unwrap_or(""));
+        let r = self.view3d.rect;
+        p.set_marker(
+            "view3d",
+            &format!(
+                "{:.0},{:.0},{:.0},{:.0}",
+                r.min.x,
+                r.min.y,
+                r.width(),
+                r.height()
+            ),
+        );
     }
 
-    fn finish_frame(&mut self, ctx: &egui::Context) {
+    fn finish_frame(&mut self, ctx: &egui::Context, frame: &eframe::Frame) {
         self.frames += 1;
         if let Some(start) = self
             .frame_start
@@ -389,10 +407,24 @@ impl SphereLabApp {
         if self
             .options
             .quit_after_frames
-            .is_some_and(|n| self.frames >= n)
+            .is_some_and(|n| self.frames == n)
         {
             if self.options.frame_timing {
-                print_frame_timing(&mut self.frame_cpu_ms, self.clock.speed);
+                let speed = self.clock.speed;
+                print_timing(
+                    &format!("frame CPU time at {speed}×"),
+                    &mut self.frame_cpu_ms,
+                );
+                print_timing("3D scene build", &mut self.view3d.build_ms);
+                if let Some(state) = frame.wgpu_render_state() {
+                    let mut renderer = state.renderer.write();
+                    if let Some(r) = renderer
+                        .callback_resources
+                        .get_mut::<crate::render::gpu::Renderer>()
+                    {
+                        print_timing("3D upload and encoding", &mut r.prepare_ms);
+                    }
+                }
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
@@ -448,7 +480,7 @@ fn unreachable_default() -> Simulation {
     }
 }
 
-fn print_frame_timing(samples: &mut [f64], speed: f64) {
+fn print_timing(what: &str, samples: &mut [f64]) {
     if samples.is_empty() {
         return;
     }
@@ -458,7 +490,7 @@ fn print_frame_timing(samples: &mut [f64], speed: f64) {
     s.sort_by(f64::total_cmp);
     let q = |p: f64| s[((s.len() - 1) as f64 * p).round() as usize];
     println!(
-        "frame CPU time at {speed}×: median {:.3} ms, p90 {:.3} ms, max {:.3} ms over {} frames",
+        "{what}: median {:.3} ms, p90 {:.3} ms, max {:.3} ms over {} frames",
         q(0.5),
         q(0.9),
         q(1.0),
@@ -477,7 +509,7 @@ impl eframe::App for SphereLabApp {
         self.advance(steps);
     }
 
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         self.top_ui(ui);
         egui::Panel::left("panel")
             .resizable(true)
@@ -488,13 +520,16 @@ impl eframe::App for SphereLabApp {
             });
         self.plot_data.sync(self.sim.records(), self.run);
         egui::CentralPanel::default().show(ui, |ui| {
-            let sim = &self.sim;
-            plots::plots_ui(ui, sim, &self.plot_data, |ui| view3d::view3d_ui(ui, sim));
+            let (sim, view3d, run) = (&self.sim, &mut self.view3d, self.run);
+            let timing = self.options.frame_timing;
+            plots::plots_ui(ui, sim, &self.plot_data, |ui| {
+                view3d.view3d_ui(ui, sim, run, timing);
+            });
         });
         self.help_ui(ui.ctx());
         self.json_ui(ui.ctx());
         let ctx = ui.ctx().clone();
-        self.finish_frame(&ctx);
+        self.finish_frame(&ctx, frame);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

@@ -1,66 +1,330 @@
-//! The place of the 3D view (wgpu shell and pendulum). Until it lands, a framed top-down
-//! sketch keeps the layout and shows where the robot is relative to its reference.
+//! The 3D view in the app: camera input, the overlay's toggles and labels, and the paint
+//! callback that draws [`crate::render`]'s scene. Without a wgpu render state it says so and
+//! shows a top-down sketch; the plots work either way.
 
-use egui::{Color32, Stroke, StrokeKind, Vec2};
+use std::sync::Arc;
 
+use eframe::egui_wgpu;
+use egui::{Align2, Color32, FontId, Sense, Stroke, StrokeKind, Vec2};
+use glam::{Vec3, vec2};
+use web_time::Instant;
+
+use crate::render::camera::{OrbitCamera, project};
+use crate::render::geometry::RollingShell;
+use crate::render::gpu::{Renderer, SceneCallback};
+use crate::render::scene::{self, RobotPose, SceneFrame, SceneInput};
 use crate::sim::Simulation;
+use crate::sim::model::velocity;
 
-pub fn view3d_ui(ui: &mut egui::Ui, sim: &Simulation) {
-    let size = ui.available_size().max(Vec2::splat(1.0));
-    let (rect, _) = ui.allocate_exact_size(size, egui::Sense::hover());
+/// Most trail points drawn (the trail is subsampled to fit).
+const TRAIL_POINTS: usize = 2000;
+/// Points of the reference path's ribbon.
+const PATH_POINTS: usize = 1500;
+
+pub struct View3d {
+    camera: OrbitCamera,
+    /// Whether the renderer is installed; `None` says why not.
+    gpu: Result<(), String>,
+    shell: ShellTracker,
+    frame: Arc<SceneFrame>,
+    show_estimate: bool,
+    show_torque: bool,
+    /// How much trail is drawn, s.
+    trail_secs: f32,
+    trail: Vec<([f64; 2], f32)>,
+    /// The view's rect in points (for the browser test's marker).
+    pub rect: egui::Rect,
+    /// CPU time of building each frame's scene, ms (kept when timing frames).
+    pub build_ms: Vec<f64>,
+}
+
+/// The shell's orientation, integrated over the records of one run.
+#[derive(Default)]
+struct ShellTracker {
+    run: u64,
+    records_seen: usize,
+    shell: RollingShell,
+}
+
+impl ShellTracker {
+    fn update(&mut self, sim: &Simulation, run: u64) -> RollingShell {
+        let records = sim.records();
+        if run != self.run || records.len() < self.records_seen {
+            *self = Self {
+                run,
+                ..Self::default()
+            };
+        }
+        let rho = sim.scenario().plant.shell_radius_m;
+        let dt = sim.scenario().dt_secs;
+        // Each recorded step rolls at its start velocity for one step.
+        let end = records.len().saturating_sub(1);
+        for r in records.get(self.records_seen..end).unwrap_or_default() {
+            let v = velocity(&r.x, rho);
+            self.shell.advance([v.x, v.y], rho, dt);
+        }
+        self.records_seen = self.records_seen.max(end);
+        self.shell
+    }
+}
+
+impl View3d {
+    /// Installs the renderer when eframe runs on wgpu.
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        let gpu = match &cc.wgpu_render_state {
+            Some(state) => {
+                let renderer = Renderer::new(&state.device, &state.adapter, state.target_format);
+                state.renderer.write().callback_resources.insert(renderer);
+                Ok(())
+            }
+            None => Err("no wgpu render state (it needs WebGPU, WebGL2 or a native GPU)".into()),
+        };
+        Self {
+            camera: OrbitCamera::default(),
+            gpu,
+            shell: ShellTracker::default(),
+            frame: Arc::default(),
+            show_estimate: true,
+            show_torque: false,
+            trail_secs: 20.0,
+            trail: Vec::with_capacity(TRAIL_POINTS + 1),
+            rect: egui::Rect::NOTHING,
+            build_ms: Vec::new(),
+        }
+    }
+
+    pub fn camera(&self) -> &OrbitCamera {
+        &self.camera
+    }
+
+    /// Whether the wgpu renderer is installed.
+    pub fn has_gpu(&self) -> bool {
+        self.gpu.is_ok()
+    }
+
+    pub fn view3d_ui(&mut self, ui: &mut egui::Ui, sim: &Simulation, run: u64, timing: bool) {
+        let size = ui.available_size().max(Vec2::ZERO);
+        let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
+        self.rect = rect;
+        let Some(record) = sim.records().last() else {
+            return;
+        };
+        let robot_xy = [record.position.x, record.position.y];
+        if let Err(why) = &self.gpu {
+            sketch(ui, rect, sim);
+            let mut note = ui.new_child(egui::UiBuilder::new().max_rect(rect.shrink(8.0)));
+            note.colored_label(
+                ui.visuals().warn_fg_color,
+                format!("3D view unavailable: {why}. Top-down sketch instead; the plots work."),
+            );
+            return;
+        }
+        self.camera_input(ui, &response, rect);
+        if self.camera.follow {
+            self.camera.target.x = robot_xy[0] as f32;
+            self.camera.target.y = robot_xy[1] as f32;
+        }
+        if rect.width() < 1.0 || rect.height() < 1.0 {
+            return;
+        }
+
+        let started = Instant::now();
+        let shell = self.shell.update(sim, run);
+        self.collect_trail(sim);
+        let plant = &sim.scenario().plant;
+        let limit = sim.scenario().controller.torque_limit_nm;
+        let j = sim.j_at_rest();
+        let tilt = record.tilt();
+        let tilt_hat = record.tilt_hat();
+        let robot = RobotPose {
+            position_m: robot_xy,
+            radius_m: plant.shell_radius_m,
+            orientation: shell.orientation,
+            pendulum_length_m: plant.pendulum_length_m,
+            tilt_rad: [tilt.x, tilt.y],
+            tilt_estimate_rad: self.show_estimate.then_some([tilt_hat.x, tilt_hat.y]),
+            torque_push: self.show_torque.then(|| {
+                let share = |i: usize| record.torque[i] / limit * j[i].signum();
+                [share(0), share(1)]
+            }),
+            tint: scene::BLUE,
+            ghost: false,
+        };
+        let frame = Arc::make_mut(&mut self.frame);
+        let duration = sim.scenario().duration_secs;
+        let reference = sim.reference();
+        frame.set_path(
+            run,
+            (0..=PATH_POINTS).map(|i| {
+                let p = reference.path(duration * i as f64 / PATH_POINTS as f64).pos;
+                [p.x, p.y]
+            }),
+        );
+        frame.build(&SceneInput {
+            camera: &self.camera,
+            aspect: rect.width() / rect.height(),
+            dark: ui.visuals().dark_mode,
+            robots: &[robot],
+            desired_m: Some([record.reference_pos.x, record.reference_pos.y]),
+            trail: &self.trail,
+            trail_secs: self.trail_secs,
+        });
+        if timing {
+            self.build_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        }
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            SceneCallback {
+                frame: Arc::clone(&self.frame),
+                size_points: [rect.width(), rect.height()],
+            },
+        ));
+        self.labels_ui(ui, rect);
+        self.overlay_ui(ui, rect, robot_xy);
+    }
+
+    fn camera_input(&mut self, ui: &egui::Ui, response: &egui::Response, rect: egui::Rect) {
+        let delta = response.drag_delta();
+        let to_glam = |v: Vec2| vec2(v.x, v.y);
+        let shift = ui.input(|i| i.modifiers.shift);
+        if response.dragged_by(egui::PointerButton::Primary) && !shift {
+            self.camera.orbit(to_glam(delta));
+        } else if response.dragged() {
+            self.camera.follow = false;
+            self.camera.pan(to_glam(delta), rect.height());
+        }
+        if response.hovered() || response.dragged() {
+            let (scroll, zoom, touch) =
+                ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta(), i.multi_touch()));
+            self.camera.zoom((scroll * 0.003).exp() * zoom);
+            if let Some(touch) = touch.filter(|t| t.num_touches >= 2) {
+                self.camera.follow = false;
+                self.camera
+                    .pan(to_glam(touch.translation_delta), rect.height());
+            }
+        }
+    }
+
+    /// Axis names and metre ticks on the ground, drawn by egui over the scene.
+    fn labels_ui(&self, ui: &egui::Ui, rect: egui::Rect) {
+        let clip = self.camera.clip_from_world(rect.width() / rect.height());
+        let size = vec2(rect.width(), rect.height());
+        let painter = ui.painter_at(rect);
+        let weak = ui.visuals().weak_text_color();
+        let (cx, cy) = (self.camera.target.x.round(), self.camera.target.y.round());
+        let label = |point: Vec3, text: String, colour: Color32, font: f32| {
+            if let Some(p) = project(clip, point, size) {
+                let pos = rect.min + Vec2::new(p.x, p.y);
+                if rect.shrink(4.0).contains(pos) {
+                    painter.text(
+                        pos,
+                        Align2::CENTER_CENTER,
+                        text,
+                        FontId::proportional(font),
+                        colour,
+                    );
+                }
+            }
+        };
+        for k in -3..=3 {
+            let (x, y) = (cx + k as f32, cy + k as f32);
+            label(Vec3::new(x, -0.08, 0.0), format!("{x:.0}"), weak, 11.0);
+            label(Vec3::new(-0.08, y, 0.0), format!("{y:.0}"), weak, 11.0);
+        }
+        let red = Color32::from_rgb(220, 70, 60);
+        let green = Color32::from_rgb(50, 170, 80);
+        label(Vec3::new(cx + 3.5, 0.0, 0.0), "X [m]".into(), red, 14.0);
+        label(Vec3::new(0.0, cy + 3.5, 0.0), "Y [m]".into(), green, 14.0);
+    }
+
+    fn overlay_ui(&mut self, ui: &mut egui::Ui, rect: egui::Rect, robot_xy: [f64; 2]) {
+        let mut overlay = ui.new_child(
+            egui::UiBuilder::new()
+                .max_rect(rect.shrink(6.0))
+                .layout(egui::Layout::left_to_right(egui::Align::Min)),
+        );
+        overlay
+            .checkbox(&mut self.camera.follow, "Follow")
+            .on_hover_text("Keep the camera on the robot");
+        overlay
+            .checkbox(&mut self.show_estimate, "Estimate")
+            .on_hover_text("Ghost pendulum (cyan) at the observer's estimate of the tilts");
+        overlay.checkbox(&mut self.show_torque, "Torque")
+            .on_hover_text("Arrows: each axis' torque as a share of the limit, pointing the way it pushes the robot");
+        if overlay
+            .button("Reset view")
+            .on_hover_text("Drag: orbit · right-drag or shift-drag: pan · wheel or pinch: zoom")
+            .clicked()
+        {
+            let target = Vec3::new(robot_xy[0] as f32, robot_xy[1] as f32, 0.1);
+            self.camera.reset(target);
+        }
+        ui.painter().text(
+            rect.left_bottom() + Vec2::new(8.0, -6.0),
+            Align2::LEFT_BOTTOM,
+            "pendulum (orange) · estimate (cyan) · desired G_d (red) · trail (blue)",
+            FontId::proportional(11.0),
+            ui.visuals().weak_text_color(),
+        );
+    }
+
+    /// The robot's last `trail_secs` of positions with their ages, subsampled to
+    /// [`TRAIL_POINTS`].
+    fn collect_trail(&mut self, sim: &Simulation) {
+        self.trail.clear();
+        let records = sim.records();
+        let Some(last) = records.last() else { return };
+        let dt = sim.scenario().dt_secs;
+        let span = ((f64::from(self.trail_secs) / dt).ceil() as usize).min(records.len());
+        let recent = &records[records.len() - span..];
+        let stride = recent.len().div_ceil(TRAIL_POINTS).max(1);
+        let age = |t: f64| (last.t - t) as f32;
+        self.trail.extend(
+            recent
+                .iter()
+                .step_by(stride)
+                .map(|r| ([r.position.x, r.position.y], age(r.t))),
+        );
+        self.trail.push(([last.position.x, last.position.y], 0.0));
+    }
+}
+
+/// Top-down sketch for when there is no GPU: the robot at the centre, its pendulum and the
+/// desired position.
+fn sketch(ui: &egui::Ui, rect: egui::Rect, sim: &Simulation) {
     let painter = ui.painter_at(rect);
-    let visuals = ui.visuals();
     painter.rect_stroke(
         rect,
         4.0,
-        visuals.widgets.noninteractive.bg_stroke,
+        ui.visuals().widgets.noninteractive.bg_stroke,
         StrokeKind::Inside,
-    );
-    painter.text(
-        rect.left_top() + Vec2::new(8.0, 6.0),
-        egui::Align2::LEFT_TOP,
-        "3D view (wgpu) — top-down sketch until it lands",
-        egui::FontId::proportional(12.0),
-        visuals.weak_text_color(),
     );
     let Some(record) = sim.records().last() else {
         return;
     };
-    // Robot-centred, 1 m ≈ a quarter of the shorter side.
     let scale = 0.25 * rect.width().min(rect.height()).max(1.0);
     let centre = rect.center();
     let to_screen = |p: nalgebra::Vector2<f64>| {
-        let d = (p - record.position) * scale as f64;
+        let d = (p - record.position) * f64::from(scale);
         centre + Vec2::new(d.x as f32, -d.y as f32)
     };
+    let red = Color32::from_rgb(220, 80, 80);
+    let blue = Color32::from_rgb(90, 140, 220);
+    let orange = Color32::from_rgb(240, 170, 60);
     let radius = (sim.scenario().plant.shell_radius_m as f32 * scale).max(2.0);
     let desired = to_screen(record.reference_pos);
-    painter.line_segment(
-        [centre, desired],
-        Stroke::new(1.0, Color32::from_rgb(220, 80, 80)),
-    );
-    painter.circle_stroke(
-        desired,
-        4.0,
-        Stroke::new(1.5, Color32::from_rgb(220, 80, 80)),
-    );
+    painter.line_segment([centre, desired], Stroke::new(1.0, red));
+    painter.circle_stroke(desired, 4.0, Stroke::new(1.5, red));
     painter.circle(
         centre,
         radius,
-        Color32::from_rgba_unmultiplied(90, 140, 220, 60),
-        Stroke::new(1.5, Color32::from_rgb(90, 140, 220)),
+        blue.gamma_multiply(0.25),
+        Stroke::new(1.5, blue),
     );
     let tilt = record.tilt();
     let h = sim.scenario().plant.pendulum_length_m as f32 * scale;
-    // NOTES §7: the bob sits at (h sin δx, −h sin δy) from the shell centre.
+    // NOTES §7: the bob sits at (h sin δx, −h sin δy) from the shell centre (y up on screen).
     let bob = centre + Vec2::new(h * tilt.x.sin() as f32, h * tilt.y.sin() as f32);
-    painter.line_segment(
-        [centre, bob],
-        Stroke::new(2.0, Color32::from_rgb(240, 170, 60)),
-    );
-    painter.circle_filled(
-        bob,
-        (radius * 0.25).max(2.0),
-        Color32::from_rgb(240, 170, 60),
-    );
+    painter.line_segment([centre, bob], Stroke::new(2.0, orange));
+    painter.circle_filled(bob, (radius * 0.25).max(2.0), orange);
 }

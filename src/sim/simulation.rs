@@ -124,6 +124,11 @@ impl Simulation {
         &self.scenario
     }
 
+    /// The reference of this run (its soft start depends on the start state).
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
     /// Current time, s.
     pub fn time(&self) -> f64 {
         self.step as f64 * self.scenario.dt_secs

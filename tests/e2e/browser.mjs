@@ -1,7 +1,8 @@
 // Browser end-to-end test: loads the built web app from a local server with a preset and
 // autoplay in the URL fragment, waits until it is ready, checks that frames and simulated
 // time advance, that no page error occurred, and takes screenshots for the pixel checks
-// done by run.sh. Usage: node browser.mjs URL OUT_DIR
+// done by run.sh, of the whole page and of the 3D view (whose place the app publishes in
+// `data-view3d` as "x,y,width,height" in CSS pixels). Usage: node browser.mjs URL OUT_DIR
 import { chromium } from "playwright-core";
 import { mkdtempSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -31,17 +32,22 @@ try {
   const a = await read();
   if (a.error) fail(`the app reports an error: ${a.error}`);
   if (a.preset !== "fig4-7-corrected") fail(`preset from the URL not loaded: ${a.preset}`);
+  const [x, y, width, height] = (a.view3d ?? "").split(",").map(Number);
+  if (!(width >= 50 && height >= 50)) fail(`no 3D view on the page: data-view3d = "${a.view3d}"`);
+  const view3d = { x, y, width, height };
   await page.screenshot({ path: join(outDir, "web-1.png") });
+  await page.screenshot({ path: join(outDir, "web3d-1.png"), clip: view3d });
   await page.waitForTimeout(3000);
   const b = await read();
   await page.screenshot({ path: join(outDir, "web-2.png") });
+  await page.screenshot({ path: join(outDir, "web3d-2.png"), clip: view3d });
   const frames = [Number(a.frames), Number(b.frames)];
   const simTime = [Number(a.simTime), Number(b.simTime)];
   if (!(frames[1] > frames[0])) fail(`frames do not advance: ${frames}`);
   if (!(simTime[1] > simTime[0])) fail(`simulated time does not advance: ${simTime}`);
   if (b.playing !== "1") fail("not playing although the link asked for autoplay");
   if (errors.length) fail(errors.join("\n"));
-  console.log(`browser test passed: first frame after ${firstFrameMs} ms, frames ${frames[0]} → ${frames[1]}, simTime ${simTime[0]} → ${simTime[1]} s`);
+  console.log(`browser test passed: first frame after ${firstFrameMs} ms, frames ${frames[0]} → ${frames[1]}, simTime ${simTime[0]} → ${simTime[1]} s, 3D view ${width}×${height} at (${x}, ${y})`);
 } finally {
   await browser.close();
 }

@@ -27,6 +27,9 @@ node browser.mjs "http://127.0.0.1:$port/#preset=fig4-7-corrected&play=1" "$out"
 # The plot area (right half, below the status bar) must show something.
 not_blank "$out/web-2.png" 600x300+660+120
 cmp -s "$out/web-1.png" "$out/web-2.png" && { echo "the page did not change while playing"; exit 1; }
+# The 3D view (WebGL2 through SwiftShader) must be drawn and must move while playing.
+not_blank "$out/web3d-2.png" "$(identify -format '%wx%h+0+0' "$out/web3d-2.png")"
+cmp -s "$out/web3d-1.png" "$out/web3d-2.png" && { echo "the 3D view did not change while playing"; exit 1; }
 wasm=$(ls "$root"/dist/*.wasm | head -1)
 echo "web build: $(stat -c %s "$wasm") bytes raw, $(brotli -c -q 11 "$wasm" 2>/dev/null | wc -c || echo '?') bytes brotli"
 
@@ -46,4 +49,6 @@ done
 wait "$app" || { echo "native app exited with $?"; cat "$out/native.log"; exit 1; }
 [ "$shots" -gt 0 ] || { echo "no screenshot of the native window"; exit 1; }
 not_blank "$out/native.png" 600x300+660+120
+# The 3D view, top left of the plots.
+not_blank "$out/native.png" 400x250+380+80
 echo "native smoke test passed (screenshots in $out)"

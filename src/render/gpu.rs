@@ -1,0 +1,561 @@
+//! The wgpu side of the 3D view: pipelines and buffers made once, a colour + depth target
+//! of the view's own (multisampled where the backend allows), composited into egui's frame
+//! by a paint callback. Per frame only the uniforms, the instances and the ribbons are
+//! written; the target is remade only when the view's size in pixels changes.
+
+use std::num::NonZeroU64;
+use std::ops::Range;
+use std::sync::Arc;
+
+use eframe::egui_wgpu::{self, wgpu};
+use wgpu::util::DeviceExt;
+
+use super::mesh::{self, Mesh, Vertex};
+use super::scene::{
+    Globals, Instance, LineVertex, MAX_INSTANCES, MAX_LINE_VERTICES, MeshKind, SceneFrame,
+};
+use super::shaders;
+
+const COLOUR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Samples per pixel when both target formats support it.
+const MSAA_SAMPLES: u32 = 4;
+
+/// GPU resources of the view, kept in egui's callback resources.
+pub struct Renderer {
+    sample_count: u32,
+    mesh_opaque: wgpu::RenderPipeline,
+    mesh_translucent: wgpu::RenderPipeline,
+    ground: wgpu::RenderPipeline,
+    lines: wgpu::RenderPipeline,
+    composite: wgpu::RenderPipeline,
+    globals: wgpu::Buffer,
+    globals_group: wgpu::BindGroup,
+    composite_layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    mesh_vertices: wgpu::Buffer,
+    mesh_indices: wgpu::Buffer,
+    /// Index ranges of [`MeshKind::ALL`] and of the ground quad.
+    mesh_ranges: [Range<u32>; 4],
+    ground_range: Range<u32>,
+    instances: wgpu::Buffer,
+    dynamic_lines: wgpu::Buffer,
+    path_lines: wgpu::Buffer,
+    path_key: Option<u64>,
+    path_len: u32,
+    target: Option<Target>,
+    /// CPU time of each frame's upload and encoding, ms (the first [`TIMING_SAMPLES`]).
+    pub prepare_ms: Vec<f64>,
+}
+
+/// Most prepare timings kept.
+pub const TIMING_SAMPLES: usize = 100_000;
+
+/// The view's own colour (resolved) and depth target.
+struct Target {
+    size: [u32; 2],
+    /// Multisampled colour, when MSAA is on.
+    msaa: Option<wgpu::TextureView>,
+    resolved: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    composite_group: wgpu::BindGroup,
+}
+
+impl Renderer {
+    /// Builds everything once. `target_format` is egui's framebuffer format.
+    pub fn new(
+        device: &wgpu::Device,
+        adapter: &wgpu::Adapter,
+        target_format: wgpu::TextureFormat,
+    ) -> Self {
+        let supports = |format| {
+            adapter
+                .get_texture_format_features(format)
+                .flags
+                .sample_count_supported(MSAA_SAMPLES)
+        };
+        let sample_count = if supports(COLOUR_FORMAT) && supports(DEPTH_FORMAT) {
+            MSAA_SAMPLES
+        } else {
+            1
+        };
+        let module = |label, source: &str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            })
+        };
+        let mesh_module = module("sphere_lab mesh", &shaders::mesh());
+        let ground_module = module("sphere_lab ground", &shaders::ground());
+        let line_module = module("sphere_lab line", &shaders::line());
+        let composite_module = module("sphere_lab composite", shaders::COMPOSITE);
+
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sphere_lab globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sphere_lab globals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: NonZeroU64::new(std::mem::size_of::<Globals>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sphere_lab globals"),
+            layout: &globals_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        let composite_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("sphere_lab composite"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        multisampled: false,
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("sphere_lab composite"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..wgpu::SamplerDescriptor::default()
+        });
+        let layout = |label, group: &wgpu::BindGroupLayout| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(group)],
+                immediate_size: 0,
+            })
+        };
+        let scene_layout = layout("sphere_lab scene", &globals_layout);
+        let composite_pipeline_layout = layout("sphere_lab composite", &composite_layout);
+
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+        };
+        let instance_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Instance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &wgpu::vertex_attr_array![
+                2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+            ],
+        };
+        let ground_vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3],
+        };
+        let line_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<LineVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Unorm8x4],
+        };
+        let scene_pipeline = |label,
+                              module: &wgpu::ShaderModule,
+                              buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                              translucent: bool,
+                              cull: Option<wgpu::Face>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&scene_layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: cull,
+                    ..wgpu::PrimitiveState::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(!translucent),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: sample_count,
+                    ..wgpu::MultisampleState::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOUR_FORMAT,
+                        blend: translucent.then_some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let mesh_buffers = [Some(vertex_layout), Some(instance_layout)];
+        let mesh_opaque = scene_pipeline(
+            "sphere_lab mesh opaque",
+            &mesh_module,
+            &mesh_buffers,
+            false,
+            Some(wgpu::Face::Back),
+        );
+        let mesh_translucent = scene_pipeline(
+            "sphere_lab mesh translucent",
+            &mesh_module,
+            &mesh_buffers,
+            true,
+            Some(wgpu::Face::Back),
+        );
+        let ground = scene_pipeline(
+            "sphere_lab ground",
+            &ground_module,
+            &[Some(ground_vertex_layout)],
+            false,
+            None,
+        );
+        let lines = scene_pipeline(
+            "sphere_lab lines",
+            &line_module,
+            &[Some(line_layout)],
+            true,
+            None,
+        );
+        let composite = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("sphere_lab composite"),
+            layout: Some(&composite_pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &composite_module,
+                entry_point: Some("vs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            // egui's own pass: one sample, no depth (eframe's defaults, which Sphere Lab keeps).
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &composite_module,
+                entry_point: Some(if target_format.is_srgb() {
+                    "fs_linear"
+                } else {
+                    "fs_gamma"
+                }),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: target_format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        let mut all = Mesh::default();
+        let meshes = MeshKind::ALL.map(|kind| match kind {
+            MeshKind::Sphere => mesh::sphere(24, 48),
+            MeshKind::Cylinder => mesh::cylinder(20),
+            MeshKind::Cone => mesh::cone(20),
+            MeshKind::Disc => mesh::disc(40),
+        });
+        let mesh_ranges = meshes.each_ref().map(|m| all.append(m));
+        let ground_range = all.append(&mesh::quad());
+        let mesh_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("sphere_lab mesh vertices"),
+            contents: bytemuck::cast_slice(&all.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let mesh_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("sphere_lab mesh indices"),
+            contents: bytemuck::cast_slice(&all.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let buffer = |label, size: usize| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size as u64,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let line_bytes = MAX_LINE_VERTICES * std::mem::size_of::<LineVertex>();
+        Self {
+            sample_count,
+            mesh_opaque,
+            mesh_translucent,
+            ground,
+            lines,
+            composite,
+            globals,
+            globals_group,
+            composite_layout,
+            sampler,
+            mesh_vertices,
+            mesh_indices,
+            mesh_ranges,
+            ground_range,
+            instances: buffer(
+                "sphere_lab instances",
+                MAX_INSTANCES * std::mem::size_of::<Instance>(),
+            ),
+            dynamic_lines: buffer("sphere_lab trail", line_bytes),
+            path_lines: buffer("sphere_lab path", line_bytes),
+            path_key: None,
+            path_len: 0,
+            target: None,
+            prepare_ms: Vec::new(),
+        }
+    }
+
+    /// Samples per pixel of the view's target (1 without MSAA).
+    pub fn sample_count(&self) -> u32 {
+        self.sample_count
+    }
+
+    /// Makes the target `size` pixels, if it is not already.
+    fn ensure_target(&mut self, device: &wgpu::Device, size: [u32; 2]) {
+        if self.target.as_ref().is_some_and(|t| t.size == size) {
+            return;
+        }
+        let texture = |label, format, samples, usage| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width: size[0],
+                        height: size[1],
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: samples,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage,
+                    view_formats: &[],
+                })
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        };
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let resolved = texture(
+            "sphere_lab colour",
+            COLOUR_FORMAT,
+            1,
+            attachment | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let msaa = (self.sample_count > 1).then(|| {
+            texture(
+                "sphere_lab colour msaa",
+                COLOUR_FORMAT,
+                self.sample_count,
+                attachment,
+            )
+        });
+        let depth = texture(
+            "sphere_lab depth",
+            DEPTH_FORMAT,
+            self.sample_count,
+            attachment,
+        );
+        let composite_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sphere_lab composite"),
+            layout: &self.composite_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&resolved),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        });
+        self.target = Some(Target {
+            size,
+            msaa,
+            resolved,
+            depth,
+            composite_group,
+        });
+    }
+
+    /// Uploads `frame` and draws it into the view's target.
+    fn draw(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        frame: &SceneFrame,
+        size: [u32; 2],
+    ) {
+        self.ensure_target(device, size);
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&frame.globals));
+        let instances = &frame.instances[..frame.instances.len().min(MAX_INSTANCES)];
+        queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(instances));
+        let lines = &frame.lines[..frame.lines.len().min(MAX_LINE_VERTICES)];
+        queue.write_buffer(&self.dynamic_lines, 0, bytemuck::cast_slice(lines));
+        if self.path_key != Some(frame.path_key) {
+            let path = &frame.path[..frame.path.len().min(MAX_LINE_VERTICES)];
+            queue.write_buffer(&self.path_lines, 0, bytemuck::cast_slice(path));
+            self.path_key = Some(frame.path_key);
+            self.path_len = path.len() as u32;
+        }
+        let Some(target) = &self.target else { return };
+        let bg = frame.globals.background;
+        let (view, resolve_target) = match &target.msaa {
+            Some(msaa) => (msaa, Some(&target.resolved)),
+            None => (&target.resolved, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("sphere_lab scene"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: f64::from(bg[0]),
+                        g: f64::from(bg[1]),
+                        b: f64::from(bg[2]),
+                        a: 1.0,
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &target.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.globals_group, &[]);
+        pass.set_index_buffer(self.mesh_indices.slice(..), wgpu::IndexFormat::Uint32);
+
+        pass.set_pipeline(&self.ground);
+        pass.set_vertex_buffer(0, self.mesh_vertices.slice(..));
+        pass.draw_indexed(self.ground_range.clone(), 0, 0..1);
+
+        let draws = || {
+            frame
+                .draws
+                .iter()
+                .filter(|d| (d.instance as usize) < instances.len())
+        };
+        pass.set_pipeline(&self.mesh_opaque);
+        pass.set_vertex_buffer(1, self.instances.slice(..));
+        for draw in draws().filter(|d| !d.translucent) {
+            let range = self.mesh_ranges[draw.mesh as usize].clone();
+            pass.draw_indexed(range, 0, draw.instance..draw.instance + 1);
+        }
+
+        pass.set_pipeline(&self.lines);
+        for (buffer, len) in [
+            (&self.path_lines, self.path_len),
+            (&self.dynamic_lines, lines.len() as u32),
+        ] {
+            if len > 0 {
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.draw(0..len, 0..1);
+            }
+        }
+
+        pass.set_pipeline(&self.mesh_translucent);
+        pass.set_vertex_buffer(0, self.mesh_vertices.slice(..));
+        pass.set_vertex_buffer(1, self.instances.slice(..));
+        for draw in draws().filter(|d| d.translucent) {
+            let range = self.mesh_ranges[draw.mesh as usize].clone();
+            pass.draw_indexed(range, 0, draw.instance..draw.instance + 1);
+        }
+    }
+}
+
+/// One frame of the view, handed to egui's renderer.
+pub struct SceneCallback {
+    pub frame: Arc<SceneFrame>,
+    /// Size of the view, in points.
+    pub size_points: [f32; 2],
+}
+
+impl egui_wgpu::CallbackTrait for SceneCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        screen: &egui_wgpu::ScreenDescriptor,
+        encoder: &mut wgpu::CommandEncoder,
+        resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(renderer) = resources.get_mut::<Renderer>() else {
+            return Vec::new();
+        };
+        let max = device.limits().max_texture_dimension_2d.max(1);
+        let px = |points: f32| {
+            let v = (points * screen.pixels_per_point).round();
+            if v.is_finite() {
+                (v as u32).clamp(1, max)
+            } else {
+                1
+            }
+        };
+        let size = [px(self.size_points[0]), px(self.size_points[1])];
+        let started = web_time::Instant::now();
+        renderer.draw(device, queue, encoder, &self.frame, size);
+        if renderer.prepare_ms.len() < TIMING_SAMPLES {
+            renderer
+                .prepare_ms
+                .push(started.elapsed().as_secs_f64() * 1e3);
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(renderer) = resources.get::<Renderer>() else {
+            return;
+        };
+        let Some(target) = &renderer.target else {
+            return;
+        };
+        pass.set_pipeline(&renderer.composite);
+        pass.set_bind_group(0, &target.composite_group, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}

@@ -1,0 +1,93 @@
+// Meshes of the 3D view (shell, pendulum, markers, shadow), one instance each.
+// Colours are written gamma-encoded (as egui blends), lighting is done in linear space.
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    // Per instance: world_from_object = translate * rotate * scale.
+    @location(2) translation: vec4<f32>,
+    @location(3) rotation: vec4<f32>,
+    @location(4) scale: vec4<f32>,
+    @location(5) colour: vec4<f32>,
+    // x: style (0 lit, 1 shell pattern, 2 shadow, 3 unlit); y: specular strength.
+    @location(6) style: vec4<f32>,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) object: vec3<f32>,
+    @location(3) colour: vec4<f32>,
+    @location(4) style: vec4<f32>,
+};
+
+fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
+    let t = 2.0 * cross(q.xyz, v);
+    return v + q.w * t + cross(q.xyz, t);
+}
+
+@vertex
+fn vs_main(in: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    let world = in.translation.xyz + rotate(in.rotation, in.position * in.scale.xyz);
+    out.clip = globals.clip_from_world * vec4<f32>(world, 1.0);
+    out.world = world;
+    // Normals transform with the inverse scale (non-uniform scale of the shaft).
+    out.normal = rotate(in.rotation, in.normal / in.scale.xyz);
+    out.object = in.position;
+    out.colour = in.colour;
+    out.style = in.style;
+    return out;
+}
+
+fn to_linear(c: vec3<f32>) -> vec3<f32> {
+    return pow(c, vec3<f32>(2.2));
+}
+
+fn to_gamma(c: vec3<f32>) -> vec3<f32> {
+    return pow(max(c, vec3<f32>(0.0)), vec3<f32>(1.0 / 2.2));
+}
+
+// Bands on the shell in its own frame: an equator and two meridians, darker octants in a
+// checker, so that any rotation is plain to see.
+fn shell_pattern(p: vec3<f32>) -> vec2<f32> {
+    let band_half_width = 0.06;
+    let band = min(min(abs(p.x), abs(p.y)), abs(p.z));
+    let on_band = 1.0 - smoothstep(band_half_width - 0.015, band_half_width + 0.015, band);
+    let octant = sign(p.x) * sign(p.y) * sign(p.z);
+    return vec2<f32>(on_band, 0.5 + 0.5 * octant);
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let style = u32(in.style.x + 0.5);
+    var base = to_linear(in.colour.rgb);
+    var alpha = in.colour.a;
+    if style == 2u {
+        // Soft shadow: dark in the middle, fading to nothing at the rim.
+        let r = length(in.object.xy);
+        return vec4<f32>(0.0, 0.0, 0.0, alpha * (1.0 - smoothstep(0.2, 1.0, r)));
+    }
+    if style == 3u {
+        return vec4<f32>(in.colour.rgb, alpha);
+    }
+    if style == 1u {
+        let pattern = shell_pattern(in.object);
+        let band_colour = to_linear(vec3<f32>(0.98, 0.78, 0.22));
+        base = mix(base * (0.75 + 0.25 * pattern.y), band_colour, pattern.x);
+        alpha = mix(alpha * (0.8 + 0.2 * pattern.y), 0.92, pattern.x);
+    }
+    var n = normalize(in.normal);
+    if !front {
+        n = -n;
+    }
+    let l = normalize(globals.light.xyz);
+    let v = normalize(globals.eye.xyz - in.world);
+    let h = normalize(l + v);
+    let diffuse = max(dot(n, l), 0.0);
+    let specular = in.style.y * pow(max(dot(n, h), 0.0), 48.0);
+    let ambient = globals.light.w;
+    let lit = base * (ambient + (1.0 - ambient) * diffuse) + vec3<f32>(specular);
+    return vec4<f32>(to_gamma(lit), alpha);
+}
