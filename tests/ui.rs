@@ -254,9 +254,11 @@ fn view3d_snapshot() {
         ..AppOptions::default()
     });
     h.run_steps(2);
-    assert!(h.state().view3d().has_gpu());
+    assert!(h.state().view3d().render_stats().is_some());
     h.get_by_label("Follow").click();
     h.get_by_label("Torque").click();
+    h.run_steps(1);
+    h.remove_cursor();
     h.run_steps(3);
     let image = view3d_image(&mut h);
     egui_kittest::image_snapshot(&image, "view3d_fig10-11_3s");
@@ -318,7 +320,7 @@ fn dragging_orbits_and_the_camera_stays_above_the_ground() {
 fn without_a_render_state_the_view_says_so() {
     let mut h = harness(AppOptions::default());
     h.run_steps(2);
-    assert!(!h.state().view3d().has_gpu());
+    assert!(h.state().view3d().render_stats().is_none());
     assert!(
         h.query_by_label_contains("3D view unavailable").is_some(),
         "the view explains why it is empty"
@@ -326,6 +328,35 @@ fn without_a_render_state_the_view_says_so() {
     h.get_by_label("Play").click();
     h.run_steps(10);
     assert!(time(&h) > 0.0);
+}
+
+/// Frames at one size reuse the view's target; a new size makes one new target.
+#[test]
+fn the_target_is_made_once_per_size() {
+    use std::sync::atomic::Ordering;
+    let mut h = wgpu_harness(AppOptions {
+        play: true,
+        ..AppOptions::default()
+    });
+    let made = |h: &Harness<'_, SphereLabApp>| {
+        h.state()
+            .view3d()
+            .render_stats()
+            .unwrap()
+            .targets_made
+            .load(Ordering::Relaxed)
+    };
+    for _ in 0..5 {
+        h.run_steps(1);
+        h.render().unwrap();
+    }
+    assert_eq!(made(&h), 1);
+    h.set_size(egui::vec2(1000.0, 700.0));
+    for _ in 0..5 {
+        h.run_steps(1);
+        h.render().unwrap();
+    }
+    assert_eq!(made(&h), 2);
 }
 
 /// Any window size draws without panicking; a zero-sized window runs its frames (the test

@@ -394,7 +394,7 @@ impl SphereLabApp {
         );
     }
 
-    fn finish_frame(&mut self, ctx: &egui::Context, frame: &eframe::Frame) {
+    fn finish_frame(&mut self, ctx: &egui::Context) {
         self.frames += 1;
         if let Some(start) = self
             .frame_start
@@ -416,14 +416,12 @@ impl SphereLabApp {
                     &mut self.frame_cpu_ms,
                 );
                 print_timing("3D scene build", &mut self.view3d.build_ms);
-                if let Some(state) = frame.wgpu_render_state() {
-                    let mut renderer = state.renderer.write();
-                    if let Some(r) = renderer
-                        .callback_resources
-                        .get_mut::<crate::render::gpu::Renderer>()
-                    {
-                        print_timing("3D upload and encoding", &mut r.prepare_ms);
-                    }
+                if let Some(mut prepare) = self
+                    .view3d
+                    .render_stats()
+                    .and_then(|s| s.prepare_ms.lock().ok())
+                {
+                    print_timing("3D upload and encoding", &mut prepare);
                 }
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
@@ -509,7 +507,7 @@ impl eframe::App for SphereLabApp {
         self.advance(steps);
     }
 
-    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.top_ui(ui);
         egui::Panel::left("panel")
             .resizable(true)
@@ -529,7 +527,7 @@ impl eframe::App for SphereLabApp {
         self.help_ui(ui.ctx());
         self.json_ui(ui.ctx());
         let ctx = ui.ctx().clone();
-        self.finish_frame(&ctx, frame);
+        self.finish_frame(&ctx);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

@@ -197,12 +197,15 @@ pub fn plots_ui(
 ) {
     let limit = sim.scenario().controller.torque_limit_nm;
     let full = ui.available_size();
-    let top_height = (full.y * 0.42).max(120.0);
+    let top_height = (full.y * 0.46).max(120.0);
     let row_height = ((full.y - top_height) / 2.0 - 8.0).max(80.0);
     let half = (full.x / 2.0 - 6.0).max(80.0);
+    // The 3D view gets the larger share of the top row; the XY plot keeps equal axes.
+    let wide = (full.x * 0.58 - 6.0).max(80.0);
+    let narrow = (full.x - wide - 12.0).max(80.0);
     ui.horizontal(|ui| {
-        ui.allocate_ui(egui::vec2(half, top_height), top_left);
-        ui.allocate_ui(egui::vec2(half, top_height), |ui| xy_plot(ui, data));
+        ui.allocate_ui(egui::vec2(wide, top_height), top_left);
+        ui.allocate_ui(egui::vec2(narrow, top_height), |ui| xy_plot(ui, data));
     });
     let cell = egui::vec2(half, row_height);
     let solid = LineStyle::Solid;

@@ -11,7 +11,7 @@ use web_time::Instant;
 
 use crate::render::camera::{OrbitCamera, project};
 use crate::render::geometry::RollingShell;
-use crate::render::gpu::{Renderer, SceneCallback};
+use crate::render::gpu::{RenderStats, Renderer, SceneCallback};
 use crate::render::scene::{self, RobotPose, SceneFrame, SceneInput};
 use crate::sim::Simulation;
 use crate::sim::model::velocity;
@@ -23,8 +23,8 @@ const PATH_POINTS: usize = 1500;
 
 pub struct View3d {
     camera: OrbitCamera,
-    /// Whether the renderer is installed; `None` says why not.
-    gpu: Result<(), String>,
+    /// The renderer's statistics when it is installed, or why it is not.
+    gpu: Result<Arc<RenderStats>, String>,
     shell: ShellTracker,
     frame: Arc<SceneFrame>,
     show_estimate: bool,
@@ -73,9 +73,15 @@ impl View3d {
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         let gpu = match &cc.wgpu_render_state {
             Some(state) => {
-                let renderer = Renderer::new(&state.device, &state.adapter, state.target_format);
+                let stats = Arc::<RenderStats>::default();
+                let renderer = Renderer::new(
+                    &state.device,
+                    &state.adapter,
+                    state.target_format,
+                    Arc::clone(&stats),
+                );
                 state.renderer.write().callback_resources.insert(renderer);
-                Ok(())
+                Ok(stats)
             }
             None => Err("no wgpu render state (it needs WebGPU, WebGL2 or a native GPU)".into()),
         };
@@ -97,9 +103,9 @@ impl View3d {
         &self.camera
     }
 
-    /// Whether the wgpu renderer is installed.
-    pub fn has_gpu(&self) -> bool {
-        self.gpu.is_ok()
+    /// The renderer's statistics; `None` without a wgpu render state.
+    pub fn render_stats(&self) -> Option<&RenderStats> {
+        self.gpu.as_deref().ok()
     }
 
     pub fn view3d_ui(&mut self, ui: &mut egui::Ui, sim: &Simulation, run: u64, timing: bool) {

@@ -5,7 +5,8 @@
 
 use std::num::NonZeroU64;
 use std::ops::Range;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::{Arc, Mutex};
 
 use eframe::egui_wgpu::{self, wgpu};
 use wgpu::util::DeviceExt;
@@ -44,8 +45,16 @@ pub struct Renderer {
     path_key: Option<u64>,
     path_len: u32,
     target: Option<Target>,
+    stats: Arc<RenderStats>,
+}
+
+/// What the renderer reports to the app.
+#[derive(Debug, Default)]
+pub struct RenderStats {
+    /// Colour + depth targets made so far (one per size the view has had).
+    pub targets_made: AtomicU32,
     /// CPU time of each frame's upload and encoding, ms (the first [`TIMING_SAMPLES`]).
-    pub prepare_ms: Vec<f64>,
+    pub prepare_ms: Mutex<Vec<f64>>,
 }
 
 /// Most prepare timings kept.
@@ -67,6 +76,7 @@ impl Renderer {
         device: &wgpu::Device,
         adapter: &wgpu::Adapter,
         target_format: wgpu::TextureFormat,
+        stats: Arc<RenderStats>,
     ) -> Self {
         let supports = |format| {
             adapter
@@ -331,7 +341,7 @@ impl Renderer {
             path_key: None,
             path_len: 0,
             target: None,
-            prepare_ms: Vec::new(),
+            stats,
         }
     }
 
@@ -398,6 +408,7 @@ impl Renderer {
                 },
             ],
         });
+        self.stats.targets_made.fetch_add(1, Ordering::Relaxed);
         self.target = Some(Target {
             size,
             msaa,
@@ -534,10 +545,10 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
         let size = [px(self.size_points[0]), px(self.size_points[1])];
         let started = web_time::Instant::now();
         renderer.draw(device, queue, encoder, &self.frame, size);
-        if renderer.prepare_ms.len() < TIMING_SAMPLES {
-            renderer
-                .prepare_ms
-                .push(started.elapsed().as_secs_f64() * 1e3);
+        if let Ok(mut samples) = renderer.stats.prepare_ms.lock()
+            && samples.len() < TIMING_SAMPLES
+        {
+            samples.push(started.elapsed().as_secs_f64() * 1e3);
         }
         Vec::new()
     }
