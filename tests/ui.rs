@@ -382,3 +382,74 @@ fn any_size_renders() {
     }
     assert!(time(&h) > 0.0);
 }
+
+fn open_compare(h: &mut Harness<'_, SphereLabApp>) {
+    h.get_by_label("Compare variants").click();
+    h.run_steps(2);
+}
+
+/// A comparison set runs all its variants on one clock; any of them can be edited.
+#[test]
+fn compare_mode_runs_variants_on_one_clock() {
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    open_compare(&mut h);
+    h.get_by_label("Figs. 10–11 corrected").click();
+    h.run_steps(2);
+    assert_eq!(h.state().variants().len(), 3);
+    h.get_by_label("Play").click();
+    h.run_steps(20);
+    let times: Vec<f64> = h.state().variants().iter().map(|v| v.1.time()).collect();
+    assert!(times[0] > 0.1, "{times:?}");
+    assert!(
+        times.iter().all(|t| (t - times[0]).abs() < 1e-9),
+        "one clock: {times:?}"
+    );
+    assert!(
+        h.query_by_label("RMS [m]").is_some(),
+        "the metrics table is shown"
+    );
+    h.get_by_label_contains("B: ").click();
+    h.run_steps(2);
+    assert_eq!(h.state().preset_name(), Some("fig10-11-smc-corrected"));
+    assert_eq!(
+        h.state().simulation().scenario().name,
+        "fig10-11-smc-corrected"
+    );
+}
+
+/// When the edited variant diverges (the printed observer-based design), the others go on.
+#[test]
+fn a_diverging_variant_stops_alone() {
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    open_compare(&mut h);
+    h.get_by_label("Figs. 10–11 printed").click();
+    h.run_steps(2);
+    h.state_mut().advance(2000);
+    let app = h.state();
+    let variants = app.variants();
+    assert!(
+        variants[0].1.failure().is_some(),
+        "the printed observer-based run diverges by 2 s"
+    );
+    let others_time = variants[2].1.time();
+    assert!(
+        others_time > variants[0].1.time(),
+        "the others keep going: {others_time}"
+    );
+}
+
+#[test]
+fn phase_portraits_tab_draws() {
+    let mut h = wgpu_harness(AppOptions {
+        warm_start_secs: 2.0,
+        ..AppOptions::default()
+    });
+    h.run_steps(2);
+    h.get_by_label("Phase portraits").click();
+    h.run_steps(3);
+    h.render().unwrap();
+    h.get_by_label("Live").click();
+    h.run_steps(2);
+}

@@ -2,7 +2,9 @@
 //! runs natively and in the browser; what differs sits behind [`platform::Platform`].
 
 pub mod clock;
+pub mod compare;
 pub mod decimate;
+mod export;
 pub mod link;
 mod panel;
 pub mod platform;
@@ -10,6 +12,8 @@ mod plots;
 pub mod view3d;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
+
+use std::sync::{Arc, Mutex};
 
 use web_time::Instant;
 
@@ -76,7 +80,22 @@ pub struct SphereLabApp {
     plot_data: plots::PlotData,
     /// Counts restarts, so the plot columns and the 3D view know when to start over.
     run: u64,
+    /// Runs started so far (every restart of any variant gets a new number).
+    runs_started: u64,
     view3d: view3d::View3d,
+    compare: compare::Compare,
+    tab: Tab,
+    /// Where a requested screenshot arrives (filled by eframe after the frame is drawn).
+    screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+}
+
+/// What the central area shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tab {
+    /// 3D view and time plots.
+    Live,
+    /// e vs ė per axis, S_x vs S_y.
+    Phase,
 }
 
 impl SphereLabApp {
@@ -152,7 +171,11 @@ impl SphereLabApp {
             frame_cpu_ms: Vec::new(),
             plot_data: plots::PlotData::default(),
             run: 0,
+            runs_started: 0,
             view3d: view3d::View3d::new(cc),
+            compare: compare::Compare::default(),
+            tab: Tab::Live,
+            screenshot: Arc::default(),
         };
         app.warm_start();
         app
@@ -212,6 +235,28 @@ impl SphereLabApp {
         }
     }
 
+    /// Asks for a PNG of the window; it is saved when it arrives (a frame or two later).
+    pub fn request_screenshot(&self, ctx: &egui::Context) {
+        let slot = Arc::clone(&self.screenshot);
+        ctx.request_screenshot(move |image| {
+            if let Ok(mut slot) = slot.lock() {
+                *slot = Some(image);
+            }
+        });
+    }
+
+    fn save_screenshot(&mut self) {
+        let image = self.screenshot.lock().ok().and_then(|mut s| s.take());
+        if let Some(image) = image {
+            let name = self.preset.clone().unwrap_or_else(|| "scenario".into());
+            let result = export::png(&image).and_then(|bytes| {
+                self.platform
+                    .save_file(&format!("sphere-lab-{name}.png"), "image/png", &bytes)
+            });
+            self.report(result);
+        }
+    }
+
     fn notify(&mut self, level: Level, text: impl Into<String>) {
         self.notices.push(Notice {
             level,
@@ -241,15 +286,17 @@ impl SphereLabApp {
                 self.sim = sim;
                 self.field_error = None;
                 self.metrics_len = 0;
-                self.run += 1;
+                self.runs_started += 1;
+                self.run = self.runs_started;
             }
             Err(e) => self.notify(Level::Error, format!("Not applied: {e}")),
         }
     }
 
-    /// Restarts the current scenario at t = 0.
+    /// Restarts the current scenario (and the compared variants) at t = 0.
     pub fn reset(&mut self) {
         self.restart_with(self.sim.scenario().clone());
+        self.reset_variants();
     }
 
     /// Tries an edit of the draft. A valid result is applied — live when only the controller
@@ -287,6 +334,10 @@ impl SphereLabApp {
 
     /// Advances by `steps` steps; stops at the end (or loops) and on divergence.
     pub fn advance(&mut self, steps: u64) {
+        if self.compare.on && !self.compare.others.is_empty() {
+            self.advance_variants(steps);
+            return;
+        }
         for _ in 0..steps {
             match self.sim.step() {
                 Ok(true) => {}
@@ -300,15 +351,19 @@ impl SphereLabApp {
                 }
                 Err(e) => {
                     self.clock.playing = false;
-                    if !self.notices.iter().any(|n| n.text.contains("diverged")) {
-                        self.notify(
-                            Level::Error,
-                            format!("{e}. The run is stopped; reset or change the settings."),
-                        );
-                    }
+                    self.report_divergence(&e);
                     break;
                 }
             }
+        }
+    }
+
+    fn report_divergence(&mut self, e: &crate::sim::SimError) {
+        if !self.notices.iter().any(|n| n.text.contains("diverged")) {
+            self.notify(
+                Level::Error,
+                format!("{e}. The run is stopped; reset or change the settings."),
+            );
         }
     }
 
@@ -499,6 +554,7 @@ fn print_timing(what: &str, samples: &mut [f64]) {
 impl eframe::App for SphereLabApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         self.frame_start = Some(Instant::now());
+        self.save_screenshot();
         self.keyboard(ctx);
         let frame_secs = f64::from(ctx.input(|i| i.unstable_dt));
         let steps = self
@@ -517,12 +573,53 @@ impl eframe::App for SphereLabApp {
                 egui::ScrollArea::vertical().show(ui, |ui| self.panel_ui(ui));
             });
         self.plot_data.sync(self.sim.records(), self.run);
+        let compared = self.compare.on;
+        let others = if compared {
+            &mut self.compare.others[..]
+        } else {
+            &mut []
+        };
+        for v in others.iter_mut() {
+            v.plot_data.sync(v.sim.records(), v.run);
+        }
         egui::CentralPanel::default().show(ui, |ui| {
-            let (sim, view3d, run) = (&self.sim, &mut self.view3d, self.run);
-            let timing = self.options.frame_timing;
-            plots::plots_ui(ui, sim, &self.plot_data, |ui| {
-                view3d.view3d_ui(ui, sim, run, timing);
+            let active = self.compare.active_slot;
+            let main = view3d::Shown {
+                sim: &self.sim,
+                run: self.run,
+                slot: active,
+            };
+            let shown: Vec<view3d::Shown<'_>> = others
+                .iter()
+                .map(|v| view3d::Shown {
+                    sim: &v.sim,
+                    run: v.run,
+                    slot: v.slot,
+                })
+                .collect();
+            let trace = |data, slot| plots::Trace {
+                data,
+                label: compare::slot_name(slot),
+                colour: compare::COLOURS[slot % compare::MAX_VARIANTS],
+            };
+            let mut traces = vec![trace(&self.plot_data, active)];
+            traces.extend(others.iter().map(|v| trace(&v.plot_data, v.slot)));
+            traces.sort_by_key(|t| t.label.clone());
+            ui.horizontal(|ui| {
+                for (tab, title) in [(Tab::Live, "Live"), (Tab::Phase, "Phase portraits")] {
+                    ui.selectable_value(&mut self.tab, tab, title);
+                }
             });
+            match self.tab {
+                Tab::Live => {
+                    let timing = self.options.frame_timing;
+                    let view3d = &mut self.view3d;
+                    plots::plots_ui(ui, &self.sim, &traces, |ui| {
+                        view3d.view3d_ui(ui, main, &shown, timing);
+                    });
+                }
+                Tab::Phase => plots::phase_ui(ui, &self.sim, &traces),
+            }
         });
         self.help_ui(ui.ctx());
         self.json_ui(ui.ctx());

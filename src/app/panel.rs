@@ -122,7 +122,8 @@ impl SphereLabApp {
         self.presets_ui(ui);
         self.simulation_ui(ui);
         type Section = fn(&mut SphereLabApp, &mut egui::Ui);
-        let sections: [(&str, bool, Section); 7] = [
+        let sections: [(&str, bool, Section); 8] = [
+            ("Compare variants", false, Self::compare_ui),
             ("Reference", false, Self::reference_ui),
             ("Initial conditions", false, Self::initial_ui),
             ("Robot", false, Self::robot_ui),
@@ -936,6 +937,25 @@ impl SphereLabApp {
                     });
                 self.report(result);
             }
+            if ui
+                .button("Screenshot PNG")
+                .on_hover_text("The whole window as it is now")
+                .clicked()
+            {
+                self.request_screenshot(ui.ctx());
+            }
+            if self.compare.on
+                && ui
+                    .button("CSV of all variants")
+                    .on_hover_text("Every step of every compared run, led by its variant's letter")
+                    .clicked()
+            {
+                let result = self.variants_csv().and_then(|bytes| {
+                    self.platform
+                        .save_file("sphere-lab-compare.csv", "text/csv", &bytes)
+                });
+                self.report(result);
+            }
             if ui.button("Save JSON").clicked() {
                 let result = self.platform.save_file(
                     &format!("sphere-lab-{base_name}.json"),
@@ -975,7 +995,7 @@ impl SphereLabApp {
         );
     }
 
-    fn report(&mut self, result: Result<String, String>) {
+    pub(super) fn report(&mut self, result: Result<String, String>) {
         match result {
             Ok(where_) => self.notify(Level::Info, where_),
             Err(e) => self.notify(Level::Error, e),

@@ -46,9 +46,13 @@ enum Col {
     SurfX,
     SurfY,
     Lyapunov,
+    CtrlErrX,
+    CtrlErrY,
+    CtrlRateX,
+    CtrlRateY,
 }
 
-const COLUMNS: usize = Col::Lyapunov as usize + 1;
+const COLUMNS: usize = Col::CtrlRateY as usize + 1;
 
 fn columns_of(r: &StepRecord) -> [f64; COLUMNS] {
     let (tilt, tilt_hat) = (r.tilt(), r.tilt_hat());
@@ -72,6 +76,10 @@ fn columns_of(r: &StepRecord) -> [f64; COLUMNS] {
         r.surface.x,
         r.surface.y,
         r.lyapunov,
+        r.error.x,
+        r.error.y,
+        r.error_rate.x,
+        r.error_rate.y,
     ]
 }
 
@@ -109,15 +117,38 @@ impl PlotData {
 /// One time series: name, colour, style, column.
 type Series = (&'static str, Color32, LineStyle, Col);
 
+/// One run's columns as drawn: alone in its series' colours, or, when runs are compared,
+/// in the run's colour (x-axis series, blue when alone, in full; the others faded).
+pub struct Trace<'a> {
+    pub data: &'a PlotData,
+    /// Prefix of the legend entries ("A", "B"…); empty when alone.
+    pub label: String,
+    pub colour: Color32,
+}
+
+impl Trace<'_> {
+    fn style(&self, compared: bool, name: &str, colour: Color32) -> (String, Color32) {
+        if !compared {
+            return (name.to_string(), colour);
+        }
+        let colour = if colour == BLUE {
+            self.colour
+        } else {
+            self.colour.gamma_multiply(0.5)
+        };
+        (format!("{} {name}", self.label), colour)
+    }
+}
+
 fn time_plot(
     ui: &mut egui::Ui,
     id: &str,
     y_label: &str,
-    data: &PlotData,
+    traces: &[Trace<'_>],
     series: &[Series],
     extra: impl FnOnce(&mut PlotUi<'_>),
 ) {
-    let t = &data.t;
+    let compared = traces.len() > 1;
     Plot::new(id)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .link_axis(Id::unique("time-axis"), [true, false])
@@ -126,36 +157,42 @@ fn time_plot(
         .y_axis_label(y_label)
         .y_axis_min_width(36.0)
         .show(ui, |plot_ui| {
-            let n = t.len();
-            let range = if plot_ui.auto_bounds().x || n < 2 {
-                0..n
-            } else {
-                // Zoomed in: decimate only what is visible.
-                let dt = t[1] - t[0];
-                let b = plot_ui.plot_bounds();
-                let lo = ((b.min()[0] / dt).floor().max(0.0) as usize).min(n);
-                let hi = ((b.max()[0] / dt).ceil().max(0.0) as usize + 2).min(n);
-                lo..hi.max(lo)
-            };
             let width = (plot_ui.response().rect.width() / PIXELS_PER_COLUMN).max(16.0) as usize;
-            for &(name, color, style, c) in series {
-                let ys = data.col(c);
-                let points = decimate::min_max(range.clone(), |i| t[i], |i| ys[i], width);
-                plot_ui.line(
-                    Line::new(name, PlotPoints::new(points))
-                        .color(color)
-                        .style(style),
-                );
+            for trace in traces {
+                let t = &trace.data.t;
+                let n = t.len();
+                let range = if plot_ui.auto_bounds().x || n < 2 {
+                    0..n
+                } else {
+                    // Zoomed in: decimate only what is visible.
+                    let dt = t[1] - t[0];
+                    let b = plot_ui.plot_bounds();
+                    let lo = ((b.min()[0] / dt).floor().max(0.0) as usize).min(n);
+                    let hi = ((b.max()[0] / dt).ceil().max(0.0) as usize + 2).min(n);
+                    lo..hi.max(lo)
+                };
+                for &(name, colour, style, c) in series {
+                    let ys = trace.data.col(c);
+                    let points = decimate::min_max(range.clone(), |i| t[i], |i| ys[i], width);
+                    let (name, colour) = trace.style(compared, name, colour);
+                    plot_ui.line(
+                        Line::new(name, PlotPoints::new(points))
+                            .color(colour)
+                            .style(style),
+                    );
+                }
             }
             extra(plot_ui);
         });
 }
 
-fn xy_plot(ui: &mut egui::Ui, data: &PlotData) {
-    let idx: Vec<usize> = decimate::stride(0..data.t.len(), XY_POINTS).collect();
-    let pairs = |x: Col, y: Col| -> Vec<[f64; 2]> {
+fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
+    let compared = traces.len() > 1;
+    let pairs = |data: &PlotData, x: Col, y: Col| -> Vec<[f64; 2]> {
         let (xs, ys) = (data.col(x), data.col(y));
-        idx.iter().map(|&i| [xs[i], ys[i]]).collect()
+        decimate::stride(0..data.t.len(), XY_POINTS)
+            .map(|i| [xs[i], ys[i]])
+            .collect()
     };
     Plot::new("xy")
         .data_aspect(1.0)
@@ -163,27 +200,51 @@ fn xy_plot(ui: &mut egui::Ui, data: &PlotData) {
         .x_axis_label("X [m]")
         .y_axis_label("Y [m]")
         .show(ui, |plot_ui| {
+            let Some(first) = traces.first() else { return };
             plot_ui.line(
-                Line::new("path", PlotPoints::new(pairs(Col::PathX, Col::PathY)))
-                    .color(GREY)
-                    .style(LineStyle::dashed_loose()),
+                Line::new(
+                    "path",
+                    PlotPoints::new(pairs(first.data, Col::PathX, Col::PathY)),
+                )
+                .color(GREY)
+                .style(LineStyle::dashed_loose()),
             );
-            plot_ui.line(
-                Line::new("reference", PlotPoints::new(pairs(Col::RefX, Col::RefY))).color(GREEN),
-            );
-            plot_ui.line(
-                Line::new("robot", PlotPoints::new(pairs(Col::PosX, Col::PosY)))
-                    .color(BLUE)
-                    .width(2.0),
-            );
-            plot_ui.line(
-                Line::new("estimate", PlotPoints::new(pairs(Col::HatX, Col::HatY)))
-                    .color(ORANGE)
-                    .style(LineStyle::dashed_dense()),
-            );
-            if let Some(&last) = idx.last() {
-                let now = [data.col(Col::PosX)[last], data.col(Col::PosY)[last]];
-                plot_ui.points(Points::new("now", vec![now]).radius(4.0).color(BLUE));
+            for trace in traces {
+                let data = trace.data;
+                if !compared {
+                    plot_ui.line(
+                        Line::new(
+                            "reference",
+                            PlotPoints::new(pairs(data, Col::RefX, Col::RefY)),
+                        )
+                        .color(GREEN),
+                    );
+                }
+                let (name, colour) = trace.style(compared, "robot", BLUE);
+                plot_ui.line(
+                    Line::new(name, PlotPoints::new(pairs(data, Col::PosX, Col::PosY)))
+                        .color(colour)
+                        .width(2.0),
+                );
+                if !compared {
+                    plot_ui.line(
+                        Line::new(
+                            "estimate",
+                            PlotPoints::new(pairs(data, Col::HatX, Col::HatY)),
+                        )
+                        .color(ORANGE)
+                        .style(LineStyle::dashed_dense()),
+                    );
+                }
+                if let Some(last) = data.t.len().checked_sub(1) {
+                    let now = [data.col(Col::PosX)[last], data.col(Col::PosY)[last]];
+                    let name = if compared {
+                        format!("{} now", trace.label)
+                    } else {
+                        "now".into()
+                    };
+                    plot_ui.points(Points::new(name, vec![now]).radius(4.0).color(colour));
+                }
             }
         });
 }
@@ -192,7 +253,7 @@ fn xy_plot(ui: &mut egui::Ui, data: &PlotData) {
 pub fn plots_ui(
     ui: &mut egui::Ui,
     sim: &Simulation,
-    data: &PlotData,
+    traces: &[Trace<'_>],
     top_left: impl FnOnce(&mut egui::Ui),
 ) {
     let limit = sim.scenario().controller.torque_limit_nm;
@@ -205,7 +266,7 @@ pub fn plots_ui(
     let narrow = (full.x - wide - 12.0).max(80.0);
     ui.horizontal(|ui| {
         ui.allocate_ui(egui::vec2(wide, top_height), top_left);
-        ui.allocate_ui(egui::vec2(narrow, top_height), |ui| xy_plot(ui, data));
+        ui.allocate_ui(egui::vec2(narrow, top_height), |ui| xy_plot(ui, traces));
     });
     let cell = egui::vec2(half, row_height);
     let solid = LineStyle::Solid;
@@ -216,14 +277,14 @@ pub fn plots_ui(
                 ("e_x = X − X_d", BLUE, solid, Col::ErrX),
                 ("e_y = Y − Y_d", ORANGE, solid, Col::ErrY),
             ];
-            time_plot(ui, "error", "path error [m]", data, &series, |_| {});
+            time_plot(ui, "error", "path error [m]", traces, &series, |_| {});
         });
         ui.allocate_ui(cell, |ui| {
             let series = [
                 ("τ_x", BLUE, solid, Col::TauX),
                 ("τ_y", ORANGE, solid, Col::TauY),
             ];
-            time_plot(ui, "torque", "torque [N·m]", data, &series, |plot_ui| {
+            time_plot(ui, "torque", "torque [N·m]", traces, &series, |plot_ui| {
                 plot_ui.hline(
                     HLine::new("+limit", limit)
                         .color(RED)
@@ -245,7 +306,7 @@ pub fn plots_ui(
                 ("δ_y", ORANGE, solid, Col::TiltY),
                 ("δ_y estimate", ORANGE, dashed, Col::TiltHatY),
             ];
-            time_plot(ui, "tilt", "tilt [rad]", data, &series, |_| {});
+            time_plot(ui, "tilt", "tilt [rad]", traces, &series, |_| {});
         });
         ui.allocate_ui(cell, |ui| {
             let series = [
@@ -253,7 +314,110 @@ pub fn plots_ui(
                 ("S_y", ORANGE, solid, Col::SurfY),
                 ("V₂ = ½ SᵀζS", GREEN, dashed, Col::Lyapunov),
             ];
-            time_plot(ui, "surface", "S [m/s], V₂", data, &series, |_| {});
+            time_plot(ui, "surface", "S [m/s], V₂", traces, &series, |_| {});
         });
     });
+}
+
+/// Phase portraits of the running scenario: `e` against `ė` per axis with the sliding line
+/// `ė = −λe` (eq. 46: `S = ė + λe = 0`), and `S_x` against `S_y`.
+pub fn phase_ui(ui: &mut egui::Ui, sim: &Simulation, traces: &[Trace<'_>]) {
+    let lambda = sim.scenario().controller.smc.lambda;
+    let size = ui.available_size();
+    let cell = egui::vec2((size.x / 3.0 - 8.0).max(80.0), (size.y - 8.0).max(80.0));
+    ui.horizontal(|ui| {
+        for (axis, (e, rate)) in [
+            (Col::CtrlErrX, Col::CtrlRateX),
+            (Col::CtrlErrY, Col::CtrlRateY),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let name = ["x", "y"][axis];
+            ui.allocate_ui(cell, |ui| {
+                portrait(
+                    ui,
+                    &format!("phase-{name}"),
+                    (&format!("e_{name} [m]"), &format!("ė_{name} [m/s]")),
+                    traces,
+                    (e, rate),
+                    |plot_ui, [e_lo, e_hi, rate_lo, rate_hi]| {
+                        // The sliding line, clipped to the box the trajectories span.
+                        let l = lambda[axis];
+                        let (lo, hi) = (e_lo.max(-rate_hi / l), e_hi.min(-rate_lo / l));
+                        if !(l > 0.0 && lo < hi) {
+                            return;
+                        }
+                        plot_ui.line(
+                            Line::new(
+                                format!("S_{name} = 0: ė = −{l} e"),
+                                PlotPoints::new(vec![[lo, -l * lo], [hi, -l * hi]]),
+                            )
+                            .color(RED)
+                            .style(LineStyle::dashed_loose()),
+                        );
+                    },
+                );
+            });
+        }
+        ui.allocate_ui(cell, |ui| {
+            portrait(
+                ui,
+                "phase-s",
+                ("S_x [m/s]", "S_y [m/s]"),
+                traces,
+                (Col::SurfX, Col::SurfY),
+                |_, _| {},
+            );
+        });
+    });
+}
+
+fn portrait(
+    ui: &mut egui::Ui,
+    id: &str,
+    labels: (&str, &str),
+    traces: &[Trace<'_>],
+    (x, y): (Col, Col),
+    extra: impl FnOnce(&mut PlotUi<'_>, [f64; 4]),
+) {
+    let compared = traces.len() > 1;
+    Plot::new(id)
+        .legend(Legend::default().position(egui_plot::Corner::RightTop))
+        .x_axis_label(labels.0)
+        .y_axis_label(labels.1)
+        .show(ui, |plot_ui| {
+            // [x min, x max, y min, y max] of everything drawn.
+            let mut span = [
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            for trace in traces {
+                let (xs, ys) = (trace.data.col(x), trace.data.col(y));
+                let points: Vec<[f64; 2]> = decimate::stride(0..xs.len(), XY_POINTS)
+                    .map(|i| [xs[i], ys[i]])
+                    .filter(|p| p[0].is_finite() && p[1].is_finite())
+                    .collect();
+                for p in &points {
+                    span = [
+                        span[0].min(p[0]),
+                        span[1].max(p[0]),
+                        span[2].min(p[1]),
+                        span[3].max(p[1]),
+                    ];
+                }
+                let (name, colour) = trace.style(compared, "trajectory", BLUE);
+                if let Some(&now) = points.last() {
+                    plot_ui.points(
+                        Points::new(format!("{name} now"), vec![now])
+                            .radius(4.0)
+                            .color(colour),
+                    );
+                }
+                plot_ui.line(Line::new(name, PlotPoints::new(points)).color(colour));
+            }
+            extra(plot_ui, span);
+        });
 }

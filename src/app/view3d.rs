@@ -9,6 +9,7 @@ use egui::{Align2, Color32, FontId, Sense, Stroke, StrokeKind, Vec2};
 use glam::{Vec3, vec2};
 use web_time::Instant;
 
+use super::compare::{COLOURS, MAX_VARIANTS};
 use crate::render::camera::{OrbitCamera, project};
 use crate::render::geometry::RollingShell;
 use crate::render::gpu::{RenderStats, Renderer, SceneCallback};
@@ -25,7 +26,9 @@ pub struct View3d {
     camera: OrbitCamera,
     /// The renderer's statistics when it is installed, or why it is not.
     gpu: Result<Arc<RenderStats>, String>,
-    shell: ShellTracker,
+    /// Per variant slot (compare mode).
+    shells: [ShellTracker; MAX_VARIANTS],
+    robots: Vec<RobotPose>,
     frame: Arc<SceneFrame>,
     show_estimate: bool,
     show_torque: bool,
@@ -36,6 +39,14 @@ pub struct View3d {
     pub rect: egui::Rect,
     /// CPU time of building each frame's scene, ms (kept when timing frames).
     pub build_ms: Vec<f64>,
+}
+
+/// A run to show: its simulation, run number and variant slot.
+#[derive(Clone, Copy)]
+pub struct Shown<'a> {
+    pub sim: &'a Simulation,
+    pub run: u64,
+    pub slot: usize,
 }
 
 /// The shell's orientation, integrated over the records of one run.
@@ -88,7 +99,8 @@ impl View3d {
         Self {
             camera: OrbitCamera::default(),
             gpu,
-            shell: ShellTracker::default(),
+            shells: Default::default(),
+            robots: Vec::with_capacity(MAX_VARIANTS),
             frame: Arc::default(),
             show_estimate: true,
             show_torque: false,
@@ -108,7 +120,16 @@ impl View3d {
         self.gpu.as_deref().ok()
     }
 
-    pub fn view3d_ui(&mut self, ui: &mut egui::Ui, sim: &Simulation, run: u64, timing: bool) {
+    /// Draws `main` (the run being edited, with its trail and desired position) and the
+    /// compared variants as ghost robots.
+    pub fn view3d_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        main: Shown<'_>,
+        others: &[Shown<'_>],
+        timing: bool,
+    ) {
+        let sim = main.sim;
         let size = ui.available_size().max(Vec2::ZERO);
         let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
         self.rect = rect;
@@ -135,28 +156,25 @@ impl View3d {
         }
 
         let started = Instant::now();
-        let shell = self.shell.update(sim, run);
         self.collect_trail(sim);
-        let plant = &sim.scenario().plant;
-        let limit = sim.scenario().controller.torque_limit_nm;
-        let j = sim.j_at_rest();
-        let tilt = record.tilt();
-        let tilt_hat = record.tilt_hat();
-        let robot = RobotPose {
-            position_m: robot_xy,
-            radius_m: plant.shell_radius_m,
-            orientation: shell.orientation,
-            pendulum_length_m: plant.pendulum_length_m,
-            tilt_rad: [tilt.x, tilt.y],
-            tilt_estimate_rad: self.show_estimate.then_some([tilt_hat.x, tilt_hat.y]),
-            torque_push: self.show_torque.then(|| {
-                let share = |i: usize| record.torque[i] / limit * j[i].signum();
-                [share(0), share(1)]
-            }),
-            tint: scene::BLUE,
-            ghost: false,
-        };
+        self.robots.clear();
+        let compared = !others.is_empty();
+        for (shown, ghost) in
+            std::iter::once((&main, false)).chain(others.iter().map(|o| (o, true)))
+        {
+            let tint = if compared {
+                let [r, g, b, _] = COLOURS[shown.slot % MAX_VARIANTS].to_normalized_gamma_f32();
+                [r, g, b]
+            } else {
+                scene::BLUE
+            };
+            let shell = self.shells[shown.slot % MAX_VARIANTS].update(shown.sim, shown.run);
+            if let Some(pose) = self.pose(shown.sim, shell, tint, ghost) {
+                self.robots.push(pose);
+            }
+        }
         let frame = Arc::make_mut(&mut self.frame);
+        let run = main.run;
         let duration = sim.scenario().duration_secs;
         let reference = sim.reference();
         frame.set_path(
@@ -170,7 +188,7 @@ impl View3d {
             camera: &self.camera,
             aspect: rect.width() / rect.height(),
             dark: ui.visuals().dark_mode,
-            robots: &[robot],
+            robots: &self.robots,
             desired_m: Some([record.reference_pos.x, record.reference_pos.y]),
             trail: &self.trail,
             trail_secs: self.trail_secs,
@@ -187,6 +205,35 @@ impl View3d {
         ));
         self.labels_ui(ui, rect);
         self.overlay_ui(ui, rect, robot_xy);
+    }
+
+    /// How `sim`'s robot is drawn now; `None` before its first step.
+    fn pose(
+        &self,
+        sim: &Simulation,
+        shell: RollingShell,
+        tint: [f32; 3],
+        ghost: bool,
+    ) -> Option<RobotPose> {
+        let record = sim.records().last()?;
+        let plant = &sim.scenario().plant;
+        let limit = sim.scenario().controller.torque_limit_nm;
+        let j = sim.j_at_rest();
+        let (tilt, tilt_hat) = (record.tilt(), record.tilt_hat());
+        Some(RobotPose {
+            position_m: [record.position.x, record.position.y],
+            radius_m: plant.shell_radius_m,
+            orientation: shell.orientation,
+            pendulum_length_m: plant.pendulum_length_m,
+            tilt_rad: [tilt.x, tilt.y],
+            tilt_estimate_rad: (self.show_estimate && !ghost).then_some([tilt_hat.x, tilt_hat.y]),
+            torque_push: (self.show_torque && !ghost).then(|| {
+                let share = |i: usize| record.torque[i] / limit * j[i].signum();
+                [share(0), share(1)]
+            }),
+            tint,
+            ghost,
+        })
     }
 
     fn camera_input(&mut self, ui: &egui::Ui, response: &egui::Response, rect: egui::Rect) {

@@ -1,0 +1,88 @@
+//! Files the app offers for download: a PNG of the window and the compared runs as one CSV.
+
+use std::io::Write;
+
+use crate::sim::export::write_csv;
+use crate::sim::record::StepRecord;
+
+/// PNG encoding of a screenshot.
+pub fn png(image: &egui::ColorImage) -> Result<Vec<u8>, String> {
+    let [w, h] = image.size;
+    let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+    let buffer = image::RgbaImage::from_raw(w as u32, h as u32, rgba)
+        .ok_or_else(|| format!("screenshot of {w}×{h} pixels has the wrong size"))?;
+    let mut bytes = Vec::new();
+    buffer
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| format!("PNG encoding failed: {e}"))?;
+    Ok(bytes)
+}
+
+/// Every run's history in one CSV, each row led by its variant's name.
+pub fn variants_csv(runs: &[(String, &[StepRecord])]) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    for (i, (name, records)) in runs.iter().enumerate() {
+        let mut one = Vec::new();
+        write_csv(records, &mut one).map_err(|e| e.to_string())?;
+        let text = String::from_utf8_lossy(&one);
+        for (line_no, line) in text.lines().enumerate() {
+            if line_no == 0 {
+                if i == 0 {
+                    writeln!(out, "variant,{line}").map_err(|e| e.to_string())?;
+                }
+            } else {
+                writeln!(out, "{name},{line}").map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Simulation;
+    use crate::sim::presets::preset;
+
+    #[test]
+    fn variants_share_one_header_and_are_named_per_row() {
+        let mut sims: Vec<Simulation> = ["fig4-7-corrected", "fig10-11-fl-corrected"]
+            .iter()
+            .map(|n| Simulation::new(preset(n).unwrap()).unwrap())
+            .collect();
+        for sim in &mut sims {
+            for _ in 0..5 {
+                sim.step().unwrap();
+            }
+        }
+        let runs: Vec<(String, &[StepRecord])> = sims
+            .iter()
+            .zip(["A", "B"])
+            .map(|(s, n)| (n.to_string(), s.records()))
+            .collect();
+        let text = String::from_utf8(variants_csv(&runs).unwrap()).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(lines[0].starts_with("variant,t"));
+        let rows = |name: &str| {
+            lines
+                .iter()
+                .filter(|l| l.starts_with(&format!("{name},")))
+                .count()
+        };
+        assert_eq!(rows("A"), sims[0].records().len());
+        assert_eq!(rows("B"), sims[1].records().len());
+        assert_eq!(lines.len(), 1 + rows("A") + rows("B"));
+    }
+
+    #[test]
+    fn png_round_trips() {
+        let image = egui::ColorImage::new([3, 2], vec![egui::Color32::RED; 6]);
+        let bytes = png(&image).unwrap();
+        let back = image::load_from_memory(&bytes).unwrap().to_rgba8();
+        assert_eq!(back.dimensions(), (3, 2));
+        assert_eq!(back.get_pixel(2, 1).0, [255, 0, 0, 255]);
+    }
+}
