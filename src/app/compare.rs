@@ -339,7 +339,8 @@ impl SphereLabApp {
                 "—".into()
             }
         };
-        let rows: [(&str, fn(&Metrics) -> f64); 6] = [
+        type Row = (&'static str, fn(&Metrics) -> f64);
+        let rows: [Row; 6] = [
             ("RMS [m]", |m| m.rms_error_m),
             ("max [m]", |m| m.max_error_m),
             ("peak τ [N·m]", |m| m.peak_torque_nm),
