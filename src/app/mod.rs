@@ -601,6 +601,7 @@ impl eframe::App for SphereLabApp {
                 data,
                 label: compare::slot_name(slot),
                 colour: compare::COLOURS[slot % compare::MAX_VARIANTS],
+                primary: slot == active,
             };
             let mut traces = vec![trace(&self.plot_data, active)];
             traces.extend(others.iter().map(|v| trace(&v.plot_data, v.slot)));

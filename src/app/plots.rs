@@ -124,6 +124,9 @@ pub struct Trace<'a> {
     /// Prefix of the legend entries ("A", "B"…); empty when alone.
     pub label: String,
     pub colour: Color32,
+    /// The run being edited: the only one whose dashed series (estimates, V₂) are drawn
+    /// when runs are compared.
+    pub primary: bool,
 }
 
 impl Trace<'_> {
@@ -172,6 +175,9 @@ fn time_plot(
                     lo..hi.max(lo)
                 };
                 for &(name, colour, style, c) in series {
+                    if compared && !trace.primary && style != LineStyle::Solid {
+                        continue;
+                    }
                     let ys = trace.data.col(c);
                     let points = decimate::min_max(range.clone(), |i| t[i], |i| ys[i], width);
                     let (name, colour) = trace.style(compared, name, colour);
