@@ -195,9 +195,7 @@ fn load_scenario(args: &RunArgs) -> Result<Scenario> {
         (None, None) => bail!("give --preset NAME or --config FILE"),
     };
     if let Some(duration) = args.duration {
-        scenario.duration_secs = duration;
-        scenario.metrics.window_end_secs =
-            scenario.metrics.window_end_secs.max(duration.min(600.0));
+        scenario.set_duration(duration);
     }
     scenario.validate().context("--duration")?;
     Ok(scenario)

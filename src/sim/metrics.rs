@@ -25,6 +25,9 @@ pub struct Metrics {
     pub saturation_share: f64,
     /// `∫ (τx² + τy²) dt`, N²·m²·s.
     pub torque_energy: f64,
+    /// `∫ ‖G − G_path‖² dt` over the whole run (the squared distance to the path, summed
+    /// over the steps like `torque_energy`), m²·s.
+    pub error_energy: f64,
     /// RMS of the tilt estimation error `‖δ̂ − δ‖` over the window, rad.
     pub tilt_estimate_rms_rad: f64,
     /// Largest `|δ|` of either axis over the whole run, rad.
@@ -38,6 +41,28 @@ pub struct Metrics {
 }
 
 impl Metrics {
+    /// The figures of a run that never started (its scenario was rejected): nothing simulated,
+    /// every figure NaN or zero, `completed = false`.
+    pub fn not_run() -> Self {
+        Self {
+            simulated_secs: 0.0,
+            window_secs: [f64::NAN; 2],
+            rms_error_m: f64::NAN,
+            max_error_m: f64::NAN,
+            settling_time_secs: None,
+            peak_torque_nm: f64::NAN,
+            saturation_share: f64::NAN,
+            torque_energy: f64::NAN,
+            error_energy: f64::NAN,
+            tilt_estimate_rms_rad: f64::NAN,
+            max_tilt_rad: f64::NAN,
+            over_top_count: 0,
+            past_horizontal_count: 0,
+            completed: false,
+        }
+    }
+
+    /// The figures of `sim`'s history so far.
     pub fn compute(sim: &Simulation) -> Self {
         let records = sim.records();
         let config = sim.scenario().metrics;
@@ -82,6 +107,7 @@ impl Metrics {
                 .count() as f64
                 / steps as f64,
             torque_energy: applied.iter().map(|r| r.torque.norm_squared() * dt).sum(),
+            error_energy: applied.iter().map(|r| r.path_error().powi(2) * dt).sum(),
             tilt_estimate_rms_rad: rms(tilt_sq),
             max_tilt_rad: records.iter().map(|r| r.tilt().amax()).fold(0.0, f64::max),
             over_top_count: monitor.over_top_count.iter().sum(),

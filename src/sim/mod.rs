@@ -1,6 +1,7 @@
 //! The simulation core: model, references, noise, observers, controllers, scenarios, metrics.
 //! Nothing here knows about the screen.
 
+pub mod batch;
 pub mod control;
 pub mod error;
 pub mod export;

@@ -615,6 +615,13 @@ impl Scenario {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
 
+    /// Sets the duration, s, and stretches the metrics window's end to it when it is longer
+    /// (never past 600 s), as `sphere-lab run --duration` does. Not validated here.
+    pub fn set_duration(&mut self, duration_secs: f64) {
+        self.duration_secs = duration_secs;
+        self.metrics.window_end_secs = self.metrics.window_end_secs.max(duration_secs.min(600.0));
+    }
+
     /// The nominal parameters the observer and controller believe.
     pub fn nominal_params(&self) -> RobotParams {
         self.plant.scaled(&self.nominal_mismatch)

@@ -1,0 +1,652 @@
+//! Many runs at once: parameter sweeps ([`sweep`]), auto-tuning ([`tune`]) and Monte Carlo
+//! robustness studies ([`montecarlo`]).
+//!
+//! Every job is a list of [`Scenario`]s run to the end exactly as `sphere-lab run` runs one
+//! ([`run_one`]), so a cell of a sweep equals the individual run bit for bit. Two runners
+//! execute a list:
+//!
+//! - [`run_all`]: native, on `threads` threads with an atomic work index. Results are placed
+//!   by index, so they do not depend on the thread count. It spawns no thread when
+//!   `threads == 1`; with more it uses [`std::thread::scope`], which compiles on
+//!   `wasm32-unknown-unknown` but panics there: the web build must use [`SlicedRunner`].
+//! - [`SlicedRunner`]: one thread, a bounded number of simulation steps per call, for a UI
+//!   frame loop (and the web build, which has no threads).
+//!
+//! Nothing a user types can make a job run without bound: every spec has a `total_steps()`
+//! checked against [`MAX_BATCH_STEPS`], and grids, run counts and iterations are capped.
+
+pub mod montecarlo;
+mod nelder_mead;
+pub mod sweep;
+pub mod tune;
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use super::error::SimError;
+use super::metrics::Metrics;
+use super::observer::ObserverKind;
+use super::scenario::{Range, Scenario};
+use super::simulation::{Simulation, observer_gains};
+
+/// The spec format (sweep, tune, Monte Carlo) this build reads and writes.
+pub const SPEC_VERSION: u32 = 1;
+/// Most simulation steps one job may take, all its runs together (about a minute on two
+/// native cores at 1.5 M steps/s each).
+pub const MAX_BATCH_STEPS: u64 = 200_000_000;
+/// Largest spec text accepted, bytes (a spec embeds a scenario).
+pub const MAX_SPEC_BYTES: usize = 512 * 1024;
+/// Steps between two looks at the cancel flag inside a run of [`run_all`].
+pub const CANCEL_CHECK_STEPS: u64 = 1000;
+/// Scenario fields a job sets itself and that may not be swept, tuned or varied.
+const JOB_FIELDS: [&str; 2] = ["dt_secs", "duration_secs"];
+
+/// A figure of merit of one run, taken from its [`Metrics`]. Lower is better for all.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// RMS distance to the path over the metrics window, m.
+    #[default]
+    RmsError,
+    /// Largest distance to the path over the metrics window, m.
+    MaxError,
+    /// Settling time, s.
+    SettlingTime,
+    /// Largest applied torque, N·m.
+    PeakTorque,
+    /// `∫ ‖τ‖² dt`, N²·m²·s.
+    TorqueEnergy,
+    /// `∫ ‖G − G_path‖² dt` over the whole run, m²·s.
+    ErrorEnergy,
+    /// Times a pendulum went over the top.
+    OverTopCount,
+    /// RMS tilt estimation error over the metrics window, rad.
+    TiltEstimateRms,
+}
+
+impl Metric {
+    pub const ALL: [Metric; 8] = [
+        Metric::RmsError,
+        Metric::MaxError,
+        Metric::SettlingTime,
+        Metric::PeakTorque,
+        Metric::TorqueEnergy,
+        Metric::ErrorEnergy,
+        Metric::OverTopCount,
+        Metric::TiltEstimateRms,
+    ];
+
+    /// The name in JSON, CSV headers and on the command line, e.g. `rms_error`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::RmsError => "rms_error",
+            Metric::MaxError => "max_error",
+            Metric::SettlingTime => "settling_time",
+            Metric::PeakTorque => "peak_torque",
+            Metric::TorqueEnergy => "torque_energy",
+            Metric::ErrorEnergy => "error_energy",
+            Metric::OverTopCount => "over_top_count",
+            Metric::TiltEstimateRms => "tilt_estimate_rms",
+        }
+    }
+
+    /// A label with the unit, for axes and legends.
+    pub fn label(self) -> &'static str {
+        match self {
+            Metric::RmsError => "RMS error, m",
+            Metric::MaxError => "max error, m",
+            Metric::SettlingTime => "settling time, s",
+            Metric::PeakTorque => "peak torque, N·m",
+            Metric::TorqueEnergy => "∫τ² dt, N²·m²·s",
+            Metric::ErrorEnergy => "∫e² dt, m²·s",
+            Metric::OverTopCount => "over the top, count",
+            Metric::TiltEstimateRms => "tilt estimate RMS, rad",
+        }
+    }
+
+    /// The metric whose [`name`](Self::name) is `name`.
+    pub fn from_name(name: &str) -> Result<Self, SimError> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| {
+                invalid(
+                    "metric",
+                    name.chars().take(64).collect::<String>(),
+                    format!("one of {}", Self::ALL.map(Metric::name).join(", ")),
+                )
+            })
+    }
+
+    /// Whether the metric is taken over the metrics window (NaN for a run that ends before it).
+    pub fn is_windowed(self) -> bool {
+        matches!(
+            self,
+            Metric::RmsError | Metric::MaxError | Metric::TiltEstimateRms
+        )
+    }
+
+    /// The metric's value, as computed: NaN for a windowed metric of a run that ended before
+    /// the window, `+∞` for the settling time of a run that did not settle. A run that diverged
+    /// gives the value of its history up to the divergence; the caller sees
+    /// `metrics.completed == false` (and [`RunOutcome::error`]).
+    pub fn of(self, m: &Metrics) -> f64 {
+        match self {
+            Metric::RmsError => m.rms_error_m,
+            Metric::MaxError => m.max_error_m,
+            Metric::SettlingTime => m.settling_time_secs.unwrap_or(f64::INFINITY),
+            Metric::PeakTorque => m.peak_torque_nm,
+            Metric::TorqueEnergy => m.torque_energy,
+            Metric::ErrorEnergy => m.error_energy,
+            Metric::OverTopCount => f64::from(m.over_top_count),
+            Metric::TiltEstimateRms => m.tilt_estimate_rms_rad,
+        }
+    }
+}
+
+impl std::str::FromStr for Metric {
+    type Err = SimError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::from_name(s)
+    }
+}
+
+/// One numeric scenario parameter that a job varies, by its path in
+/// [`Scenario::numeric_fields_mut`] (e.g. `controller.smc.lambda[0]`), or an axis pair:
+/// `controller.smc.lambda` sets `controller.smc.lambda[0]` and `[1]` together. The pair
+/// forms are the `[0]`/`[1]` fields of one array of two (see [`param_paths`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    path: String,
+    targets: Vec<String>,
+    range: Range,
+}
+
+impl Param {
+    /// The parameter at `path`. `spec_field` names the spec field the path came from (e.g.
+    /// `sweep.x.param`) in the error.
+    pub fn parse(path: &str, spec_field: &str) -> Result<Self, SimError> {
+        let table = param_paths();
+        if JOB_FIELDS.contains(&path) {
+            return Err(invalid(
+                spec_field,
+                path,
+                "a scenario parameter other than dt_secs and duration_secs (the job sets \
+                 the duration itself)",
+            ));
+        }
+        let Some((_, range, targets)) = table.into_iter().find(|(p, _, _)| p == path) else {
+            return Err(invalid(
+                spec_field,
+                path.chars().take(100).collect::<String>(),
+                "a numeric scenario field, e.g. controller.smc.lambda (both axes), \
+                 controller.smc.lambda[0], controller.smc.gamma[1], controller.smc.k, \
+                 controller.torque_limit_nm, plant.pendulum_mass_kg, observer.rbf.learning_rate \
+                 (`sphere-lab params` lists them all)",
+            ));
+        };
+        Ok(Self {
+            path: path.to_string(),
+            targets,
+            range,
+        })
+    }
+
+    /// The path as given, e.g. `controller.smc.lambda`.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// The allowed range of the field(s).
+    pub fn range(&self) -> Range {
+        self.range
+    }
+
+    /// The current value in `scenario` (of the first axis for a pair).
+    pub fn get(&self, scenario: &Scenario) -> f64 {
+        scenario
+            .numeric_fields()
+            .into_iter()
+            .find(|(f, _)| Some(&f.path) == self.targets.first())
+            .map_or(f64::NAN, |(_, v)| v)
+    }
+
+    /// Sets the field(s) to `value`; an error naming the path and range if it is not allowed.
+    /// Other rules of the scenario (e.g. the pendulum inside the shell) are checked by
+    /// [`Scenario::validate`].
+    pub fn set(&self, scenario: &mut Scenario, value: f64) -> Result<(), SimError> {
+        if !(value.is_finite() && self.range.contains(value)) {
+            return Err(invalid(&self.path, value, self.range.to_string()));
+        }
+        for (field, v) in scenario.numeric_fields_mut() {
+            if self.targets.contains(&field.path) {
+                *v = value;
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether this parameter and `other` set a field in common.
+    pub fn overlaps(&self, other: &Param) -> bool {
+        self.targets.iter().any(|t| other.targets.contains(t))
+    }
+}
+
+/// Sets the scenario parameter at `path` (a field of [`Scenario::numeric_fields_mut`] or an
+/// axis pair, see [`Param`]) to `value`.
+pub fn set(scenario: &mut Scenario, path: &str, value: f64) -> Result<(), SimError> {
+    Param::parse(path, path)?.set(scenario, value)
+}
+
+/// Every path a [`Param`] accepts, with its range and the fields it sets: each field of
+/// [`Scenario::numeric_fields_mut`], plus `P` for each array of two `P[0]`, `P[1]` with the
+/// same range (the axis pairs, e.g. `controller.smc.lambda`).
+pub fn param_paths() -> Vec<(String, Range, Vec<String>)> {
+    let fields = Scenario::default().numeric_fields();
+    let mut out = Vec::with_capacity(fields.len() + 16);
+    for (field, _) in &fields {
+        let Some(prefix) = field.path.strip_suffix("[0]") else {
+            continue;
+        };
+        if prefix.ends_with(']') {
+            continue;
+        }
+        let has = |i: usize| {
+            let path = format!("{prefix}[{i}]");
+            fields
+                .iter()
+                .find(|(f, _)| f.path == path)
+                .map(|(f, _)| f.range)
+        };
+        if has(1) == Some(field.range) && has(2).is_none() {
+            out.push((
+                prefix.to_string(),
+                field.range,
+                vec![format!("{prefix}[0]"), format!("{prefix}[1]")],
+            ));
+        }
+    }
+    out.extend(
+        fields
+            .into_iter()
+            .filter(|(f, _)| !JOB_FIELDS.contains(&f.path.as_str()))
+            .map(|(f, _)| (f.path.clone(), f.range, vec![f.path])),
+    );
+    out
+}
+
+/// What one run gave.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunOutcome {
+    /// The metrics of the run as far as it went ([`Metrics::not_run`] if the scenario was
+    /// rejected).
+    pub metrics: Metrics,
+    /// Why the run stopped early (its divergence) or did not start, if it did.
+    pub error: Option<String>,
+    /// The run stopped on a divergence (not a setup error).
+    pub diverged: bool,
+}
+
+/// One run, advanced in slices of steps. The same stepping serves [`run_one`], [`run_all`]
+/// and [`SlicedRunner`], so all three give identical metrics.
+pub struct JobRun {
+    sim: Result<Simulation, String>,
+}
+
+impl JobRun {
+    /// Sets the run up (validating the scenario).
+    pub fn new(scenario: &Scenario) -> Self {
+        Self {
+            sim: Simulation::new(scenario.clone()).map_err(|e| e.to_string()),
+        }
+    }
+
+    /// Advances at most `max_steps` steps. Returns the steps taken and whether the run is
+    /// over (complete, diverged or never started).
+    pub fn advance(&mut self, max_steps: u64) -> (u64, bool) {
+        let Ok(sim) = &mut self.sim else {
+            return (0, true);
+        };
+        let mut taken = 0;
+        while taken < max_steps && !sim.is_done() {
+            taken += 1;
+            if sim.step().is_err() {
+                break;
+            }
+        }
+        (taken, sim.is_done())
+    }
+
+    /// The outcome so far (final once [`advance`](Self::advance) said the run is over).
+    pub fn outcome(&self) -> RunOutcome {
+        match &self.sim {
+            Ok(sim) => RunOutcome {
+                metrics: sim.metrics(),
+                error: sim.failure().map(ToString::to_string),
+                diverged: sim.failure().is_some(),
+            },
+            Err(e) => RunOutcome {
+                metrics: Metrics::not_run(),
+                error: Some(e.clone()),
+                diverged: false,
+            },
+        }
+    }
+}
+
+/// Runs `scenario` to the end as `sphere-lab run` does: [`Simulation::new`], steps until done
+/// or diverged, [`Simulation::metrics`].
+pub fn run_one(scenario: &Scenario) -> RunOutcome {
+    let mut run = JobRun::new(scenario);
+    run.advance(u64::MAX);
+    run.outcome()
+}
+
+/// One run that looks at `cancel` every [`CANCEL_CHECK_STEPS`] steps and adds the steps it
+/// takes to `progress`. `None` if cancelled before the end.
+fn run_cancellable(
+    scenario: &Scenario,
+    cancel: &AtomicBool,
+    progress: &AtomicUsize,
+) -> Option<RunOutcome> {
+    let mut run = JobRun::new(scenario);
+    loop {
+        let (taken, done) = run.advance(CANCEL_CHECK_STEPS);
+        progress.fetch_add(taken as usize, Ordering::SeqCst);
+        if done {
+            return Some(run.outcome());
+        }
+        if cancel.load(Ordering::SeqCst) {
+            return None;
+        }
+    }
+}
+
+/// Runs every job on `threads` threads (at least 1, at most one per job) and returns the
+/// outcomes by job index; `None` for a job cancelled or never started. `progress` counts the
+/// simulation steps taken (compare with the spec's `total_steps()`). Setting `cancel` stops
+/// every thread within [`CANCEL_CHECK_STEPS`] steps.
+///
+/// Native only with `threads > 1` (it spawns scoped threads); on wasm32 use [`SlicedRunner`].
+pub fn run_all(
+    jobs: &[Scenario],
+    threads: usize,
+    cancel: &AtomicBool,
+    progress: &AtomicUsize,
+) -> Vec<Option<RunOutcome>> {
+    let next = AtomicUsize::new(0);
+    let worker = || {
+        let mut done = Vec::new();
+        while !cancel.load(Ordering::SeqCst) {
+            let i = next.fetch_add(1, Ordering::SeqCst);
+            let Some(job) = jobs.get(i) else {
+                break;
+            };
+            match run_cancellable(job, cancel, progress) {
+                Some(outcome) => done.push((i, outcome)),
+                None => break,
+            }
+        }
+        done
+    };
+    let threads = threads.clamp(1, jobs.len().max(1));
+    let mut results: Vec<Option<RunOutcome>> = (0..jobs.len()).map(|_| None).collect();
+    let mut place = |done: Vec<(usize, RunOutcome)>| {
+        for (i, outcome) in done {
+            results[i] = Some(outcome);
+        }
+    };
+    if threads == 1 {
+        place(worker());
+    } else {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..threads).map(|_| scope.spawn(worker)).collect();
+            for handle in handles {
+                match handle.join() {
+                    Ok(done) => place(done),
+                    Err(panic) => std::panic::resume_unwind(panic),
+                }
+            }
+        });
+    }
+    results
+}
+
+/// How far a [`SlicedRunner`] is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// Jobs finished.
+    pub done: usize,
+    /// Jobs in all.
+    pub total: usize,
+    /// Simulation steps taken so far.
+    pub steps_done: u64,
+    /// Every job is finished.
+    pub finished: bool,
+}
+
+/// Runs a job list on the calling thread, at most a given number of simulation steps per
+/// call, for a frame loop (the web build has no threads). Gives the same outcomes as
+/// [`run_all`].
+pub struct SlicedRunner {
+    jobs: Vec<Scenario>,
+    current: Option<JobRun>,
+    results: Vec<Option<RunOutcome>>,
+    done: usize,
+    steps_done: u64,
+}
+
+impl SlicedRunner {
+    pub fn new(jobs: Vec<Scenario>) -> Self {
+        let results = (0..jobs.len()).map(|_| None).collect();
+        Self {
+            jobs,
+            current: None,
+            results,
+            done: 0,
+            steps_done: 0,
+        }
+    }
+
+    /// Takes at most `max_steps` simulation steps, finishing and starting jobs as it goes.
+    pub fn advance(&mut self, max_steps: u64) -> Progress {
+        let mut budget = max_steps;
+        while budget > 0 && self.done < self.jobs.len() {
+            let run = self
+                .current
+                .get_or_insert_with(|| JobRun::new(&self.jobs[self.done]));
+            let (taken, over) = run.advance(budget);
+            budget -= taken;
+            self.steps_done += taken;
+            if over {
+                self.results[self.done] = Some(run.outcome());
+                self.current = None;
+                self.done += 1;
+            }
+        }
+        self.progress()
+    }
+
+    pub fn progress(&self) -> Progress {
+        Progress {
+            done: self.done,
+            total: self.jobs.len(),
+            steps_done: self.steps_done,
+            finished: self.done == self.jobs.len(),
+        }
+    }
+
+    /// Outcomes by job index; `None` for jobs not finished yet.
+    pub fn results(&self) -> &[Option<RunOutcome>] {
+        &self.results
+    }
+
+    pub fn into_results(self) -> Vec<Option<RunOutcome>> {
+        self.results
+    }
+}
+
+/// Steps one run of `scenario` takes, as [`Simulation`] counts them.
+pub fn run_steps(scenario: &Scenario) -> u64 {
+    (scenario.duration_secs / scenario.dt_secs).round() as u64
+}
+
+/// An error unless `total_steps` is within [`MAX_BATCH_STEPS`].
+fn check_total_steps(field: &str, total_steps: u64, what: &str) -> Result<(), SimError> {
+    if total_steps > MAX_BATCH_STEPS {
+        return Err(invalid(
+            field,
+            format!("{what} = {total_steps} simulation steps"),
+            format!(
+                "at most {MAX_BATCH_STEPS} steps in one job; use fewer runs or a shorter duration"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a job's duration, s, and returns `base` with it set.
+fn with_duration(base: &Scenario, duration_secs: f64, field: &str) -> Result<Scenario, SimError> {
+    let range = Range::above(0.0, 600.0);
+    if !(duration_secs.is_finite() && range.contains(duration_secs)) {
+        return Err(invalid(field, duration_secs, range.to_string()));
+    }
+    let mut s = base.clone();
+    s.set_duration(duration_secs);
+    Ok(s)
+}
+
+/// An error unless a windowed `metric` has a value for runs of `scenario`.
+fn check_metric_window(scenario: &Scenario, metric: Metric, field: &str) -> Result<(), SimError> {
+    let start = scenario.metrics.window_start_secs;
+    if metric.is_windowed() && scenario.duration_secs <= start {
+        return Err(invalid(
+            field,
+            scenario.duration_secs,
+            format!(
+                "more than metrics.window_start_secs = {start} s, or {} has no value; choose \
+                 another metric or an earlier window",
+                metric.name()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a job's scenario as [`Simulation::new`] will (fields, rules, observer gains), with
+/// the error's field put under `prefix` and `context` in words.
+fn check_job(scenario: &Scenario, prefix: &str, context: &str) -> Result<(), SimError> {
+    let result = scenario.validate().and_then(|()| {
+        if scenario.observer.kind == ObserverKind::ModelBased {
+            observer_gains(scenario).map(|_| ())
+        } else {
+            Ok(())
+        }
+    });
+    result.map_err(|e| match e {
+        SimError::InvalidParameter {
+            field,
+            value,
+            allowed,
+        } => SimError::InvalidParameter {
+            field: format!("{prefix}.{field}"),
+            value,
+            allowed: if context.is_empty() {
+                allowed
+            } else {
+                format!("{allowed} ({context})")
+            },
+        },
+        other => other,
+    })
+}
+
+/// Checks the spec version.
+fn check_version(version: u32) -> Result<(), SimError> {
+    if version == SPEC_VERSION {
+        Ok(())
+    } else {
+        Err(SimError::UnsupportedVersion {
+            found: version,
+            supported: SPEC_VERSION,
+        })
+    }
+}
+
+/// Parses a spec from JSON; unknown fields and wrong types are errors naming the path.
+fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, SimError> {
+    if text.len() > MAX_SPEC_BYTES {
+        return Err(SimError::InputTooLarge {
+            bytes: text.len(),
+            limit: MAX_SPEC_BYTES,
+        });
+    }
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| SimError::Json {
+        path: e.path().to_string(),
+        message: e.into_inner().to_string(),
+    })
+}
+
+fn spec_version() -> u32 {
+    SPEC_VERSION
+}
+
+fn invalid(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> SimError {
+    SimError::InvalidParameter {
+        field: field.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+/// A float as CSV text: Rust's shortest round-trip form (`NaN`, `inf` as such).
+fn csv_float(v: f64) -> String {
+    format!("{v}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_pairs_are_arrays_of_two_only() {
+        let paths = param_paths();
+        let find = |p: &str| paths.iter().find(|(q, _, _)| q == p);
+        assert_eq!(find("controller.smc.lambda").unwrap().2.len(), 2);
+        assert!(find("controller.smc.k").is_some());
+        assert!(find("initial.position_m").is_some());
+        assert!(
+            find("controller.smc.zeta.custom").is_none(),
+            "three entries"
+        );
+        assert!(find("observer.poles[0].rate[0]").is_none(), "re and im");
+        assert!(find("duration_secs").is_none());
+        assert!(find("controller.smc.lambda[1]").is_some());
+    }
+
+    #[test]
+    fn set_both_axes_and_reject_bad_values() {
+        let mut s = Scenario::default();
+        set(&mut s, "controller.smc.lambda", 7.0).unwrap();
+        assert_eq!(s.controller.smc.lambda, [7.0, 7.0]);
+        set(&mut s, "controller.smc.gamma[1]", 3.0).unwrap();
+        assert_eq!(s.controller.smc.gamma[1], 3.0);
+        let err = set(&mut s, "controller.smc.lambda", -1.0).unwrap_err();
+        assert_eq!(err.field(), Some("controller.smc.lambda"));
+        let err = set(&mut s, "controller.smc.lamda", 1.0).unwrap_err();
+        assert!(
+            err.to_string().contains("controller.smc.lambda[0]"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn sliced_runner_with_no_jobs_is_finished() {
+        let mut r = SlicedRunner::new(Vec::new());
+        assert!(r.advance(10).finished);
+    }
+}
