@@ -1,15 +1,22 @@
 //! The native command line: the window (default), presets and headless runs.
 
 use std::fs;
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 use web_time::Instant;
 
+use sphere_lab::sim::batch::montecarlo::{Bin, MonteCarloResult, MonteCarloSpec};
+use sphere_lab::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
+use sphere_lab::sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
+use sphere_lab::sim::batch::{
+    MAX_SPEC_BYTES, Metric, RunOutcome, SPEC_VERSION, param_paths, run_all,
+};
 use sphere_lab::sim::export::write_csv;
 use sphere_lab::sim::presets::{PRESETS, preset};
 use sphere_lab::sim::record::Event;
@@ -65,6 +72,125 @@ enum Command {
     Preset { name: String },
     /// Run a scenario headless.
     Run(RunArgs),
+    /// List the scenario parameters that sweeps, tuning and `--param` accept.
+    Params,
+    /// Sweep two parameters over a grid and write one metric per cell.
+    Sweep(SweepArgs),
+    /// Auto-tune parameters (bounded Nelder–Mead) for the lowest cost of one run.
+    Tune(TuneArgs),
+    /// Run one design against many randomly perturbed plants.
+    Montecarlo(MonteCarloArgs),
+}
+
+/// The scenario a batch job starts from.
+#[derive(Args)]
+struct BaseArgs {
+    /// A preset name (see `sphere-lab presets`).
+    #[arg(long, conflicts_with = "config")]
+    preset: Option<String>,
+    /// A scenario JSON file.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Duration of every run, s (default: the scenario's).
+    #[arg(long)]
+    duration: Option<f64>,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// A sweep spec JSON file (instead of --preset/--config, --x, --y, --metric, --duration).
+    #[arg(long, conflicts_with_all = ["preset", "config", "x", "y", "metric", "duration"])]
+    spec: Option<PathBuf>,
+    #[command(flatten)]
+    base: BaseArgs,
+    /// The horizontal axis, e.g. `controller.smc.lambda:10:90:20`.
+    #[arg(long, value_name = "PARAM:MIN:MAX:STEPS")]
+    x: Option<String>,
+    /// The vertical axis.
+    #[arg(long, value_name = "PARAM:MIN:MAX:STEPS")]
+    y: Option<String>,
+    /// The metric per cell (rms_error, max_error, settling_time, peak_torque, torque_energy,
+    /// error_energy, over_top_count, tilt_estimate_rms). Default rms_error.
+    #[arg(long)]
+    metric: Option<String>,
+    /// Worker threads (default: the machine's cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write one row per cell as CSV.
+    #[arg(long)]
+    csv: PathBuf,
+    /// Write the whole result (spec, values, every cell's metrics) as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct TuneArgs {
+    /// A tune spec JSON file (instead of the other options but --json).
+    #[arg(long, conflicts_with_all = ["preset", "config", "param", "iterations", "duration",
+        "error_weight", "torque_weight", "over_top_penalty", "divergence_penalty"])]
+    spec: Option<PathBuf>,
+    #[command(flatten)]
+    base: BaseArgs,
+    /// A parameter and its search range, e.g. `controller.smc.lambda:5:100` (1 to 8 times).
+    #[arg(long, value_name = "PARAM:MIN:MAX")]
+    param: Vec<String>,
+    /// Most Nelder–Mead iterations (1–500).
+    #[arg(long, default_value_t = 50)]
+    iterations: u32,
+    /// Weight on ∫‖e‖² dt, per m²·s.
+    #[arg(long)]
+    error_weight: Option<f64>,
+    /// Weight on ∫‖τ‖² dt, per N²·m²·s.
+    #[arg(long)]
+    torque_weight: Option<f64>,
+    /// Cost added per time a pendulum goes over the top.
+    #[arg(long)]
+    over_top_penalty: Option<f64>,
+    /// Cost of a run that diverges (scaled by 2 − t_end/T).
+    #[arg(long)]
+    divergence_penalty: Option<f64>,
+    /// Write the result (start, best, history, best scenario) as JSON.
+    #[arg(long)]
+    json: PathBuf,
+}
+
+#[derive(Args)]
+struct MonteCarloArgs {
+    /// A Monte Carlo spec JSON file (instead of --preset/--config, --runs, --spread, --seed,
+    /// --metric, --random-noise-seeds, --duration).
+    #[arg(long, conflicts_with_all = ["preset", "config", "runs", "spread", "seed", "metric",
+        "random_noise_seeds", "duration"])]
+    spec: Option<PathBuf>,
+    #[command(flatten)]
+    base: BaseArgs,
+    /// Number of runs (1–10 000).
+    #[arg(long)]
+    runs: Option<u32>,
+    /// Spread of each plant mass and length, ± % (0–50).
+    #[arg(long)]
+    spread: Option<f64>,
+    /// Seed of the study.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The metric of each run (see `sweep --help`). Default rms_error.
+    #[arg(long)]
+    metric: Option<String>,
+    /// Give each run its own noise seed.
+    #[arg(long)]
+    random_noise_seeds: bool,
+    /// Histogram bins in the JSON.
+    #[arg(long, default_value_t = 20)]
+    bins: usize,
+    /// Worker threads (default: the machine's cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write one row per run as CSV.
+    #[arg(long)]
+    csv: PathBuf,
+    /// Write the whole result (runs, histogram, shares) as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -131,6 +257,20 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Run(args) => run_scenario(args),
+        Command::Params => {
+            for (path, range, targets) in param_paths() {
+                let both = if targets.len() > 1 {
+                    " (both axes)"
+                } else {
+                    ""
+                };
+                println!("{path:<44} {range}{both}");
+            }
+            Ok(())
+        }
+        Command::Sweep(args) => sweep(args),
+        Command::Tune(args) => tune(args),
+        Command::Montecarlo(args) => montecarlo(args),
     }
 }
 
@@ -176,7 +316,17 @@ fn open_window(_args: WindowArgs) -> Result<()> {
 }
 
 fn load_scenario(args: &RunArgs) -> Result<Scenario> {
-    let mut scenario = match (&args.preset, &args.config) {
+    let mut scenario = read_scenario(args.preset.as_deref(), args.config.as_deref())?;
+    if let Some(duration) = args.duration {
+        scenario.set_duration(duration);
+    }
+    scenario.validate().context("--duration")?;
+    Ok(scenario)
+}
+
+/// The preset `name` or the scenario in the file `config`.
+fn read_scenario(name: Option<&str>, config: Option<&Path>) -> Result<Scenario> {
+    Ok(match (name, config) {
         (Some(name), _) => preset(name)?,
         (None, Some(path)) => {
             let meta =
@@ -193,12 +343,7 @@ fn load_scenario(args: &RunArgs) -> Result<Scenario> {
             Scenario::from_json(&text).with_context(|| format!("in {}", path.display()))?
         }
         (None, None) => bail!("give --preset NAME or --config FILE"),
-    };
-    if let Some(duration) = args.duration {
-        scenario.set_duration(duration);
-    }
-    scenario.validate().context("--duration")?;
-    Ok(scenario)
+    })
 }
 
 fn run_scenario(args: RunArgs) -> Result<()> {
@@ -310,4 +455,293 @@ fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// Reads a small text file (a spec), refusing anything larger than `limit` bytes.
+fn read_small(path: &Path, limit: usize) -> Result<String> {
+    let meta = fs::metadata(path).with_context(|| format!("cannot read {}", path.display()))?;
+    if meta.len() > limit as u64 {
+        bail!(
+            "{} is {} bytes, more than the {limit} a spec may be",
+            path.display(),
+            meta.len()
+        );
+    }
+    fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// The base scenario and duration of a batch job given by options.
+fn batch_base(args: &BaseArgs) -> Result<(Scenario, f64)> {
+    if args.preset.is_none() && args.config.is_none() {
+        bail!("give --spec FILE, or --preset NAME or --config FILE");
+    }
+    let base = read_scenario(args.preset.as_deref(), args.config.as_deref())?;
+    let duration = args.duration.unwrap_or(base.duration_secs);
+    Ok((base, duration))
+}
+
+fn parse_metric(name: Option<&str>) -> Result<Metric> {
+    name.map_or(Ok(Metric::RmsError), |n| {
+        Metric::from_name(n).context("--metric")
+    })
+}
+
+fn parse_number<T: std::str::FromStr>(text: &str, what: &str, option: &str) -> Result<T> {
+    text.trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("{option}: {what} `{text}` is not a valid number"))
+}
+
+/// `PARAM:MIN:MAX:STEPS`.
+fn parse_axis(text: &str, option: &str) -> Result<Axis> {
+    let parts: Vec<&str> = text.rsplitn(4, ':').collect();
+    let [steps, max, min, param] = parts[..] else {
+        bail!(
+            "{option} `{text}`: expected PARAM:MIN:MAX:STEPS, e.g. controller.smc.lambda:10:90:20"
+        );
+    };
+    Ok(Axis {
+        param: param.to_string(),
+        min: parse_number(min, "MIN", option)?,
+        max: parse_number(max, "MAX", option)?,
+        steps: parse_number::<usize>(steps, "STEPS (an integer in [2, 40])", option)?,
+    })
+}
+
+/// `PARAM:MIN:MAX`.
+fn parse_bound(text: &str) -> Result<Bound> {
+    let parts: Vec<&str> = text.rsplitn(3, ':').collect();
+    let [max, min, param] = parts[..] else {
+        bail!("--param `{text}`: expected PARAM:MIN:MAX, e.g. controller.smc.lambda:5:100");
+    };
+    Ok(Bound {
+        param: param.to_string(),
+        min: parse_number(min, "MIN", "--param")?,
+        max: parse_number(max, "MAX", "--param")?,
+    })
+}
+
+fn thread_count(threads: Option<usize>) -> Result<usize> {
+    match threads {
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+        Some(n @ 1..=256) => Ok(n),
+        Some(n) => bail!("--threads = {n} is not allowed: an integer in [1, 256]"),
+    }
+}
+
+/// Runs `jobs` on `threads` threads, showing progress on a terminal's stderr.
+fn run_jobs(
+    label: &str,
+    jobs: &[Scenario],
+    threads: usize,
+    total_steps: u64,
+) -> Vec<Option<RunOutcome>> {
+    let cancel = AtomicBool::new(false);
+    let progress = AtomicUsize::new(0);
+    let show = std::io::stderr().is_terminal();
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(|| run_all(jobs, threads, &cancel, &progress));
+        while !worker.is_finished() {
+            std::thread::sleep(std::time::Duration::from_millis(200));
+            if show {
+                let done = progress.load(Ordering::Relaxed) as f64;
+                eprint!(
+                    "\r{label}: {:.0} % of {:.3e} steps",
+                    100.0 * done / (total_steps.max(1) as f64),
+                    total_steps as f64
+                );
+            }
+        }
+        if show {
+            eprint!("\r");
+        }
+        match worker.join() {
+            Ok(results) => results,
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    })
+}
+
+fn sweep(args: SweepArgs) -> Result<()> {
+    let spec = match &args.spec {
+        Some(path) => SweepSpec::from_json(&read_small(path, MAX_SPEC_BYTES)?)
+            .with_context(|| format!("in {}", path.display()))?,
+        None => {
+            let (base, duration_secs) = batch_base(&args.base)?;
+            let (Some(x), Some(y)) = (&args.x, &args.y) else {
+                bail!("give --x PARAM:MIN:MAX:STEPS and --y PARAM:MIN:MAX:STEPS (or --spec FILE)");
+            };
+            let spec = SweepSpec {
+                version: SPEC_VERSION,
+                base,
+                x: parse_axis(x, "--x")?,
+                y: parse_axis(y, "--y")?,
+                metric: parse_metric(args.metric.as_deref())?,
+                duration_secs,
+            };
+            spec.validate()?;
+            spec
+        }
+    };
+    let threads = thread_count(args.threads)?;
+    let jobs = spec.jobs()?;
+    let total = spec.total_steps();
+    let start = Instant::now();
+    let result = SweepResult::new(spec.clone(), run_jobs("sweep", &jobs, threads, total));
+    let wall_secs = start.elapsed().as_secs_f64();
+    write_atomically(&args.csv, |w| Ok(w.write_all(result.to_csv().as_bytes())?))?;
+    if let Some(path) = &args.json {
+        write_atomically(path, |w| Ok(serde_json::to_writer_pretty(w, &result)?))?;
+    }
+    let done = result.completed.iter().filter(|&&c| c).count();
+    let best = result
+        .best()
+        .map_or("no finite value".into(), |(ix, iy, v)| {
+            format!(
+                "best {} = {v:.6e} at {} = {}, {} = {}",
+                spec.metric.name(),
+                spec.x.param,
+                result.x_values[ix],
+                spec.y.param,
+                result.y_values[iy]
+            )
+        });
+    eprintln!(
+        "sweep: {} cells ({done} completed) in {wall_secs:.2} s on {threads} threads ({:.3e} steps/s); {best}",
+        jobs.len(),
+        total as f64 / wall_secs.max(1e-9)
+    );
+    Ok(())
+}
+
+fn tune(args: TuneArgs) -> Result<()> {
+    let spec = match &args.spec {
+        Some(path) => TuneSpec::from_json(&read_small(path, MAX_SPEC_BYTES)?)
+            .with_context(|| format!("in {}", path.display()))?,
+        None => {
+            let (base, duration_secs) = batch_base(&args.base)?;
+            if args.param.is_empty() {
+                bail!("give at least one --param PATH:MIN:MAX (or --spec FILE)");
+            }
+            let defaults = CostWeights::default();
+            let spec = TuneSpec {
+                version: SPEC_VERSION,
+                base,
+                params: args
+                    .param
+                    .iter()
+                    .map(|p| parse_bound(p))
+                    .collect::<Result<_>>()?,
+                cost: CostWeights {
+                    error_weight: args.error_weight.unwrap_or(defaults.error_weight),
+                    torque_weight: args.torque_weight.unwrap_or(defaults.torque_weight),
+                    over_top_penalty: args.over_top_penalty.unwrap_or(defaults.over_top_penalty),
+                    divergence_penalty: args
+                        .divergence_penalty
+                        .unwrap_or(defaults.divergence_penalty),
+                },
+                max_iterations: args.iterations,
+                duration_secs,
+            };
+            spec.validate()?;
+            spec
+        }
+    };
+    let show = std::io::stderr().is_terminal();
+    let start = Instant::now();
+    let mut tuner = Tuner::new(spec)?;
+    while tuner.step() {
+        if show && let Some(&(iteration, cost)) = tuner.history().last() {
+            eprint!("\rtune: iteration {iteration}, best cost {cost:.6e}   ");
+        }
+    }
+    if show {
+        eprint!("\r");
+    }
+    let result = tuner.result();
+    write_atomically(&args.json, |w| {
+        Ok(serde_json::to_writer_pretty(w, &result)?)
+    })?;
+    let best: Vec<String> = result
+        .params
+        .iter()
+        .zip(&result.best_params)
+        .map(|(p, v)| format!("{p} = {v:.6}"))
+        .collect();
+    eprintln!(
+        "tune: {} evaluations, {} iterations in {:.2} s; cost {:.6e} → {:.6e} at {}",
+        result.evaluations,
+        result.iterations,
+        start.elapsed().as_secs_f64(),
+        result.start_cost,
+        result.best_cost,
+        best.join(", ")
+    );
+    Ok(())
+}
+
+fn montecarlo(args: MonteCarloArgs) -> Result<()> {
+    let spec = match &args.spec {
+        Some(path) => MonteCarloSpec::from_json(&read_small(path, MAX_SPEC_BYTES)?)
+            .with_context(|| format!("in {}", path.display()))?,
+        None => {
+            let (base, duration_secs) = batch_base(&args.base)?;
+            let (Some(runs), Some(spread_percent)) = (args.runs, args.spread) else {
+                bail!("give --runs N and --spread PCT (or --spec FILE)");
+            };
+            let spec = MonteCarloSpec {
+                version: SPEC_VERSION,
+                base,
+                runs,
+                spread_percent,
+                random_noise_seeds: args.random_noise_seeds,
+                seed: args.seed,
+                metric: parse_metric(args.metric.as_deref())?,
+                duration_secs,
+            };
+            spec.validate()?;
+            spec
+        }
+    };
+    let threads = thread_count(args.threads)?;
+    let jobs = spec.jobs()?;
+    let total = spec.total_steps();
+    let start = Instant::now();
+    let outcomes = run_jobs("montecarlo", &jobs, threads, total);
+    let result = MonteCarloResult::new(spec.clone(), &jobs, outcomes);
+    let wall_secs = start.elapsed().as_secs_f64();
+    write_atomically(&args.csv, |w| Ok(w.write_all(result.to_csv().as_bytes())?))?;
+    if let Some(path) = &args.json {
+        #[derive(Serialize)]
+        struct Report<'a> {
+            result: &'a MonteCarloResult,
+            histogram: Vec<Bin>,
+            share_over_top: f64,
+            share_diverged: f64,
+        }
+        let report = Report {
+            result: &result,
+            histogram: result.histogram(args.bins),
+            share_over_top: result.share_over_top(),
+            share_diverged: result.share_diverged(),
+        };
+        write_atomically(path, |w| Ok(serde_json::to_writer_pretty(w, &report)?))?;
+    }
+    let finite: Vec<f64> = result
+        .runs
+        .iter()
+        .map(|r| r.value)
+        .filter(|v| v.is_finite())
+        .collect();
+    let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+    eprintln!(
+        "montecarlo: {} runs in {wall_secs:.2} s on {threads} threads; {} mean {mean:.6e} over \
+         {} finite values; over the top {:.1} %, diverged {:.1} %",
+        result.runs.len(),
+        spec.metric.name(),
+        finite.len(),
+        100.0 * result.share_over_top(),
+        100.0 * result.share_diverged()
+    );
+    Ok(())
 }

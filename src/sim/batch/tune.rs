@@ -182,6 +182,16 @@ impl TuneSpec {
         for (i, b) in self.params.iter().enumerate() {
             let prefix = format!("tune.params[{i}]");
             let p = Param::parse(&b.param, &format!("{prefix}.param"))?;
+            if let Some(j) = params.iter().position(|q| q.overlaps(&p)) {
+                return Err(invalid(
+                    format!("{prefix}.param"),
+                    &b.param,
+                    format!(
+                        "a parameter that tune.params[{j}] = {} does not set",
+                        params[j].path()
+                    ),
+                ));
+            }
             let range = p.range();
             for (name, v) in [("min", b.min), ("max", b.max)] {
                 if !(v.is_finite() && range.contains(v)) {
@@ -197,16 +207,6 @@ impl TuneSpec {
                     format!("{prefix}.max"),
                     b.max,
                     format!("greater than {prefix}.min = {}", b.min),
-                ));
-            }
-            if let Some(j) = params.iter().position(|q| q.overlaps(&p)) {
-                return Err(invalid(
-                    format!("{prefix}.param"),
-                    &b.param,
-                    format!(
-                        "a parameter that tune.params[{j}] = {} does not set",
-                        params[j].path()
-                    ),
                 ));
             }
             params.push(p);
