@@ -62,6 +62,9 @@ struct WindowArgs {
     /// Ignore the saved state.
     #[arg(long)]
     fresh: bool,
+    /// Start the benchmark sweep (20 × 20 runs of 20 s, RBF off) in the Gain sweep tab.
+    #[arg(long)]
+    start_sweep: bool,
 }
 
 #[derive(Subcommand)]
@@ -287,6 +290,7 @@ fn open_window(args: WindowArgs) -> Result<()> {
         quit_after_frames: args.quit_after_frames,
         frame_timing: args.frame_timing,
         fresh: args.fresh,
+        start_sweep: args.start_sweep,
     };
     let speed = args.speed;
     let native = eframe::NativeOptions {

@@ -21,6 +21,8 @@ pub struct LinkRequest {
     pub preset: Option<String>,
     /// Start playing at once.
     pub play: bool,
+    /// Start the benchmark sweep at once (`sweep=bench`).
+    pub start_sweep: bool,
 }
 
 /// Parses `#preset=NAME&play=1` or `#scenario=BASE64URL(JSON)&play=1`. `Ok(None)` for an
@@ -36,7 +38,7 @@ pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
     if fragment.is_empty() {
         return Ok(None);
     }
-    let (mut scenario, mut name, mut play) = (None, None, false);
+    let (mut scenario, mut name, mut play, mut start_sweep) = (None, None, false, false);
     for pair in fragment.split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
         match key {
@@ -53,10 +55,11 @@ pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
                 scenario = Some(Scenario::from_json(&text).map_err(|e| e.to_string())?);
             }
             "play" => play = matches!(value, "1" | "true" | ""),
+            "sweep" if value == "bench" => start_sweep = true,
             other => {
                 let shown: String = other.chars().take(32).collect();
                 return Err(format!(
-                    "the link has an unknown part `{shown}` (expected preset, scenario or play)"
+                    "the link has an unknown part `{shown}` (expected preset, scenario, play or sweep=bench)"
                 ));
             }
         }
@@ -66,6 +69,7 @@ pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
             scenario,
             preset: name,
             play,
+            start_sweep,
         })),
         None => Err("the link names neither a preset nor a scenario".into()),
     }

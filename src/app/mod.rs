@@ -5,10 +5,12 @@ pub mod clock;
 pub mod compare;
 pub mod decimate;
 mod export;
+pub mod jobs;
 pub mod link;
 mod panel;
 pub mod platform;
 mod plots;
+pub mod tools;
 pub mod view3d;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
@@ -41,6 +43,8 @@ pub struct AppOptions {
     pub frame_timing: bool,
     /// Ignore the saved state.
     pub fresh: bool,
+    /// Start the benchmark sweep (20 × 20 runs of 20 s, RBF off) at once.
+    pub start_sweep: bool,
 }
 
 /// How bad a notice is.
@@ -85,6 +89,7 @@ pub struct SphereLabApp {
     view3d: view3d::View3d,
     compare: compare::Compare,
     tab: Tab,
+    tools: tools::Tools,
     /// Where a requested screenshot arrives (filled by eframe after the frame is drawn).
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
 }
@@ -96,6 +101,9 @@ pub enum Tab {
     Live,
     /// e vs ė per axis, S_x vs S_y.
     Phase,
+    Sweep,
+    Tune,
+    MonteCarlo,
 }
 
 impl SphereLabApp {
@@ -109,14 +117,17 @@ impl SphereLabApp {
         let mut start: Option<(Scenario, Option<String>)> = None;
         let mut speed = 1.0;
         let mut play = options.play;
+        let mut sweep = options.start_sweep;
         if let Some(fragment) = options.link.as_deref() {
             match link::parse_fragment(fragment) {
                 Ok(Some(LinkRequest {
                     scenario,
                     preset,
                     play: p,
+                    start_sweep,
                 })) => {
                     play |= p;
+                    sweep |= start_sweep;
                     start = Some((scenario, preset));
                 }
                 Ok(None) => {}
@@ -175,9 +186,13 @@ impl SphereLabApp {
             view3d: view3d::View3d::new(cc),
             compare: compare::Compare::default(),
             tab: Tab::Live,
+            tools: tools::Tools::default(),
             screenshot: Arc::default(),
         };
         app.warm_start();
+        if sweep {
+            app.start_benchmark_sweep();
+        }
         app
     }
 
@@ -436,6 +451,10 @@ impl SphereLabApp {
                 .map(|n| n.text.clone())
         });
         p.set_marker("error", error.as_deref().unwrap_or(""));
+        p.set_marker("job", self.tools.job.as_ref().map_or("", |j| j.kind));
+        if let Some((kind, secs, rate)) = self.tools.last_run {
+            p.set_marker("lastJob", &format!("{kind},{secs:.3},{rate:.0}"));
+        }
         let r = self.view3d.rect;
         p.set_marker(
             "view3d",
@@ -551,10 +570,58 @@ fn print_timing(what: &str, samples: &mut [f64]) {
     );
 }
 
+impl SphereLabApp {
+    /// The live tabs: 3D view and time plots, or phase portraits, of every compared run.
+    fn runs_ui(&mut self, ui: &mut egui::Ui) {
+        self.plot_data.sync(self.sim.records(), self.run);
+        let others = if self.compare.on {
+            &mut self.compare.others[..]
+        } else {
+            &mut []
+        };
+        for v in others.iter_mut() {
+            v.plot_data.sync(v.sim.records(), v.run);
+        }
+        let active = self.compare.active_slot;
+        let trace = |data, slot| plots::Trace {
+            data,
+            label: compare::slot_name(slot),
+            colour: compare::COLOURS[slot % compare::MAX_VARIANTS],
+            primary: slot == active,
+        };
+        let mut traces = vec![trace(&self.plot_data, active)];
+        traces.extend(others.iter().map(|v| trace(&v.plot_data, v.slot)));
+        traces.sort_by_key(|t| t.label.clone());
+        if self.tab == Tab::Phase {
+            plots::phase_ui(ui, &self.sim, &traces);
+            return;
+        }
+        let main = view3d::Shown {
+            sim: &self.sim,
+            run: self.run,
+            slot: active,
+        };
+        let shown: Vec<view3d::Shown<'_>> = others
+            .iter()
+            .map(|v| view3d::Shown {
+                sim: &v.sim,
+                run: v.run,
+                slot: v.slot,
+            })
+            .collect();
+        let timing = self.options.frame_timing;
+        let view3d = &mut self.view3d;
+        plots::plots_ui(ui, &self.sim, &traces, |ui| {
+            view3d.view3d_ui(ui, main, &shown, timing);
+        });
+    }
+}
+
 impl eframe::App for SphereLabApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         self.frame_start = Some(Instant::now());
         self.save_screenshot();
+        self.poll_job(ctx);
         self.keyboard(ctx);
         let frame_secs = f64::from(ctx.input(|i| i.unstable_dt));
         let steps = self
@@ -572,54 +639,24 @@ impl eframe::App for SphereLabApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.panel_ui(ui));
             });
-        self.plot_data.sync(self.sim.records(), self.run);
-        let compared = self.compare.on;
-        let others = if compared {
-            &mut self.compare.others[..]
-        } else {
-            &mut []
-        };
-        for v in others.iter_mut() {
-            v.plot_data.sync(v.sim.records(), v.run);
-        }
         egui::CentralPanel::default().show(ui, |ui| {
-            let active = self.compare.active_slot;
-            let main = view3d::Shown {
-                sim: &self.sim,
-                run: self.run,
-                slot: active,
-            };
-            let shown: Vec<view3d::Shown<'_>> = others
-                .iter()
-                .map(|v| view3d::Shown {
-                    sim: &v.sim,
-                    run: v.run,
-                    slot: v.slot,
-                })
-                .collect();
-            let trace = |data, slot| plots::Trace {
-                data,
-                label: compare::slot_name(slot),
-                colour: compare::COLOURS[slot % compare::MAX_VARIANTS],
-                primary: slot == active,
-            };
-            let mut traces = vec![trace(&self.plot_data, active)];
-            traces.extend(others.iter().map(|v| trace(&v.plot_data, v.slot)));
-            traces.sort_by_key(|t| t.label.clone());
             ui.horizontal(|ui| {
-                for (tab, title) in [(Tab::Live, "Live"), (Tab::Phase, "Phase portraits")] {
+                let tabs = [
+                    (Tab::Live, "Live"),
+                    (Tab::Phase, "Phase portraits"),
+                    (Tab::Sweep, "Gain sweep"),
+                    (Tab::Tune, "Auto-tune"),
+                    (Tab::MonteCarlo, "Monte Carlo"),
+                ];
+                for (tab, title) in tabs {
                     ui.selectable_value(&mut self.tab, tab, title);
                 }
             });
             match self.tab {
-                Tab::Live => {
-                    let timing = self.options.frame_timing;
-                    let view3d = &mut self.view3d;
-                    plots::plots_ui(ui, &self.sim, &traces, |ui| {
-                        view3d.view3d_ui(ui, main, &shown, timing);
-                    });
-                }
-                Tab::Phase => plots::phase_ui(ui, &self.sim, &traces),
+                Tab::Live | Tab::Phase => self.runs_ui(ui),
+                Tab::Sweep => self.sweep_ui(ui),
+                Tab::Tune => self.tune_ui(ui),
+                Tab::MonteCarlo => self.montecarlo_ui(ui),
             }
         });
         self.help_ui(ui.ctx());

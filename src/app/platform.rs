@@ -8,6 +8,10 @@ pub trait Platform {
     fn link_base(&self) -> String;
     /// Publishes a value for automated tests (the web page's `document.body.dataset`).
     fn set_marker(&self, _key: &str, _value: &str) {}
+    /// Worker threads for background jobs; 0 runs them in slices on the frame loop.
+    fn worker_threads(&self) -> usize {
+        0
+    }
 }
 
 /// The desktop: files go to the working directory.
@@ -29,5 +33,9 @@ impl Platform for Desktop {
     fn link_base(&self) -> String {
         // Append to the web app's address, or pass to `sphere-lab --link`.
         String::new()
+    }
+
+    fn worker_threads(&self) -> usize {
+        std::thread::available_parallelism().map_or(1, usize::from)
     }
 }
