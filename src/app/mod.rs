@@ -81,6 +81,8 @@ pub struct SphereLabApp {
     options: AppOptions,
     frame_start: Option<Instant>,
     frame_cpu_ms: Vec<f64>,
+    /// Wall time between successive frames, ms (kept when timing frames).
+    frame_interval_ms: Vec<f64>,
     plot_data: plots::PlotData,
     /// Counts restarts, so the plot columns and the 3D view know when to start over.
     run: u64,
@@ -180,6 +182,7 @@ impl SphereLabApp {
             options,
             frame_start: None,
             frame_cpu_ms: Vec::new(),
+            frame_interval_ms: Vec::new(),
             plot_data: plots::PlotData::default(),
             run: 0,
             runs_started: 0,
@@ -470,11 +473,7 @@ impl SphereLabApp {
 
     fn finish_frame(&mut self, ctx: &egui::Context) {
         self.frames += 1;
-        if let Some(start) = self
-            .frame_start
-            .take()
-            .filter(|_| self.options.frame_timing)
-        {
+        if let Some(start) = self.frame_start.filter(|_| self.options.frame_timing) {
             self.frame_cpu_ms.push(start.elapsed().as_secs_f64() * 1e3);
         }
         self.publish_markers();
@@ -489,6 +488,7 @@ impl SphereLabApp {
                     &format!("frame CPU time at {speed}×"),
                     &mut self.frame_cpu_ms,
                 );
+                print_timing("frame interval (wall)", &mut self.frame_interval_ms);
                 print_timing("3D scene build", &mut self.view3d.build_ms);
                 if let Some(mut prepare) = self
                     .view3d
@@ -619,9 +619,16 @@ impl SphereLabApp {
 
 impl eframe::App for SphereLabApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
-        self.frame_start = Some(Instant::now());
+        let now = Instant::now();
+        let interval = self
+            .frame_start
+            .map_or(0.0, |last| (now - last).as_secs_f64());
+        if self.options.frame_timing && self.frame_start.is_some() {
+            self.frame_interval_ms.push(interval * 1e3);
+        }
+        self.frame_start = Some(now);
         self.save_screenshot();
-        self.poll_job(ctx);
+        self.poll_job(ctx, interval);
         self.keyboard(ctx);
         let frame_secs = f64::from(ctx.input(|i| i.unstable_dt));
         let steps = self

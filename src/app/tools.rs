@@ -13,8 +13,25 @@ use crate::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
 use crate::sim::batch::tune::{Bound, CostWeights, TuneResult, TuneSpec};
 use crate::sim::batch::{Metric, SPEC_VERSION, param_paths, set};
 
-/// Wall time per frame given to sliced work (the web build), s.
-pub const SLICE_BUDGET_SECS: f64 = 0.008;
+/// The frame interval sliced work aims to keep (30 frames per second), s.
+const TARGET_FRAME_SECS: f64 = 1.0 / 30.0;
+
+/// Wall time to give sliced work (the web build) in a frame, s: what is left of the target
+/// interval after the rest of the last frame, at least 4 ms; when the rest alone is over
+/// the target, half of it (the frame rate then drops by a third, not to a crawl).
+pub fn slice_budget(last_interval_secs: f64, last_slice_secs: f64) -> f64 {
+    let rest = (last_interval_secs - last_slice_secs).max(0.0);
+    let budget = if rest < TARGET_FRAME_SECS - 0.004 {
+        TARGET_FRAME_SECS - rest
+    } else {
+        0.5 * rest
+    };
+    if budget.is_finite() {
+        budget.clamp(0.004, 0.1)
+    } else {
+        0.004
+    }
+}
 
 /// The forms and results of the tools.
 pub struct Tools {
@@ -34,6 +51,8 @@ pub struct Tools {
     pub last_run: Option<(&'static str, f64, f64)>,
     /// Where the heatmap's cells were drawn (for tests).
     pub heatmap_rect: egui::Rect,
+    /// Wall time of the last slice of sliced work, s.
+    last_slice_secs: f64,
 }
 
 impl Default for Tools {
@@ -91,6 +110,7 @@ impl Default for Tools {
             montecarlo_result: None,
             last_run: None,
             heatmap_rect: egui::Rect::NOTHING,
+            last_slice_secs: 0.0,
         }
     }
 }
@@ -198,11 +218,13 @@ impl SphereLabApp {
     }
 
     /// Advances sliced work and collects a finished job; called once per frame.
-    pub(super) fn poll_job(&mut self, ctx: &egui::Context) {
+    pub(super) fn poll_job(&mut self, ctx: &egui::Context, last_interval_secs: f64) {
         let Some(job) = &mut self.tools.job else {
             return;
         };
-        job.advance(SLICE_BUDGET_SECS);
+        let started = web_time::Instant::now();
+        job.advance(slice_budget(last_interval_secs, self.tools.last_slice_secs));
+        self.tools.last_slice_secs = started.elapsed().as_secs_f64();
         ctx.request_repaint();
         let Some(result) = job.take_finished() else {
             return;
@@ -567,7 +589,7 @@ fn heatmap_ui(
     let font = egui::FontId::proportional(11.0);
     // Margins: value labels left and below, the colour bar right.
     let plot = egui::Rect::from_min_max(
-        rect.min + Vec2::new(70.0, 8.0),
+        rect.min + Vec2::new(70.0, 20.0),
         rect.max - Vec2::new(90.0, 40.0),
     );
     if plot.width() < 10.0 || plot.height() < 10.0 {
@@ -682,8 +704,8 @@ fn heatmap_ui(
         );
     }
     painter.text(
-        bar.left_bottom() + Vec2::new(0.0, 4.0),
-        egui::Align2::LEFT_TOP,
+        egui::pos2(rect.max.x - 2.0, plot.min.y - 4.0),
+        egui::Align2::RIGHT_BOTTOM,
         result.spec.metric.label(),
         font,
         text,
@@ -717,4 +739,23 @@ fn heatmap_ui(
         if completed { "" } else { " (did not complete)" }
     ));
     (response.clicked().then_some((x, y)), plot)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slices_keep_thirty_frames_per_second_where_they_can() {
+        // A light frame (5 ms of UI): the job gets the rest of 33 ms.
+        assert!((slice_budget(0.033, 0.028) - (TARGET_FRAME_SECS - 0.005)).abs() < 1e-12);
+        // A heavy frame (100 ms of UI): half as much again, not the whole frame.
+        assert!((slice_budget(0.150, 0.050) - 0.050).abs() < 1e-12);
+        for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0] {
+            let b = slice_budget(bad, 0.0);
+            assert!((0.004..=0.1).contains(&b), "{bad} gives {b}");
+        }
+        assert!(colour_scale(0.0) != colour_scale(1.0));
+        assert_eq!(colour_scale(f64::NAN), colour_scale(0.0));
+    }
 }
