@@ -179,3 +179,319 @@ fn bad_input_exits_non_zero_with_a_message_and_no_file() {
         assert!(!csv.exists(), "{args:?} left a file");
     }
 }
+
+/// `sphere-lab sweep`, `tune` and `montecarlo` write CSV and JSON, and a sweep cell equals
+/// `sphere-lab run` of the same scenario.
+#[test]
+fn batch_commands_write_csv_and_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let out = sphere_lab(&[
+        "sweep",
+        "--preset",
+        "fig4-7-corrected",
+        "--x",
+        "controller.smc.lambda:40:50:2",
+        "--y",
+        "controller.smc.gamma[0]:30:40:2",
+        "--metric",
+        "torque_energy",
+        "--duration",
+        "1",
+        "--threads",
+        "2",
+        "--csv",
+        &path("sweep.csv"),
+        "--json",
+        &path("sweep.json"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("sweep: 4 cells"));
+    let csv = fs::read_to_string(path("sweep.csv")).unwrap();
+    let rows: Vec<Vec<String>> = csv
+        .lines()
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(
+        rows[0],
+        [
+            "controller.smc.lambda",
+            "controller.smc.gamma[0]",
+            "torque_energy",
+            "completed"
+        ]
+    );
+    assert_eq!(rows.len(), 5);
+    assert!(rows[1..].iter().all(|r| r[3] == "true"));
+    // Cell (50, 40) is the preset itself: the same number as `run`.
+    assert_eq!(rows[4][..2], ["50", "40"]);
+    let out = sphere_lab(&[
+        "run",
+        "--preset",
+        "fig4-7-corrected",
+        "--duration",
+        "1",
+        "--metrics",
+        &path("run.json"),
+    ]);
+    assert!(out.status.success());
+    let run: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(path("run.json")).unwrap()).unwrap();
+    let single = run["metrics"]["torque_energy"].as_f64().unwrap();
+    assert_eq!(
+        rows[4][2].parse::<f64>().unwrap().to_bits(),
+        single.to_bits()
+    );
+    let sweep: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(path("sweep.json")).unwrap()).unwrap();
+    assert_eq!(sweep["values"].as_array().unwrap().len(), 4);
+    assert_eq!(sweep["spec"]["x"]["steps"], 2);
+
+    // The same sweep from a spec file.
+    let spec = sweep["spec"].to_string();
+    fs::write(path("spec.json"), spec).unwrap();
+    let out = sphere_lab(&[
+        "sweep",
+        "--spec",
+        &path("spec.json"),
+        "--csv",
+        &path("again.csv"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(fs::read_to_string(path("again.csv")).unwrap(), csv);
+
+    let out = sphere_lab(&[
+        "tune",
+        "--preset",
+        "fig4-7-corrected",
+        "--param",
+        "controller.smc.lambda:5:100",
+        "--param",
+        "controller.smc.k:0:2",
+        "--iterations",
+        "3",
+        "--duration",
+        "1",
+        "--json",
+        &path("tune.json"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let tune: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(path("tune.json")).unwrap()).unwrap();
+    assert!(tune["best_cost"].as_f64().unwrap() <= tune["start_cost"].as_f64().unwrap());
+    assert_eq!(tune["start_params"], serde_json::json!([50.0, 0.1]));
+    assert_eq!(tune["iterations"], 3);
+    assert!(tune["best_scenario"]["controller"].is_object());
+
+    let out = sphere_lab(&[
+        "montecarlo",
+        "--preset",
+        "fig4-7-corrected",
+        "--runs",
+        "5",
+        "--spread",
+        "10",
+        "--seed",
+        "3",
+        "--metric",
+        "peak_torque",
+        "--duration",
+        "1",
+        "--csv",
+        &path("mc.csv"),
+        "--json",
+        &path("mc.json"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = fs::read_to_string(path("mc.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 6);
+    assert!(csv.lines().next().unwrap().contains(",peak_torque,"));
+    let mc: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(path("mc.json")).unwrap()).unwrap();
+    let counts: u64 = mc["histogram"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["count"].as_u64().unwrap())
+        .sum();
+    assert_eq!(counts, 5);
+    assert_eq!(mc["share_diverged"], 0.0);
+    let leftovers = dir
+        .path()
+        .read_dir()
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with(".partial")
+        })
+        .count();
+    assert_eq!(leftovers, 0);
+}
+
+#[test]
+fn bad_batch_arguments_exit_non_zero_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("out.csv").display().to_string();
+    let json = dir.path().join("out.json").display().to_string();
+    let sweep = |x: &str, extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "--preset",
+            "fig4-7-corrected",
+            "--y",
+            "controller.smc.k:0:1:2",
+            "--duration",
+            "6",
+            "--x",
+        ];
+        args.push(x);
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--csv", &csv]);
+        args.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let owned = |args: &[&str]| args.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (sweep("controller.smc.lambda:10:90:1", &[]), "sweep.x.steps"),
+        (sweep("controller.smc.lambda:10:90:-4", &[]), "STEPS"),
+        (sweep("controller.smc.lambda:10:90:100000", &[]), "[2, 40]"),
+        (sweep("controller.smc.lambda:90:10:5", &[]), "sweep.x.max"),
+        (sweep("controller.smc.lambda:NaN:10:5", &[]), "sweep.x.min"),
+        (sweep("controller.smc.lambda:1:inf:5", &[]), "sweep.x.max"),
+        (
+            sweep("controller.smc.lamda:1:10:5", &[]),
+            "controller.smc.lambda[0]",
+        ),
+        (
+            sweep("controller.smc.lambda:1:10", &[]),
+            "PARAM:MIN:MAX:STEPS",
+        ),
+        (
+            sweep("controller.smc.lambda:1:10:3", &["--threads", "0"]),
+            "--threads",
+        ),
+        (
+            sweep("controller.smc.lambda:1:10:3", &["--metric", "rms"]),
+            "rms_error",
+        ),
+        (
+            owned(&[
+                "tune",
+                "--preset",
+                "fig4-7-corrected",
+                "--param",
+                "controller.smc.lambda:5:1e9",
+                "--json",
+                &json,
+                "--csv",
+                &csv,
+            ]),
+            "unexpected argument",
+        ),
+        (
+            owned(&[
+                "tune",
+                "--preset",
+                "fig4-7-corrected",
+                "--param",
+                "controller.smc.lambda:5:1e9",
+                "--json",
+                &csv,
+            ]),
+            "tune.params[0].max",
+        ),
+        (
+            owned(&[
+                "tune",
+                "--preset",
+                "fig4-7-corrected",
+                "--param",
+                "controller.smc.lambda:5:100",
+                "--iterations",
+                "0",
+                "--json",
+                &csv,
+            ]),
+            "tune.max_iterations",
+        ),
+        (
+            owned(&["tune", "--preset", "fig4-7-corrected", "--json", &csv]),
+            "--param",
+        ),
+        (
+            owned(&[
+                "montecarlo",
+                "--preset",
+                "fig4-7-corrected",
+                "--runs",
+                "0",
+                "--spread",
+                "10",
+                "--csv",
+                &csv,
+            ]),
+            "montecarlo.runs",
+        ),
+        (
+            owned(&[
+                "montecarlo",
+                "--preset",
+                "fig4-7-corrected",
+                "--runs",
+                "3",
+                "--spread",
+                "80",
+                "--csv",
+                &csv,
+            ]),
+            "montecarlo.spread_percent",
+        ),
+        (
+            owned(&[
+                "montecarlo",
+                "--preset",
+                "fig4-7-corrected",
+                "--runs",
+                "10000",
+                "--spread",
+                "10",
+                "--duration",
+                "600",
+                "--csv",
+                &csv,
+            ]),
+            "200000000",
+        ),
+        (
+            owned(&["sweep", "--spec", "/nonexistent/spec.json", "--csv", &csv]),
+            "cannot read",
+        ),
+    ];
+    for (args, expected) in cases {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = sphere_lab(&refs);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(!dir.path().join("out.csv").exists(), "{args:?} left a file");
+    }
+}

@@ -25,8 +25,10 @@ pub struct Metrics {
     pub saturation_share: f64,
     /// `∫ (τx² + τy²) dt`, N²·m²·s.
     pub torque_energy: f64,
-    /// `∫ ‖G − G_path‖² dt` over the whole run (the squared distance to the path, summed
-    /// over the steps like `torque_energy`), m²·s.
+    /// `∫ ‖G − G_d‖² dt` over the whole run, m²·s: the true position against the reference
+    /// the controller tracks (soft start included), summed over the steps like
+    /// `torque_energy`. Unlike the windowed errors it does not count the soft start's own
+    /// distance to the path, so it measures the control, not the reference.
     pub error_energy: f64,
     /// RMS of the tilt estimation error `‖δ̂ − δ‖` over the window, rad.
     pub tilt_estimate_rms_rad: f64,
@@ -107,7 +109,10 @@ impl Metrics {
                 .count() as f64
                 / steps as f64,
             torque_energy: applied.iter().map(|r| r.torque.norm_squared() * dt).sum(),
-            error_energy: applied.iter().map(|r| r.path_error().powi(2) * dt).sum(),
+            error_energy: applied
+                .iter()
+                .map(|r| (r.position - r.reference_pos).norm_squared() * dt)
+                .sum(),
             tilt_estimate_rms_rad: rms(tilt_sq),
             max_tilt_rad: records.iter().map(|r| r.tilt().amax()).fold(0.0, f64::max),
             over_top_count: monitor.over_top_count.iter().sum(),

@@ -58,7 +58,7 @@ pub enum Metric {
     PeakTorque,
     /// `∫ ‖τ‖² dt`, N²·m²·s.
     TorqueEnergy,
-    /// `∫ ‖G − G_path‖² dt` over the whole run, m²·s.
+    /// `∫ ‖G − G_d‖² dt` over the whole run (against the tracked reference), m²·s.
     ErrorEnergy,
     /// Times a pendulum went over the top.
     OverTopCount,

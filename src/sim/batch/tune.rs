@@ -3,10 +3,11 @@
 //!
 //! The cost of a run is a pure function of its outcome ([`CostWeights::cost`]):
 //!
-//! `J = w_e ∫ ‖G − G_path‖² dt + w_τ ∫ ‖τ‖² dt + p_top · N_top + p_div · d`
+//! `J = w_e ∫ ‖G − G_d‖² dt + w_τ ∫ ‖τ‖² dt + p_top · N_top + p_div · d`
 //!
-//! with `G` the robot's true position (eq. 42), `G_path` the path (eq. 43's `G_d` without the
-//! soft start), `τ = [τx, τy]` the applied motor torques (eq. 52 after saturation), both
+//! with `G` the robot's true position (eq. 42), `G_d` the reference the controller tracks
+//! (the desired path of eq. 43, blended in from the start when the soft start is on; the
+//! error of eq. 46 but from the true rather than the estimated position), `τ = [τx, τy]` the applied motor torques (eq. 52 after saturation), both
 //! integrals over the whole run (left Riemann sums at the step `dt`, as
 //! [`Metrics::torque_energy`](crate::sim::Metrics::torque_energy)), `N_top` the times a
 //! pendulum went over the top, and `d = 0` for a completed run, `d = 2 − t_end / T` for one
@@ -52,7 +53,7 @@ pub struct Bound {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CostWeights {
-    /// `w_e` on `∫ ‖G − G_path‖² dt`, per m²·s. Default 1.
+    /// `w_e` on `∫ ‖G − G_d‖² dt`, per m²·s. Default 1.
     pub error_weight: f64,
     /// `w_τ` on `∫ ‖τ‖² dt`, per N²·m²·s. Default 0.01.
     pub torque_weight: f64,
