@@ -15,7 +15,8 @@
 //! ## Modules
 //!
 //! - [`sim`]: the core (model, references, noise, observers, controllers, scenarios, presets,
-//!   metrics, export). It never touches the screen and builds without the `app` feature.
+//!   metrics, export, batch sweeps, tuning and Monte Carlo). It never touches the screen and
+//!   builds without the `app` feature.
 //! - [`app`] (feature `app`): the eframe application, natively and in the browser.
 //! - [`render`] (feature `app`): the 3D view; so far its geometry (rolling shell, pendulum).
 

@@ -174,10 +174,18 @@ fn auto_tune_from_the_printed_gains_improves_and_reproduces() {
         result.start_cost
     );
     assert!(result.finished);
-    assert!((1..=8).contains(&result.iterations), "{}", result.iterations);
+    assert!(
+        (1..=8).contains(&result.iterations),
+        "{}",
+        result.iterations
+    );
     assert!(result.evaluations as usize <= 3 + 8 * 4);
     let iterations = result.iterations as usize;
-    assert_eq!(result.history.len(), iterations + 1, "initial simplex and each iteration");
+    assert_eq!(
+        result.history.len(),
+        iterations + 1,
+        "initial simplex and each iteration"
+    );
     assert!(result.history.windows(2).all(|w| w[1].1 <= w[0].1));
     assert_eq!(result.history.last().unwrap().1, result.best_cost);
     for (v, b) in result.best_params.iter().zip(&spec.params) {

@@ -1,5 +1,5 @@
-//! The simulation core: model, references, noise, observers, controllers, scenarios, metrics.
-//! Nothing here knows about the screen.
+//! The simulation core: model, references, noise, observers, controllers, scenarios, metrics,
+//! and batch runs (sweeps, tuning, Monte Carlo). Nothing here knows about the screen.
 
 pub mod batch;
 pub mod control;
