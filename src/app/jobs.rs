@@ -72,6 +72,29 @@ enum Sliced {
     },
 }
 
+/// What a job did: for the panel's "last job" line and the performance figures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JobReport {
+    pub kind: &'static str,
+    pub wall_secs: f64,
+    pub steps: u64,
+    /// Time spent simulating in slices, s (sliced work: the rest of the wall time went to
+    /// drawing frames).
+    pub sliced_secs: Option<f64>,
+}
+
+impl JobReport {
+    /// Steps per second of wall time.
+    pub fn steps_per_sec(&self) -> f64 {
+        self.steps as f64 / self.wall_secs.max(1e-9)
+    }
+
+    /// Steps per second while simulating (sliced work), the single-thread throughput.
+    pub fn steps_per_busy_sec(&self) -> Option<f64> {
+        self.sliced_secs.map(|s| self.steps as f64 / s.max(1e-9))
+    }
+}
+
 /// A running job.
 pub struct Job {
     pub kind: &'static str,
@@ -79,6 +102,8 @@ pub struct Job {
     total_steps: u64,
     shared: Arc<Shared>,
     sliced: Option<Sliced>,
+    /// Wall time spent in slices so far, s (sliced work only).
+    sliced_secs: f64,
     #[cfg(not(target_arch = "wasm32"))]
     thread: Option<std::thread::JoinHandle<()>>,
 }
@@ -99,6 +124,7 @@ impl Job {
             total_steps,
             shared: Arc::clone(&shared),
             sliced: None,
+            sliced_secs: 0.0,
             #[cfg(not(target_arch = "wasm32"))]
             thread: None,
         };
@@ -187,6 +213,16 @@ impl Job {
     pub fn fraction(&self) -> f64 {
         let steps = self.shared.steps.load(Ordering::Relaxed) as f64;
         (steps / self.total_steps.max(1) as f64).clamp(0.0, 1.0)
+    }
+
+    /// How the job went so far.
+    pub fn report(&self) -> JobReport {
+        JobReport {
+            kind: self.kind,
+            wall_secs: self.elapsed_secs(),
+            steps: self.steps_done() as u64,
+            sliced_secs: (self.sliced_secs > 0.0).then_some(self.sliced_secs),
+        }
     }
 
     /// Simulation steps taken so far.

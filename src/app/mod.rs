@@ -455,8 +455,13 @@ impl SphereLabApp {
         });
         p.set_marker("error", error.as_deref().unwrap_or(""));
         p.set_marker("job", self.tools.job.as_ref().map_or("", |j| j.kind));
-        if let Some((kind, secs, rate)) = self.tools.last_run {
-            p.set_marker("lastJob", &format!("{kind},{secs:.3},{rate:.0}"));
+        if let Some(r) = self.tools.last_run {
+            let busy = r.steps_per_busy_sec().unwrap_or(f64::NAN);
+            let rate = r.steps_per_sec();
+            p.set_marker(
+                "lastJob",
+                &format!("{},{:.3},{rate:.0},{busy:.0}", r.kind, r.wall_secs),
+            );
         }
         let r = self.view3d.rect;
         p.set_marker(

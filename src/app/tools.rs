@@ -6,7 +6,7 @@
 use egui::{Color32, Sense, Stroke, Vec2};
 use egui_plot::{Bar, BarChart, Legend, Line, Plot, PlotPoints};
 
-use super::jobs::{Finished, Job, JobSpec};
+use super::jobs::{Finished, Job, JobReport, JobSpec};
 use super::{Level, SphereLabApp};
 use crate::sim::batch::montecarlo::{MonteCarloResult, MonteCarloSpec};
 use crate::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
@@ -47,8 +47,8 @@ pub struct Tools {
     pub sweep_result: Option<SweepResult>,
     pub tune_result: Option<TuneResult>,
     pub montecarlo_result: Option<MonteCarloResult>,
-    /// How the last finished job went: kind, wall time, steps per second.
-    pub last_run: Option<(&'static str, f64, f64)>,
+    /// How the last finished job went.
+    pub last_run: Option<JobReport>,
     /// Where the heatmap's cells were drawn (for tests).
     pub heatmap_rect: egui::Rect,
     /// Wall time of the last slice of sliced work, s.
@@ -229,10 +229,9 @@ impl SphereLabApp {
         let Some(result) = job.take_finished() else {
             return;
         };
-        let (kind, secs) = (job.kind, job.elapsed_secs());
-        let steps = job.steps_done() as f64;
+        let kind = job.kind;
+        self.tools.last_run = Some(job.report());
         self.tools.job = None;
-        self.tools.last_run = Some((kind, secs, steps / secs.max(1e-9)));
         match result {
             Ok(Finished::Sweep(r)) => self.tools.sweep_result = Some(r),
             Ok(Finished::Tune(r)) => self.tools.tune_result = Some(r),
@@ -267,10 +266,15 @@ impl SphereLabApp {
                 }
                 self.notify(Level::Info, "Job cancelled.");
             }
-        } else if let Some((kind, secs, rate)) = self.tools.last_run {
+        } else if let Some(r) = self.tools.last_run {
+            let busy = r.steps_per_busy_sec().map_or(String::new(), |b| {
+                format!(" ({:.2} M steps/s while simulating)", b / 1e6)
+            });
             ui.weak(format!(
-                "last {kind}: {secs:.2} s, {:.2} M steps/s",
-                rate / 1e6
+                "last {}: {:.2} s, {:.2} M steps/s{busy}",
+                r.kind,
+                r.wall_secs,
+                r.steps_per_sec() / 1e6
             ));
         }
         if let Some((which, message)) = &self.tools.error

@@ -57,11 +57,11 @@ try {
   await page.waitForFunction(() => document.body.dataset.lastJob, null, { timeout: 400_000 });
   const s1 = await read();
   const wallSecs = (Date.now() - t0) / 1000;
-  const [kind, jobSecs, rate] = s1.lastJob.split(",");
+  const [kind, jobSecs, rate, busyRate] = s1.lastJob.split(",");
   const sweepFrames = Number(s1.frames) - Number(s0.frames);
   if (kind !== "sweep" || !(sweepFrames > 5)) fail(`sweep: ${s1.lastJob}, ${sweepFrames} frames drawn meanwhile`);
   if (errors.length) fail(errors.join("\n"));
-  console.log(`web sweep (20×20 × 20 s, RBF off): ${jobSecs} s, ${(Number(rate) / 1e6).toFixed(2)} M steps/s, ${(sweepFrames / wallSecs).toFixed(1)} frames/s meanwhile`);
+  console.log(`web sweep (20×20 × 20 s, RBF off): ${jobSecs} s, ${(Number(rate) / 1e6).toFixed(2)} M steps/s (${(Number(busyRate) / 1e6).toFixed(2)} M steps/s while simulating), ${(sweepFrames / wallSecs).toFixed(1)} frames/s meanwhile`);
   console.log(`browser test passed: first frame after ${firstFrameMs} ms, frames ${frames[0]} → ${frames[1]}, simTime ${simTime[0]} → ${simTime[1]} s, 3D view ${width}×${height} at (${x}, ${y})`);
 } finally {
   await browser.close();
