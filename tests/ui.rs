@@ -630,3 +630,45 @@ fn monte_carlo_runs_from_its_tab() {
     h.run_steps(2);
     assert!(h.query_by_label_contains("montecarlo.runs").is_some());
 }
+
+/// Without worker threads (the web build) a job runs in slices of each frame; its result is
+/// the threaded one's, and it reports its throughput while simulating.
+#[test]
+fn sliced_jobs_match_threaded_ones() {
+    use sphere_lab::app::platform::Platform;
+    struct NoThreads;
+    impl Platform for NoThreads {
+        fn save_file(&self, _: &str, _: &str, _: &[u8]) -> Result<String, String> {
+            Err("not here".into())
+        }
+        fn link_base(&self) -> String {
+            String::new()
+        }
+    }
+    let run = |platform: Box<dyn Platform>| {
+        let options = AppOptions {
+            fresh: true,
+            link: Some("preset=fig10-11-smc-corrected".into()),
+            ..AppOptions::default()
+        };
+        let mut h = Harness::builder()
+            .with_size([1280.0, 800.0])
+            .build_eframe(move |cc| SphereLabApp::new(cc, platform, options));
+        h.run_steps(2);
+        {
+            let s = &mut h.state_mut().tools_mut().sweep;
+            (s.x.steps, s.y.steps, s.duration_secs) = (2, 2, 2.0);
+            s.metric = sphere_lab::sim::batch::Metric::PeakTorque;
+        }
+        h.state_mut().run_sweep();
+        finish_job(&mut h, 5000);
+        let report = h.state().tools().last_run.unwrap();
+        (h.state().tools().sweep_result.clone().unwrap(), report)
+    };
+    let (sliced, report) = run(Box::new(NoThreads));
+    let (threaded, threaded_report) = run(Box::new(Desktop));
+    assert_eq!(sliced.values, threaded.values);
+    assert!(report.steps_per_busy_sec().is_some_and(|r| r > 0.0));
+    assert_eq!(threaded_report.steps_per_busy_sec(), None);
+    assert_eq!(report.steps, 4 * 2000);
+}

@@ -170,6 +170,7 @@ impl Job {
                 .fetch_add(taken as usize, Ordering::Relaxed);
             over = done;
         }
+        self.sliced_secs += start.elapsed().as_secs_f64();
         if let Sliced::Tune { tuner, .. } = work
             && let Ok(mut h) = self.shared.history.lock()
         {

@@ -194,6 +194,13 @@ impl SphereLabApp {
         self.start_job("sweep", JobSpec::Sweep(spec));
     }
 
+    /// Runs the sweep form on the scenario being edited (the "Run sweep" button).
+    pub fn run_sweep(&mut self) {
+        let mut spec = self.tools.sweep.clone();
+        spec.base = self.draft.clone();
+        self.start_job("sweep", JobSpec::Sweep(spec));
+    }
+
     /// The tools' forms, results and running job.
     pub fn tools(&self) -> &Tools {
         &self.tools
