@@ -148,8 +148,9 @@ impl View3d {
         }
         self.camera_input(ui, &response, rect);
         if self.camera.follow {
-            self.camera.target.x = robot_xy[0] as f32;
-            self.camera.target.y = robot_xy[1] as f32;
+            // Look at the shell's centre.
+            let rho = sim.scenario().plant.shell_radius_m as f32;
+            self.camera.target = Vec3::new(robot_xy[0] as f32, robot_xy[1] as f32, rho);
         }
         if rect.width() < 1.0 || rect.height() < 1.0 {
             return;

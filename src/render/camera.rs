@@ -6,7 +6,7 @@ use glam::{Mat4, Vec2, Vec3};
 /// Lowest and highest elevation above the ground plane, rad.
 pub const PITCH_RANGE_RAD: (f32, f32) = (0.06, 1.50);
 /// Closest and farthest distance to the target, m.
-pub const DISTANCE_RANGE_M: (f32, f32) = (0.25, 60.0);
+pub const DISTANCE_RANGE_M: (f32, f32) = (0.4, 60.0);
 /// Vertical field of view, rad.
 pub const FOV_Y_RAD: f32 = 0.7;
 /// How far the target may be panned from the origin, m (keeps the numbers finite).
