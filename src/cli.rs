@@ -15,7 +15,7 @@ use sphere_lab::sim::batch::montecarlo::{Bin, MonteCarloResult, MonteCarloSpec};
 use sphere_lab::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
 use sphere_lab::sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
 use sphere_lab::sim::batch::{
-    MAX_SPEC_BYTES, Metric, RunOutcome, SPEC_VERSION, param_paths, run_all,
+    BatchSpec, MAX_SPEC_BYTES, Metric, RunOutcome, SPEC_VERSION, param_paths, run_all,
 };
 use sphere_lab::sim::export::write_csv;
 use sphere_lab::sim::presets::{PRESETS, preset};

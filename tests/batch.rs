@@ -14,8 +14,8 @@ use sphere_lab::sim::batch::montecarlo::MonteCarloSpec;
 use sphere_lab::sim::batch::sweep::{Axis, SweepSpec};
 use sphere_lab::sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
 use sphere_lab::sim::batch::{
-    CANCEL_CHECK_STEPS, MAX_BATCH_STEPS, Metric, RunOutcome, SPEC_VERSION, SlicedRunner, run_all,
-    run_one, set,
+    BatchSpec, CANCEL_CHECK_STEPS, MAX_BATCH_STEPS, Metric, RunOutcome, SPEC_VERSION, SlicedRunner,
+    run_all, run_one, set,
 };
 use sphere_lab::sim::presets::preset;
 use sphere_lab::sim::{Scenario, SimError, Simulation};

@@ -9,6 +9,8 @@ use std::sync::{Arc, Mutex};
 use web_time::Instant;
 
 use crate::sim::SimError;
+#[cfg(not(target_arch = "wasm32"))]
+use crate::sim::batch::BatchSpec;
 use crate::sim::batch::montecarlo::{MonteCarloResult, MonteCarloSpec};
 use crate::sim::batch::sweep::{SweepResult, SweepSpec};
 use crate::sim::batch::tune::{TuneResult, TuneSpec, Tuner};
@@ -304,9 +306,9 @@ fn advance_tune(tuner: &mut Tuner, current: &mut Option<JobRun>, max_steps: u64)
 #[cfg(not(target_arch = "wasm32"))]
 fn validate(spec: &JobSpec) -> Result<(), SimError> {
     match spec {
-        JobSpec::Sweep(s) => s.validate(),
-        JobSpec::Tune(s) => s.validate(),
-        JobSpec::MonteCarlo(s) => s.validate().map(|_| ()),
+        JobSpec::Sweep(s) => s.check(),
+        JobSpec::Tune(s) => s.check(),
+        JobSpec::MonteCarlo(s) => s.check(),
     }
 }
 

@@ -577,6 +577,24 @@ fn check_version(version: u32) -> Result<(), SimError> {
 }
 
 /// Parses a spec from JSON; unknown fields and wrong types are errors naming the path.
+/// A job's spec as files and the command line carry it: JSON, checked on reading.
+pub trait BatchSpec: Serialize + DeserializeOwned {
+    /// Checks everything; errors name the spec field (`sweep.x.steps`, `tune.params[1].max`…).
+    fn check(&self) -> Result<(), SimError>;
+
+    /// Parses and checks a spec from JSON.
+    fn from_json(text: &str) -> Result<Self, SimError> {
+        let spec: Self = parse_json(text)?;
+        spec.check()?;
+        Ok(spec)
+    }
+
+    fn to_json(&self) -> String {
+        // Plain data: serialization cannot fail.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+}
+
 fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, SimError> {
     if text.len() > MAX_SPEC_BYTES {
         return Err(SimError::InputTooLarge {

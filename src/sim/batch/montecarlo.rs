@@ -17,8 +17,8 @@ use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
 use super::{
-    Metric, RunOutcome, check_job, check_metric_window, check_total_steps, check_version,
-    csv_float, invalid, parse_json, run_all, run_steps, spec_version, with_duration,
+    BatchSpec, Metric, RunOutcome, check_job, check_metric_window, check_total_steps,
+    check_version, csv_float, invalid, run_all, run_steps, spec_version, with_duration,
 };
 use crate::sim::error::SimError;
 use crate::sim::params::RobotParams;
@@ -61,19 +61,13 @@ pub struct MonteCarloSpec {
     pub duration_secs: f64,
 }
 
+impl BatchSpec for MonteCarloSpec {
+    fn check(&self) -> Result<(), SimError> {
+        self.validate().map(|_| ())
+    }
+}
+
 impl MonteCarloSpec {
-    /// Parses and validates a spec from JSON.
-    pub fn from_json(text: &str) -> Result<Self, SimError> {
-        let spec: Self = parse_json(text)?;
-        spec.validate()?;
-        Ok(spec)
-    }
-
-    pub fn to_json(&self) -> String {
-        // Plain data: serialization cannot fail.
-        serde_json::to_string_pretty(self).unwrap_or_default()
-    }
-
     /// Checks the spec (and the base scenario); errors name the field, e.g. `montecarlo.runs`.
     pub fn validate(&self) -> Result<Scenario, SimError> {
         check_version(self.version)?;

@@ -6,8 +6,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize};
 use serde::{Deserialize, Serialize};
 
 use super::{
-    Metric, Param, RunOutcome, check_job, check_metric_window, check_total_steps, check_version,
-    csv_float, invalid, parse_json, run_all, run_steps, spec_version, with_duration,
+    BatchSpec, Metric, Param, RunOutcome, check_job, check_metric_window, check_total_steps,
+    check_version, csv_float, invalid, run_all, run_steps, spec_version, with_duration,
 };
 use crate::sim::error::SimError;
 use crate::sim::scenario::Scenario;
@@ -100,19 +100,13 @@ pub struct SweepSpec {
     pub duration_secs: f64,
 }
 
+impl BatchSpec for SweepSpec {
+    fn check(&self) -> Result<(), SimError> {
+        self.validate()
+    }
+}
+
 impl SweepSpec {
-    /// Parses and validates a spec from JSON.
-    pub fn from_json(text: &str) -> Result<Self, SimError> {
-        let spec: Self = parse_json(text)?;
-        spec.validate()?;
-        Ok(spec)
-    }
-
-    pub fn to_json(&self) -> String {
-        // Plain data: serialization cannot fail.
-        serde_json::to_string_pretty(self).unwrap_or_default()
-    }
-
     /// Checks everything, every cell's scenario included. Errors name the spec field, e.g.
     /// `sweep.x.steps`, `sweep.y.max`, `sweep.base.plant.shell_mass_kg`.
     pub fn validate(&self) -> Result<(), SimError> {

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use super::nelder_mead::NelderMead;
 use super::{
-    Param, RunOutcome, check_job, check_total_steps, check_version, invalid, parse_json, run_one,
+    BatchSpec, Param, RunOutcome, check_job, check_total_steps, check_version, invalid, run_one,
     run_steps, spec_version, with_duration,
 };
 use crate::sim::error::SimError;
@@ -135,19 +135,13 @@ pub struct TuneSpec {
     pub duration_secs: f64,
 }
 
+impl BatchSpec for TuneSpec {
+    fn check(&self) -> Result<(), SimError> {
+        self.validate()
+    }
+}
+
 impl TuneSpec {
-    /// Parses and validates a spec from JSON.
-    pub fn from_json(text: &str) -> Result<Self, SimError> {
-        let spec: Self = parse_json(text)?;
-        spec.validate()?;
-        Ok(spec)
-    }
-
-    pub fn to_json(&self) -> String {
-        // Plain data: serialization cannot fail.
-        serde_json::to_string_pretty(self).unwrap_or_default()
-    }
-
     /// Checks everything; errors name the field, e.g. `tune.params[1].max`.
     pub fn validate(&self) -> Result<(), SimError> {
         self.prepare().map(|_| ())
