@@ -23,5 +23,5 @@ for speed in 1 10; do
     --speed "$speed" --quit-after-frames 300 --frame-timing
 done
 echo "while the benchmark sweep runs (Gain sweep tab):"
-DISPLAY=:98 XDG_RUNTIME_DIR=$(mktemp -d) "$bin" --fresh --preset fig4-7-corrected --start-sweep \
+DISPLAY=:98 XDG_RUNTIME_DIR=$(mktemp -d) "$bin" --fresh --preset fig4-7-corrected --start-sweep rbf-off \
   --quit-after-frames 150 --frame-timing

@@ -62,9 +62,10 @@ struct WindowArgs {
     /// Ignore the saved state.
     #[arg(long)]
     fresh: bool,
-    /// Start the benchmark sweep (20 × 20 runs of 20 s, RBF off) in the Gain sweep tab.
-    #[arg(long)]
-    start_sweep: bool,
+    /// Start the benchmark sweep (20 × 20 runs of 20 s) in the Gain sweep tab.
+    #[cfg(feature = "app")]
+    #[arg(long, value_enum)]
+    start_sweep: Option<sphere_lab::app::BenchmarkSweep>,
 }
 
 #[derive(Subcommand)]

@@ -6,6 +6,7 @@ use base64::Engine;
 use base64::engine::general_purpose::URL_SAFE_NO_PAD;
 use serde::{Deserialize, Serialize};
 
+use super::BenchmarkSweep;
 use crate::sim::Scenario;
 use crate::sim::presets::preset;
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
@@ -21,8 +22,8 @@ pub struct LinkRequest {
     pub preset: Option<String>,
     /// Start playing at once.
     pub play: bool,
-    /// Start the benchmark sweep at once (`sweep=bench`).
-    pub start_sweep: bool,
+    /// Start the benchmark sweep at once (`sweep=bench`, or `sweep=bench-rbf` with the RBF on).
+    pub start_sweep: Option<BenchmarkSweep>,
 }
 
 /// Parses `#preset=NAME&play=1` or `#scenario=BASE64URL(JSON)&play=1`. `Ok(None)` for an
@@ -38,7 +39,7 @@ pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
     if fragment.is_empty() {
         return Ok(None);
     }
-    let (mut scenario, mut name, mut play, mut start_sweep) = (None, None, false, false);
+    let (mut scenario, mut name, mut play, mut start_sweep) = (None, None, false, None);
     for pair in fragment.split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
         match key {
@@ -55,11 +56,12 @@ pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
                 scenario = Some(Scenario::from_json(&text).map_err(|e| e.to_string())?);
             }
             "play" => play = matches!(value, "1" | "true" | ""),
-            "sweep" if value == "bench" => start_sweep = true,
+            "sweep" if value == "bench" => start_sweep = Some(BenchmarkSweep::RbfOff),
+            "sweep" if value == "bench-rbf" => start_sweep = Some(BenchmarkSweep::RbfOn),
             other => {
                 let shown: String = other.chars().take(32).collect();
                 return Err(format!(
-                    "the link has an unknown part `{shown}` (expected preset, scenario, play or sweep=bench)"
+                    "the link has an unknown part `{shown}` (expected preset, scenario, play or sweep=bench / bench-rbf)"
                 ));
             }
         }
@@ -144,7 +146,12 @@ mod tests {
             .unwrap();
         assert_eq!(back.scenario, s);
         assert!(!back.play);
+        assert_eq!(back.start_sweep, None);
         assert_eq!(parse_fragment("").unwrap(), None);
+        let bench = parse_fragment("#preset=fig4-7-corrected&sweep=bench-rbf")
+            .unwrap()
+            .unwrap();
+        assert_eq!(bench.start_sweep, Some(BenchmarkSweep::RbfOn));
     }
 
     #[test]
@@ -159,6 +166,10 @@ mod tests {
                 "plant.shell_mass_kg",
             ),
             ("#evil=1", "unknown part"),
+            (
+                "#preset=fig4-7-corrected&sweep=huge",
+                "unknown part `sweep`",
+            ),
             ("#play=1", "neither"),
             (&too_long as &str, "characters long"),
         ];

@@ -43,8 +43,16 @@ pub struct AppOptions {
     pub frame_timing: bool,
     /// Ignore the saved state.
     pub fresh: bool,
-    /// Start the benchmark sweep (20 × 20 runs of 20 s, RBF off) at once.
-    pub start_sweep: bool,
+    /// Start the benchmark sweep (20 × 20 runs of 20 s) at once.
+    pub start_sweep: Option<BenchmarkSweep>,
+}
+
+/// The sweep of the performance figures (see [`SphereLabApp::start_benchmark_sweep`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(clap::ValueEnum))]
+pub enum BenchmarkSweep {
+    RbfOff,
+    RbfOn,
 }
 
 /// How bad a notice is.
@@ -129,7 +137,7 @@ impl SphereLabApp {
                     start_sweep,
                 })) => {
                     play |= p;
-                    sweep |= start_sweep;
+                    sweep = sweep.or(start_sweep);
                     start = Some((scenario, preset));
                 }
                 Ok(None) => {}
@@ -193,8 +201,8 @@ impl SphereLabApp {
             screenshot: Arc::default(),
         };
         app.warm_start();
-        if sweep {
-            app.start_benchmark_sweep();
+        if let Some(which) = sweep {
+            app.start_benchmark_sweep(which);
         }
         app
     }

@@ -183,13 +183,13 @@ pub fn colour_scale(t: f64) -> Color32 {
 
 impl SphereLabApp {
     /// The sweep of the performance figures: 20 × 20 runs of 20 s of the scenario being
-    /// edited with the RBF off, λ (both axes) 5–80 by γ (both axes) 1–60.
-    pub fn start_benchmark_sweep(&mut self) {
+    /// edited with the RBF off or on, λ (both axes) 5–80 by γ (both axes) 1–60.
+    pub fn start_benchmark_sweep(&mut self, which: super::BenchmarkSweep) {
         let s = &mut self.tools.sweep;
         (s.x.steps, s.y.steps, s.duration_secs) = (20, 20, 20.0);
         let mut spec = s.clone();
         spec.base = self.draft.clone();
-        spec.base.observer.rbf.enabled = false;
+        spec.base.observer.rbf.enabled = which == super::BenchmarkSweep::RbfOn;
         self.tab = super::Tab::Sweep;
         self.start_job("sweep", JobSpec::Sweep(spec));
     }

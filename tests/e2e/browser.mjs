@@ -47,21 +47,23 @@ try {
   if (!(simTime[1] > simTime[0])) fail(`simulated time does not advance: ${simTime}`);
   if (b.playing !== "1") fail("not playing although the link asked for autoplay");
   if (errors.length) fail(errors.join("\n"));
-  // The benchmark sweep (20 × 20 runs of 20 s, RBF off), sliced across frames: it must finish
-  // with the page drawing meanwhile; its time and frame rate are reported, not asserted.
-  await page.goto(url.replace(/#.*$/, "#preset=fig4-7-corrected&sweep=bench"));
-  await page.reload();
-  await page.waitForFunction(() => document.body.dataset.job === "sweep", null, { timeout: 60_000 });
-  const s0 = await read();
-  const t0 = Date.now();
-  await page.waitForFunction(() => document.body.dataset.lastJob, null, { timeout: 400_000 });
-  const s1 = await read();
-  const wallSecs = (Date.now() - t0) / 1000;
-  const [kind, jobSecs, rate, busyRate] = s1.lastJob.split(",");
-  const sweepFrames = Number(s1.frames) - Number(s0.frames);
-  if (kind !== "sweep" || !(sweepFrames > 5)) fail(`sweep: ${s1.lastJob}, ${sweepFrames} frames drawn meanwhile`);
-  if (errors.length) fail(errors.join("\n"));
-  console.log(`web sweep (20×20 × 20 s, RBF off): ${jobSecs} s, ${(Number(rate) / 1e6).toFixed(2)} M steps/s (${(Number(busyRate) / 1e6).toFixed(2)} M steps/s while simulating), ${(sweepFrames / wallSecs).toFixed(1)} frames/s meanwhile`);
+  // The benchmark sweeps (20 × 20 runs of 20 s, RBF off and on), sliced across frames: each
+  // must finish with the page drawing meanwhile; time and frame rate are reported, not asserted.
+  for (const [which, label] of [["bench", "RBF off"], ["bench-rbf", "RBF on"]]) {
+    await page.goto(url.replace(/#.*$/, `#preset=fig4-7-corrected&sweep=${which}`));
+    await page.reload();
+    await page.waitForFunction(() => document.body.dataset.job === "sweep", null, { timeout: 60_000 });
+    const s0 = await read();
+    const t0 = Date.now();
+    await page.waitForFunction(() => document.body.dataset.lastJob, null, { timeout: 400_000 });
+    const s1 = await read();
+    const wallSecs = (Date.now() - t0) / 1000;
+    const [kind, jobSecs, rate, busyRate] = s1.lastJob.split(",");
+    const sweepFrames = Number(s1.frames) - Number(s0.frames);
+    if (kind !== "sweep" || !(sweepFrames > 5)) fail(`sweep: ${s1.lastJob}, ${sweepFrames} frames drawn meanwhile`);
+    if (errors.length) fail(errors.join("\n"));
+    console.log(`web sweep (20×20 × 20 s, ${label}): ${jobSecs} s, ${(Number(rate) / 1e6).toFixed(2)} M steps/s (${(Number(busyRate) / 1e6).toFixed(2)} M steps/s while simulating), ${(sweepFrames / wallSecs).toFixed(1)} frames/s meanwhile`);
+  }
   console.log(`browser test passed: first frame after ${firstFrameMs} ms, frames ${frames[0]} → ${frames[1]}, simTime ${simTime[0]} → ${simTime[1]} s, 3D view ${width}×${height} at (${x}, ${y})`);
 } finally {
   await browser.close();
