@@ -6,6 +6,7 @@
 use egui::{Color32, RichText};
 use web_time::Instant;
 
+use super::clock::MAX_STEPS_PER_FRAME;
 use super::{Level, SphereLabApp, plots::PlotData};
 use crate::sim::presets::{PRESETS, preset};
 use crate::sim::{Metrics, Scenario, Simulation};
@@ -154,8 +155,8 @@ impl SphereLabApp {
         self.field_error = None;
     }
 
-    /// Advances every variant to the same clock time, `steps` of the edited one's dt past
-    /// the latest of them. One that diverges or ends stops alone; the clock stops (or loops)
+    /// Advances every variant towards the same clock time, `steps` of the edited one's dt
+    /// past the latest of them. One that diverges or ends stops alone; the clock stops (or loops)
     /// when none is left running.
     pub(super) fn advance_variants(&mut self, steps: u64) {
         let latest = self
@@ -165,9 +166,14 @@ impl SphereLabApp {
             .map(|v| v.sim.time())
             .fold(self.sim.time(), f64::max);
         let target = latest + steps as f64 * self.sim.scenario().dt_secs;
+        // At most a frame's worth of steps each: a variant with a much finer dt than the
+        // edited one falls behind the clock rather than stalling the frame.
         let step_to = |sim: &mut Simulation| -> Result<(), crate::sim::SimError> {
             let dt = sim.scenario().dt_secs;
-            while sim.time() + 0.5 * dt < target && sim.step()? {}
+            let mut taken = 0;
+            while taken < MAX_STEPS_PER_FRAME && sim.time() + 0.5 * dt < target && sim.step()? {
+                taken += 1;
+            }
             Ok(())
         };
         if let Err(e) = step_to(&mut self.sim) {

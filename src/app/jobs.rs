@@ -9,12 +9,11 @@ use std::sync::{Arc, Mutex};
 use web_time::Instant;
 
 use crate::sim::SimError;
-#[cfg(not(target_arch = "wasm32"))]
-use crate::sim::batch::BatchSpec;
 use crate::sim::batch::montecarlo::{MonteCarloResult, MonteCarloSpec};
 use crate::sim::batch::sweep::{SweepResult, SweepSpec};
 use crate::sim::batch::tune::{TuneResult, TuneSpec, Tuner};
-use crate::sim::batch::{JobRun, SlicedRunner};
+use crate::sim::batch::{BatchSpec, JobRun, SlicedRunner};
+use crate::sim::record::StepRecord;
 
 /// What a finished job gives.
 #[derive(Clone, Debug)]
@@ -41,6 +40,24 @@ impl JobSpec {
         }
     }
 
+    fn check(&self) -> Result<(), SimError> {
+        match self {
+            Self::Sweep(s) => s.check(),
+            Self::Tune(s) => s.check(),
+            Self::MonteCarlo(s) => s.check(),
+        }
+    }
+
+    /// Steps of each run (every run keeps its history while it runs).
+    fn steps_per_run(&self) -> f64 {
+        let (duration, base) = match self {
+            Self::Sweep(s) => (s.duration_secs, &s.base),
+            Self::Tune(s) => (s.duration_secs, &s.base),
+            Self::MonteCarlo(s) => (s.duration_secs, &s.base),
+        };
+        duration / base.dt_secs
+    }
+
     /// Simulation steps the job takes at most.
     fn total_steps(&self) -> u64 {
         match self {
@@ -59,7 +76,22 @@ struct Shared {
     steps: AtomicUsize,
     /// Auto-tune's `(iteration, best cost)` so far.
     history: Mutex<Vec<(u32, f64)>>,
-    finished: Mutex<Option<Result<Finished, SimError>>>,
+    finished: Mutex<Option<Result<Finished, String>>>,
+}
+
+impl Shared {
+    fn finish(&self, result: Result<Finished, String>) {
+        if let Ok(mut slot) = self.finished.lock() {
+            *slot = Some(result);
+        }
+    }
+
+    fn set_history(&self, history: &[(u32, f64)]) {
+        if let Ok(mut h) = self.history.lock() {
+            h.clear();
+            h.extend_from_slice(history);
+        }
+    }
 }
 
 /// Work advanced in slices on the UI thread.
@@ -106,51 +138,54 @@ pub struct Job {
     sliced: Option<Sliced>,
     /// Wall time spent in slices so far, s (sliced work only).
     sliced_secs: f64,
-    #[cfg(not(target_arch = "wasm32"))]
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
 /// Simulation steps per slice between looks at the clock.
 const SLICE_STEPS: u64 = 2_000;
 
+/// Memory the runs of a job may hold at once, bytes: long runs get fewer threads.
+const MAX_RUN_MEMORY_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
+
+/// Threads for `spec` out of `available`: as many as the runs' histories fit in
+/// [`MAX_RUN_MEMORY_BYTES`], at least one.
+fn threads_for(spec: &JobSpec, available: usize) -> usize {
+    let per_run = spec.steps_per_run() * std::mem::size_of::<StepRecord>() as f64;
+    let fit = (MAX_RUN_MEMORY_BYTES / per_run).floor();
+    if fit.is_finite() && fit >= 1.0 {
+        available.min(fit as usize).max(1)
+    } else {
+        1
+    }
+}
+
 impl Job {
-    /// Validates `spec` and starts it: on `threads` worker threads when `threads > 0`,
-    /// otherwise sliced by [`Job::advance`].
+    /// Validates `spec` and starts it: on worker threads (at most `threads`, fewer for long
+    /// runs, see [`threads_for`]) when `threads > 0`, otherwise sliced by [`Job::advance`]
+    /// (the web build, which has no threads).
     pub fn start(spec: JobSpec, threads: usize) -> Result<Self, SimError> {
-        let kind = spec.kind();
-        let total_steps = spec.total_steps();
-        let shared = Arc::new(Shared::default());
         let mut job = Self {
-            kind,
+            kind: spec.kind(),
             started: Instant::now(),
-            total_steps,
-            shared: Arc::clone(&shared),
+            total_steps: spec.total_steps(),
+            shared: Arc::default(),
             sliced: None,
             sliced_secs: 0.0,
-            #[cfg(not(target_arch = "wasm32"))]
             thread: None,
         };
         if threads == 0 {
             job.sliced = Some(sliced(spec)?);
             return Ok(job);
         }
-        #[cfg(not(target_arch = "wasm32"))]
-        {
-            // Validate here, so errors reach the panel at once rather than from the thread.
-            validate(&spec)?;
-            job.thread = Some(std::thread::spawn(move || {
-                let result = run_on_threads(spec, threads, &shared);
-                if let Ok(mut slot) = shared.finished.lock() {
-                    *slot = Some(result);
-                }
-            }));
-            Ok(job)
-        }
-        #[cfg(target_arch = "wasm32")]
-        {
-            job.sliced = Some(sliced(spec)?);
-            Ok(job)
-        }
+        // Checked here, so that a mistake reaches the panel at once.
+        spec.check()?;
+        let threads = threads_for(&spec, threads);
+        let shared = Arc::clone(&job.shared);
+        job.thread = Some(std::thread::spawn(move || {
+            let result = run_on_threads(spec, threads, &shared);
+            shared.finish(result.map_err(|e| e.to_string()));
+        }));
+        Ok(job)
     }
 
     /// Advances sliced work for at most `budget_secs` of wall time (nothing for threads).
@@ -173,32 +208,32 @@ impl Job {
             over = done;
         }
         self.sliced_secs += start.elapsed().as_secs_f64();
-        if let Sliced::Tune { tuner, .. } = work
-            && let Ok(mut h) = self.shared.history.lock()
-        {
-            h.clone_from(&tuner.history().to_vec());
+        if let Sliced::Tune { tuner, .. } = work {
+            self.shared.set_history(tuner.history());
         }
         if over && let Some(work) = self.sliced.take() {
             let finished = match work {
                 Sliced::Runs { runner, finish } => finish(runner.into_results()),
                 Sliced::Tune { tuner, .. } => Finished::Tune(tuner.result()),
             };
-            if let Ok(mut slot) = self.shared.finished.lock() {
-                *slot = Some(Ok(finished));
-            }
+            self.shared.finish(Ok(finished));
         }
     }
 
-    /// The result, once the job is over (taken: a second call gives `None`).
-    pub fn take_finished(&mut self) -> Option<Result<Finished, SimError>> {
+    /// The result, once the job is over (taken: a second call gives `None`). A worker that
+    /// panicked ends the job with an error instead of leaving it running.
+    pub fn take_finished(&mut self) -> Option<Result<Finished, String>> {
         let result = self.shared.finished.lock().ok()?.take();
-        #[cfg(not(target_arch = "wasm32"))]
-        if result.is_some()
-            && let Some(thread) = self.thread.take()
-        {
-            let _ = thread.join();
+        let thread_over = self.thread.as_ref().is_some_and(|t| t.is_finished());
+        if result.is_none() && !thread_over {
+            return None;
         }
-        result
+        let joined = self.thread.take().map(std::thread::JoinHandle::join);
+        match (result, joined) {
+            (Some(result), _) => Some(result),
+            (None, Some(Err(_))) => Some(Err("the worker thread panicked".into())),
+            (None, _) => Some(Err("the worker thread ended without a result".into())),
+        }
     }
 
     /// Stops the work: sliced work at once, threads within a thousand steps each (waited
@@ -206,7 +241,6 @@ impl Job {
     pub fn cancel(&mut self) {
         self.shared.cancel.store(true, Ordering::SeqCst);
         self.sliced = None;
-        #[cfg(not(target_arch = "wasm32"))]
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
         }
@@ -303,16 +337,6 @@ fn advance_tune(tuner: &mut Tuner, current: &mut Option<JobRun>, max_steps: u64)
     (taken, tuner.is_finished())
 }
 
-#[cfg(not(target_arch = "wasm32"))]
-fn validate(spec: &JobSpec) -> Result<(), SimError> {
-    match spec {
-        JobSpec::Sweep(s) => s.check(),
-        JobSpec::Tune(s) => s.check(),
-        JobSpec::MonteCarlo(s) => s.check(),
-    }
-}
-
-#[cfg(not(target_arch = "wasm32"))]
 fn run_on_threads(spec: JobSpec, threads: usize, shared: &Shared) -> Result<Finished, SimError> {
     match spec {
         JobSpec::Sweep(spec) => spec
@@ -328,10 +352,8 @@ fn run_on_threads(spec: JobSpec, threads: usize, shared: &Shared) -> Result<Fini
             while !shared.cancel.load(Ordering::SeqCst) {
                 let (taken, over) = advance_tune(&mut tuner, &mut current, 1_000);
                 shared.steps.fetch_add(taken as usize, Ordering::Relaxed);
-                if current.is_none()
-                    && let Ok(mut h) = shared.history.lock()
-                {
-                    h.clone_from(&tuner.history().to_vec());
+                if current.is_none() {
+                    shared.set_history(tuner.history());
                 }
                 if over {
                     break;

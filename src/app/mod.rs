@@ -48,8 +48,7 @@ pub struct AppOptions {
 }
 
 /// The sweep of the performance figures (see [`SphereLabApp::start_benchmark_sweep`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(not(target_arch = "wasm32"), derive(clap::ValueEnum))]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum BenchmarkSweep {
     RbfOff,
     RbfOn,

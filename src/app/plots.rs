@@ -10,6 +10,7 @@ use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, PlotUi, Points
 
 use super::decimate;
 use crate::sim::Simulation;
+use crate::sim::control::ControllerKind;
 use crate::sim::record::StepRecord;
 
 const BLUE: Color32 = Color32::from_rgb(70, 130, 230);
@@ -325,10 +326,12 @@ pub fn plots_ui(
     });
 }
 
-/// Phase portraits of the running scenario: `e` against `ė` per axis with the sliding line
-/// `ė = −λe` (eq. 46: `S = ė + λe = 0`), and `S_x` against `S_y`.
+/// Phase portraits of the running scenario: `e` against `ė` per axis with the edited run's
+/// sliding line `ė = −λe` (eq. 46: `S = ė + λe = 0`, drawn when it runs the SMC), and `S_x`
+/// against `S_y`.
 pub fn phase_ui(ui: &mut egui::Ui, sim: &Simulation, traces: &[Trace<'_>]) {
-    let lambda = sim.scenario().controller.smc.lambda;
+    let controller = &sim.scenario().controller;
+    let lambda = (controller.kind == ControllerKind::Smc).then_some(controller.smc.lambda);
     let size = ui.available_size();
     let cell = egui::vec2((size.x / 3.0 - 8.0).max(80.0), (size.y - 8.0).max(80.0));
     ui.horizontal(|ui| {
@@ -349,7 +352,9 @@ pub fn phase_ui(ui: &mut egui::Ui, sim: &Simulation, traces: &[Trace<'_>]) {
                     (e, rate),
                     |plot_ui, [e_lo, e_hi, rate_lo, rate_hi]| {
                         // The sliding line, clipped to the box the trajectories span.
-                        let l = lambda[axis];
+                        let Some(l) = lambda.map(|l| l[axis]) else {
+                            return;
+                        };
                         let (lo, hi) = (e_lo.max(-rate_hi / l), e_hi.min(-rate_lo / l));
                         if !(l > 0.0 && lo < hi) {
                             return;

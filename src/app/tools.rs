@@ -243,7 +243,7 @@ impl SphereLabApp {
             Ok(Finished::Sweep(r)) => self.tools.sweep_result = Some(r),
             Ok(Finished::Tune(r)) => self.tools.tune_result = Some(r),
             Ok(Finished::MonteCarlo(r)) => self.tools.montecarlo_result = Some(r),
-            Err(e) => self.notify(Level::Error, format!("{kind} failed: {e}")),
+            Err(e) => self.notify(Level::Error, format!("The {kind} failed: {e}")),
         }
     }
 
@@ -536,11 +536,21 @@ impl SphereLabApp {
             .x_axis_label(metric.label())
             .y_axis_label("runs")
             .show(ui, |plot_ui| {
+                // (centre, drawn width) per bin; a bin of equal values gets a visible width.
+                let shape = |b: &crate::sim::batch::montecarlo::Bin| {
+                    let width = b.hi - b.lo;
+                    let width = if width > 0.0 {
+                        width
+                    } else {
+                        (0.1 * b.lo.abs()).max(1e-3)
+                    };
+                    (0.5 * (b.lo + b.hi), width)
+                };
                 let bars: Vec<Bar> = bins
                     .iter()
                     .map(|b| {
-                        Bar::new(0.5 * (b.lo + b.hi), f64::from(b.count))
-                            .width((b.hi - b.lo).max(1e-12) * 0.95)
+                        let (centre, width) = shape(b);
+                        Bar::new(centre, f64::from(b.count)).width(0.95 * width)
                     })
                     .collect();
                 plot_ui.bar_chart(
@@ -551,7 +561,10 @@ impl SphereLabApp {
                 {
                     clicked = bins
                         .iter()
-                        .find(|b| p.x >= b.lo && p.x <= b.hi)
+                        .find(|b| {
+                            let (centre, width) = shape(b);
+                            (p.x - centre).abs() <= 0.5 * width
+                        })
                         .and_then(|b| b.representative_run);
                 }
             });
@@ -575,6 +588,27 @@ impl SphereLabApp {
     }
 }
 
+/// The values the heatmap colours by: as they are, or their log₁₀ with values ≤ 0 shown as
+/// the smallest positive one (zeros are common, e.g. no over-top anywhere); linear when
+/// nothing is positive. Infinities and NaN pass through.
+fn colour_values(values: &[f64], log_scale: bool) -> Vec<f64> {
+    let smallest = values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if !log_scale || !smallest.is_finite() {
+        return values.to_vec();
+    }
+    values
+        .iter()
+        .map(|&v| match v {
+            v if v.is_finite() => v.max(smallest).log10(),
+            v => v,
+        })
+        .collect()
+}
+
 /// Draws the sweep as a heatmap with a colour bar; returns the clicked cell's (x, y) and
 /// the cells' rect.
 fn heatmap_ui(
@@ -586,8 +620,7 @@ fn heatmap_ui(
     if nx == 0 || ny == 0 {
         return (None, egui::Rect::NOTHING);
     }
-    let transform = |v: f64| if log_scale { v.log10() } else { v };
-    let shown: Vec<f64> = result.values.iter().map(|&v| transform(v)).collect();
+    let shown = colour_values(&result.values, log_scale);
     let finite = shown.iter().copied().filter(|v| v.is_finite());
     let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
         (a.min(v), b.max(v))
@@ -618,8 +651,11 @@ fn heatmap_ui(
     for iy in 0..ny {
         for ix in 0..nx {
             let v = shown[iy * nx + ix];
+            // +∞: never settled; NaN: no value (the run stopped before the window).
             let colour = if v.is_finite() {
                 colour_scale((v - lo) / span)
+            } else if v == f64::INFINITY {
+                Color32::from_rgb(150, 40, 40)
             } else {
                 Color32::from_gray(110)
             };
@@ -767,6 +803,11 @@ mod tests {
             assert!((0.004..=0.1).contains(&b), "{bad} gives {b}");
         }
         assert!(colour_scale(0.0) != colour_scale(1.0));
+        let shown = colour_values(&[0.0, 10.0, 100.0, f64::INFINITY, f64::NAN], true);
+        assert_eq!(shown[..3], [1.0, 1.0, 2.0]);
+        assert_eq!(shown[3], f64::INFINITY);
+        assert!(shown[4].is_nan());
+        assert_eq!(colour_values(&[0.0, 0.0], true), [0.0, 0.0]);
         assert_eq!(colour_scale(f64::NAN), colour_scale(0.0));
     }
 }

@@ -152,7 +152,9 @@ impl View3d {
             let rho = sim.scenario().plant.shell_radius_m as f32;
             self.camera.target = Vec3::new(robot_xy[0] as f32, robot_xy[1] as f32, rho);
         }
-        if rect.width() < 1.0 || rect.height() < 1.0 {
+        // Only the visible part is drawn: egui clamps the paint viewport to it.
+        let rect = rect.intersect(ui.clip_rect());
+        if !(rect.width() >= 1.0 && rect.height() >= 1.0) {
             return;
         }
 
@@ -201,7 +203,7 @@ impl View3d {
             rect,
             SceneCallback {
                 frame: Arc::clone(&self.frame),
-                size_points: [rect.width(), rect.height()],
+                rect,
             },
         ));
         self.labels_ui(ui, rect);

@@ -69,7 +69,9 @@ impl OrbitCamera {
         // Screen right and screen up projected on the ground.
         let right = Vec3::new(-sin, cos, 0.0);
         let forward = Vec3::new(-cos, -sin, 0.0);
-        let shift = (-delta_px.x * right + delta_px.y * forward) * metres_per_px;
+        // Seen at an elevation, a step along the ground looks shorter vertically by sin(pitch).
+        let along = delta_px.y / self.pitch_rad.sin().max(0.05);
+        let shift = (-delta_px.x * right + along * forward) * metres_per_px;
         self.target = (self.target + shift).clamp(
             Vec3::new(-PAN_LIMIT_M, -PAN_LIMIT_M, 0.0),
             Vec3::new(PAN_LIMIT_M, PAN_LIMIT_M, PAN_LIMIT_M),
@@ -161,6 +163,16 @@ mod tests {
         let moved = project(m, ground, size).unwrap();
         assert!((moved.x - (size.x / 2.0 + 40.0)).abs() < 1.0, "{moved}");
         assert!((moved.y - size.y / 2.0).abs() < 1.0, "{moved}");
+        // A small vertical drag at the default elevation moves the ground point with it.
+        let mut camera = OrbitCamera::default();
+        let m = camera.clip_from_world(size.x / size.y);
+        let before = project(m, ground, size).unwrap();
+        camera.pan(Vec2::new(0.0, 10.0), size.y);
+        let after = project(camera.clip_from_world(size.x / size.y), ground, size).unwrap();
+        assert!(
+            (after.y - before.y - 10.0).abs() < 1.0,
+            "{before} → {after}"
+        );
     }
 
     #[test]

@@ -517,8 +517,8 @@ impl Renderer {
 /// One frame of the view, handed to egui's renderer.
 pub struct SceneCallback {
     pub frame: Arc<SceneFrame>,
-    /// Size of the view, in points.
-    pub size_points: [f32; 2],
+    /// The view, in points: the callback's rect, within the screen.
+    pub rect: egui::Rect,
 }
 
 impl egui_wgpu::CallbackTrait for SceneCallback {
@@ -533,16 +533,20 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
         let Some(renderer) = resources.get_mut::<Renderer>() else {
             return Vec::new();
         };
+        // The viewport egui gives `paint`, rounded the same way, so that the target maps
+        // onto it pixel for pixel.
         let max = device.limits().max_texture_dimension_2d.max(1);
-        let px = |points: f32| {
-            let v = (points * screen.pixels_per_point).round();
+        let ppp = screen.pixels_per_point;
+        let px = |lo: f32, hi: f32| {
+            let v = (hi * ppp).round() - (lo * ppp).round();
             if v.is_finite() {
                 (v as u32).clamp(1, max)
             } else {
                 1
             }
         };
-        let size = [px(self.size_points[0]), px(self.size_points[1])];
+        let r = self.rect;
+        let size = [px(r.min.x, r.max.x), px(r.min.y, r.max.y)];
         let started = web_time::Instant::now();
         renderer.draw(device, queue, encoder, &self.frame, size);
         if let Ok(mut samples) = renderer.stats.prepare_ms.lock()

@@ -74,12 +74,15 @@ impl MeshKind {
 }
 
 /// A draw call: one instance of one mesh. Translucent draws come after the opaque ones,
-/// in the order given.
+/// farther groups (a robot, the desired marker) first, each group in the order it was
+/// pushed (a robot's shell last, around its pendulum).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Draw {
     pub mesh: MeshKind,
     pub instance: u32,
     pub translucent: bool,
+    /// Distance of the draw's group from the eye, m.
+    pub group_distance: f32,
 }
 
 /// One robot as the view shows it.
@@ -135,6 +138,8 @@ pub struct SceneFrame {
     /// The reference path, rebuilt only when `path_key` changes.
     pub path: Vec<LineVertex>,
     pub path_key: u64,
+    /// The group being pushed, as [`Draw::group_distance`].
+    group_distance: f32,
 }
 
 pub const BLUE: [f32; 3] = [0.27, 0.51, 0.90];
@@ -189,12 +194,9 @@ impl SceneFrame {
             let d = to_vec2(desired);
             let contact = to_vec2(robot.position_m);
             let colour = rgba8(DESIRED, 0.9);
-            ribbon(
-                &mut self.lines,
-                [(d, colour), (contact, colour)],
-                0.006,
-                ERROR_Z,
-            );
+            let segment = [(d, colour), (contact, colour)];
+            ribbon(&mut self.lines, segment, 0.006, ERROR_Z, MAX_LINE_VERTICES);
+            self.group_distance = d.extend(0.0).distance(eye);
             // The ghost marker: a ring on the ground and a small ball above it.
             self.push(
                 MeshKind::Disc,
@@ -222,20 +224,16 @@ impl SceneFrame {
             );
         }
         for robot in input.robots {
+            let centre = to_vec2(robot.position_m).extend(robot.radius_m as f32);
+            self.group_distance = centre.distance(eye);
             self.robot(robot);
         }
-        // Translucent draws back to front by distance from the eye (shell last per robot is
-        // kept by the stable sort as they share a centre).
-        let instances = &self.instances;
-        let depth = |d: &Draw| -> f32 {
-            let t = instances[d.instance as usize].translation;
-            -(Vec3::new(t[0], t[1], t[2]) - eye).length()
-        };
+        // Opaque first; translucent groups back to front, stable within a group.
         self.draws.sort_by(|a, b| {
             a.translucent
                 .cmp(&b.translucent)
                 .then(if a.translucent && b.translucent {
-                    depth(a).total_cmp(&depth(b))
+                    b.group_distance.total_cmp(&a.group_distance)
                 } else {
                     std::cmp::Ordering::Equal
                 })
@@ -251,7 +249,7 @@ impl SceneFrame {
         self.path.clear();
         let colour = rgba8([0.35, 0.38, 0.42], 0.85);
         let points = points.into_iter().map(|p| (to_vec2(p), colour));
-        ribbon(&mut self.path, points, 0.008, PATH_Z);
+        ribbon(&mut self.path, points, 0.008, PATH_Z, MAX_LINE_VERTICES);
     }
 
     fn trail(&mut self, input: &SceneInput<'_>) {
@@ -260,7 +258,14 @@ impl SceneFrame {
             let alpha = (1.0 - age / fade).clamp(0.0, 1.0);
             (to_vec2(p), rgba8(BLUE, 0.9 * alpha * alpha))
         });
-        ribbon(&mut self.lines, points, 0.014, TRAIL_Z);
+        // Room is kept for the error line, drawn over the trail.
+        ribbon(
+            &mut self.lines,
+            points,
+            0.014,
+            TRAIL_Z,
+            MAX_LINE_VERTICES - 6,
+        );
     }
 
     fn push(&mut self, mesh: MeshKind, instance: Instance, translucent: bool) {
@@ -269,6 +274,7 @@ impl SceneFrame {
                 mesh,
                 instance: self.instances.len() as u32,
                 translucent,
+                group_distance: self.group_distance,
             });
             self.instances.push(instance);
         }
@@ -462,12 +468,14 @@ fn rgba8(rgb: [f32; 3], alpha: f32) -> [u8; 4] {
 }
 
 /// Appends a flat ribbon `width_m` wide at height `z_m` along `points` (two triangles per
-/// segment), stopping at [`MAX_LINE_VERTICES`]. Non-finite points break the ribbon.
+/// segment), stopping before `out` holds more than `max_vertices`. Non-finite points break
+/// the ribbon.
 fn ribbon(
     out: &mut Vec<LineVertex>,
     points: impl IntoIterator<Item = (Vec2, [u8; 4])>,
     width_m: f32,
     z_m: f32,
+    max_vertices: usize,
 ) {
     let half = 0.5 * width_m;
     let mut previous: Option<(Vec2, [u8; 4])> = None;
@@ -481,7 +489,7 @@ fn ribbon(
             if along.length_squared() < 1e-12 {
                 continue;
             }
-            if out.len() + 6 > MAX_LINE_VERTICES {
+            if out.len() + 6 > max_vertices {
                 return;
             }
             let side = along.perp().normalize() * half;
@@ -585,6 +593,40 @@ mod tests {
                 .iter()
                 .all(|d| d.translucent)
         );
+    }
+
+    /// Whatever the tilt, each robot's shell is drawn after everything inside it, and the
+    /// farther robot before the nearer one.
+    #[test]
+    fn translucent_draws_go_back_to_front_by_robot_with_the_shell_last() {
+        let camera = OrbitCamera::default();
+        // The bob swings towards the eye (which looks from −Y).
+        let mut near = pose([0.3, 1.2]);
+        near.position_m = [0.0, -1.0];
+        let mut far = pose([0.0, 0.0]);
+        far.position_m = [0.0, 2.0];
+        far.ghost = true;
+        far.tilt_estimate_rad = Some([0.5, 0.5]);
+        let frame = build(&[near, far], &[]);
+        let translucent: Vec<&Draw> = frame.draws.iter().filter(|d| d.translucent).collect();
+        let is_shell =
+            |d: &Draw| frame.instances[d.instance as usize].style[0] == Style::Shell as u32 as f32;
+        let shells: Vec<usize> = (0..translucent.len())
+            .filter(|&i| is_shell(translucent[i]))
+            .collect();
+        assert_eq!(shells.len(), 2);
+        assert_eq!(*shells.last().unwrap(), translucent.len() - 1);
+        let y = |d: &Draw| frame.instances[d.instance as usize].translation[1];
+        assert_eq!(
+            y(translucent[shells[0]]),
+            2.0,
+            "the far robot's shell comes first"
+        );
+        // Everything before the far shell belongs to the far group (or the farther marker).
+        for d in &translucent[..shells[0]] {
+            assert!(d.group_distance >= translucent[shells[0]].group_distance);
+        }
+        assert!(camera.eye().y < 0.0);
     }
 
     #[test]

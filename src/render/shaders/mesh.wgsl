@@ -76,7 +76,8 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
         let pattern = shell_pattern(in.object);
         let band_colour = to_linear(vec3<f32>(0.98, 0.78, 0.22));
         base = mix(base * (0.75 + 0.25 * pattern.y), band_colour, pattern.x);
-        alpha = mix(alpha * (0.8 + 0.2 * pattern.y), 0.92, pattern.x);
+        // Bands nearly opaque on the shell, as faint as the rest on a ghost.
+        alpha = mix(alpha * (0.8 + 0.2 * pattern.y), min(0.92, 3.0 * alpha), pattern.x);
     }
     var n = normalize(in.normal);
     if !front {

@@ -165,15 +165,18 @@ impl MonteCarloSpec {
             if self.random_noise_seeds {
                 scenario.noise.seed = rng.random::<u64>();
             }
-            check_job(&scenario, "montecarlo.base", &format!("in run {i}"))?;
-            return Ok(scenario);
+            // A draw outside the scenario's ranges (e.g. a mismatch past its bound) is drawn
+            // again, like one that puts the pendulum outside the shell.
+            if check_job(&scenario, "montecarlo.base", &format!("in run {i}")).is_ok() {
+                return Ok(scenario);
+            }
         }
         Err(invalid(
             "montecarlo.spread_percent",
             self.spread_percent,
             format!(
-                "a spread that keeps the pendulum inside the shell (run {i}: {MAX_DRAWS} draws \
-                 put it outside)"
+                "a spread whose draws keep the pendulum inside the shell and the plant and \
+                 its mismatch within their ranges (run {i}: {MAX_DRAWS} draws did not)"
             ),
         ))
     }

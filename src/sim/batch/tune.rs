@@ -11,7 +11,7 @@
 //! integrals over the whole run (left Riemann sums at the step `dt`, as
 //! [`Metrics::torque_energy`](crate::sim::Metrics::torque_energy)), `N_top` the times a
 //! pendulum went over the top, and `d = 0` for a completed run, `d = 2 − t_end / T` for one
-//! that stopped at `t_end` of `T` (so an earlier divergence costs more, and always more than
+//! that stopped at `t_end` of `T` (so an earlier divergence costs more, and any at least
 //! `p_div`).
 //!
 //! The search is steppable: [`Tuner::next_job`] gives the scenario to evaluate and
