@@ -291,6 +291,11 @@ impl SphereLabApp {
         }
     }
 
+    fn save_csv(&mut self, name: &str, csv: &str) {
+        let result = self.platform.save_file(name, "text/csv", csv.as_bytes());
+        self.report(result);
+    }
+
     /// Loads parameter values into the live simulation (live for gains, restart otherwise).
     fn apply_params(&mut self, values: &[(String, f64)]) {
         let path = values.first().map_or(String::new(), |v| v.0.clone());
@@ -334,18 +339,13 @@ impl SphereLabApp {
                 .add_enabled(!busy, egui::Button::new("Run sweep"))
                 .clicked()
             {
-                let mut spec = self.tools.sweep.clone();
-                spec.base = self.draft.clone();
-                self.start_job("sweep", JobSpec::Sweep(spec));
+                self.run_sweep();
             }
             if let Some(r) = &self.tools.sweep_result
                 && ui.button("Export CSV").clicked()
             {
-                let bytes = r.to_csv();
-                let result =
-                    self.platform
-                        .save_file("sphere-lab-sweep.csv", "text/csv", bytes.as_bytes());
-                self.report(result);
+                let csv = r.to_csv();
+                self.save_csv("sphere-lab-sweep.csv", &csv);
             }
         });
         self.job_ui(ui, "sweep");
@@ -509,13 +509,8 @@ impl SphereLabApp {
             if let Some(r) = &self.tools.montecarlo_result
                 && ui.button("Export CSV").clicked()
             {
-                let bytes = r.to_csv();
-                let result = self.platform.save_file(
-                    "sphere-lab-montecarlo.csv",
-                    "text/csv",
-                    bytes.as_bytes(),
-                );
-                self.report(result);
+                let csv = r.to_csv();
+                self.save_csv("sphere-lab-montecarlo.csv", &csv);
             }
         });
         self.job_ui(ui, "montecarlo");

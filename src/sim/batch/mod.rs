@@ -577,6 +577,29 @@ fn check_version(version: u32) -> Result<(), SimError> {
 }
 
 /// Parses a spec from JSON; unknown fields and wrong types are errors naming the path.
+/// An error unless `[min, max]` is a finite interval with `min < max` inside the range of
+/// `param`; errors name `prefix.min` or `prefix.max`.
+fn check_interval(prefix: &str, param: &Param, min: f64, max: f64) -> Result<(), SimError> {
+    let range = param.range();
+    for (name, v) in [("min", min), ("max", max)] {
+        if !(v.is_finite() && range.contains(v)) {
+            return Err(invalid(
+                format!("{prefix}.{name}"),
+                v,
+                format!("{range} (the range of {})", param.path()),
+            ));
+        }
+    }
+    if min >= max {
+        return Err(invalid(
+            format!("{prefix}.max"),
+            max,
+            format!("greater than {prefix}.min = {min}"),
+        ));
+    }
+    Ok(())
+}
+
 /// A job's spec as files and the command line carry it: JSON, checked on reading.
 pub trait BatchSpec: Serialize + DeserializeOwned {
     /// Checks everything; errors name the spec field (`sweep.x.steps`, `tune.params[1].max`…).

@@ -6,8 +6,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize};
 use serde::{Deserialize, Serialize};
 
 use super::{
-    BatchSpec, Metric, Param, RunOutcome, check_job, check_metric_window, check_total_steps,
-    check_version, csv_float, invalid, run_all, run_steps, spec_version, with_duration,
+    BatchSpec, Metric, Param, RunOutcome, check_interval, check_job, check_metric_window,
+    check_total_steps, check_version, csv_float, invalid, run_all, run_steps, spec_version,
+    with_duration,
 };
 use crate::sim::error::SimError;
 use crate::sim::scenario::Scenario;
@@ -57,23 +58,7 @@ impl Axis {
                 format!("an integer in [{MIN_AXIS_STEPS}, {MAX_AXIS_STEPS}]"),
             ));
         }
-        let range = param.range();
-        for (name, v) in [("min", self.min), ("max", self.max)] {
-            if !(v.is_finite() && range.contains(v)) {
-                return Err(invalid(
-                    format!("{prefix}.{name}"),
-                    v,
-                    format!("{range} (the range of {})", self.param),
-                ));
-            }
-        }
-        if self.min >= self.max {
-            return Err(invalid(
-                format!("{prefix}.max"),
-                self.max,
-                format!("greater than {prefix}.min = {}", self.min),
-            ));
-        }
+        check_interval(prefix, &param, self.min, self.max)?;
         Ok(param)
     }
 }

@@ -24,8 +24,8 @@ use serde::{Deserialize, Serialize};
 
 use super::nelder_mead::NelderMead;
 use super::{
-    BatchSpec, Param, RunOutcome, check_job, check_total_steps, check_version, invalid, run_one,
-    run_steps, spec_version, with_duration,
+    BatchSpec, Param, RunOutcome, check_interval, check_job, check_total_steps, check_version,
+    invalid, run_one, run_steps, spec_version, with_duration,
 };
 use crate::sim::error::SimError;
 use crate::sim::scenario::Scenario;
@@ -187,23 +187,7 @@ impl TuneSpec {
                     ),
                 ));
             }
-            let range = p.range();
-            for (name, v) in [("min", b.min), ("max", b.max)] {
-                if !(v.is_finite() && range.contains(v)) {
-                    return Err(invalid(
-                        format!("{prefix}.{name}"),
-                        v,
-                        format!("{range} (the range of {})", b.param),
-                    ));
-                }
-            }
-            if b.min >= b.max {
-                return Err(invalid(
-                    format!("{prefix}.max"),
-                    b.max,
-                    format!("greater than {prefix}.min = {}", b.min),
-                ));
-            }
+            check_interval(&prefix, &p, b.min, b.max)?;
             params.push(p);
         }
         if !(1..=MAX_TUNE_ITERATIONS).contains(&self.max_iterations) {
