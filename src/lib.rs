@@ -11,6 +11,9 @@
 //! - Position (eq. 42): `X = −ρθ`, `Y = ρφ`. Tilts: `δx = α − θ`, `δy = β − φ` (0 hangs down).
 //! - Measurements (eq. 22): `y = [θ, θ̇, φ, φ̇]`; α and β are not measured.
 //! - SI units throughout: m, s, kg, rad, N·m.
+//! - 3D view ([`render`]): right-handed world frame with X and Y on the ground as in the plots,
+//!   Z up, the ground at z = 0; the shell's orientation comes from rolling without slipping on
+//!   `(Ẋ, Ẏ)` (NOTES §7), not from θ and φ.
 //!
 //! ## Modules
 //!
@@ -18,7 +21,8 @@
 //!   metrics, export, batch sweeps, tuning and Monte Carlo). It never touches the screen and
 //!   builds without the `app` feature.
 //! - [`app`] (feature `app`): the eframe application, natively and in the browser.
-//! - [`render`] (feature `app`): the 3D view; so far its geometry (rolling shell, pendulum).
+//! - [`render`] (feature `app`): the 3D view: geometry, meshes, orbit camera, the per-frame
+//!   scene (all without a GPU) and the wgpu renderer with its WGSL shaders.
 
 #[cfg(feature = "app")]
 pub mod app;

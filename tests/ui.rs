@@ -624,6 +624,19 @@ fn monte_carlo_runs_from_its_tab() {
     let result = h.state().tools().montecarlo_result.clone().expect(&error);
     assert_eq!(result.runs.len(), 6);
     assert!(h.query_by_label_contains("over the top").is_some());
+    // Clicking a bar loads that bin's representative run, plant and all.
+    h.run_steps(2);
+    let (middle, run) = h.state().tools().histogram_bars[0];
+    let run = run.expect("the first bin holds the smallest value, so it is not empty");
+    h.hover_at(middle);
+    h.run_steps(1);
+    h.drag_at(middle);
+    h.run_steps(1);
+    h.drop_at(middle);
+    h.run_steps(2);
+    let expected = result.scenario_of_run(run).unwrap();
+    assert_eq!(h.state().simulation().scenario().plant, expected.plant);
+    assert_eq!(h.state().simulation().time(), 0.0);
     h.state_mut().tools_mut().montecarlo.runs = 0;
     h.run_steps(1);
     h.get_by_label("Run Monte Carlo").click();

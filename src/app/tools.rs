@@ -4,7 +4,7 @@
 //! background ([`super::jobs`]).
 
 use egui::{Color32, Sense, Stroke, Vec2};
-use egui_plot::{Bar, BarChart, Legend, Line, Plot, PlotPoints};
+use egui_plot::{Bar, BarChart, Legend, Line, Plot, PlotPoint, PlotPoints};
 
 use super::jobs::{Finished, Job, JobReport, JobSpec};
 use super::{Level, SphereLabApp};
@@ -51,6 +51,9 @@ pub struct Tools {
     pub last_run: Option<JobReport>,
     /// Where the heatmap's cells were drawn (for tests).
     pub heatmap_rect: egui::Rect,
+    /// Where each histogram bar's middle was drawn, with the run a click on it loads (for
+    /// tests).
+    pub histogram_bars: Vec<(egui::Pos2, Option<u32>)>,
     /// Wall time of the last slice of sliced work, s.
     last_slice_secs: f64,
 }
@@ -110,6 +113,7 @@ impl Default for Tools {
             montecarlo_result: None,
             last_run: None,
             heatmap_rect: egui::Rect::NOTHING,
+            histogram_bars: Vec::new(),
             last_slice_secs: 0.0,
         }
     }
@@ -525,6 +529,7 @@ impl SphereLabApp {
         ));
         let bins = result.histogram(self.tools.histogram_bins.clamp(1, 200));
         let mut clicked = None;
+        let mut bar_centres = Vec::new();
         let metric = result.spec.metric;
         Plot::new("mc-histogram")
             .height(ui.available_height().max(120.0))
@@ -551,6 +556,13 @@ impl SphereLabApp {
                 plot_ui.bar_chart(
                     BarChart::new("runs per bin", bars).color(Color32::from_rgb(70, 130, 230)),
                 );
+                bar_centres = bins
+                    .iter()
+                    .map(|b| {
+                        let middle = PlotPoint::new(shape(b).0, 0.5 * f64::from(b.count));
+                        (plot_ui.screen_from_plot(middle), b.representative_run)
+                    })
+                    .collect();
                 if plot_ui.response().clicked()
                     && let Some(p) = plot_ui.pointer_coordinate()
                 {
@@ -563,6 +575,7 @@ impl SphereLabApp {
                         .and_then(|b| b.representative_run);
                 }
             });
+        self.tools.histogram_bars = bar_centres;
         if let Some(i) = clicked {
             let value = result.runs.get(i as usize).map_or(f64::NAN, |r| r.value);
             match result.scenario_of_run(i) {
