@@ -16,15 +16,19 @@ use crate::sim::batch::{Metric, SPEC_VERSION, param_paths, set};
 /// The frame interval sliced work aims to keep (30 frames per second), s.
 const TARGET_FRAME_SECS: f64 = 1.0 / 30.0;
 
+/// Share of a slow frame's own time that sliced work may add to it.
+const SLOW_FRAME_SHARE: f64 = 0.75;
+
 /// Wall time to give sliced work (the web build) in a frame, s: what is left of the target
-/// interval after the rest of the last frame, at least 4 ms; when the rest alone is over
-/// the target, half of it (the frame rate then drops by a third, not to a crawl).
+/// interval after the rest of the last frame, at least 4 ms. When the rest alone is over
+/// the target (30 frames/s cannot be kept anyway), [`SLOW_FRAME_SHARE`] of it: the frame
+/// rate drops by about 40 %, not to a crawl, and the job still gets ~43 % of the time.
 pub fn slice_budget(last_interval_secs: f64, last_slice_secs: f64) -> f64 {
     let rest = (last_interval_secs - last_slice_secs).max(0.0);
     let budget = if rest < TARGET_FRAME_SECS - 0.004 {
         TARGET_FRAME_SECS - rest
     } else {
-        0.5 * rest
+        SLOW_FRAME_SHARE * rest
     };
     if budget.is_finite() {
         budget.clamp(0.004, 0.1)
@@ -804,8 +808,8 @@ mod tests {
     fn slices_keep_thirty_frames_per_second_where_they_can() {
         // A light frame (5 ms of UI): the job gets the rest of 33 ms.
         assert!((slice_budget(0.033, 0.028) - (TARGET_FRAME_SECS - 0.005)).abs() < 1e-12);
-        // A heavy frame (100 ms of UI): half as much again, not the whole frame.
-        assert!((slice_budget(0.150, 0.050) - 0.050).abs() < 1e-12);
+        // A heavy frame (100 ms of UI): three quarters as much again, not the whole frame.
+        assert!((slice_budget(0.150, 0.050) - 0.075).abs() < 1e-12);
         for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0] {
             let b = slice_budget(bad, 0.0);
             assert!((0.004..=0.1).contains(&b), "{bad} gives {b}");
