@@ -11,14 +11,26 @@ use sphere_lab::app::platform::Desktop;
 use sphere_lab::app::{AppOptions, SphereLabApp};
 use sphere_lab::sim::presets::PRESETS;
 
-fn harness(options: AppOptions) -> Harness<'static, SphereLabApp> {
+/// The app in a window of `size`, ignoring saved state; with a wgpu render state (lavapipe)
+/// when `wgpu`.
+fn app(options: AppOptions, size: [f32; 2], wgpu: bool) -> Harness<'static, SphereLabApp> {
     let options = AppOptions {
         fresh: true,
         ..options
     };
-    Harness::builder()
-        .with_size([1280.0, 800.0])
-        .build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop), options))
+    let builder = Harness::builder().with_size(size);
+    let builder = if wgpu { builder.wgpu() } else { builder };
+    builder.build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop), options))
+}
+
+/// The app at 1280 × 800 without a render state.
+fn harness(options: AppOptions) -> Harness<'static, SphereLabApp> {
+    app(options, [1280.0, 800.0], false)
+}
+
+/// The app at 1280 × 800 with a render state.
+fn wgpu_harness(options: AppOptions) -> Harness<'static, SphereLabApp> {
+    app(options, [1280.0, 800.0], true)
 }
 
 /// The app opened with a share-link fragment.
@@ -173,38 +185,17 @@ fn bad_links_load_defaults_with_a_notice() {
 
 #[test]
 fn default_layout_snapshot() {
-    let mut h = Harness::builder()
-        .with_size([1280.0, 800.0])
-        .wgpu()
-        .build_eframe(|cc| {
-            SphereLabApp::new(
-                cc,
-                Box::new(Desktop),
-                AppOptions {
-                    fresh: true,
-                    warm_start_secs: 6.0,
-                    ..AppOptions::default()
-                },
-            )
-        });
+    let mut h = wgpu_harness(AppOptions {
+        warm_start_secs: 6.0,
+        ..AppOptions::default()
+    });
     h.run_steps(4);
     h.snapshot("default_layout");
 }
 
 #[test]
 fn small_window_still_works() {
-    let mut h = Harness::builder()
-        .with_size([800.0, 600.0])
-        .build_eframe(|cc| {
-            SphereLabApp::new(
-                cc,
-                Box::new(Desktop),
-                AppOptions {
-                    fresh: true,
-                    ..AppOptions::default()
-                },
-            )
-        });
+    let mut h = app(AppOptions::default(), [800.0, 600.0], false);
     h.run_steps(2);
     h.get_by_label("Play").click();
     h.run_steps(20);
@@ -215,17 +206,6 @@ fn small_window_still_works() {
         h.query_by_label("play / pause").is_some(),
         "help lists the keys"
     );
-}
-
-fn wgpu_harness(options: AppOptions) -> Harness<'static, SphereLabApp> {
-    let options = AppOptions {
-        fresh: true,
-        ..options
-    };
-    Harness::builder()
-        .with_size([1280.0, 800.0])
-        .wgpu()
-        .build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop), options))
 }
 
 /// The 3D area of the rendered frame.

@@ -46,8 +46,8 @@ pub const SETS: &[(&str, &[&str])] = &[
     ),
 ];
 
-pub fn slot_name(slot: usize) -> String {
-    char::from(b'A' + (slot % MAX_VARIANTS) as u8).to_string()
+pub fn slot_name(slot: usize) -> &'static str {
+    ["A", "B", "C", "D"][slot % MAX_VARIANTS]
 }
 
 /// A variant waiting while another is edited.
@@ -279,7 +279,7 @@ impl SphereLabApp {
                 .iter()
                 .map(|v| (slot_name(v.slot), v.sim.records())),
         );
-        runs.sort_by(|a, b| a.0.cmp(&b.0));
+        runs.sort_by_key(|r| r.0);
         super::export::variants_csv(&runs)
     }
 

@@ -22,7 +22,7 @@ pub fn png(image: &egui::ColorImage) -> Result<Vec<u8>, String> {
 }
 
 /// Every run's history in one CSV, each row led by its variant's name.
-pub fn variants_csv(runs: &[(String, &[StepRecord])]) -> Result<Vec<u8>, String> {
+pub fn variants_csv(runs: &[(&str, &[StepRecord])]) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     for (i, (name, records)) in runs.iter().enumerate() {
         let mut one = Vec::new();
@@ -58,10 +58,10 @@ mod tests {
                 sim.step().unwrap();
             }
         }
-        let runs: Vec<(String, &[StepRecord])> = sims
+        let runs: Vec<(&str, &[StepRecord])> = sims
             .iter()
             .zip(["A", "B"])
-            .map(|(s, n)| (n.to_string(), s.records()))
+            .map(|(s, n)| (n, s.records()))
             .collect();
         let text = String::from_utf8(variants_csv(&runs).unwrap()).unwrap();
         let lines: Vec<&str> = text.lines().collect();

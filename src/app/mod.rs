@@ -603,7 +603,7 @@ impl SphereLabApp {
         };
         let mut traces = vec![trace(&self.plot_data, active)];
         traces.extend(others.iter().map(|v| trace(&v.plot_data, v.slot)));
-        traces.sort_by_key(|t| t.label.clone());
+        traces.sort_by_key(|t| t.label);
         if self.tab == Tab::Phase {
             plots::phase_ui(ui, &self.sim, &traces);
             return;

@@ -123,7 +123,7 @@ type Series = (&'static str, Color32, LineStyle, Col);
 pub struct Trace<'a> {
     pub data: &'a PlotData,
     /// Prefix of the legend entries ("A", "B"…); empty when alone.
-    pub label: String,
+    pub label: &'static str,
     pub colour: Color32,
     /// The run being edited: the only one whose dashed series (estimates, V₂) are drawn
     /// when runs are compared.
