@@ -410,6 +410,16 @@ fn print_summary(report: &RunReport<'_>) {
     };
     println!("RMS error           {} m", windowed(m.rms_error_m));
     println!("max error           {} m", windowed(m.max_error_m));
+    println!(
+        "path error RMS      {} m (to the path curve)",
+        windowed(m.path_rms_error_m)
+    );
+    if m.progress_lag_secs != 0.0 {
+        println!(
+            "progress lag        {:.3} s (governed)",
+            m.progress_lag_secs
+        );
+    }
     match m.settling_time_secs {
         Some(t) => println!("settling time       {t:.3} s"),
         None => println!("settling time       not settled"),
@@ -423,6 +433,9 @@ fn print_summary(report: &RunReport<'_>) {
     );
     println!("max |tilt|          {:.4} rad", m.max_tilt_rad);
     println!("over the top        {}", m.over_top_count);
+    if let Some(f) = &m.feasibility {
+        println!("feasibility         {}", f.summary());
+    }
     println!(
         "events              {}",
         report.events.len() + report.events_dropped

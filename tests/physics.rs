@@ -11,7 +11,7 @@
 use approx::assert_relative_eq;
 use nalgebra::Vector2;
 use proptest::prelude::*;
-use sphere_lab::sim::model::{Model, State, Torque, rk4_step, velocity};
+use sphere_lab::sim::model::{Axis, Model, State, Torque, rk4_step, velocity};
 use sphere_lab::sim::params::{InputMap, RobotParams};
 
 fn paper_model(map: InputMap) -> Model {
@@ -107,11 +107,98 @@ fn j11_follows_the_closed_form_and_vanishes_upright() {
     let mut upright = State::zeros();
     upright[2] = std::f64::consts::PI;
     assert!(model.output_dynamics(&upright).j[0].abs() < 1e-12);
-    // Motor map: J11 vanishes at δ = ±2π/3 (NOTES §2).
+}
+
+/// The motor consistent with eq. 17 (`[−2τ, τ]`, NOTES §1–2): `J11 = 10 (2 cos δ − 1) /
+/// (3 cos² δ − 14)`, −0.909 at rest and zero at `δ = ±π/3`.
+#[test]
+fn motor_j11_follows_its_closed_form_and_vanishes_at_a_third_of_pi() {
     let motor = paper_model(InputMap::Motor);
-    let mut x = State::zeros();
-    x[2] = 2.0 * std::f64::consts::FRAC_PI_3;
-    assert!(motor.output_dynamics(&x).j[0].abs() < 1e-12);
+    let j11 = |delta: f64| {
+        let mut x = State::zeros();
+        x[2] = delta;
+        motor.output_dynamics(&x).j[0]
+    };
+    for delta in [0.0f64, 0.4, 1.0, 1.8, 2.9, -0.7] {
+        let c = delta.cos();
+        assert_relative_eq!(
+            j11(delta),
+            10.0 * (2.0 * c - 1.0) / (3.0 * c * c - 14.0),
+            max_relative = 1e-12
+        );
+    }
+    assert_relative_eq!(j11(0.0), -10.0 / 11.0, max_relative = 1e-12);
+    for delta in [std::f64::consts::FRAC_PI_3, -std::f64::consts::FRAC_PI_3] {
+        assert!(j11(delta).abs() < 1e-12, "{}", j11(delta));
+    }
+}
+
+/// A pendulum held at a small positive tilt by the torque that keeps `δ̈ = 0` accelerates
+/// the robot the way NOTES §8's table says: with the paper's map away from the side the bob
+/// leans (X̃ < 0 for δx > 0), with the motor towards it.
+#[test]
+fn a_held_tilt_accelerates_the_robot_as_the_notes_table_says() {
+    for (map, sign, at_0_6) in [(InputMap::Paper, -1.0, -1.01), (InputMap::Motor, 1.0, 0.65)] {
+        let model = paper_model(map);
+        let delta = 0.6;
+        let mut x = State::zeros();
+        x[2] = delta;
+        // The torque that zeroes δ̈ at this state, from the model's own affine form.
+        let acc = model.axis_accel(delta, 0.0);
+        let (f, b) = acc.tilt();
+        let tau = -f / b;
+        let xdd = output_accel(&model, &x, &Torque::new(tau, 0.0)).x;
+        assert_eq!(xdd.signum(), sign, "{map:?}: {xdd}");
+        assert!((xdd - at_0_6).abs() < 0.01, "{map:?}: {xdd}");
+        assert_relative_eq!(xdd, model.held_accel(Axis::X, delta), max_relative = 1e-12);
+        assert_relative_eq!(tau, model.holding_torque(delta), max_relative = 1e-12);
+    }
+    // NOTES §1: the motor holds δ = 0.6 rad with 0.91 N·m.
+    let tau = paper_model(InputMap::Motor).holding_torque(0.6);
+    assert!((tau - 0.91).abs() < 0.005, "{tau}");
+}
+
+/// With the motor the drive is internal: over any torque history the change of total energy
+/// is the work the motor does, `∫ τ (α̇ − 2θ̇) dt` per axis (its own relative rate). With the
+/// paper's map the same bookkeeping with that rate does not balance.
+#[test]
+fn motor_energy_changes_by_the_work_of_the_drive() {
+    let balance = |map: InputMap| {
+        let model = paper_model(map);
+        let dt = 1e-4;
+        let torque = |t: f64| Torque::new(0.4 * (3.0 * t).sin(), -0.3 + 0.2 * (1.7 * t).cos());
+        let mut x = moving_state();
+        let e0 = model.energy(&x);
+        let mut work = 0.0;
+        // Integrate the state and the motor's power `τ · (α̇ − 2θ̇)` together with RK4.
+        let motor_power =
+            |x: &State, u: &Torque| u[0] * (x[3] - 2.0 * x[1]) + u[1] * (x[7] - 2.0 * x[5]);
+        for k in 0..20_000 {
+            let t = k as f64 * dt;
+            let augmented =
+                nalgebra::SVector::<f64, 9>::from_iterator(x.iter().copied().chain([work]));
+            let next = rk4_step(&augmented, dt, |z, s| {
+                let u = torque(t + s * dt);
+                let xs = State::from_iterator(z.iter().copied().take(8));
+                let dx = model.derivative(&xs, &u);
+                nalgebra::SVector::<f64, 9>::from_iterator(
+                    dx.iter().copied().chain([motor_power(&xs, &u)]),
+                )
+            });
+            x = State::from_iterator(next.iter().copied().take(8));
+            work = next[8];
+        }
+        let de = model.energy(&x) - e0;
+        ((de - work) / work.abs().max(de.abs()), work)
+    };
+    let (motor, work) = balance(InputMap::Motor);
+    assert!(work.abs() > 0.1, "the test torques do work: {work}");
+    assert!(motor.abs() < 1e-8, "motor: relative imbalance {motor:e}");
+    let (paper, _) = balance(InputMap::Paper);
+    assert!(
+        paper.abs() > 1e-2,
+        "paper map: relative imbalance {paper:e}"
+    );
 }
 
 #[test]
@@ -158,11 +245,16 @@ fn rk4_converges_at_fourth_order() {
 fn steady_acceleration_limits() {
     use std::f64::consts::FRAC_PI_2;
     // NOTES: the pendulum holds about 2 m/s² with the paper's map; with a motor between shell
-    // and pendulum only its weight pushes: Mp g h ρ / (Mp ρ² + Ms ρ² + Is) at the horizontal.
-    let paper = paper_model(InputMap::Paper).steady_accel_at_tilt(FRAC_PI_2);
+    // and pendulum only its weight pushes: at the horizontal `m = M [1, 1]ᵀ = [Mp ρ² + Ms ρ² +
+    // Is, 0]`, so s̈ = −Mp g h / (Mp ρ² + Ms ρ² + Is).
+    let paper = paper_model(InputMap::Paper)
+        .held_accel(Axis::X, FRAC_PI_2)
+        .abs();
     assert!((2.0..2.2).contains(&paper), "{paper}");
     let p = RobotParams::default();
-    let motor = paper_model(InputMap::Motor).steady_accel_at_tilt(FRAC_PI_2);
+    let motor = paper_model(InputMap::Motor)
+        .held_accel(Axis::X, FRAC_PI_2)
+        .abs();
     let expected = p.pendulum_mass_kg * p.gravity_mps2 * p.pendulum_length_m * p.shell_radius_m
         / ((p.pendulum_mass_kg + p.shell_mass_kg) * p.shell_radius_m.powi(2) + p.shell_inertia());
     assert_relative_eq!(motor, expected, max_relative = 1e-12);

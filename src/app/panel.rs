@@ -7,6 +7,7 @@ use super::{Level, SphereLabApp, clock, link};
 use crate::sim::Scenario;
 use crate::sim::control::{ControllerKind, Switching, ZetaChoice};
 use crate::sim::export::write_csv;
+use crate::sim::feasibility;
 use crate::sim::model::Model;
 use crate::sim::observer::ObserverKind;
 use crate::sim::observer::paper::paper_error_eigenvalues;
@@ -29,7 +30,14 @@ const WHY_PRINTED_FAILS: &str = "Why the printed design fails: the robot starts 
     J guard and an acceleration clip.";
 
 const WHY_MOTOR_IS_LIMITED: &str = "With a motor between shell and pendulum only the pendulum's \
-    weight pushes the shell: at most about 1 m/s² with the pendulum horizontal.";
+    weight pushes the shell: at most about 1 m/s² with the pendulum horizontal, and J vanishes at \
+    a tilt of ±π/3, where eq. 52 loses its grip.";
+
+const WHY_CASCADE: &str = "Eq. 52 computes the acceleration each axis should have; instead of \
+    dividing by J, the cascade asks the pendulum for the tilt that holds it (never more than the \
+    tilt limit) and a second sliding-mode loop makes the pendulum follow that tilt. The swing is \
+    damped and the pendulum stays down; the price is millimetres of tracking error where eq. 52 \
+    gets micrometres.";
 
 fn drag_speed(v: f64) -> f64 {
     (v.abs() * 0.01).clamp(1e-4, 10.0)
@@ -282,6 +290,94 @@ impl SphereLabApp {
                 |s| &mut s.reference.soft_start_secs,
             );
         }
+        self.feasibility_ui(ui);
+        self.governor_ui(ui);
+    }
+
+    /// What the path demands against what the robot holds at the tilt limit, with the fixes.
+    fn feasibility_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label(RichText::new("feasibility").strong());
+        self.num(
+            ui,
+            "tilt limit δ_max",
+            "rad",
+            "Largest pendulum tilt the robot may use: the feasibility check, the speed governor and the tilt cascade keep within it",
+            "max_tilt_rad",
+            |s| &mut s.max_tilt_rad,
+        );
+        let f = *self.sim.feasibility();
+        let color = if f.feasible() {
+            ui.visuals().text_color()
+        } else {
+            ui.visuals().warn_fg_color
+        };
+        ui.colored_label(color, f.summary());
+        if f.feasible() {
+            return;
+        }
+        ui.horizontal_wrapped(|ui| {
+            if let Some(rate) = f.max_rate_radps {
+                // A little below the limit, so the feedback has room.
+                let slower = (0.95 * rate * 100.0).floor() / 100.0;
+                if slower > 0.0
+                    && ui
+                        .button(format!("use ω = {slower:.2} rad/s"))
+                        .on_hover_text("Slow the path down to what the robot can hold")
+                        .clicked()
+                {
+                    self.try_edit("reference.angular_rate_radps", |d| {
+                        d.reference.angular_rate_radps = slower
+                    });
+                }
+            }
+            if !self.draft.reference.governor.enabled
+                && ui
+                    .button("use the speed governor")
+                    .on_hover_text("Let the desired point slow down where the path asks too much")
+                    .clicked()
+            {
+                self.try_edit("reference.governor.enabled", |d| {
+                    d.reference.governor.enabled = true
+                });
+            }
+        });
+    }
+
+    fn governor_ui(&mut self, ui: &mut egui::Ui) {
+        self.flag(
+            ui,
+            "speed governor",
+            "Advance the desired point along the path by a progress variable, slower where the path would ask for more acceleration than the robot holds or when the robot falls behind (continuous up to jerk)",
+            "reference.governor.enabled",
+            |s| &mut s.reference.governor.enabled,
+        );
+        if !self.draft.reference.governor.enabled {
+            return;
+        }
+        self.num(
+            ui,
+            "acceleration share",
+            "",
+            "Share of the capacity at the tilt limit the path may ask for; the rest is left to the feedback",
+            "reference.governor.accel_share",
+            |s| &mut s.reference.governor.accel_share,
+        );
+        self.num(
+            ui,
+            "lag for half speed",
+            "m",
+            "Distance between robot and desired point at which the governor halves the speed",
+            "reference.governor.lag_m",
+            |s| &mut s.reference.governor.lag_m,
+        );
+        self.num(
+            ui,
+            "rate filter",
+            "rad/s",
+            "Bandwidth of the third-order filter that smooths the speed",
+            "reference.governor.bandwidth_radps",
+            |s| &mut s.reference.governor.bandwidth_radps,
+        );
     }
 
     fn initial_ui(&mut self, ui: &mut egui::Ui) {
@@ -429,23 +525,28 @@ impl SphereLabApp {
         egui::ComboBox::from_label("input map")
             .selected_text(map.label())
             .show_ui(ui, |ui| {
-                for m in [InputMap::Paper, InputMap::Motor] {
+                for m in InputMap::ALL {
                     if ui
                         .selectable_label(m == map, m.label())
-                        .on_hover_text("Where the motor torque acts in eq. 16")
+                        .on_hover_text(m.description())
                         .clicked()
                     {
                         self.try_edit("input_map", |d| d.input_map = m);
                     }
                 }
-            });
+            })
+            .response
+            .on_hover_text(map.description());
         let model = Model::new(p, map);
         let j = model.output_dynamics(&crate::sim::model::State::zeros()).j;
+        let tilt_limit = self.draft.max_tilt_rad;
         ui.weak(format!(
-            "at rest J = diag({:.3}, {:.3}) m/s² per N·m; most steady acceleration {:.2} m/s² (pendulum horizontal)",
+            "at rest J = diag({:.3}, {:.3}) m/s² per N·m; holds {:.2} m/s² at the tilt limit {:.2} rad, {:.2} m/s² with the pendulum horizontal",
             j.x,
             j.y,
-            model.steady_accel_at_tilt(std::f64::consts::FRAC_PI_2)
+            feasibility::capacity(&model, tilt_limit),
+            tilt_limit,
+            feasibility::capacity(&model, std::f64::consts::FRAC_PI_2)
         ));
         if map == InputMap::Motor {
             ui.weak(WHY_MOTOR_IS_LIMITED);
@@ -465,6 +566,18 @@ impl SphereLabApp {
             });
         match kind {
             ControllerKind::Smc => self.smc_ui(ui),
+            ControllerKind::TiltCascade => {
+                self.cascade_ui(ui);
+                self.num(
+                    ui,
+                    "torque limit",
+                    "N·m",
+                    "Saturation of each torque (section 6: 10 N·m)",
+                    "controller.torque_limit_nm",
+                    |s| &mut s.controller.torque_limit_nm,
+                );
+                return;
+            }
             ControllerKind::FeedbackLinearization => {
                 self.pair(
                     ui,
@@ -529,6 +642,92 @@ impl SphereLabApp {
             "controller.safety.accel_max_mps2",
             |s| &mut s.controller.safety.accel_max_mps2,
         );
+    }
+
+    fn cascade_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label(RichText::new(WHY_CASCADE).small());
+        ui.label(RichText::new("outer loop: eq. 52's demand, ζ = I").strong());
+        self.pair(
+            ui,
+            "λ",
+            "1/s",
+            "Sliding surface S = ė + λe (eq. 46)",
+            [
+                "controller.cascade.lambda[0]",
+                "controller.cascade.lambda[1]",
+            ],
+            [
+                |s| &mut s.controller.cascade.lambda[0],
+                |s| &mut s.controller.cascade.lambda[1],
+            ],
+        );
+        self.pair(
+            ui,
+            "γ",
+            "1/s",
+            "Reaching gain (eq. 48)",
+            ["controller.cascade.gamma[0]", "controller.cascade.gamma[1]"],
+            [
+                |s| &mut s.controller.cascade.gamma[0],
+                |s| &mut s.controller.cascade.gamma[1],
+            ],
+        );
+        self.pair(
+            ui,
+            "k",
+            "m/s²",
+            "Switching gain (eq. 50)",
+            ["controller.cascade.k[0]", "controller.cascade.k[1]"],
+            [
+                |s| &mut s.controller.cascade.k[0],
+                |s| &mut s.controller.cascade.k[1],
+            ],
+        );
+        self.num(
+            ui,
+            "ε",
+            "m/s",
+            "Boundary layer of tanh(S/ε)",
+            "controller.cascade.boundary_layer",
+            |s| &mut s.controller.cascade.boundary_layer,
+        );
+        ui.label(RichText::new("inner loop: the tilt, σ = δ̇ − δ̇_d + λ_δ(δ − δ_d)").strong());
+        self.num(
+            ui,
+            "λ_δ",
+            "1/s",
+            "Tilt sliding surface slope",
+            "controller.cascade.tilt_lambda",
+            |s| &mut s.controller.cascade.tilt_lambda,
+        );
+        self.num(
+            ui,
+            "γ_δ",
+            "1/s",
+            "Tilt reaching gain",
+            "controller.cascade.tilt_gamma",
+            |s| &mut s.controller.cascade.tilt_gamma,
+        );
+        self.num(
+            ui,
+            "k_δ",
+            "rad/s²",
+            "Tilt switching gain",
+            "controller.cascade.tilt_k",
+            |s| &mut s.controller.cascade.tilt_k,
+        );
+        self.num(
+            ui,
+            "ε_δ",
+            "rad/s",
+            "Boundary layer of the tilt switching term",
+            "controller.cascade.tilt_boundary_layer",
+            |s| &mut s.controller.cascade.tilt_boundary_layer,
+        );
+        ui.weak(format!(
+            "tilt limit δ_max = {:.2} rad (Reference section); no J is inverted, so the J guard and the acceleration clip do not apply",
+            self.draft.max_tilt_rad
+        ));
     }
 
     fn smc_ui(&mut self, ui: &mut egui::Ui) {
@@ -1105,6 +1304,12 @@ impl SphereLabApp {
             );
             item(
                 ui,
+                "path RMS",
+                sci(m.path_rms_error_m, "m"),
+                "RMS distance to the path curve itself (its nearest point), over the window",
+            );
+            item(
+                ui,
                 "settled",
                 settle,
                 "Time after which the error stays below the threshold",
@@ -1139,6 +1344,31 @@ impl SphereLabApp {
                 m.over_top_count.to_string(),
                 "Times a pendulum went over the top",
             );
+            item(
+                ui,
+                "max |δ|",
+                format!("{:.2} rad", m.max_tilt_rad),
+                "Largest pendulum tilt so far",
+            );
+            if let Some(g) = self.sim.governor() {
+                item(
+                    ui,
+                    "governor",
+                    format!(
+                        "{:.0} % speed, {:.2} s behind",
+                        100.0 * g.rate(),
+                        m.progress_lag_secs
+                    ),
+                    "The speed governor's rate and how far the desired point is behind the clock",
+                );
+            }
+            let f = self.sim.feasibility();
+            if f.feasible() {
+                ui.weak("feasible").on_hover_text(f.summary());
+            } else {
+                ui.colored_label(ui.visuals().warn_fg_color, "not feasible on the clock")
+                    .on_hover_text(f.summary());
+            }
         });
     }
 

@@ -42,6 +42,8 @@ pub const CSV_COLUMNS: &[&str] = &[
     "V2",
     "J11",
     "J22",
+    "progress",
+    "path_distance",
 ];
 
 /// Writes the header and one row per record. `tau_*` is the torque held over the step that
@@ -85,6 +87,8 @@ pub fn write_csv(records: &[StepRecord], mut out: impl Write) -> io::Result<()> 
             r.lyapunov,
             r.j.x,
             r.j.y,
+            r.progress_secs,
+            r.path_distance_m,
         ];
         let mut first = true;
         for v in row {

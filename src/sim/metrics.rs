@@ -2,6 +2,7 @@
 
 use serde::Serialize;
 
+use super::feasibility::Feasibility;
 use super::record::StepRecord;
 use super::simulation::Simulation;
 
@@ -16,6 +17,14 @@ pub struct Metrics {
     pub rms_error_m: f64,
     /// Largest distance to the path over the window, m.
     pub max_error_m: f64,
+    /// RMS distance from the robot to the path curve (its nearest point, not the clock's or
+    /// the governor's point) over the window, m.
+    pub path_rms_error_m: f64,
+    /// Largest distance to the path curve over the window, m.
+    pub path_max_error_m: f64,
+    /// How far the desired point is behind the clock at the end, `t − s`, s (0 without the
+    /// speed governor).
+    pub progress_lag_secs: f64,
     /// First time after which the distance to the path stays below the threshold, s; `None`
     /// if it is above the threshold at the end.
     pub settling_time_secs: Option<f64>,
@@ -40,6 +49,8 @@ pub struct Metrics {
     pub past_horizontal_count: u32,
     /// Whether the run reached its duration without diverging.
     pub completed: bool,
+    /// The robot's capacity at the tilt limit against the reference's demand.
+    pub feasibility: Option<Feasibility>,
 }
 
 impl Metrics {
@@ -51,6 +62,9 @@ impl Metrics {
             window_secs: [f64::NAN; 2],
             rms_error_m: f64::NAN,
             max_error_m: f64::NAN,
+            path_rms_error_m: f64::NAN,
+            path_max_error_m: f64::NAN,
+            progress_lag_secs: f64::NAN,
             settling_time_secs: None,
             peak_torque_nm: f64::NAN,
             saturation_share: f64::NAN,
@@ -61,6 +75,7 @@ impl Metrics {
             over_top_count: 0,
             past_horizontal_count: 0,
             completed: false,
+            feasibility: None,
         }
     }
 
@@ -73,10 +88,13 @@ impl Metrics {
         let window = [config.window_start_secs, config.window_end_secs.min(end)];
         let in_window = |r: &&StepRecord| r.t >= window[0] - 1e-9 && r.t <= window[1] + 1e-9;
         let (mut sum_sq, mut max_err, mut tilt_sq, mut n) = (0.0, 0.0_f64, 0.0, 0usize);
+        let (mut path_sq, mut path_max) = (0.0, 0.0_f64);
         for r in records.iter().filter(in_window) {
             let e = r.path_error();
             sum_sq += e * e;
             max_err = max_err.max(e);
+            path_sq += r.path_distance_m * r.path_distance_m;
+            path_max = path_max.max(r.path_distance_m);
             tilt_sq += (r.tilt_hat() - r.tilt()).norm_squared();
             n += 1;
         }
@@ -101,6 +119,9 @@ impl Metrics {
             window_secs: window,
             rms_error_m: rms(sum_sq),
             max_error_m: if n > 0 { max_err } else { f64::NAN },
+            path_rms_error_m: rms(path_sq),
+            path_max_error_m: if n > 0 { path_max } else { f64::NAN },
+            progress_lag_secs: records.last().map_or(0.0, |r| r.t - r.progress_secs),
             settling_time_secs,
             peak_torque_nm: applied.iter().map(|r| r.torque.amax()).fold(0.0, f64::max),
             saturation_share: applied
@@ -118,6 +139,7 @@ impl Metrics {
             over_top_count: monitor.over_top_count.iter().sum(),
             past_horizontal_count: monitor.past_horizontal_count.iter().sum(),
             completed: sim.failure().is_none() && sim.is_done(),
+            feasibility: Some(*sim.feasibility()),
         }
     }
 }

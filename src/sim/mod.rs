@@ -5,6 +5,8 @@ pub mod batch;
 pub mod control;
 pub mod error;
 pub mod export;
+pub mod feasibility;
+pub mod governor;
 pub mod metrics;
 pub mod model;
 pub mod noise;

@@ -97,6 +97,14 @@ pub struct AxisAccel {
 }
 
 impl AxisAccel {
+    /// The tilt acceleration `δ̈ = p̈ − s̈` as `(drift, per torque)`: rad/s², rad/s² per N·m.
+    pub fn tilt(&self) -> (f64, f64) {
+        (
+            self.drift[1] - self.drift[0],
+            self.per_torque[1] - self.per_torque[0],
+        )
+    }
+
     /// `[s̈, p̈]` for torque `tau_nm`.
     pub fn at(&self, tau_nm: f64) -> [f64; 2] {
         [
@@ -274,20 +282,34 @@ impl Model {
         out
     }
 
-    /// The output acceleration `|G̈|`, m/s², that one axis can hold in steady state with the
-    /// pendulum at constant tilt `delta` (both angles accelerating together, `δ̇ = 0`).
+    /// The output acceleration `G̈` of `axis`, m/s², that it holds in steady state with the
+    /// pendulum at constant tilt `delta` (both angles accelerating together, `δ̇ = 0`), signed
+    /// as the position of eq. 42.
     ///
-    /// From `M [1, 1]ᵀ s̈ + Z = B τ`: eliminating τ gives
-    /// `s̈ = (b1 Z2 − b2 Z1) / (b2 m1 − b1 m2)` with `m = M [1, 1]ᵀ`. At `δ = π/2` this is the most
-    /// the robot can accelerate without the pendulum passing the horizontal.
-    pub fn steady_accel_at_tilt(&self, delta: f64) -> f64 {
+    /// From `M [1, 1]ᵀ s̈ + Z = B τ` (eq. 17 with `s̈ = p̈`): eliminating τ gives
+    /// `s̈ = (b1 Z2 − b2 Z1) / (b2 m1 − b1 m2)` with `m = M [1, 1]ᵀ`. At `δ = π/2` its size is
+    /// the most the robot can accelerate without the pendulum passing the horizontal.
+    pub fn held_accel(&self, axis: Axis, delta: f64) -> f64 {
         let m = self.axis_mass_matrix(delta);
         let (m1, m2) = (m[0][0] + m[0][1], m[1][0] + m[1][1]);
         let sin = delta.sin();
         let z1 = -self.mp_h * self.params.gravity_mps2 * sin;
         let z2 = self.mgh * sin;
         let [b1, b2] = self.input;
-        (self.radius() * (b1 * z2 - b2 * z1) / (b2 * m1 - b1 * m2)).abs()
+        axis.position_sign() * self.radius() * (b1 * z2 - b2 * z1) / (b2 * m1 - b1 * m2)
+    }
+
+    /// The torque that holds the pendulum at constant tilt `delta` in the steady state of
+    /// [`Self::held_accel`], N·m: `τ = (m1 Z2 − m2 Z1) / (b2 m1 − b1 m2)` from the same two
+    /// rows.
+    pub fn holding_torque(&self, delta: f64) -> f64 {
+        let m = self.axis_mass_matrix(delta);
+        let (m1, m2) = (m[0][0] + m[0][1], m[1][0] + m[1][1]);
+        let sin = delta.sin();
+        let z1 = -self.mp_h * self.params.gravity_mps2 * sin;
+        let z2 = self.mgh * sin;
+        let [b1, b2] = self.input;
+        (m1 * z2 - m2 * z1) / (b2 * m1 - b1 * m2)
     }
 
     /// Linearization about the hanging rest state, from the model itself: exact in the torque
@@ -321,6 +343,11 @@ pub fn velocity(x: &State, radius_m: f64) -> Vector2<f64> {
 /// Pendulum tilts from the vertical `[δx, δy] = [α − θ, β − φ]`, rad; 0 is hanging straight down.
 pub fn tilts(x: &State) -> Vector2<f64> {
     Vector2::new(x[ALPHA] - x[THETA], x[BETA] - x[PHI])
+}
+
+/// Pendulum tilt rates `[δ̇x, δ̇y] = [α̇ − θ̇, β̇ − φ̇]`, rad/s.
+pub fn tilt_rates(x: &State) -> Vector2<f64> {
+    Vector2::new(x[DALPHA] - x[DTHETA], x[DBETA] - x[DPHI])
 }
 
 /// Builds the state from the robot's position, velocity, tilts and tilt rates.

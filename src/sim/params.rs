@@ -80,26 +80,51 @@ pub struct ParamMismatch {
 #[serde(rename_all = "snake_case")]
 pub enum InputMap {
     /// As printed (eq. 16): `τ = [τx, τx, τy, τy]`, the same torque on the shell and on the
-    /// pendulum coordinate. This is what the paper simulated.
+    /// pendulum coordinate. This is what the paper simulated; the bob trails the acceleration.
     #[default]
     Paper,
-    /// A motor between shell and pendulum: `τ = [0, τx, 0, τy]` (NOTES §1).
+    /// A motor between shell and pendulum, consistent with eq. 17 (NOTES §1, §7): eq. 17 is
+    /// the Lagrangian of eq. 14 with the shell turning by `+θ`, so the shell–pendulum angle is
+    /// `α − 2θ` and a torque `τ` across it does the virtual work `τ δ(α − 2θ)`: generalized
+    /// forces `[−2τx, τx, −2τy, τy]`. Net zero torque on the robot; the bob leans towards the
+    /// acceleration, as in a real pendulum drive.
     Motor,
 }
 
 impl InputMap {
+    pub const ALL: [InputMap; 2] = [InputMap::Paper, InputMap::Motor];
+
     /// Generalized force per unit motor torque on (shell, pendulum) coordinates of one axis.
     pub fn axis_vector(self) -> [f64; 2] {
         match self {
             Self::Paper => [1.0, 1.0],
-            Self::Motor => [0.0, 1.0],
+            Self::Motor => [-2.0, 1.0],
         }
+    }
+
+    /// The rate the drive's torque does work against, per axis: `b · q̇` with `b` the
+    /// [`axis_vector`](Self::axis_vector) (for the motor, the shell–pendulum rate `α̇ − 2θ̇`).
+    pub fn drive_rate(self, shell_rate: f64, pendulum_rate: f64) -> f64 {
+        let [b1, b2] = self.axis_vector();
+        b1 * shell_rate + b2 * pendulum_rate
     }
 
     pub fn label(self) -> &'static str {
         match self {
             Self::Paper => "paper [τ, τ]",
-            Self::Motor => "motor [0, τ]",
+            Self::Motor => "motor [−2τ, τ]",
+        }
+    }
+
+    /// What the map models, in a sentence.
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Paper => {
+                "The paper's eq. 16: the same torque on the shell and on the pendulum coordinate.                  It is what the paper simulated; the bob trails behind the acceleration."
+            }
+            Self::Motor => {
+                "A motor between shell and pendulum, consistent with eq. 17's angles (the shell                  turns by +θ, so the relative angle is α − 2θ): [−2τ, τ]. The bob leans towards                  the acceleration; J vanishes at a tilt of ±π/3."
+            }
         }
     }
 }

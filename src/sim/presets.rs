@@ -9,8 +9,10 @@ use super::control::{
     ControllerConfig, ControllerKind, SmcGains, Zeta, ZetaChoice, safety::SafetyConfig,
 };
 use super::error::SimError;
+use super::feasibility::Feasibility;
 use super::observer::{ObserverConfig, ObserverKind};
 use super::params::{InputMap, ParamMismatch};
+use super::reference::PathShape;
 use super::scenario::Scenario;
 
 /// A named scenario with a description a teacher can read aloud.
@@ -96,9 +98,54 @@ pub const PRESETS: &[Preset] = &[
         build: observer_showcase_rbf_off,
     },
     Preset {
+        name: "corrected-figure-eight",
+        title: "Corrected eq. 52 on the figure-eight (fails)",
+        build: corrected_figure_eight,
+    },
+    Preset {
+        name: "robust-circle",
+        title: "Robust: tilt cascade + governor, circle",
+        build: robust_circle,
+    },
+    Preset {
+        name: "robust-noise",
+        title: "Robust: circle with the paper's noise",
+        build: robust_noise,
+    },
+    Preset {
+        name: "robust-figure-eight",
+        title: "Robust: figure-eight",
+        build: robust_figure_eight,
+    },
+    Preset {
+        name: "robust-rounded-square",
+        title: "Robust: rounded square",
+        build: robust_rounded_square,
+    },
+    Preset {
+        name: "robust-fig10-11",
+        title: "Robust: figs. 10–11 start (−1, −1)",
+        build: robust_fig10_11,
+    },
+    Preset {
+        name: "robust-on-reference",
+        title: "Robust: start on the reference (swing damped)",
+        build: robust_on_reference,
+    },
+    Preset {
         name: "motor-map",
         title: "Motor between shell and pendulum",
         build: motor_map,
+    },
+    Preset {
+        name: "motor-fig10-11",
+        title: "Motor: figs. 10–11 start, robust design",
+        build: motor_fig10_11,
+    },
+    Preset {
+        name: "motor-robust-circle",
+        title: "Motor: the robust circle with a real drive",
+        build: motor_robust_circle,
     },
 ];
 
@@ -293,16 +340,145 @@ fn observer_showcase_rbf_off() -> Scenario {
     s
 }
 
-fn motor_map() -> Scenario {
+/// The corrected law of figs. 4–7 on the figure-eight: the path asks for more than the
+/// pendulum can give, and eq. 52 does not know it.
+fn corrected_figure_eight() -> Scenario {
     let mut s = fig4_7_corrected();
+    s.reference.shape = PathShape::FigureEight;
+    s.description = "The corrected design of figs. 4–7 (eq. 52 with ζ = I, soft start, J guard, \
+        acceleration clip) on a figure-eight of size 1 m at 1 rad/s. Each axis asks for up to 2 m/s² \
+        and the paper's pendulum holds at most 2.1 m/s² lying horizontal: the law keeps demanding \
+        the clock's acceleration, the pendulum passes the horizontal, J changes sign and the run is \
+        lost. Compare the robust design on the same path."
+        .into();
+    s
+}
+
+/// The robust design: the tilt cascade on the model-based observer's estimates, the speed
+/// governor, a 0.8 rad tilt limit (margin for a plant up to 30 % off), soft start.
+fn robust(shape: PathShape, description: &str) -> Scenario {
+    let mut s = fig4_7_corrected();
+    s.controller.kind = ControllerKind::TiltCascade;
+    s.reference.shape = shape;
+    s.reference.governor.enabled = true;
+    s.max_tilt_rad = ROBUST_MAX_TILT_RAD;
+    s.description = description.into();
+    s
+}
+
+/// The robust presets' tilt limit, rad. The observer's tilt estimate carries a scale error
+/// when the plant is off (NOTES §5): 0.8 rad keeps the true tilt below the horizontal for a
+/// plant 30 % off.
+const ROBUST_MAX_TILT_RAD: f64 = 0.8;
+
+fn robust_circle() -> Scenario {
+    robust(
+        PathShape::Circle,
+        "The robust design on the circle of figs. 4–7. Eq. 52's demand is turned into a pendulum \
+         tilt, never more than 0.8 rad, and a second sliding-mode loop makes the pendulum follow \
+         it, so the swing is damped. A speed governor lets the desired point slow down where the \
+         path would ask for more than 60 % of what the robot holds at that tilt. The robot stays \
+         within millimetres of the circle, a little behind the clock; Monte Carlo with the plant \
+         ±20 % or ±30 % off sends no pendulum over the top \
+         (sphere-lab montecarlo --preset robust-circle --runs 100 --spread 30).",
+    )
+}
+
+fn robust_noise() -> Scenario {
+    let mut s = robust_circle();
+    s.noise.enabled = true;
+    s.description =
+        "The robust circle with the paper's measurement noise (figs. 8–9) on the shell \
+        angles. The observer follows the noisy angle slowly and the tilt loop damps what the noise \
+        excites: about a centimetre from the circle, the pendulum well below the horizontal."
+            .into();
+    s
+}
+
+fn robust_figure_eight() -> Scenario {
+    robust(
+        PathShape::FigureEight,
+        "The robust design on the figure-eight that the corrected eq. 52 cannot follow at 1 rad/s. \
+         The speed governor slows the desired point on the tight loops, where the path asks for up \
+         to 2 m/s² per axis, and lets it run on the straighter parts; the pendulum never passes \
+         its 0.8 rad limit and the robot stays within millimetres of the path.",
+    )
+}
+
+fn robust_rounded_square() -> Scenario {
+    robust(
+        PathShape::RoundedSquare,
+        "The robust design on the rounded square: the governor slows down before each corner \
+         (up to 2.25 m/s² per axis at 1 rad/s on the clock) and speeds up on the sides.",
+    )
+}
+
+fn robust_fig10_11() -> Scenario {
+    let mut s = robust_circle();
+    s.initial.position_m = FIG10_START;
+    s.description = "The robust design from the start of figs. 10–11, G(0) = (−1, −1): the soft \
+        start and the governor bring the robot onto the circle with the pendulum within its \
+        0.8 rad limit."
+        .into();
+    s
+}
+
+fn robust_on_reference() -> Scenario {
+    let mut s = robust_circle();
+    s.initial = on_reference().initial;
+    s.reference.soft_start = false;
+    s.description = "The robust design starting on the circle, already moving at 1 m/s, with the \
+        pendulum hanging straight down. Eq. 52 lets the pendulum swing at about 7 rad/s for as long \
+        as the run lasts; here the tilt loop damps the swing within a few seconds and the pendulum \
+        settles on its steady lean into the turn."
+        .into();
+    s
+}
+
+/// The tilt limit of the motor presets, rad: J vanishes at ±π/3 with the motor (NOTES §2).
+const MOTOR_MAX_TILT_RAD: f64 = 0.8;
+
+fn motor(mut s: Scenario) -> Scenario {
     s.input_map = InputMap::Motor;
-    s.reference.angular_rate_radps = 0.6;
-    s.controller.safety.accel_max_mps2 = 0.8;
-    s.description = "The corrected design with a motor between shell and pendulum (torque [0, τ] \
-        instead of the paper's [τ, τ]). Now only the pendulum's weight pushes the shell, so the \
-        robot can hold at most about 1 m/s² — exactly what the paper's 1 m/s circle needs, with \
-        the pendulum horizontal. This preset drives the circle at ω = 0.6 rad/s (0.36 m/s²). \
-        Everything — D, J, the observer's model and gains — is derived from the active map."
+    s.max_tilt_rad = MOTOR_MAX_TILT_RAD;
+    s
+}
+
+fn motor_map() -> Scenario {
+    let mut s = motor(robust_circle());
+    s.reference.governor.enabled = false;
+    // The fastest circle the drive holds, with a 10 % margin in rate for the feedback.
+    let max_rate = Feasibility::of(&s).max_rate_radps.unwrap_or(0.5);
+    let rate = (0.9 * max_rate * 100.0).floor() / 100.0;
+    s.reference.angular_rate_radps = rate;
+    let capacity = Feasibility::of(&s).capacity_mps2;
+    s.description = format!(
+        "A real pendulum drive: a motor between shell and pendulum, [−2τ, τ] (eq. 17's shell turns \
+         by +θ, so the relative angle is α − 2θ). The drive pushes the robot only through the \
+         pendulum's weight: the bob leans towards the acceleration and holds at most {capacity:.2} \
+         m/s² at a tilt of {MOTOR_MAX_TILT_RAD} rad (J vanishes at ±π/3), less than the paper's \
+         1 m/s² circle needs. So this preset drives the circle at the fastest rate the drive holds \
+         with a margin, ω = {rate:.2} rad/s (computed from the model), with the tilt cascade."
+    );
+    s
+}
+
+fn motor_fig10_11() -> Scenario {
+    let mut s = motor(robust_fig10_11());
+    s.description =
+        "The motor drive from the start of figs. 10–11, G(0) = (−1, −1), with the robust \
+        design: the governor slows the circle to what the drive holds at 0.8 rad."
+            .into();
+    s
+}
+
+fn motor_robust_circle() -> Scenario {
+    let mut s = motor(robust_circle());
+    s.description = "The robust circle with a real drive instead of the paper's torque map. Watch \
+        the bob: with the paper's map [τ, τ] it trails behind the acceleration (the torque pushes \
+        shell and pendulum alike); with the motor [−2τ, τ] it leans forward into the acceleration, \
+        as in a real pendulum-driven ball, where gravity's pull on the leaning bob is what rolls the \
+        shell. The motor holds less, so the governor runs the circle slower."
         .into();
     s
 }

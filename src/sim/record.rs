@@ -23,8 +23,12 @@ pub struct StepRecord {
     pub reference_pos: Vector2<f64>,
     /// Its velocity, m/s.
     pub reference_vel: Vector2<f64>,
-    /// The path itself (no soft start), m.
+    /// The path itself (no soft start) at the clock's time, or at the governed progress, m.
     pub path_pos: Vector2<f64>,
+    /// Where along the path `path_pos` is: the clock's time, or the governed progress, s.
+    pub progress_secs: f64,
+    /// Distance from the robot to the nearest point of the path curve, m.
+    pub path_distance_m: f64,
     /// Controller's error `e = Ĝ − G_d`, m.
     pub error: Vector2<f64>,
     /// Controller's error rate `ė`, m/s.

@@ -4,6 +4,8 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
+use super::governor::GovernorConfig;
+
 /// Shape of the reference path.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -55,6 +57,8 @@ pub struct ReferenceConfig {
     pub soft_start: bool,
     /// Duration of the soft-start blend, s.
     pub soft_start_secs: f64,
+    /// Advance along the path by a governed progress instead of the clock.
+    pub governor: GovernorConfig,
 }
 
 impl Default for ReferenceConfig {
@@ -67,6 +71,7 @@ impl Default for ReferenceConfig {
             line_heading_rad: 0.0,
             soft_start: false,
             soft_start_secs: 5.0,
+            governor: GovernorConfig::default(),
         }
     }
 }

@@ -3,8 +3,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::control::{ControllerConfig, ZetaChoice};
+use super::control::{ControllerConfig, ControllerKind, ZetaChoice};
 use super::error::SimError;
+use super::feasibility::{DEFAULT_MAX_TILT_RAD, check_tilt_limit};
+use super::model::Model;
 use super::noise::NoiseConfig;
 use super::observer::ObserverConfig;
 use super::params::{InputMap, ParamMismatch, RobotParams};
@@ -85,6 +87,9 @@ pub struct Scenario {
     pub dt_secs: f64,
     /// Simulated time, s.
     pub duration_secs: f64,
+    /// Tilt limit `δ_max` of the pendulum, rad: the feasibility check, the speed governor and
+    /// the tilt cascade keep within it. Default 1.
+    pub max_tilt_rad: f64,
     pub metrics: MetricsConfig,
 }
 
@@ -107,6 +112,7 @@ impl Default for Scenario {
             noise: NoiseConfig::default(),
             dt_secs: 0.001,
             duration_secs: 20.0,
+            max_tilt_rad: DEFAULT_MAX_TILT_RAD,
             metrics: MetricsConfig::default(),
         }
     }
@@ -237,6 +243,7 @@ impl Scenario {
             metrics: me,
             dt_secs,
             duration_secs,
+            max_tilt_rad,
             ..
         } = self;
 
@@ -308,6 +315,21 @@ impl Scenario {
             "reference.soft_start_secs",
             Range::closed(0.1, 60.0),
             &mut r.soft_start_secs
+        );
+        field!(
+            "reference.governor.accel_share",
+            Range::above(0.0, 1.0),
+            &mut r.governor.accel_share
+        );
+        field!(
+            "reference.governor.lag_m",
+            Range::above(0.0, 100.0),
+            &mut r.governor.lag_m
+        );
+        field!(
+            "reference.governor.bandwidth_radps",
+            Range::above(0.0, 100.0),
+            &mut r.governor.bandwidth_radps
         );
 
         pair!(
@@ -414,6 +436,47 @@ impl Scenario {
             Range::above(0.0, 100.0),
             &mut c.smc.boundary_layer
         );
+        let cascade = &mut c.cascade;
+        pair!(
+            "controller.cascade.lambda",
+            Range::above(0.0, 1000.0),
+            &mut cascade.lambda
+        );
+        pair!(
+            "controller.cascade.gamma",
+            Range::closed(0.0, 1000.0),
+            &mut cascade.gamma
+        );
+        pair!(
+            "controller.cascade.k",
+            Range::closed(0.0, 100.0),
+            &mut cascade.k
+        );
+        field!(
+            "controller.cascade.boundary_layer",
+            Range::above(0.0, 100.0),
+            &mut cascade.boundary_layer
+        );
+        field!(
+            "controller.cascade.tilt_lambda",
+            Range::above(0.0, 1000.0),
+            &mut cascade.tilt_lambda
+        );
+        field!(
+            "controller.cascade.tilt_gamma",
+            Range::closed(0.0, 1000.0),
+            &mut cascade.tilt_gamma
+        );
+        field!(
+            "controller.cascade.tilt_k",
+            Range::closed(0.0, 1000.0),
+            &mut cascade.tilt_k
+        );
+        field!(
+            "controller.cascade.tilt_boundary_layer",
+            Range::above(0.0, 100.0),
+            &mut cascade.tilt_boundary_layer
+        );
         pair!("controller.fl.kp", Range::closed(0.0, 1e4), &mut c.fl.kp);
         pair!("controller.fl.kd", Range::closed(0.0, 1e3), &mut c.fl.kd);
         field!(
@@ -446,6 +509,7 @@ impl Scenario {
 
         field!("dt_secs", Range::closed(1e-5, 0.01), dt_secs);
         field!("duration_secs", Range::above(0.0, 600.0), duration_secs);
+        field!("max_tilt_rad", Range::open(0.0, PI / 2.0), max_tilt_rad);
         field!(
             "metrics.window_start_secs",
             Range::closed(0.0, 600.0),
@@ -579,6 +643,14 @@ impl Scenario {
                 self.noise.sample_time_secs,
                 format!("at least dt = {} s", self.dt_secs),
             ));
+        }
+        if self.controller.kind == ControllerKind::TiltCascade || self.reference.governor.enabled {
+            // Both invert the held acceleration up to the tilt limit.
+            check_tilt_limit(
+                &Model::new(self.nominal_params(), self.input_map),
+                self.max_tilt_rad,
+                "nominal",
+            )?;
         }
         let me = &self.metrics;
         if me.window_start_secs >= me.window_end_secs {

@@ -5,6 +5,8 @@ use nalgebra::Vector2;
 
 use super::control::{self, ControlInput, Controller, ControllerConfig};
 use super::error::SimError;
+use super::feasibility::{self, Feasibility};
+use super::governor::{Governor, closest_on_path};
 use super::metrics::Metrics;
 use super::model::{self, Axis, Model, State, Torque, rk4_step};
 use super::noise::MeasurementNoise;
@@ -32,6 +34,9 @@ pub struct Simulation {
     observer: Box<dyn Observer>,
     controller: Box<dyn Controller>,
     j_at_rest: Vector2<f64>,
+    /// The speed governor, when the reference has one.
+    governor: Option<Governor>,
+    feasibility: Feasibility,
     x: State,
     /// The measurement at the current instant (noise included).
     y: super::observer::Output,
@@ -99,12 +104,19 @@ impl Simulation {
         };
         let j_at_rest = nominal.output_dynamics(&State::zeros()).j;
         let total_steps = (scenario.duration_secs / scenario.dt_secs).round() as u64;
+        let reference = Reference::new(scenario.reference, position, velocity);
+        let governor = scenario.reference.governor.enabled.then(|| {
+            let capacity = feasibility::capacity(&nominal, scenario.max_tilt_rad);
+            Governor::new(scenario.reference.governor, &reference, capacity)
+        });
         let mut sim = Self {
-            reference: Reference::new(scenario.reference, position, velocity),
+            reference,
             noise: MeasurementNoise::new(&scenario.noise, scenario.dt_secs),
-            controller: control::build(&scenario.controller, j_at_rest),
+            controller: control::build(&scenario.controller, &nominal, scenario.max_tilt_rad),
             observer,
             j_at_rest,
+            governor,
+            feasibility: Feasibility::of(&scenario),
             plant,
             nominal,
             x: x0,
@@ -153,6 +165,16 @@ impl Simulation {
         self.failure.is_some() || self.step >= self.total_steps
     }
 
+    /// The robot's capacity at the tilt limit against the reference's demand.
+    pub fn feasibility(&self) -> &Feasibility {
+        &self.feasibility
+    }
+
+    /// The speed governor, when the reference has one.
+    pub fn governor(&self) -> Option<&Governor> {
+        self.governor.as_ref()
+    }
+
     /// The nominal `J` at the hanging rest state.
     pub fn j_at_rest(&self) -> Vector2<f64> {
         self.j_at_rest
@@ -168,7 +190,9 @@ impl Simulation {
             return Ok(false);
         }
         let dt = self.scenario.dt_secs;
-        let u = self.history.last().map_or(Torque::zeros(), |r| r.torque);
+        let last = self.history.last();
+        let u = last.map_or(Torque::zeros(), |r| r.torque);
+        let distance = last.map_or(0.0, |r| r.error.norm());
         let y_start = self.y;
         let plant = self.plant;
         let x_next = rk4_step(&self.x, dt, |x, _| plant.derivative(x, &u));
@@ -181,6 +205,9 @@ impl Simulation {
             dt,
             plant_next: &x_next,
         });
+        if let Some(governor) = &mut self.governor {
+            governor.advance(dt, distance);
+        }
         self.step += 1;
         if let Some(cause) = self
             .divergence(&x_next, "plant")
@@ -210,7 +237,7 @@ impl Simulation {
         scenario.controller = config;
         scenario.validate()?;
         self.scenario = scenario;
-        self.controller = control::build(&config, self.j_at_rest);
+        self.controller = control::build(&config, &self.nominal, self.scenario.max_tilt_rad);
         Ok(())
     }
 
@@ -249,17 +276,27 @@ impl Simulation {
         let x_hat = *self.observer.estimate();
         let rho_nom = self.nominal.radius();
         let mut dynamics = self.nominal.output_dynamics(&x_hat);
-        let residual = self.observer.shell_residual();
-        for axis in Axis::BOTH {
-            dynamics.d[axis.index()] += axis.position_sign() * rho_nom * residual[axis.index()];
-        }
-        let path = self.reference.path(t);
+        let shell_residual = self.observer.shell_residual();
+        let residual = Vector2::from(
+            Axis::BOTH.map(|axis| axis.position_sign() * rho_nom * shell_residual[axis.index()]),
+        );
+        dynamics.d += residual;
+        let (path, progress_secs) = match &self.governor {
+            Some(g) => (g.path(&self.reference), g.progress_secs()),
+            None => (self.reference.path(t), t),
+        };
         let reference = self.reference.blend(t, path);
+        let position = model::position(&self.x, self.plant.radius());
+        // The robot follows the desired point, so the nearest stretch of path is about it.
+        let (_, path_distance_m) = closest_on_path(&self.reference, position, progress_secs);
         let input = ControlInput {
             reference,
             position: model::position(&x_hat, rho_nom),
             velocity: model::velocity(&x_hat, rho_nom),
             dynamics,
+            residual,
+            tilt: model::tilts(&x_hat),
+            tilt_rate: model::tilt_rates(&x_hat),
         };
         let out = self.controller.control(&input);
         let limit = self.scenario.controller.torque_limit_nm;
@@ -269,11 +306,13 @@ impl Simulation {
             t,
             x: self.x,
             x_hat,
-            position: model::position(&self.x, self.plant.radius()),
+            position,
             position_hat: input.position,
             reference_pos: reference.pos,
             reference_vel: reference.vel,
             path_pos: path.pos,
+            progress_secs,
+            path_distance_m,
             error: input.error(),
             error_rate: input.error_rate(),
             surface: out.surface,

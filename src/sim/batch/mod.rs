@@ -52,6 +52,10 @@ pub enum Metric {
     RmsError,
     /// Largest distance to the path over the metrics window, m.
     MaxError,
+    /// RMS distance to the path curve over the metrics window, m.
+    PathRmsError,
+    /// Largest `|δ|` of either axis, rad.
+    MaxTilt,
     /// Settling time, s.
     SettlingTime,
     /// Largest applied torque, N·m.
@@ -67,9 +71,11 @@ pub enum Metric {
 }
 
 impl Metric {
-    pub const ALL: [Metric; 8] = [
+    pub const ALL: [Metric; 10] = [
         Metric::RmsError,
         Metric::MaxError,
+        Metric::PathRmsError,
+        Metric::MaxTilt,
         Metric::SettlingTime,
         Metric::PeakTorque,
         Metric::TorqueEnergy,
@@ -83,6 +89,8 @@ impl Metric {
         match self {
             Metric::RmsError => "rms_error",
             Metric::MaxError => "max_error",
+            Metric::PathRmsError => "path_rms_error",
+            Metric::MaxTilt => "max_tilt",
             Metric::SettlingTime => "settling_time",
             Metric::PeakTorque => "peak_torque",
             Metric::TorqueEnergy => "torque_energy",
@@ -97,6 +105,8 @@ impl Metric {
         match self {
             Metric::RmsError => "RMS error, m",
             Metric::MaxError => "max error, m",
+            Metric::PathRmsError => "path error RMS, m",
+            Metric::MaxTilt => "max |tilt|, rad",
             Metric::SettlingTime => "settling time, s",
             Metric::PeakTorque => "peak torque, N·m",
             Metric::TorqueEnergy => "∫τ² dt, N²·m²·s",
@@ -124,7 +134,7 @@ impl Metric {
     pub fn is_windowed(self) -> bool {
         matches!(
             self,
-            Metric::RmsError | Metric::MaxError | Metric::TiltEstimateRms
+            Metric::RmsError | Metric::MaxError | Metric::PathRmsError | Metric::TiltEstimateRms
         )
     }
 
@@ -136,6 +146,8 @@ impl Metric {
         match self {
             Metric::RmsError => m.rms_error_m,
             Metric::MaxError => m.max_error_m,
+            Metric::PathRmsError => m.path_rms_error_m,
+            Metric::MaxTilt => m.max_tilt_rad,
             Metric::SettlingTime => m.settling_time_secs.unwrap_or(f64::INFINITY),
             Metric::PeakTorque => m.peak_torque_nm,
             Metric::TorqueEnergy => m.torque_energy,

@@ -1,17 +1,20 @@
-//! Path-tracking controllers behind one trait: the sliding mode controller of eqs. 46–52 and
-//! feedback linearization, with the safety options of the corrected designs.
+//! Path-tracking controllers behind one trait: the sliding mode controller of eqs. 46–52,
+//! feedback linearization, with the safety options of the corrected designs, and the tilt
+//! cascade that keeps the pendulum within a tilt limit.
 
+mod cascade;
 mod feedback_linearization;
 pub mod safety;
 mod smc;
 
+pub use cascade::{CascadeGains, TiltCascade};
 pub use feedback_linearization::{FeedbackLinearization, FlGains};
 pub use smc::{SlidingMode, SmcGains, Switching, Zeta, ZetaChoice};
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::model::{OutputDynamics, Torque};
+use super::model::{Model, OutputDynamics, State, Torque};
 use super::reference::RefSample;
 use safety::{SafetyActivity, SafetyConfig};
 
@@ -24,16 +27,23 @@ pub enum ControllerKind {
     Smc,
     /// `U = J⁻¹(−D + G̈_d − K_d ė − K_p e)`.
     FeedbackLinearization,
+    /// Eq. 52's demand turned into a tilt within the tilt limit, and a sliding-mode loop on
+    /// the tilt ([`TiltCascade`]).
+    TiltCascade,
 }
 
 impl ControllerKind {
-    pub const ALL: [ControllerKind; 2] =
-        [ControllerKind::Smc, ControllerKind::FeedbackLinearization];
+    pub const ALL: [ControllerKind; 3] = [
+        ControllerKind::Smc,
+        ControllerKind::FeedbackLinearization,
+        ControllerKind::TiltCascade,
+    ];
 
     pub fn label(self) -> &'static str {
         match self {
             ControllerKind::Smc => "sliding mode (eq. 52)",
             ControllerKind::FeedbackLinearization => "feedback linearization",
+            ControllerKind::TiltCascade => "tilt cascade (SMC, tilt-limited)",
         }
     }
 }
@@ -45,6 +55,7 @@ pub struct ControllerConfig {
     pub kind: ControllerKind,
     pub smc: SmcGains,
     pub fl: FlGains,
+    pub cascade: CascadeGains,
     /// Saturation of each motor torque, N·m. Paper: 10.
     pub torque_limit_nm: f64,
     pub safety: SafetyConfig,
@@ -56,6 +67,7 @@ impl Default for ControllerConfig {
             kind: ControllerKind::Smc,
             smc: SmcGains::default(),
             fl: FlGains::default(),
+            cascade: CascadeGains::default(),
             torque_limit_nm: 10.0,
             safety: SafetyConfig::default(),
         }
@@ -73,6 +85,12 @@ pub struct ControlInput {
     pub velocity: Vector2<f64>,
     /// `D(x̂)`, `J(x̂)` of the nominal model, with the observer's residual added to `D`.
     pub dynamics: OutputDynamics,
+    /// The observer's residual in `D` (already included in `dynamics.d`), m/s².
+    pub residual: Vector2<f64>,
+    /// Estimated tilts `[δ̂x, δ̂y]`, rad.
+    pub tilt: Vector2<f64>,
+    /// Estimated tilt rates, rad/s.
+    pub tilt_rate: Vector2<f64>,
 }
 
 impl ControlInput {
@@ -104,9 +122,11 @@ pub trait Controller {
     fn control(&mut self, input: &ControlInput) -> ControlOutput;
 }
 
-/// Builds the configured controller. `j_at_rest` is the nominal `J` at the hanging rest
-/// state, whose signs the J guard keeps.
-pub fn build(config: &ControllerConfig, j_at_rest: Vector2<f64>) -> Box<dyn Controller> {
+/// Builds the configured controller on the `nominal` model; `max_tilt_rad` is the tilt
+/// limit `δ_max` of the tilt cascade.
+pub fn build(config: &ControllerConfig, nominal: &Model, max_tilt_rad: f64) -> Box<dyn Controller> {
+    // The J guard keeps the signs of the nominal J at the hanging rest state.
+    let j_at_rest = nominal.output_dynamics(&State::zeros()).j;
     match config.kind {
         ControllerKind::Smc => Box::new(SlidingMode::new(config.smc, config.safety, j_at_rest)),
         ControllerKind::FeedbackLinearization => Box::new(FeedbackLinearization::new(
@@ -114,5 +134,8 @@ pub fn build(config: &ControllerConfig, j_at_rest: Vector2<f64>) -> Box<dyn Cont
             config.safety,
             j_at_rest,
         )),
+        ControllerKind::TiltCascade => {
+            Box::new(TiltCascade::new(config.cascade, *nominal, max_tilt_rad))
+        }
     }
 }

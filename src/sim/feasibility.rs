@@ -1,0 +1,218 @@
+//! What the robot can hold and what the reference asks of it.
+//!
+//! A pendulum drive accelerates the robot by leaning its pendulum: held at a constant tilt
+//! `δ`, one axis accelerates at [`Model::held_accel`]. A tilt limit `δ_max` therefore bounds
+//! the acceleration the robot can keep up, its *capacity*. A reference whose demanded
+//! acceleration `G̈_d` passes that capacity cannot be followed on the clock without the
+//! pendulum passing the limit — the figure-eight and the rounded square at 1 rad/s ask for
+//! more than a horizontal pendulum gives with the paper's map (NOTES §8).
+//!
+//! Everything here is computed from the model and the reference; nothing is retyped.
+
+use serde::Serialize;
+
+use super::error::SimError;
+use super::model::{Axis, Model};
+use super::reference::{PathShape, RefSample, Reference, ReferenceConfig};
+use super::scenario::Scenario;
+
+/// Default tilt limit `δ_max`, rad: well below the horizontal.
+pub const DEFAULT_MAX_TILT_RAD: f64 = 1.0;
+/// Samples of the reference per feasibility check (one period past the soft start).
+const DEMAND_SAMPLES: usize = 4096;
+/// Samples per trial rate while bisecting for the fastest feasible rate.
+const RATE_SAMPLES: usize = 1024;
+/// Grid on which the held acceleration must grow with the tilt up to `δ_max`.
+const MONOTONE_SAMPLES: usize = 64;
+
+/// The largest acceleration, m/s², that one axis of `model` holds with `|δ| ≤ max_tilt_rad`.
+/// The held acceleration grows with the tilt up to the limit (see [`check_tilt_limit`]), so
+/// this is its size at the limit.
+pub fn capacity(model: &Model, max_tilt_rad: f64) -> f64 {
+    model.held_accel(Axis::X, max_tilt_rad).abs()
+}
+
+/// Checks that the held acceleration grows strictly with the tilt on `(0, δ_max]`, so that
+/// every acceleration up to the capacity has exactly one tilt (what the tilt cascade and the
+/// governor rely on). `what` names the model in the message.
+pub fn check_tilt_limit(model: &Model, max_tilt_rad: f64, what: &str) -> Result<(), SimError> {
+    let mut previous = 0.0;
+    for k in 1..=MONOTONE_SAMPLES {
+        let delta = max_tilt_rad * k as f64 / MONOTONE_SAMPLES as f64;
+        let held = model.held_accel(Axis::X, delta).abs();
+        if !(held > previous) {
+            return Err(SimError::InvalidParameter {
+                field: "max_tilt_rad".into(),
+                value: format!("{max_tilt_rad}"),
+                allowed: format!(
+                    "a tilt up to which the {what} model's held acceleration grows with the \
+                     tilt (it stops growing at δ ≈ {:.3} rad)",
+                    delta
+                ),
+            });
+        }
+        previous = held;
+    }
+    Ok(())
+}
+
+/// The robot's capacity at the tilt limit beside the reference's demand over a run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Feasibility {
+    /// The tilt limit `δ_max`, rad.
+    pub max_tilt_rad: f64,
+    /// Largest acceleration per axis the plant holds with `|δ| ≤ δ_max`, m/s².
+    pub capacity_mps2: f64,
+    /// Peak demanded acceleration `|G̈_d|` per axis of the reference on the clock (soft start
+    /// included) over the run, m/s².
+    pub peak_accel_mps2: f64,
+    /// When that peak is reached, s.
+    pub peak_accel_t_secs: f64,
+    /// Peak demanded jerk per axis, m/s³.
+    pub peak_jerk_mps3: f64,
+    /// For closed paths, the fastest angular rate at which the whole demand stays within the
+    /// capacity, rad/s (`None` for the line, whose demand does not grow with a rate).
+    pub max_rate_radps: Option<f64>,
+}
+
+impl Feasibility {
+    /// The figures of `scenario`: the plant's capacity, the demand of its clock reference.
+    pub fn of(scenario: &Scenario) -> Self {
+        let plant = Model::new(scenario.plant, scenario.input_map);
+        let capacity_mps2 = capacity(&plant, scenario.max_tilt_rad);
+        let demand = Demand::of(scenario, &scenario.reference, DEMAND_SAMPLES);
+        let max_rate_radps = (scenario.reference.shape != PathShape::Line).then(|| {
+            // The demand grows with the rate (the soft start's part too): bisect on it.
+            let within = |rate: f64| {
+                let config = ReferenceConfig {
+                    angular_rate_radps: rate,
+                    ..scenario.reference
+                };
+                Demand::of(scenario, &config, RATE_SAMPLES).peak_accel <= capacity_mps2
+            };
+            let (mut lo, mut hi) = (0.0, scenario.reference.angular_rate_radps.max(1.0));
+            while within(hi) && hi < 1e3 {
+                (lo, hi) = (hi, 2.0 * hi);
+            }
+            for _ in 0..24 {
+                let mid = 0.5 * (lo + hi);
+                if within(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        });
+        Self {
+            max_tilt_rad: scenario.max_tilt_rad,
+            capacity_mps2,
+            peak_accel_mps2: demand.peak_accel,
+            peak_accel_t_secs: demand.peak_accel_t,
+            peak_jerk_mps3: demand.peak_jerk,
+            max_rate_radps,
+        }
+    }
+
+    /// Whether the reference's demand stays within the capacity.
+    pub fn feasible(&self) -> bool {
+        self.peak_accel_mps2 <= self.capacity_mps2
+    }
+
+    /// One line for the panel, the status bar and the command line.
+    pub fn summary(&self) -> String {
+        let verdict = if self.feasible() {
+            "feasible".to_string()
+        } else {
+            match self.max_rate_radps {
+                Some(rate) => format!("not feasible at this speed; at most ω = {rate:.3} rad/s"),
+                None => "not feasible".to_string(),
+            }
+        };
+        format!(
+            "demands up to {:.2} m/s² per axis (t = {:.2} s); holds {:.2} m/s² at {:.2} rad: {verdict}",
+            self.peak_accel_mps2, self.peak_accel_t_secs, self.capacity_mps2, self.max_tilt_rad
+        )
+    }
+}
+
+/// Peak per-axis acceleration and jerk of a clock reference.
+struct Demand {
+    peak_accel: f64,
+    peak_accel_t: f64,
+    peak_jerk: f64,
+}
+
+impl Demand {
+    /// Samples the reference from 0 to the end of the run, or to one period of the path past
+    /// the soft start if that comes first: after the soft start the demand repeats.
+    fn of(scenario: &Scenario, config: &ReferenceConfig, samples: usize) -> Self {
+        let init = &scenario.initial;
+        let reference = Reference::new(*config, init.position_m.into(), init.velocity_mps.into());
+        let soft = if config.soft_start {
+            config.soft_start_secs
+        } else {
+            0.0
+        };
+        let period = match config.shape {
+            PathShape::Line => 0.0,
+            _ => std::f64::consts::TAU / config.angular_rate_radps,
+        };
+        let span = scenario.duration_secs.min(soft + period);
+        let mut out = Self {
+            peak_accel: 0.0,
+            peak_accel_t: 0.0,
+            peak_jerk: 0.0,
+        };
+        for k in 0..=samples {
+            let t = span * k as f64 / samples as f64;
+            let RefSample { acc, jerk, .. } = reference.sample(t);
+            if acc.amax() > out.peak_accel {
+                out.peak_accel = acc.amax();
+                out.peak_accel_t = t;
+            }
+            out.peak_jerk = out.peak_jerk.max(jerk.amax());
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::params::InputMap;
+
+    #[test]
+    fn paper_circle_is_feasible_and_the_figure_eight_is_not() {
+        let mut s = Scenario::default();
+        // Eq. 61 on the clock: A ω² = 1 m/s² per axis.
+        let circle = Feasibility::of(&s);
+        assert!(
+            (circle.peak_accel_mps2 - 1.0).abs() < 1e-3,
+            "{}",
+            circle.summary()
+        );
+        // The soft start from (0.5, 0) asks for more while it blends, still within 1 rad.
+        s.reference.soft_start = true;
+        let soft = Feasibility::of(&s);
+        assert!(soft.feasible(), "{}", soft.summary());
+        assert!(soft.peak_accel_mps2 > 1.1, "{}", soft.summary());
+        s.reference.shape = PathShape::FigureEight;
+        s.reference.soft_start = false;
+        let eight = Feasibility::of(&s);
+        assert!(!eight.feasible(), "{}", eight.summary());
+        // Per axis: Ÿ_d = −2 A ω² sin 2ωt peaks at 2 m/s².
+        assert!((eight.peak_accel_mps2 - 2.0).abs() < 1e-3);
+        // At the fastest rate it reports, the path's own peak 2 A ω² meets the capacity.
+        let rate = eight.max_rate_radps.unwrap_or_default();
+        assert!((2.0 * rate * rate - eight.capacity_mps2).abs() < 1e-2 * eight.capacity_mps2);
+    }
+
+    #[test]
+    fn the_motor_holds_less_than_the_paper_map() {
+        let s = Scenario::default();
+        let paper = capacity(&Model::new(s.plant, InputMap::Paper), 1.0);
+        let motor = capacity(&Model::new(s.plant, InputMap::Motor), 1.0);
+        assert!(motor < paper, "{motor} vs {paper}");
+    }
+}

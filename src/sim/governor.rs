@@ -1,0 +1,261 @@
+//! The speed governor: the desired point advances along the path by a progress variable
+//! `s(t)` instead of the clock, slower where the path would ask for more acceleration than
+//! the robot holds, or when the robot falls behind.
+//!
+//! With the path `P(s)` (the reference at clock time `s`) and the rate `r = ṡ`, the chain rule
+//! gives the governed reference and its derivatives:
+//!
+//! ```text
+//! G_d = P(s)
+//! Ġ_d = P′ r
+//! G̈_d = P″ r² + P′ ṙ
+//! G⃛_d = P‴ r³ + 3 P″ r ṙ + P′ r̈
+//! ```
+//!
+//! The rate follows a target `r*` through a critically damped third-order filter
+//! (`(ω_g / (p + ω_g))³`), so `r`, `ṙ` and `r̈` are continuous: `G_d` is continuous up to its
+//! jerk and the sliding-mode laws' `G̈_d` stays bounded. The target is
+//!
+//! ```text
+//! r* = min(1, √(a_lim / â(s))) / (1 + (‖e‖ / e_lag)²)
+//! ```
+//!
+//! with `â(s)` the largest per-axis path acceleration over the stretch of path the filter
+//! needs to slow down for (`6/ω_g` seconds of progress ahead), `a_lim` a share of the
+//! nominal robot's capacity at the tilt limit, and `‖e‖` the controller's distance to the
+//! desired point.
+
+use nalgebra::{SVector, Vector2};
+use serde::{Deserialize, Serialize};
+
+use super::model::rk4_step;
+use super::reference::{PathShape, RefSample, Reference};
+
+/// Samples of the path's acceleration over one period, for the look-ahead table.
+const TABLE_SAMPLES: usize = 720;
+/// Seconds of progress the governor looks ahead, times the filter's bandwidth.
+const LOOKAHEAD_BANDWIDTHS: f64 = 6.0;
+
+/// Settings of the speed governor.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GovernorConfig {
+    /// Advance the desired point by the governed progress instead of the clock.
+    pub enabled: bool,
+    /// Share of the nominal robot's capacity at the tilt limit that the path's demanded
+    /// acceleration may use, 0–1 (the rest is left to the feedback). Typical: 0.6.
+    pub accel_share: f64,
+    /// Distance between the robot and the desired point at which the rate halves, m.
+    /// Typical: 0.05.
+    pub lag_m: f64,
+    /// Bandwidth `ω_g` of the rate filter, rad/s. Typical: 2.
+    pub bandwidth_radps: f64,
+}
+
+impl Default for GovernorConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            accel_share: 0.6,
+            lag_m: 0.05,
+            bandwidth_radps: 2.0,
+        }
+    }
+}
+
+/// The governor of one run: the progress `s`, its rate and the rate's two derivatives.
+#[derive(Clone, Debug)]
+pub struct Governor {
+    config: GovernorConfig,
+    /// `a_lim`, m/s².
+    accel_limit_mps2: f64,
+    /// `â` at evenly spaced progress over one period (empty for the line).
+    ahead: Vec<f64>,
+    /// The path's period in progress, s (0 for the line).
+    period_secs: f64,
+    /// `[s, r, ṙ, r̈]`.
+    state: SVector<f64, 4>,
+}
+
+impl Governor {
+    /// A governor for `reference` that lets the path use `config.accel_share` of
+    /// `capacity_mps2` (the nominal robot's capacity at the tilt limit).
+    pub fn new(config: GovernorConfig, reference: &Reference, capacity_mps2: f64) -> Self {
+        let path = *reference.config();
+        let (ahead, period_secs) = match path.shape {
+            PathShape::Line => (Vec::new(), 0.0),
+            _ => {
+                let period = std::f64::consts::TAU / path.angular_rate_radps;
+                (
+                    lookahead_table(reference, period, config.bandwidth_radps),
+                    period,
+                )
+            }
+        };
+        let mut governor = Self {
+            config,
+            accel_limit_mps2: config.accel_share * capacity_mps2,
+            ahead,
+            period_secs,
+            state: SVector::zeros(),
+        };
+        governor.state[1] = governor.feasible_rate(0.0);
+        governor
+    }
+
+    /// The progress `s`: how far along the path (in the path's own clock) the desired point is, s.
+    pub fn progress_secs(&self) -> f64 {
+        self.state[0]
+    }
+
+    /// The rate `ṡ`, 0–1.
+    pub fn rate(&self) -> f64 {
+        self.state[1]
+    }
+
+    /// The path at the governed progress, with its time derivatives.
+    pub fn path(&self, reference: &Reference) -> RefSample {
+        let [s, r, r1, r2] = [self.state[0], self.state[1], self.state[2], self.state[3]];
+        let p = reference.path(s);
+        RefSample {
+            pos: p.pos,
+            vel: p.vel * r,
+            acc: p.acc * (r * r) + p.vel * r1,
+            jerk: p.jerk * (r * r * r) + p.acc * (3.0 * r * r1) + p.vel * r2,
+        }
+    }
+
+    /// Advances over `dt_secs` with the controller's distance to the desired point, m.
+    pub fn advance(&mut self, dt_secs: f64, distance_m: f64) {
+        let lag = distance_m / self.config.lag_m;
+        let target = self.feasible_rate(self.state[0]) / (1.0 + lag * lag);
+        let w = self.config.bandwidth_radps;
+        let (w2, w3) = (w * w, w * w * w);
+        self.state = rk4_step(&self.state, dt_secs, |x, _| {
+            SVector::<f64, 4>::new(
+                x[1],
+                x[2],
+                x[3],
+                w3 * (target - x[1]) - 3.0 * w2 * x[2] - 3.0 * w * x[3],
+            )
+        });
+    }
+
+    /// `min(1, √(a_lim / â(s)))`.
+    fn feasible_rate(&self, s: f64) -> f64 {
+        if self.ahead.is_empty() {
+            return 1.0;
+        }
+        let phase = (s / self.period_secs).rem_euclid(1.0);
+        let index = ((phase * TABLE_SAMPLES as f64) as usize).min(TABLE_SAMPLES - 1);
+        let peak = self.ahead[index];
+        if peak <= self.accel_limit_mps2 {
+            1.0
+        } else {
+            (self.accel_limit_mps2 / peak).sqrt()
+        }
+    }
+}
+
+/// `â` at `TABLE_SAMPLES` points over one period: the largest per-axis path acceleration from
+/// one sample before to the end of the look-ahead.
+fn lookahead_table(reference: &Reference, period_secs: f64, bandwidth_radps: f64) -> Vec<f64> {
+    let n = TABLE_SAMPLES;
+    let step = period_secs / n as f64;
+    let accel: Vec<f64> = (0..n)
+        .map(|k| reference.path(k as f64 * step).acc.amax())
+        .collect();
+    let window = ((LOOKAHEAD_BANDWIDTHS / bandwidth_radps / step).ceil() as usize + 2).min(n);
+    (0..n)
+        .map(|k| {
+            (0..window)
+                .map(|j| accel[(k + n - 1 + j) % n])
+                .fold(0.0, f64::max)
+        })
+        .collect()
+}
+
+/// The progress `u` near `guess` where the path comes closest to `point`, and that distance,
+/// m: Newton's method on `(P(u) − G) · P′(u) = 0`, a few steps from `guess`.
+pub fn closest_on_path(reference: &Reference, point: Vector2<f64>, guess: f64) -> (f64, f64) {
+    const STEPS: usize = 3;
+    /// Largest Newton step, s of progress.
+    const MAX_STEP: f64 = 0.5;
+    let mut u = guess;
+    for _ in 0..STEPS {
+        let p = reference.path(u);
+        let offset = p.pos - point;
+        let slope = p.vel.norm_squared() + offset.dot(&p.acc);
+        if slope <= 1e-12 {
+            break;
+        }
+        u -= (offset.dot(&p.vel) / slope).clamp(-MAX_STEP, MAX_STEP);
+    }
+    (u, (reference.path(u).pos - point).norm())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::reference::ReferenceConfig;
+    use approx::assert_relative_eq;
+
+    fn eight() -> Reference {
+        let config = ReferenceConfig {
+            shape: PathShape::FigureEight,
+            angular_rate_radps: 1.5,
+            ..ReferenceConfig::default()
+        };
+        Reference::new(config, Vector2::zeros(), Vector2::zeros())
+    }
+
+    /// The governed sample's derivatives equal finite differences of the one below, so the
+    /// chain rule is right and `G_d` is smooth up to its jerk.
+    #[test]
+    fn governed_derivatives_match_finite_differences() {
+        let reference = eight();
+        let mut g = Governor::new(GovernorConfig::default(), &reference, 1.0);
+        let dt = 1e-4;
+        let mut samples = Vec::new();
+        for k in 0..40_000 {
+            g.advance(dt, if k > 20_000 { 0.05 } else { 0.0 });
+            samples.push(g.path(&reference));
+        }
+        for k in [5_000, 19_990, 20_010, 35_000] {
+            let (a, b, c) = (samples[k - 1], samples[k], samples[k + 1]);
+            let fd = |f: fn(&RefSample) -> Vector2<f64>| (f(&c) - f(&a)) / (2.0 * dt);
+            assert_relative_eq!(fd(|s| s.pos), b.vel, epsilon = 1e-6);
+            assert_relative_eq!(fd(|s| s.vel), b.acc, epsilon = 1e-5);
+            assert_relative_eq!(fd(|s| s.acc), b.jerk, epsilon = 1e-3);
+        }
+    }
+
+    /// On a path that asks for more than the limit, the governed demand stays near it.
+    #[test]
+    fn governed_demand_stays_near_the_limit() {
+        let reference = eight();
+        let limit = 0.6 * 1.6;
+        let mut g = Governor::new(GovernorConfig::default(), &reference, 1.6);
+        let mut peak: f64 = 0.0;
+        for _ in 0..30_000 {
+            g.advance(1e-3, 0.0);
+            peak = peak.max(g.path(&reference).acc.amax());
+        }
+        assert!(reference.path(0.3).acc.amax() > 2.0 * limit);
+        assert!(peak < 1.15 * limit, "peak {peak} vs limit {limit}");
+        assert!(g.progress_secs() > 10.0, "{}", g.progress_secs());
+    }
+
+    #[test]
+    fn closest_point_on_the_circle() {
+        let reference = Reference::new(
+            ReferenceConfig::default(),
+            Vector2::zeros(),
+            Vector2::zeros(),
+        );
+        // The circle X = sin u, Y = cos u: the point (0, 1.2) is 0.2 m from it, at u = 0.
+        let (u, d) = closest_on_path(&reference, Vector2::new(0.0, 1.2), 0.3);
+        assert_relative_eq!(d, 0.2, epsilon = 1e-9);
+        assert!(u.abs() < 1e-6, "{u}");
+    }
+}
