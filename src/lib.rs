@@ -11,6 +11,13 @@
 //! - Position (eq. 42): `X = −ρθ`, `Y = ρφ`. Tilts: `δx = α − θ`, `δy = β − φ` (0 hangs down).
 //! - Measurements (eq. 22): `y = [θ, θ̇, φ, φ̇]`; α and β are not measured.
 //! - SI units throughout: m, s, kg, rad, N·m.
+//! - Input maps (eq. 16, [`sim::params::InputMap`]): `paper` applies `[τ, τ]` to (shell,
+//!   pendulum) as the paper simulated; `motor` is a motor between shell and pendulum as eq. 17
+//!   implies it, `[−2τ, τ]` (the shell turns by `+θ`, so the relative angle is `α − 2θ`).
+//!   D, J, the linearization, the observer gains and the feasibility figures all follow from
+//!   the active map.
+//! - Tilt limit `δ_max` (`max_tilt_rad`): the feasibility check, the speed governor
+//!   ([`sim::governor`]) and the tilt cascade keep within it.
 //! - 3D view ([`render`]): right-handed world frame with X and Y on the ground as in the plots,
 //!   Z up, the ground at z = 0; the shell's orientation comes from rolling without slipping on
 //!   `(Ẋ, Ẏ)` (NOTES §7), not from θ and φ.

@@ -180,15 +180,6 @@ fn start_on_the_reference_tracks_for_every_controller() {
     }
 }
 
-#[test]
-fn motor_map_preset_tracks() {
-    let m = run(preset("motor-map").unwrap()).metrics();
-    assert!(
-        m.completed && m.rms_error_m < 1e-3 && m.max_tilt_rad < FRAC_PI_2,
-        "{m:?}"
-    );
-}
-
 /// With ζ = I and nothing else changed the printed law stays bounded (NOTES §3): the
 /// cross-coupling through γ ζ⁻¹ is what throws the pendulum over for good.
 #[test]

@@ -44,6 +44,14 @@ pub const SETS: &[(&str, &[&str])] = &[
         "Printed vs corrected (figs. 4–7)",
         &["fig4-7-printed", "fig4-7-corrected"],
     ),
+    (
+        "Corrected vs robust on the figure-eight",
+        &["corrected-figure-eight", "robust-figure-eight"],
+    ),
+    (
+        "Paper's torque map vs a real motor",
+        &["robust-circle", "motor-robust-circle"],
+    ),
 ];
 
 pub fn slot_name(slot: usize) -> &'static str {

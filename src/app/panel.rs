@@ -1365,6 +1365,9 @@ impl SphereLabApp {
             let f = self.sim.feasibility();
             if f.feasible() {
                 ui.weak("feasible").on_hover_text(f.summary());
+            } else if self.sim.governor().is_some() {
+                ui.weak("governed: the clock asks too much")
+                    .on_hover_text(f.summary());
             } else {
                 ui.colored_label(ui.visuals().warn_fg_color, "not feasible on the clock")
                     .on_hover_text(f.summary());

@@ -113,16 +113,21 @@ impl Governor {
         self.state[1]
     }
 
-    /// The path at the governed progress, with its time derivatives.
-    pub fn path(&self, reference: &Reference) -> RefSample {
-        let [s, r, r1, r2] = [self.state[0], self.state[1], self.state[2], self.state[3]];
-        let p = reference.path(s);
+    /// The path at the governed progress with its time derivatives, from `raw`, the path
+    /// sampled at [`Self::progress_secs`] (derivatives in progress).
+    pub fn governed(&self, raw: &RefSample) -> RefSample {
+        let [r, r1, r2] = [self.state[1], self.state[2], self.state[3]];
         RefSample {
-            pos: p.pos,
-            vel: p.vel * r,
-            acc: p.acc * (r * r) + p.vel * r1,
-            jerk: p.jerk * (r * r * r) + p.acc * (3.0 * r * r1) + p.vel * r2,
+            pos: raw.pos,
+            vel: raw.vel * r,
+            acc: raw.acc * (r * r) + raw.vel * r1,
+            jerk: raw.jerk * (r * r * r) + raw.acc * (3.0 * r * r1) + raw.vel * r2,
         }
+    }
+
+    /// The governed path sample of `reference` (see [`Self::governed`]).
+    pub fn path(&self, reference: &Reference) -> RefSample {
+        self.governed(&reference.path(self.progress_secs()))
     }
 
     /// Advances over `dt_secs` with the controller's distance to the desired point, m.
@@ -175,23 +180,19 @@ fn lookahead_table(reference: &Reference, period_secs: f64, bandwidth_radps: f64
         .collect()
 }
 
-/// The progress `u` near `guess` where the path comes closest to `point`, and that distance,
-/// m: Newton's method on `(P(u) − G) · P′(u) = 0`, a few steps from `guess`.
-pub fn closest_on_path(reference: &Reference, point: Vector2<f64>, guess: f64) -> (f64, f64) {
-    const STEPS: usize = 3;
-    /// Largest Newton step, s of progress.
-    const MAX_STEP: f64 = 0.5;
-    let mut u = guess;
-    for _ in 0..STEPS {
-        let p = reference.path(u);
-        let offset = p.pos - point;
-        let slope = p.vel.norm_squared() + offset.dot(&p.acc);
-        if slope <= 1e-12 {
-            break;
-        }
-        u -= (offset.dot(&p.vel) / slope).clamp(-MAX_STEP, MAX_STEP);
+/// Distance, m, from `point` to the path near the path sample `near` (taken at a progress
+/// close to the nearest point, derivatives in progress): one Newton step on
+/// `(P(u) − G) · P′(u) = 0` and the path's second-order expansion there, so a point millimetres
+/// off the path gets its distance to the curve to well below a micrometre, with no path
+/// evaluation beyond `near`.
+pub fn distance_to_path(near: &RefSample, point: Vector2<f64>) -> f64 {
+    let offset = near.pos - point;
+    let slope = near.vel.norm_squared() + offset.dot(&near.acc);
+    if slope <= 1e-12 {
+        return offset.norm();
     }
-    (u, (reference.path(u).pos - point).norm())
+    let du = -offset.dot(&near.vel) / slope;
+    (offset + near.vel * du + near.acc * (0.5 * du * du)).norm()
 }
 
 #[cfg(test)]
@@ -247,15 +248,17 @@ mod tests {
     }
 
     #[test]
-    fn closest_point_on_the_circle() {
+    fn distance_to_the_circle() {
         let reference = Reference::new(
             ReferenceConfig::default(),
             Vector2::zeros(),
             Vector2::zeros(),
         );
-        // The circle X = sin u, Y = cos u: the point (0, 1.2) is 0.2 m from it, at u = 0.
-        let (u, d) = closest_on_path(&reference, Vector2::new(0.0, 1.2), 0.3);
-        assert_relative_eq!(d, 0.2, epsilon = 1e-9);
-        assert!(u.abs() < 1e-6, "{u}");
+        // The circle X = sin u, Y = cos u: (0, 1.002) is 2 mm from it, at u = 0; seen from a
+        // sample 0.01 s of progress away the distance is still exact to well below a micrometre.
+        let d = distance_to_path(&reference.path(0.01), Vector2::new(0.0, 1.002));
+        assert_relative_eq!(d, 0.002, epsilon = 1e-8);
+        let d = distance_to_path(&reference.path(0.0), Vector2::new(0.003, 1.0));
+        assert_relative_eq!(d, (1.0f64 + 0.003 * 0.003).sqrt() - 1.0, epsilon = 1e-9);
     }
 }

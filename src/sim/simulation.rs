@@ -6,7 +6,7 @@ use nalgebra::Vector2;
 use super::control::{self, ControlInput, Controller, ControllerConfig};
 use super::error::SimError;
 use super::feasibility::{self, Feasibility};
-use super::governor::{Governor, closest_on_path};
+use super::governor::{Governor, distance_to_path};
 use super::metrics::Metrics;
 use super::model::{self, Axis, Model, State, Torque, rk4_step};
 use super::noise::MeasurementNoise;
@@ -281,14 +281,13 @@ impl Simulation {
             Axis::BOTH.map(|axis| axis.position_sign() * rho_nom * shell_residual[axis.index()]),
         );
         dynamics.d += residual;
-        let (path, progress_secs) = match &self.governor {
-            Some(g) => (g.path(&self.reference), g.progress_secs()),
-            None => (self.reference.path(t), t),
-        };
+        let progress_secs = self.governor.as_ref().map_or(t, Governor::progress_secs);
+        let raw = self.reference.path(progress_secs);
+        let path = self.governor.as_ref().map_or(raw, |g| g.governed(&raw));
         let reference = self.reference.blend(t, path);
         let position = model::position(&self.x, self.plant.radius());
         // The robot follows the desired point, so the nearest stretch of path is about it.
-        let (_, path_distance_m) = closest_on_path(&self.reference, position, progress_secs);
+        let path_distance_m = distance_to_path(&raw, position);
         let input = ControlInput {
             reference,
             position: model::position(&x_hat, rho_nom),
