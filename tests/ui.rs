@@ -52,6 +52,9 @@ fn every_preset_loads_from_the_panel() {
     for p in PRESETS {
         h.get_by_label("preset").click();
         h.run_steps(2);
+        // The list scrolls: bring the entry into view as a user would.
+        h.get_by_label(p.title).scroll_to_me();
+        h.run_steps(20);
         h.get_by_label(p.title).click();
         h.run_steps(2);
         assert_eq!(h.state().preset_name(), Some(p.name));

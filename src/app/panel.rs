@@ -1302,12 +1302,15 @@ impl SphereLabApp {
                 sci(m.max_error_m, "m"),
                 "Largest distance to the path over the window",
             );
-            item(
-                ui,
-                "path RMS",
-                sci(m.path_rms_error_m, "m"),
-                "RMS distance to the path curve itself (its nearest point), over the window",
-            );
+            if self.sim.governor().is_some() {
+                item(
+                    ui,
+                    "path RMS",
+                    sci(m.path_rms_error_m, "m"),
+                    "RMS distance to the path curve itself (its nearest point, not the governed \
+                     point), over the window",
+                );
+            }
             item(
                 ui,
                 "settled",
@@ -1322,7 +1325,7 @@ impl SphereLabApp {
             );
             item(
                 ui,
-                "saturated",
+                "sat.",
                 format!("{:.1} %", 100.0 * m.saturation_share),
                 "Share of steps with a torque at its limit",
             );
@@ -1364,7 +1367,7 @@ impl SphereLabApp {
             }
             let f = self.sim.feasibility();
             if f.feasible() {
-                ui.weak("feasible").on_hover_text(f.summary());
+                // Nothing to say.
             } else if self.sim.governor().is_some() {
                 ui.weak("governed: the clock asks too much")
                     .on_hover_text(f.summary());

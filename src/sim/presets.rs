@@ -99,17 +99,17 @@ pub const PRESETS: &[Preset] = &[
     },
     Preset {
         name: "corrected-figure-eight",
-        title: "Corrected eq. 52 on the figure-eight (fails)",
+        title: "Corrected on the figure-eight (fails)",
         build: corrected_figure_eight,
     },
     Preset {
         name: "robust-circle",
-        title: "Robust: tilt cascade + governor, circle",
+        title: "Robust: circle",
         build: robust_circle,
     },
     Preset {
         name: "robust-noise",
-        title: "Robust: circle with the paper's noise",
+        title: "Robust: circle with noise",
         build: robust_noise,
     },
     Preset {
@@ -124,27 +124,27 @@ pub const PRESETS: &[Preset] = &[
     },
     Preset {
         name: "robust-fig10-11",
-        title: "Robust: figs. 10–11 start (−1, −1)",
+        title: "Robust: figs. 10–11 start",
         build: robust_fig10_11,
     },
     Preset {
         name: "robust-on-reference",
-        title: "Robust: start on the reference (swing damped)",
+        title: "Robust: start on the reference",
         build: robust_on_reference,
     },
     Preset {
         name: "motor-map",
-        title: "Motor between shell and pendulum",
+        title: "Motor: fastest circle it holds",
         build: motor_map,
     },
     Preset {
         name: "motor-fig10-11",
-        title: "Motor: figs. 10–11 start, robust design",
+        title: "Motor: figs. 10–11 start",
         build: motor_fig10_11,
     },
     Preset {
         name: "motor-robust-circle",
-        title: "Motor: the robust circle with a real drive",
+        title: "Motor: robust circle",
         build: motor_robust_circle,
     },
 ];
