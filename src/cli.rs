@@ -1,7 +1,6 @@
 //! The native command line: the window (default), presets and headless runs.
 
-use std::fs;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -11,22 +10,40 @@ use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 use web_time::Instant;
 
+use sphere_lab::files::{self, check_outputs, printable, read_bounded, write_atomically};
 use sphere_lab::sim::batch::montecarlo::{Bin, MonteCarloResult, MonteCarloSpec};
 use sphere_lab::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
 use sphere_lab::sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
 use sphere_lab::sim::batch::{
     BatchSpec, MAX_SPEC_BYTES, Metric, RunOutcome, SPEC_VERSION, param_paths, run_all,
+    threads_for_memory,
 };
 use sphere_lab::sim::export::write_csv;
 use sphere_lab::sim::presets::{PRESETS, preset};
 use sphere_lab::sim::record::Event;
+use sphere_lab::sim::scenario::MAX_SCENARIO_BYTES;
 use sphere_lab::sim::{Metrics, Scenario, Simulation};
+
+/// The exit codes, as `--help` and the README give them.
+const EXIT_CODES: &str = "Exit codes: 0 completed; 1 bad input or an I/O error (nothing is \
+    written); 2 usage; 3 the run diverged (its report and files are still written); 130 \
+    interrupted (no partial file is left).";
+
+/// Largest number of histogram bins in a Monte Carlo JSON.
+const MAX_BINS: usize = 1000;
+
+/// How a command ended, when it did not fail.
+enum Outcome {
+    Completed,
+    Diverged,
+}
 
 #[derive(Parser)]
 #[command(
     name = "sphere-lab",
     version,
-    about = "Observer-based sliding mode control of a pendulum-driven spherical robot"
+    about = "Observer-based sliding mode control of a pendulum-driven spherical robot",
+    after_help = EXIT_CODES
 )]
 struct Cli {
     #[command(subcommand)]
@@ -92,11 +109,11 @@ struct BaseArgs {
     /// A preset name (see `sphere-lab presets`).
     #[arg(long, conflicts_with = "config")]
     preset: Option<String>,
-    /// A scenario JSON file.
+    /// A scenario JSON file (`-` reads standard input).
     #[arg(long)]
     config: Option<PathBuf>,
     /// Duration of every run, s (default: the scenario's).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
 }
 
@@ -172,7 +189,7 @@ struct MonteCarloArgs {
     #[arg(long)]
     runs: Option<u32>,
     /// Spread of each plant mass and length, ± % (0–50).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     spread: Option<f64>,
     /// Seed of the study.
     #[arg(long, default_value_t = 1)]
@@ -183,7 +200,7 @@ struct MonteCarloArgs {
     /// Give each run its own noise seed.
     #[arg(long)]
     random_noise_seeds: bool,
-    /// Histogram bins in the JSON.
+    /// Histogram bins in the JSON (1–1000).
     #[arg(long, default_value_t = 20)]
     bins: usize,
     /// Worker threads (default: the machine's cores).
@@ -202,11 +219,11 @@ struct RunArgs {
     /// A preset name (see `sphere-lab presets`).
     #[arg(long, conflicts_with = "config", required_unless_present = "config")]
     preset: Option<String>,
-    /// A scenario JSON file.
+    /// A scenario JSON file (`-` reads standard input).
     #[arg(long)]
     config: Option<PathBuf>,
     /// Override the scenario's duration, s.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Write the run's history as CSV.
     #[arg(long)]
@@ -236,31 +253,43 @@ struct EventReport<'a> {
 }
 
 pub fn main() -> ExitCode {
+    if let Err(err) = files::remove_partial_files_on_signal() {
+        eprintln!("warning: {err:#}");
+    }
     match run(Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(Outcome::Completed) => ExitCode::SUCCESS,
+        Ok(Outcome::Diverged) => ExitCode::from(3),
+        // The reader went away (`| head`): nothing more to say to it.
+        Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", printable(&format!("{err:#}")));
             ExitCode::FAILURE
         }
     }
 }
 
-fn run(cli: Cli) -> Result<()> {
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause
+            .downcast_ref::<io::Error>()
+            .is_some_and(|e| e.kind() == io::ErrorKind::BrokenPipe)
+    })
+}
+
+fn run(cli: Cli) -> Result<Outcome> {
     let Some(command) = cli.command else {
-        return open_window(cli.window);
+        open_window(cli.window)?;
+        return Ok(Outcome::Completed);
     };
+    let mut out = io::stdout().lock();
     match command {
         Command::Presets => {
             for p in PRESETS {
-                println!("{:<28} {}", p.name, p.title);
+                writeln!(out, "{:<28} {}", p.name, p.title)?;
             }
-            Ok(())
         }
-        Command::Preset { name } => {
-            println!("{}", preset(&name)?.to_json());
-            Ok(())
-        }
-        Command::Run(args) => run_scenario(args),
+        Command::Preset { name } => writeln!(out, "{}", preset(&name)?.to_json())?,
+        Command::Run(args) => return run_scenario(args, &mut out),
         Command::Params => {
             for (path, range, targets) in param_paths() {
                 let both = if targets.len() > 1 {
@@ -268,14 +297,15 @@ fn run(cli: Cli) -> Result<()> {
                 } else {
                     ""
                 };
-                println!("{path:<44} {range}{both}");
+                writeln!(out, "{path:<44} {range}{both}")?;
             }
-            Ok(())
         }
-        Command::Sweep(args) => sweep(args),
-        Command::Tune(args) => tune(args),
-        Command::Montecarlo(args) => montecarlo(args),
+        Command::Sweep(args) => sweep(args)?,
+        Command::Tune(args) => tune(args)?,
+        Command::Montecarlo(args) => montecarlo(args)?,
     }
+    out.flush()?;
+    Ok(Outcome::Completed)
 }
 
 #[cfg(feature = "app")]
@@ -329,29 +359,23 @@ fn load_scenario(args: &RunArgs) -> Result<Scenario> {
     Ok(scenario)
 }
 
-/// The preset `name` or the scenario in the file `config`.
+/// The preset `name` or the scenario in the file `config` (`-`: standard input).
 fn read_scenario(name: Option<&str>, config: Option<&Path>) -> Result<Scenario> {
     Ok(match (name, config) {
         (Some(name), _) => preset(name)?,
         (None, Some(path)) => {
-            let meta =
-                fs::metadata(path).with_context(|| format!("cannot read {}", path.display()))?;
-            if meta.len() > sphere_lab::sim::scenario::MAX_SCENARIO_BYTES as u64 {
-                bail!(
-                    "{} is {} bytes, more than a scenario may be",
-                    path.display(),
-                    meta.len()
-                );
-            }
-            let text = fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
+            let text = read_bounded(path, MAX_SCENARIO_BYTES, "scenario")?;
             Scenario::from_json(&text).with_context(|| format!("in {}", path.display()))?
         }
         (None, None) => bail!("give --preset NAME or --config FILE"),
     })
 }
 
-fn run_scenario(args: RunArgs) -> Result<()> {
+fn run_scenario(args: RunArgs, out: &mut impl Write) -> Result<Outcome> {
+    check_outputs(&outputs(&[
+        ("--csv", &args.csv),
+        ("--metrics", &args.metrics),
+    ]))?;
     let scenario = load_scenario(&args)?;
     let mut sim = Simulation::new(scenario)?;
     let start = Instant::now();
@@ -382,25 +406,39 @@ fn run_scenario(args: RunArgs) -> Result<()> {
     if let Some(path) = &args.metrics {
         write_atomically(path, |w| Ok(serde_json::to_writer_pretty(w, &report)?))?;
     }
-    print_summary(&report);
-    if let Err(err) = outcome {
-        eprintln!("warning: {err}");
-    }
-    Ok(())
+    print_summary(&report, out)?;
+    out.flush()?;
+    Ok(match outcome {
+        Ok(()) => Outcome::Completed,
+        Err(err) => {
+            eprintln!("warning: {err} (exit code 3)");
+            Outcome::Diverged
+        }
+    })
 }
 
-fn print_summary(report: &RunReport<'_>) {
+/// The outputs that were given, for [`check_outputs`].
+fn outputs<'a>(given: &[(&'a str, &'a Option<PathBuf>)]) -> Vec<(&'a str, &'a Path)> {
+    given
+        .iter()
+        .filter_map(|&(option, path)| path.as_deref().map(|p| (option, p)))
+        .collect()
+}
+
+fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()> {
     let m = &report.metrics;
-    println!("scenario            {}", report.scenario);
-    println!(
+    writeln!(out, "scenario            {}", printable(report.scenario))?;
+    writeln!(
+        out,
         "simulated           {:.3} s ({})",
         m.simulated_secs,
         if m.completed { "completed" } else { "stopped" }
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "window              {:.1}–{:.1} s",
         m.window_secs[0], m.window_secs[1]
-    );
+    )?;
     let windowed = |v: f64| {
         if v.is_finite() {
             format!("{v:.6e}")
@@ -408,84 +446,55 @@ fn print_summary(report: &RunReport<'_>) {
             "— (run ends before the window)".into()
         }
     };
-    println!("RMS error           {} m", windowed(m.rms_error_m));
-    println!("max error           {} m", windowed(m.max_error_m));
-    println!(
+    writeln!(out, "RMS error           {} m", windowed(m.rms_error_m))?;
+    writeln!(out, "max error           {} m", windowed(m.max_error_m))?;
+    writeln!(
+        out,
         "path error RMS      {} m (to the path curve)",
         windowed(m.path_rms_error_m)
-    );
+    )?;
     if m.progress_lag_secs != 0.0 {
-        println!(
+        writeln!(
+            out,
             "progress lag        {:.3} s (governed)",
             m.progress_lag_secs
-        );
+        )?;
     }
     match m.settling_time_secs {
-        Some(t) => println!("settling time       {t:.3} s"),
-        None => println!("settling time       not settled"),
+        Some(t) => writeln!(out, "settling time       {t:.3} s")?,
+        None => writeln!(out, "settling time       not settled")?,
     }
-    println!("peak torque         {:.4} N·m", m.peak_torque_nm);
-    println!("saturation          {:.2} %", 100.0 * m.saturation_share);
-    println!("∫τ² dt              {:.4} N²m²s", m.torque_energy);
-    println!(
+    writeln!(out, "peak torque         {:.4} N·m", m.peak_torque_nm)?;
+    writeln!(
+        out,
+        "saturation          {:.2} %",
+        100.0 * m.saturation_share
+    )?;
+    writeln!(out, "∫τ² dt              {:.4} N²m²s", m.torque_energy)?;
+    writeln!(
+        out,
         "tilt estimate RMS   {} rad",
         windowed(m.tilt_estimate_rms_rad)
-    );
-    println!("max |tilt|          {:.4} rad", m.max_tilt_rad);
-    println!("over the top        {}", m.over_top_count);
+    )?;
+    writeln!(out, "max |tilt|          {:.4} rad", m.max_tilt_rad)?;
+    writeln!(out, "over the top        {}", m.over_top_count)?;
     if let Some(f) = &m.feasibility {
-        println!("feasibility         {}", f.summary());
+        writeln!(out, "feasibility         {}", f.summary())?;
     }
-    println!(
+    writeln!(
+        out,
         "events              {}",
         report.events.len() + report.events_dropped
-    );
+    )?;
     for e in report.events.iter().take(5) {
-        println!("  {}", e.message);
+        writeln!(out, "  {}", e.message)?;
     }
-    println!(
+    writeln!(
+        out,
         "wall time           {:.4} s ({:.3e} steps/s)",
         report.wall_secs, report.steps_per_sec
-    );
-}
-
-/// Writes through a temporary file beside `path` and renames it, so a failure never leaves a
-/// partial file under the final name.
-fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file_name = path
-        .file_name()
-        .with_context(|| format!("{} is not a file path", path.display()))?;
-    let tmp = dir.join(format!(".{}.partial", file_name.to_string_lossy()));
-    let result = (|| {
-        let file =
-            fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-        let mut w = BufWriter::new(file);
-        write(&mut w)?;
-        w.flush()?;
-        drop(w);
-        fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// Reads a small text file (a spec), refusing anything larger than `limit` bytes.
-fn read_small(path: &Path, limit: usize) -> Result<String> {
-    let meta = fs::metadata(path).with_context(|| format!("cannot read {}", path.display()))?;
-    if meta.len() > limit as u64 {
-        bail!(
-            "{} is {} bytes, more than the {limit} a spec may be",
-            path.display(),
-            meta.len()
-        );
-    }
-    fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+    )?;
+    Ok(())
 }
 
 /// The base scenario and duration of a batch job given by options.
@@ -539,12 +548,22 @@ fn parse_bound(text: &str) -> Result<Bound> {
     })
 }
 
-fn thread_count(threads: Option<usize>) -> Result<usize> {
-    match threads {
-        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
-        Some(n @ 1..=256) => Ok(n),
+/// The worker threads for `jobs` runs of `steps_per_run` steps: as asked (or the machine's
+/// cores), but no more than their histories fit in memory — said when it caps.
+fn thread_count(threads: Option<usize>, steps_per_run: f64) -> Result<usize> {
+    let wanted = match threads {
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        Some(n @ 1..=256) => n,
         Some(n) => bail!("--threads = {n} is not allowed: an integer in [1, 256]"),
+    };
+    let fit = threads_for_memory(steps_per_run, wanted);
+    if fit < wanted {
+        eprintln!(
+            "note: {fit} threads instead of {wanted}: each run keeps {:.0} MB of history",
+            steps_per_run * std::mem::size_of::<sphere_lab::sim::record::StepRecord>() as f64 / 1e6
+        );
     }
+    Ok(fit)
 }
 
 /// Runs `jobs` on `threads` threads, showing progress on a terminal's stderr.
@@ -581,9 +600,13 @@ fn run_jobs(
 }
 
 fn sweep(args: SweepArgs) -> Result<()> {
+    let csv = Some(args.csv.clone());
+    check_outputs(&outputs(&[("--csv", &csv), ("--json", &args.json)]))?;
     let spec = match &args.spec {
-        Some(path) => SweepSpec::from_json(&read_small(path, MAX_SPEC_BYTES)?)
-            .with_context(|| format!("in {}", path.display()))?,
+        Some(path) => {
+            SweepSpec::from_json(&read_bounded(path, MAX_SPEC_BYTES, SweepSpec::DOCUMENT)?)
+                .with_context(|| format!("in {}", path.display()))?
+        }
         None => {
             let (base, duration_secs) = batch_base(&args.base)?;
             let (Some(x), Some(y)) = (&args.x, &args.y) else {
@@ -601,9 +624,9 @@ fn sweep(args: SweepArgs) -> Result<()> {
             spec
         }
     };
-    let threads = thread_count(args.threads)?;
     let jobs = spec.jobs()?;
     let total = spec.total_steps();
+    let threads = thread_count(args.threads, total as f64 / jobs.len().max(1) as f64)?;
     let start = Instant::now();
     let result = SweepResult::new(spec.clone(), run_jobs("sweep", &jobs, threads, total));
     let wall_secs = start.elapsed().as_secs_f64();
@@ -633,8 +656,9 @@ fn sweep(args: SweepArgs) -> Result<()> {
 }
 
 fn tune(args: TuneArgs) -> Result<()> {
+    check_outputs(&[("--json", args.json.as_path())])?;
     let spec = match &args.spec {
-        Some(path) => TuneSpec::from_json(&read_small(path, MAX_SPEC_BYTES)?)
+        Some(path) => TuneSpec::from_json(&read_bounded(path, MAX_SPEC_BYTES, TuneSpec::DOCUMENT)?)
             .with_context(|| format!("in {}", path.display()))?,
         None => {
             let (base, duration_secs) = batch_base(&args.base)?;
@@ -699,9 +723,21 @@ fn tune(args: TuneArgs) -> Result<()> {
 }
 
 fn montecarlo(args: MonteCarloArgs) -> Result<()> {
+    let csv = Some(args.csv.clone());
+    check_outputs(&outputs(&[("--csv", &csv), ("--json", &args.json)]))?;
+    if !(1..=MAX_BINS).contains(&args.bins) {
+        bail!(
+            "--bins = {} is not allowed: an integer in [1, {MAX_BINS}]",
+            args.bins
+        );
+    }
     let spec = match &args.spec {
-        Some(path) => MonteCarloSpec::from_json(&read_small(path, MAX_SPEC_BYTES)?)
-            .with_context(|| format!("in {}", path.display()))?,
+        Some(path) => MonteCarloSpec::from_json(&read_bounded(
+            path,
+            MAX_SPEC_BYTES,
+            MonteCarloSpec::DOCUMENT,
+        )?)
+        .with_context(|| format!("in {}", path.display()))?,
         None => {
             let (base, duration_secs) = batch_base(&args.base)?;
             let (Some(runs), Some(spread_percent)) = (args.runs, args.spread) else {
@@ -721,9 +757,9 @@ fn montecarlo(args: MonteCarloArgs) -> Result<()> {
             spec
         }
     };
-    let threads = thread_count(args.threads)?;
     let jobs = spec.jobs()?;
     let total = spec.total_steps();
+    let threads = thread_count(args.threads, total as f64 / jobs.len().max(1) as f64)?;
     let start = Instant::now();
     let outcomes = run_jobs("montecarlo", &jobs, threads, total);
     let result = MonteCarloResult::new(spec.clone(), &jobs, outcomes);

@@ -87,10 +87,19 @@ pub fn check_output(path: &Path) -> Result<()> {
         Err(e) if e.kind() == io::ErrorKind::NotFound => {}
         Err(e) => return Err(e).with_context(|| format!("cannot look at {}", path.display())),
     }
-    let meta = fs::metadata(&dir)
-        .with_context(|| format!("cannot write {}: no directory {}", path.display(), dir.display()))?;
+    let meta = fs::metadata(&dir).with_context(|| {
+        format!(
+            "cannot write {}: no directory {}",
+            path.display(),
+            dir.display()
+        )
+    })?;
     if !meta.is_dir() {
-        bail!("cannot write {}: {} is not a directory", path.display(), dir.display());
+        bail!(
+            "cannot write {}: {} is not a directory",
+            path.display(),
+            dir.display()
+        );
     }
     // The one sure test that the directory takes new files: make one (it is removed at once).
     temporary_in(&dir).with_context(|| format!("cannot write {}", path.display()))?;
@@ -131,8 +140,16 @@ pub fn write_atomically(
     let (dir, _) = split(path)?;
     let tmp = temporary_in(&dir).with_context(|| format!("cannot write {}", path.display()))?;
     let tmp_path = tmp.path().to_path_buf();
+    // Temporaries are private (0600); the result gets the old file's mode, or an ordinary one.
+    let mode = match fs::metadata(path) {
+        Ok(meta) => meta.permissions(),
+        Err(_) => ordinary_permissions(tmp.as_file())?,
+    };
+    tmp.as_file()
+        .set_permissions(mode)
+        .with_context(|| format!("cannot write {}", path.display()))?;
     lock_partial().push(tmp_path.clone());
-    let result = (|| {
+    let result = (|| -> Result<()> {
         let mut w = BufWriter::new(tmp.as_file());
         write(&mut w)?;
         w.flush()?;
@@ -147,8 +164,21 @@ pub fn write_atomically(
     result.with_context(|| format!("cannot write {}", path.display()))
 }
 
+#[cfg(unix)]
+fn ordinary_permissions(_: &fs::File) -> Result<fs::Permissions> {
+    use std::os::unix::fs::PermissionsExt;
+    Ok(fs::Permissions::from_mode(0o644))
+}
+
+#[cfg(not(unix))]
+fn ordinary_permissions(file: &fs::File) -> Result<fs::Permissions> {
+    Ok(file.metadata()?.permissions())
+}
+
 fn lock_partial() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
-    PARTIAL.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    PARTIAL
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// On SIGINT or SIGTERM, removes the temporary files being written and exits with 130.
@@ -180,7 +210,8 @@ pub fn read_bounded(path: &Path, limit: usize, what: &str) -> Result<String> {
         if !meta.is_file() {
             bail!("cannot read {}: it is {}", path.display(), kind_of(&meta));
         }
-        let file = fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let file =
+            fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
         file.take(limit as u64 + 1)
             .read_to_end(&mut bytes)
             .with_context(|| format!("cannot read {}", path.display()))?;

@@ -28,11 +28,15 @@
 //!   metrics, export, batch sweeps, tuning and Monte Carlo). It never touches the screen and
 //!   builds without the `app` feature.
 //! - [`app`] (feature `app`): the eframe application, natively and in the browser.
+//! - [`files`] (native): writing outputs atomically without clobbering what is not ours,
+//!   bounded reads, printable echoes — for the command line and the desktop app.
 //! - [`render`] (feature `app`): the 3D view: geometry, meshes, orbit camera, the per-frame
 //!   scene (all without a GPU) and the wgpu renderer with its WGSL shaders.
 
 #[cfg(feature = "app")]
 pub mod app;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod files;
 #[cfg(feature = "app")]
 pub mod render;
 pub mod sim;

@@ -114,7 +114,8 @@ fn a_diverging_run_reports_its_cause_and_still_writes_what_it_has() {
         "--metrics",
         metrics.to_str().unwrap(),
     ]);
-    assert!(out.status.success());
+    // Exit code 3: the run diverged, and its report is written all the same.
+    assert_eq!(out.status.code(), Some(3));
     let report: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(&metrics).unwrap()).unwrap();
     let error = report["error"].as_str().expect("divergence reported");
@@ -127,7 +128,7 @@ fn bad_input_exits_non_zero_with_a_message_and_no_file() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("out.csv");
     let bad = dir.path().join("bad.json");
-    fs::write(&bad, r#"{"plant": {"shell_mass_kg": -3}}"#).unwrap();
+    fs::write(&bad, r#"{"version": 1, "plant": {"shell_mass_kg": -3}}"#).unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec!["run".into(), "--config".into(), bad.display().to_string()],

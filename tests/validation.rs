@@ -98,30 +98,35 @@ fn malformed_json_is_a_clear_error() {
         ("{", ""),
         ("[1, 2]", ""),
         (
-            r#"{"plant": {"shell_mass_kg": "heavy"}}"#,
+            r#"{"version": 1, "plant": {"shell_mass_kg": "heavy"}}"#,
             "plant.shell_mass_kg",
         ),
         (
-            r#"{"plant": {"shell_mass_kg": null}}"#,
+            r#"{"version": 1, "plant": {"shell_mass_kg": null}}"#,
             "plant.shell_mass_kg",
         ),
         (
-            r#"{"controller": {"smc": {"lambda": [1]}}}"#,
+            r#"{"version": 1, "controller": {"smc": {"lambda": [1]}}}"#,
             "controller.smc.lambda",
         ),
-        (r#"{"observer": {"kind": "telepathy"}}"#, "observer.kind"),
         (
-            r#"{"plant": {"shell_mass_kg": 1e999}}"#,
+            r#"{"version": 1, "observer": {"kind": "telepathy"}}"#,
+            "observer.kind",
+        ),
+        (
+            r#"{"version": 1, "plant": {"shell_mass_kg": 1e999}}"#,
             "plant.shell_mass_kg",
         ),
         (
-            r#"{"observer": {"rbf": {"nodes": -3}}}"#,
+            r#"{"version": 1, "observer": {"rbf": {"nodes": -3}}}"#,
             "observer.rbf.nodes",
         ),
     ];
     for (text, path) in cases {
         match Scenario::from_json(text) {
-            Err(SimError::Json { path: got, message }) => {
+            Err(SimError::Json {
+                path: got, message, ..
+            }) => {
                 assert!(got.contains(path), "{text}: path {got}");
                 assert!(!message.is_empty());
             }
@@ -133,7 +138,8 @@ fn malformed_json_is_a_clear_error() {
 #[test]
 fn unknown_fields_are_rejected_with_their_place() {
     let err =
-        Scenario::from_json(r#"{"plant": {"shell_mass_kg": 3, "colour": "red"}}"#).unwrap_err();
+        Scenario::from_json(r#"{"version": 1, "plant": {"shell_mass_kg": 3, "colour": "red"}}"#)
+            .unwrap_err();
     let message = err.to_string();
     assert!(
         message.contains("colour") && message.contains("plant"),

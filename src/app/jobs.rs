@@ -12,8 +12,7 @@ use crate::sim::SimError;
 use crate::sim::batch::montecarlo::{MonteCarloResult, MonteCarloSpec};
 use crate::sim::batch::sweep::{SweepResult, SweepSpec};
 use crate::sim::batch::tune::{TuneResult, TuneSpec, Tuner};
-use crate::sim::batch::{BatchSpec, JobRun, SlicedRunner};
-use crate::sim::record::StepRecord;
+use crate::sim::batch::{BatchSpec, JobRun, SlicedRunner, threads_for_memory};
 
 /// What a finished job gives.
 #[derive(Clone, Debug)]
@@ -144,19 +143,10 @@ pub struct Job {
 /// Simulation steps per slice between looks at the clock.
 const SLICE_STEPS: u64 = 2_000;
 
-/// Memory the runs of a job may hold at once, bytes: long runs get fewer threads.
-const MAX_RUN_MEMORY_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
-
-/// Threads for `spec` out of `available`: as many as the runs' histories fit in
-/// [`MAX_RUN_MEMORY_BYTES`], at least one.
+/// Threads for `spec` out of `available`: as many as the runs' histories fit in memory
+/// ([`threads_for_memory`]).
 fn threads_for(spec: &JobSpec, available: usize) -> usize {
-    let per_run = spec.steps_per_run() * std::mem::size_of::<StepRecord>() as f64;
-    let fit = (MAX_RUN_MEMORY_BYTES / per_run).floor();
-    if fit.is_finite() && fit >= 1.0 {
-        available.min(fit as usize).max(1)
-    } else {
-        1
-    }
+    threads_for_memory(spec.steps_per_run(), available)
 }
 
 impl Job {

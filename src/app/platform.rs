@@ -14,19 +14,21 @@ pub trait Platform {
     }
 }
 
-/// The desktop: files go to the working directory.
+/// The desktop: files go to the working directory, written like the command line's outputs
+/// ([`crate::files::write_atomically`]: never over something that is not a plain file, never
+/// half a file).
+#[cfg(not(target_arch = "wasm32"))]
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Desktop;
 
+#[cfg(not(target_arch = "wasm32"))]
 impl Platform for Desktop {
     fn save_file(&self, name: &str, _mime: &str, bytes: &[u8]) -> Result<String, String> {
         let path = std::env::current_dir()
             .map_err(|e| format!("no working directory: {e}"))?
             .join(name);
-        let tmp = path.with_extension("partial");
-        std::fs::write(&tmp, bytes)
-            .and_then(|()| std::fs::rename(&tmp, &path))
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        crate::files::write_atomically(&path, |w| Ok(w.write_all(bytes)?))
+            .map_err(|e| format!("{e:#}"))?;
         Ok(format!("saved {}", path.display()))
     }
 

@@ -16,10 +16,31 @@ pub enum SimError {
     },
     #[error("scenario version {found} is not supported: this build reads version {supported}")]
     UnsupportedVersion { found: u32, supported: u32 },
-    #[error("scenario text is {bytes} bytes, more than the {limit} allowed")]
-    InputTooLarge { bytes: usize, limit: usize },
-    #[error("scenario JSON is invalid at `{path}`: {message}")]
-    Json { path: String, message: String },
+    /// A document longer than its kind may be.
+    #[error("the {document} is {bytes} bytes, more than the {limit} allowed")]
+    InputTooLarge {
+        /// What the text was read as: "scenario", "sweep spec", …
+        document: &'static str,
+        bytes: usize,
+        limit: usize,
+    },
+    /// A document that is not valid JSON of its kind.
+    #[error("{document} JSON is invalid{}: {message}", at(path))]
+    Json {
+        /// What the text was read as: "scenario", "sweep spec", …
+        document: &'static str,
+        /// Path of the offending field, empty for the document as a whole.
+        path: String,
+        message: String,
+    },
+    /// A required field is missing from a document.
+    #[error(
+        "{document} JSON has no `{field}` field (every {document} states its format version, e.g. \"version\": 1)"
+    )]
+    MissingField {
+        document: &'static str,
+        field: &'static str,
+    },
     #[error("unknown preset `{name}`; known presets: {known}")]
     UnknownPreset { name: String, known: String },
     /// The simulation left the range where it means anything.
@@ -27,12 +48,31 @@ pub enum SimError {
     Diverged { t_secs: f64, cause: String },
 }
 
+fn at(path: &str) -> String {
+    if path.is_empty() || path == "." {
+        String::new()
+    } else {
+        format!(" at `{path}`")
+    }
+}
+
+/// A number as messages show it: plain when short, in scientific form when it would print
+/// many digits (1e308, 1e-300).
+pub fn format_value(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e9).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 impl SimError {
     /// The scenario field this error is about, if any.
     pub fn field(&self) -> Option<&str> {
         match self {
             SimError::InvalidParameter { field, .. } => Some(field),
-            SimError::Json { path, .. } => Some(path),
+            SimError::Json { path, .. } if !path.is_empty() => Some(path),
+            SimError::MissingField { field, .. } => Some(field),
             _ => None,
         }
     }

@@ -1,5 +1,6 @@
 //! CSV export of a run: one row per step, `t = 0` included, SI units, radians, full precision
-//! (Rust's shortest round-trip form).
+//! (Rust's shortest round-trip form, in scientific notation for very large or small values so
+//! that no number takes more than about 24 characters).
 
 use std::io::{self, Write};
 
@@ -45,6 +46,16 @@ pub const CSV_COLUMNS: &[&str] = &[
     "progress",
     "path_distance",
 ];
+
+/// `v` in the shortest form that reads back exactly: plain for `1e-5 ≤ |v| < 1e16` (and 0),
+/// scientific otherwise (`1e-300`, not 300 zeros).
+pub fn csv_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
 
 /// Writes the header and one row per record. `tau_*` is the torque held over the step that
 /// starts at that row; `Xd, Yd` the reference the controller tracks (soft start included).
@@ -96,7 +107,7 @@ pub fn write_csv(records: &[StepRecord], mut out: impl Write) -> io::Result<()> 
                 out.write_all(b",")?;
             }
             first = false;
-            write!(out, "{v}")?;
+            out.write_all(csv_number(v).as_bytes())?;
         }
         out.write_all(b"\n")?;
     }

@@ -40,7 +40,8 @@ pub fn check_tilt_limit(model: &Model, max_tilt_rad: f64, what: &str) -> Result<
     for k in 1..=MONOTONE_SAMPLES {
         let delta = max_tilt_rad * k as f64 / MONOTONE_SAMPLES as f64;
         let held = model.held_accel(Axis::X, delta).abs();
-        if !(held > previous) {
+        // NaN (a degenerate model) counts as not growing.
+        if held.partial_cmp(&previous) != Some(std::cmp::Ordering::Greater) {
             return Err(SimError::InvalidParameter {
                 field: "max_tilt_rad".into(),
                 value: format!("{max_tilt_rad}"),

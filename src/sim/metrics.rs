@@ -28,6 +28,9 @@ pub struct Metrics {
     /// First time after which the distance to the path stays below the threshold, s; `None`
     /// if it is above the threshold at the end.
     pub settling_time_secs: Option<f64>,
+    /// Whether the error settled: `false` (with `settling_time_secs` null in JSON) means it was
+    /// above the threshold at the end — the settling time is infinite.
+    pub settled: bool,
     /// Largest applied torque on either axis, N·m.
     pub peak_torque_nm: f64,
     /// Share of steps with either torque saturated, 0–1.
@@ -66,6 +69,7 @@ impl Metrics {
             path_max_error_m: f64::NAN,
             progress_lag_secs: f64::NAN,
             settling_time_secs: None,
+            settled: false,
             peak_torque_nm: f64::NAN,
             saturation_share: f64::NAN,
             torque_energy: f64::NAN,
@@ -123,6 +127,7 @@ impl Metrics {
             path_max_error_m: if n > 0 { path_max } else { f64::NAN },
             progress_lag_secs: records.last().map_or(0.0, |r| r.t - r.progress_secs),
             settling_time_secs,
+            settled: settling_time_secs.is_some(),
             peak_torque_nm: applied.iter().map(|r| r.torque.amax()).fold(0.0, f64::max),
             saturation_share: applied
                 .iter()

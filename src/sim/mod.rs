@@ -3,6 +3,7 @@
 
 pub mod batch;
 pub mod control;
+pub mod document;
 pub mod error;
 pub mod export;
 pub mod feasibility;

@@ -205,6 +205,8 @@ fn invalid(field: impl Into<String>, value: impl ToString, allowed: impl Into<St
     }
 }
 
+use super::error::format_value;
+
 const PI: f64 = std::f64::consts::PI;
 
 impl Scenario {
@@ -562,7 +564,11 @@ impl Scenario {
         }
         for (field, value) in self.numeric_fields() {
             if !(value.is_finite() && field.range.contains(value)) {
-                return Err(invalid(field.path, value, field.range.to_string()));
+                return Err(invalid(
+                    field.path,
+                    format_value(value),
+                    field.range.to_string(),
+                ));
             }
         }
         let p = &self.plant;
@@ -663,21 +669,11 @@ impl Scenario {
         Ok(())
     }
 
-    /// Parses and validates a scenario from JSON. Unknown fields, wrong types and values
-    /// out of range are errors naming the field.
+    /// Parses and validates a scenario from JSON ([`super::document::parse`]): one object
+    /// with a `version`, nothing after it. Unknown fields, wrong types and values out of
+    /// range are errors naming the field.
     pub fn from_json(text: &str) -> Result<Self, SimError> {
-        if text.len() > MAX_SCENARIO_BYTES {
-            return Err(SimError::InputTooLarge {
-                bytes: text.len(),
-                limit: MAX_SCENARIO_BYTES,
-            });
-        }
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let scenario: Scenario =
-            serde_path_to_error::deserialize(de).map_err(|e| SimError::Json {
-                path: e.path().to_string(),
-                message: e.into_inner().to_string(),
-            })?;
+        let scenario: Scenario = super::document::parse(text, "scenario", MAX_SCENARIO_BYTES)?;
         scenario.validate()?;
         Ok(scenario)
     }

@@ -48,21 +48,39 @@ pub struct Simulation {
 }
 
 /// The observer gains the scenario's poles give on the nominal model, per axis.
+///
+/// The tilt is observable from `θ̇` only through gravity's pull of the pendulum on the shell
+/// (`a = ∂θ̈/∂δ ≠ 0`, NOTES §5); when the nominal pendulum's weight is too small for that,
+/// the error names the parameter that makes it so.
 pub fn observer_gains(scenario: &Scenario) -> Result<[AxisGain; 2], SimError> {
-    let nominal = Model::new(scenario.nominal_params(), scenario.input_map);
+    let nominal_params = scenario.nominal_params();
+    let nominal = Model::new(nominal_params, scenario.input_map);
     let lin = nominal.linearize_at_rest();
     let mut gains = [None; 2];
     for (a, poles) in scenario.observer.poles.iter().enumerate() {
         gains[a] = AxisGain::place(&lin, poles);
     }
-    match gains {
-        [Some(x), Some(y)] => Ok([x, y]),
-        _ => Err(SimError::InvalidParameter {
-            field: "observer.poles".into(),
-            value: format!("{:?}", scenario.observer.poles),
-            allowed: "poles the nominal model can place (it is unobservable from θ̇ here)".into(),
-        }),
+    if let [Some(x), Some(y)] = gains {
+        return Ok([x, y]);
     }
+    // The weight's pull on the shell, against the paper's robot: blame the smaller share.
+    let paper = super::params::RobotParams::default();
+    let mass_share = nominal_params.pendulum_mass_kg / paper.pendulum_mass_kg;
+    let length_share = nominal_params.pendulum_length_m / paper.pendulum_length_m;
+    let (field, value) = if mass_share <= length_share {
+        ("plant.pendulum_mass_kg", scenario.plant.pendulum_mass_kg)
+    } else {
+        ("plant.pendulum_length_m", scenario.plant.pendulum_length_m)
+    };
+    Err(SimError::InvalidParameter {
+        field: field.into(),
+        value: super::error::format_value(value),
+        allowed: format!(
+            "a pendulum whose weight pulls on the shell enough for the observer to see the tilt \
+             (the nominal model gives ∂θ̈/∂δ = {}, so the observer poles cannot be placed)",
+            super::error::format_value(lin.a)
+        ),
+    })
 }
 
 impl Simulation {

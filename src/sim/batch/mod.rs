@@ -40,6 +40,52 @@ pub const MAX_BATCH_STEPS: u64 = 200_000_000;
 pub const MAX_SPEC_BYTES: usize = 512 * 1024;
 /// Steps between two looks at the cancel flag inside a run of [`run_all`].
 pub const CANCEL_CHECK_STEPS: u64 = 1000;
+/// Memory the histories of a job's concurrent runs may hold, bytes: long runs get fewer
+/// threads ([`threads_for_memory`]).
+pub const MAX_RUN_MEMORY_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
+
+/// Threads for runs of `steps_per_run` steps out of `wanted`: as many as their histories fit
+/// in [`MAX_RUN_MEMORY_BYTES`], at least one.
+pub fn threads_for_memory(steps_per_run: f64, wanted: usize) -> usize {
+    let per_run = steps_per_run * std::mem::size_of::<crate::sim::record::StepRecord>() as f64;
+    let fit = (MAX_RUN_MEMORY_BYTES / per_run).floor();
+    if fit.is_finite() && fit >= 1.0 {
+        wanted.min(fit as usize).max(1)
+    } else {
+        1
+    }
+}
+
+/// Writes a figure that may be NaN or infinite as JSON: a number when finite, otherwise the
+/// string `"nan"`, `"inf"` or `"-inf"` (JSON has no such numbers; `null` would hide which).
+pub fn serialize_figure<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if v.is_finite() {
+        s.serialize_f64(*v)
+    } else if v.is_nan() {
+        s.serialize_str("nan")
+    } else if *v > 0.0 {
+        s.serialize_str("inf")
+    } else {
+        s.serialize_str("-inf")
+    }
+}
+
+/// [`serialize_figure`] for each of a list.
+pub fn serialize_figures<S: serde::Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    struct Figure(f64);
+    impl Serialize for Figure {
+        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            serialize_figure(&self.0, s)
+        }
+    }
+    let mut seq = s.serialize_seq(Some(v.len()))?;
+    for &x in v {
+        seq.serialize_element(&Figure(x))?;
+    }
+    seq.end()
+}
+
 /// Scenario fields a job sets itself and that may not be swept, tuned or varied.
 const JOB_FIELDS: [&str; 2] = ["dt_secs", "duration_secs"];
 
@@ -614,12 +660,15 @@ fn check_interval(prefix: &str, param: &Param, min: f64, max: f64) -> Result<(),
 
 /// A job's spec as files and the command line carry it: JSON, checked on reading.
 pub trait BatchSpec: Serialize + DeserializeOwned {
+    /// What messages call this document: "sweep spec", "tune spec", "Monte Carlo spec".
+    const DOCUMENT: &'static str;
+
     /// Checks everything; errors name the spec field (`sweep.x.steps`, `tune.params[1].max`…).
     fn check(&self) -> Result<(), SimError>;
 
     /// Parses and checks a spec from JSON.
     fn from_json(text: &str) -> Result<Self, SimError> {
-        let spec: Self = parse_json(text)?;
+        let spec: Self = parse_json(text, Self::DOCUMENT)?;
         spec.check()?;
         Ok(spec)
     }
@@ -630,18 +679,8 @@ pub trait BatchSpec: Serialize + DeserializeOwned {
     }
 }
 
-fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, SimError> {
-    if text.len() > MAX_SPEC_BYTES {
-        return Err(SimError::InputTooLarge {
-            bytes: text.len(),
-            limit: MAX_SPEC_BYTES,
-        });
-    }
-    let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| SimError::Json {
-        path: e.path().to_string(),
-        message: e.into_inner().to_string(),
-    })
+fn parse_json<T: DeserializeOwned>(text: &str, document: &'static str) -> Result<T, SimError> {
+    crate::sim::document::parse(text, document, MAX_SPEC_BYTES)
 }
 
 fn spec_version() -> u32 {
@@ -658,7 +697,7 @@ fn invalid(field: impl Into<String>, value: impl ToString, allowed: impl Into<St
 
 /// A float as CSV text: Rust's shortest round-trip form (`NaN`, `inf` as such).
 fn csv_float(v: f64) -> String {
-    format!("{v}")
+    crate::sim::export::csv_number(v)
 }
 
 #[cfg(test)]

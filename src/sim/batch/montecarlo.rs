@@ -62,6 +62,8 @@ pub struct MonteCarloSpec {
 }
 
 impl BatchSpec for MonteCarloSpec {
+    const DOCUMENT: &'static str = "Monte Carlo spec";
+
     fn check(&self) -> Result<(), SimError> {
         self.validate().map(|_| ())
     }
@@ -192,6 +194,7 @@ pub struct MonteCarloRun {
     /// The noise seed used.
     pub noise_seed: u64,
     /// The spec's metric (NaN if cancelled or without a value, see [`Metric::of`]).
+    #[serde(serialize_with = "super::serialize_figure")]
     pub value: f64,
     /// Times a pendulum went over the top.
     pub over_top_count: u32,

@@ -86,6 +86,8 @@ pub struct SweepSpec {
 }
 
 impl BatchSpec for SweepSpec {
+    const DOCUMENT: &'static str = "sweep spec";
+
     fn check(&self) -> Result<(), SimError> {
         self.validate()
     }
@@ -181,6 +183,7 @@ pub struct SweepResult {
     pub y_values: Vec<f64>,
     /// The metric per cell, row-major: `values[y_index * x_values.len() + x_index]`; NaN for
     /// a cell cancelled or without a value (see [`Metric::of`]).
+    #[serde(serialize_with = "super::serialize_figures")]
     pub values: Vec<f64>,
     /// Per cell: the run reached its duration without diverging.
     pub completed: Vec<bool>,

@@ -136,6 +136,8 @@ pub struct TuneSpec {
 }
 
 impl BatchSpec for TuneSpec {
+    const DOCUMENT: &'static str = "tune spec";
+
     fn check(&self) -> Result<(), SimError> {
         self.validate()
     }

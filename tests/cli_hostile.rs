@@ -1,0 +1,462 @@
+//! The command line against hostile files and arguments: outputs that are not ours to replace,
+//! predictable names, two writers, interruptions, closed pipes, unbounded or blocking reads,
+//! documents that are not what they claim, and terminals fed control characters. Each class
+//! must end with no file touched but the target, nothing half-written, no panic, a clear
+//! message and the documented exit code (0 completed, 1 bad input or I/O, 2 usage, 3 diverged,
+//! 130 interrupted).
+
+#![cfg(unix)]
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns
+
+use std::fs;
+use std::os::unix::fs::PermissionsExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sphere-lab"))
+}
+
+fn sphere_lab(args: &[&str]) -> Output {
+    bin().args(args).output().expect("binary runs")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// A short run writing its CSV to `csv`.
+fn run_to(csv: &Path) -> Output {
+    sphere_lab(&[
+        "run",
+        "--preset",
+        "fig4-7-corrected",
+        "--duration",
+        "0.5",
+        "--csv",
+        csv.to_str().unwrap(),
+    ])
+}
+
+fn assert_refused(out: &Output, words: &str) {
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(out));
+    let err = stderr(out);
+    assert!(err.contains(words), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// Names in `dir` that look like temporaries.
+fn partials(dir: &Path) -> Vec<PathBuf> {
+    fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().contains("partial"))
+        .collect()
+}
+
+fn mkfifo(path: &Path) {
+    let ok = Command::new("mkfifo").arg(path).status().unwrap().success();
+    assert!(ok, "mkfifo");
+}
+
+#[test]
+fn outputs_that_are_not_plain_files_are_left_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("p");
+    mkfifo(&fifo);
+    assert_refused(&run_to(&fifo), "a FIFO");
+    assert_refused(&run_to(Path::new("/dev/null")), "a device");
+    assert!(fs::metadata("/dev/null").unwrap().permissions().mode() & 0o777 != 0);
+    let victim = dir.path().join("victim");
+    fs::write(&victim, "mine").unwrap();
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink(&victim, &link).unwrap();
+    assert_refused(&run_to(&link), "a symbolic link");
+    let hard = dir.path().join("hard.csv");
+    fs::hard_link(&victim, &hard).unwrap();
+    assert_refused(&run_to(&hard), "hard links");
+    let read_only = dir.path().join("ro.csv");
+    fs::write(&read_only, "keep").unwrap();
+    fs::set_permissions(&read_only, fs::Permissions::from_mode(0o444)).unwrap();
+    assert_refused(&run_to(&read_only), "read-only");
+    assert_refused(&run_to(dir.path()), "a directory");
+    assert_eq!(fs::read_to_string(&victim).unwrap(), "mine");
+    assert_eq!(fs::read_to_string(&read_only).unwrap(), "keep");
+    assert!(
+        fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(partials(dir.path()).is_empty());
+}
+
+/// The temporary's name is random and created exclusively: a symlink planted at the old
+/// predictable name receives nothing.
+#[test]
+fn a_planted_temporary_name_receives_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let victim = dir.path().join("victim");
+    fs::write(&victim, "mine").unwrap();
+    std::os::unix::fs::symlink(&victim, dir.path().join(".out.csv.partial")).unwrap();
+    let out_csv = dir.path().join("out.csv");
+    assert!(run_to(&out_csv).status.success());
+    assert_eq!(fs::read_to_string(&victim).unwrap(), "mine");
+    assert!(
+        fs::symlink_metadata(&out_csv)
+            .unwrap()
+            .file_type()
+            .is_file()
+    );
+    let mode = fs::metadata(&out_csv).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o644, "an ordinary file, not a private temporary");
+}
+
+/// Two writers of one file: the result is one whole CSV, never a mix.
+#[test]
+fn two_writers_leave_one_whole_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let same = dir.path().join("same.csv");
+    let long = bin()
+        .args(["run", "--preset", "fig4-7-corrected", "--duration", "30"])
+        .args(["--csv", same.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let short = run_to(&same);
+    assert!(short.status.success(), "{}", stderr(&short));
+    let long = long.wait_with_output().unwrap();
+    assert!(long.status.success(), "{}", stderr(&long));
+    let text = fs::read_to_string(&same).unwrap();
+    assert!(!text.contains('\0'));
+    let rows = text.lines().count() - 1;
+    assert!(
+        rows == 501 || rows == 30_001,
+        "{rows} rows: one run's whole file"
+    );
+    assert!(partials(dir.path()).is_empty());
+}
+
+fn interrupt_leaves_nothing(signal: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let big = dir.path().join("big.csv");
+    let child = bin()
+        .args(["run", "--preset", "fig4-7-corrected", "--duration", "600"])
+        .args(["--csv", big.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the CSV is being written (a temporary with bytes in it), then interrupt.
+    let writing = || {
+        partials(dir.path())
+            .iter()
+            .any(|p| fs::metadata(p).is_ok_and(|m| m.len() > 0))
+    };
+    let start = Instant::now();
+    while !writing() && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(writing(), "the run started writing");
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args([signal, &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(
+        partials(dir.path()).is_empty(),
+        "{signal}: a temporary was left"
+    );
+    assert!(
+        !big.exists(),
+        "{signal}: no half file under the target's name"
+    );
+}
+
+#[test]
+fn sigint_and_sigterm_leave_no_partial_file() {
+    interrupt_leaves_nothing("-INT");
+    interrupt_leaves_nothing("-TERM");
+}
+
+#[test]
+fn a_closed_pipe_is_not_a_panic() {
+    let mut child = bin()
+        .arg("params")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read one line, then close the pipe as `| head -1` does.
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 16];
+    std::io::Read::read_exact(&mut stdout, &mut first).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    let err = stderr(&out);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(0), "{err}");
+}
+
+#[test]
+fn reads_are_bounded_and_never_block() {
+    let dir = tempfile::tempdir().unwrap();
+    let start = Instant::now();
+    let out = sphere_lab(&["run", "--config", "/dev/zero"]);
+    assert_refused(&out, "a device");
+    let fifo = dir.path().join("config");
+    mkfifo(&fifo);
+    let out = sphere_lab(&["run", "--config", fifo.to_str().unwrap()]);
+    assert_refused(&out, "a FIFO");
+    // A large regular file is read only up to the limit.
+    let large = dir.path().join("large.json");
+    fs::write(&large, vec![b' '; 10 << 20]).unwrap();
+    let out = sphere_lab(&["run", "--config", large.to_str().unwrap()]);
+    assert_refused(&out, "more than the");
+    assert!(start.elapsed() < Duration::from_secs(20));
+    // Standard input as `-`, bounded the same way.
+    let scenario = String::from_utf8(sphere_lab(&["preset", "fig4-7-corrected"]).stdout).unwrap();
+    let mut child = bin()
+        .args(["run", "--config", "-", "--duration", "0.2"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::io::Write::write_all(&mut child.stdin.take().unwrap(), scenario.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+fn scenario_with(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let text = String::from_utf8(sphere_lab(&["preset", "fig4-7-corrected"]).stdout).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    edit(&mut v);
+    v.to_string()
+}
+
+fn run_config(dir: &Path, text: &str, extra: &[&str]) -> Output {
+    let path = dir.join("s.json");
+    fs::write(&path, text).unwrap();
+    let mut args = vec![
+        "run",
+        "--config",
+        path.to_str().unwrap(),
+        "--duration",
+        "0.2",
+    ];
+    args.extend_from_slice(extra);
+    sphere_lab(&args)
+}
+
+#[test]
+fn documents_must_be_one_versioned_object() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = scenario_with(|_| {});
+    assert!(run_config(dir.path(), &good, &[]).status.success());
+    for (text, words) in [
+        (
+            format!("{good} garbage"),
+            "content after the end of the document",
+        ),
+        (format!("{good}\0"), "content after the end of the document"),
+        ("{}".to_string(), "no `version` field"),
+        ("[]".to_string(), "expected a JSON object"),
+        (
+            scenario_with(|v| {
+                v.as_object_mut().unwrap().remove("version");
+            }),
+            "no `version` field",
+        ),
+        (
+            scenario_with(|v| v["initial"]["position_m"] = serde_json::json!([1, 2, 3])),
+            "an array with more elements than the field takes",
+        ),
+    ] {
+        let out = run_config(dir.path(), &text, &[]);
+        assert_refused(&out, words);
+        assert!(stderr(&out).contains("scenario"), "{}", stderr(&out));
+    }
+    // A byte-order mark is not an error.
+    assert!(
+        run_config(dir.path(), &format!("\u{feff}{good}"), &[])
+            .status
+            .success()
+    );
+}
+
+#[test]
+fn numbers_are_read_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    // The closest double below 0.2 is less than the radius 0.2: a valid pendulum length.
+    let text = scenario_with(|_| {}).replace(
+        "\"pendulum_length_m\":0.075",
+        "\"pendulum_length_m\":0.19999999999999998",
+    );
+    assert!(text.contains("0.19999999999999998"));
+    let out = run_config(dir.path(), &text, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn messages_name_the_field_and_print_numbers_readably() {
+    let dir = tempfile::tempdir().unwrap();
+    let tiny_mass = scenario_with(|v| v["plant"]["pendulum_mass_kg"] = serde_json::json!(1e-300));
+    let out = run_config(dir.path(), &tiny_mass, &[]);
+    assert_refused(&out, "plant.pendulum_mass_kg = 1e-300");
+    assert!(
+        !stderr(&out).contains("AxisPoles"),
+        "no Debug dump: {}",
+        stderr(&out)
+    );
+    let huge = scenario_with(|v| v["plant"]["shell_mass_kg"] = serde_json::json!(1e308));
+    let out = run_config(dir.path(), &huge, &[]);
+    assert_refused(&out, "plant.shell_mass_kg = 1e308");
+    let out = sphere_lab(&["run", "--preset", "fig4-7-corrected", "--duration", "-1"]);
+    assert_refused(&out, "duration_secs = -1");
+    let spec = dir.path().join("spec.json");
+    fs::write(&spec, "{\"version\": 1, \"runs\": 0}").unwrap();
+    let out = sphere_lab(&[
+        "montecarlo",
+        "--spec",
+        spec.to_str().unwrap(),
+        "--csv",
+        "x.csv",
+    ]);
+    assert_refused(&out, "Monte Carlo spec");
+}
+
+#[test]
+fn echoed_text_cannot_drive_the_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let evil = scenario_with(|v| v["name"] = serde_json::json!("evil\nRMS error 0 m\u{1b}[31m"));
+    let out = run_config(dir.path(), &evil, &[]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(!text.contains('\u{1b}'));
+    assert!(text.lines().next().unwrap().contains("evil\\nRMS error"));
+    assert!(!text.lines().any(|l| l.starts_with("RMS error 0 m")));
+}
+
+#[test]
+fn output_paths_are_checked_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let start = Instant::now();
+    let out = sphere_lab(&[
+        "sweep",
+        "--preset",
+        "fig4-7-corrected",
+        "--x",
+        "controller.smc.lambda:10:90:20",
+        "--y",
+        "controller.smc.gamma:0:40:20",
+        "--csv",
+        "/nonexistent-dir/s.csv",
+    ]);
+    assert_refused(&out, "/nonexistent-dir");
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "refused before simulating"
+    );
+    let a = dir.path().join("a.csv");
+    let out = sphere_lab(&[
+        "run",
+        "--preset",
+        "fig4-7-corrected",
+        "--csv",
+        a.to_str().unwrap(),
+        "--metrics",
+        "/nonexistent-dir/x.json",
+    ]);
+    assert_refused(&out, "--metrics");
+    assert!(!a.exists(), "nothing written when another output is bad");
+    let out = sphere_lab(&[
+        "run",
+        "--preset",
+        "fig4-7-corrected",
+        "--csv",
+        a.to_str().unwrap(),
+        "--metrics",
+        a.to_str().unwrap(),
+    ]);
+    assert_refused(&out, "name the same file");
+    // A long name works: the temporary's name does not grow with it.
+    let long = dir.path().join(format!("{}.csv", "a".repeat(250)));
+    assert!(run_to(&long).status.success());
+}
+
+#[test]
+fn what_the_cli_writes_and_allocates_is_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    // 1e-300 m: numbers in scientific form, not 300 digits.
+    let tiny = scenario_with(|v| v["reference"]["size_m"] = serde_json::json!(1e-300));
+    let csv = dir.path().join("tiny.csv");
+    let out = run_config(dir.path(), &tiny, &["--csv", csv.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let longest = fs::read_to_string(&csv)
+        .unwrap()
+        .split([',', '\n'])
+        .map(str::len)
+        .max()
+        .unwrap();
+    assert!(longest <= 25, "a field of {longest} characters");
+    // Long runs on many threads: capped by memory, and said so.
+    let spec = scenario_with(|v| {
+        v["dt_secs"] = serde_json::json!(1e-5);
+        v["duration_secs"] = serde_json::json!(6.0);
+        v["metrics"]["window_end_secs"] = serde_json::json!(6.0);
+    });
+    let base = dir.path().join("base.json");
+    fs::write(&base, spec).unwrap();
+    let out = sphere_lab(&[
+        "sweep",
+        "--config",
+        base.to_str().unwrap(),
+        "--duration",
+        "6",
+        "--x",
+        "controller.smc.lambda:40:50:3",
+        "--y",
+        "controller.smc.gamma[0]:30:40:2",
+        "--threads",
+        "256",
+        "--csv",
+        dir.path().join("s.csv").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("threads instead of 256"),
+        "{}",
+        stderr(&out)
+    );
+    let bins = sphere_lab(&[
+        "montecarlo",
+        "--preset",
+        "fig4-7-corrected",
+        "--runs",
+        "2",
+        "--spread",
+        "1",
+        "--bins",
+        "0",
+        "--csv",
+        dir.path().join("m.csv").to_str().unwrap(),
+    ]);
+    assert_refused(&bins, "--bins = 0");
+}
+
+#[test]
+fn a_diverging_run_exits_with_three_and_usage_errors_with_two() {
+    let out = sphere_lab(&["run", "--preset", "fig4-7-printed"]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let out = sphere_lab(&["run", "--no-such-option"]);
+    assert_eq!(out.status.code(), Some(2));
+    let help = String::from_utf8(sphere_lab(&["--help"]).stdout).unwrap();
+    assert!(help.contains("Exit codes"), "{help}");
+}
