@@ -229,16 +229,28 @@ fn j_equals_finite_differences_of_output_acceleration() {
 
 #[test]
 fn rk4_converges_at_fourth_order() {
-    let model = paper_model(InputMap::Paper);
-    let x0 = moving_state();
-    let reference = simulate_free(&model, x0, 1e-4, 2.0);
-    let error = |dt: f64| (simulate_free(&model, x0, dt, 2.0) - reference).norm();
-    let (e1, e2) = (error(0.02), error(0.01));
-    let order = (e1 / e2).log2();
-    assert!(
-        (3.7..4.4).contains(&order),
-        "observed order {order} ({e1:e}, {e2:e})"
-    );
+    // Free, and driven by a constant torque through each input map.
+    let cases = [
+        (InputMap::Paper, Torque::zeros()),
+        (InputMap::Paper, Torque::new(0.3, -0.2)),
+        (InputMap::Motor, Torque::new(0.3, -0.2)),
+    ];
+    for (map, u) in cases {
+        let model = paper_model(map);
+        let x0 = moving_state();
+        let simulate = |dt: f64| {
+            let steps = (2.0 / dt).round() as usize;
+            (0..steps).fold(x0, |x, _| rk4_step(&x, dt, |x, _| model.derivative(x, &u)))
+        };
+        let reference = simulate(1e-4);
+        let error = |dt: f64| (simulate(dt) - reference).norm();
+        let (e1, e2) = (error(0.02), error(0.01));
+        let order = (e1 / e2).log2();
+        assert!(
+            (3.7..4.4).contains(&order),
+            "{map:?}, {u:?}: observed order {order} ({e1:e}, {e2:e})"
+        );
+    }
 }
 
 #[test]
