@@ -157,7 +157,7 @@ mod tests {
     #[test]
     fn bad_links_say_what_is_wrong() {
         let too_long = "a".repeat(MAX_FRAGMENT_CHARS + 1);
-        let bad_value = URL_SAFE_NO_PAD.encode(r#"{"plant": {"shell_mass_kg": -1}}"#);
+        let bad_value = URL_SAFE_NO_PAD.encode(r#"{"version": 1, "plant": {"shell_mass_kg": -1}}"#);
         let cases = [
             ("#preset=nope", "unknown preset"),
             ("#scenario=!!!", "base64"),
@@ -208,7 +208,7 @@ mod tests {
                 .contains("version")
         );
         let bad = SavedState {
-            scenario_json: "{\"dt_secs\": 5}".into(),
+            scenario_json: "{\"version\": 1, \"dt_secs\": 5}".into(),
             ..saved
         };
         assert!(
