@@ -668,3 +668,48 @@ fn sliced_jobs_match_threaded_ones() {
     assert_eq!(threaded_report.steps_per_busy_sec(), None);
     assert_eq!(report.steps, 4 * 2000);
 }
+
+/// A user who picks the figure-eight is told before the run that it asks too much, fixes the
+/// speed with one click, and can switch to the tilt cascade, whose gains and tilt limit are
+/// edited like any other field.
+#[test]
+fn feasibility_and_the_tilt_cascade_work_from_the_panel() {
+    use sphere_lab::sim::control::ControllerKind;
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    h.get_by_label("Reference").click();
+    h.run_steps(2);
+    // (The path combo shares its label with the XY plot's legend.)
+    h.state_mut().try_edit("reference.shape", |d| {
+        d.reference.shape = sphere_lab::sim::reference::PathShape::FigureEight;
+    });
+    h.run_steps(2);
+    assert!(
+        h.query_by_label_contains("not feasible at this speed")
+            .is_some(),
+        "said before the run"
+    );
+    h.get_by_label_contains("use ω = ").click();
+    h.run_steps(2);
+    let f = *h.state().simulation().feasibility();
+    assert!(f.feasible(), "{}", f.summary());
+    assert!(h.state().draft().reference.angular_rate_radps < 1.0);
+    h.get_by_label("control law").click();
+    h.run_steps(2);
+    h.get_by_label("tilt cascade (SMC, tilt-limited)").click();
+    h.run_steps(2);
+    assert_eq!(
+        h.state().draft().controller.kind,
+        ControllerKind::TiltCascade
+    );
+    assert!(h.query_by_label_contains("no field").is_none());
+    h.get_by_label("λ_δ").scroll_to_me();
+    h.run_steps(20);
+    type_into(&mut h, "λ_δ", "20");
+    assert_eq!(h.state().draft().controller.cascade.tilt_lambda, 20.0);
+    h.get_by_label("tilt limit δ_max").scroll_to_me();
+    h.run_steps(20);
+    type_into(&mut h, "tilt limit δ_max", "2");
+    let (field, _) = h.state().field_error().cloned().expect("rejected");
+    assert_eq!(field, "max_tilt_rad");
+}

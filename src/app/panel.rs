@@ -85,6 +85,68 @@ impl SphereLabApp {
         self.error_below(ui, path);
     }
 
+    /// A number named by its path in the core's field table ([`Scenario::field_mut`]): the
+    /// value, range and validation come from there, so the path is written once.
+    fn num_at(&mut self, ui: &mut egui::Ui, label: &str, unit: &str, tip: &str, path: &str) {
+        let Some(mut v) = self.draft.field_mut(path).map(|v| *v) else {
+            ui.colored_label(ui.visuals().error_fg_color, format!("no field {path}"));
+            return;
+        };
+        let speed = drag_speed(v);
+        let changed = ui
+            .horizontal(|ui| {
+                let name = ui.label(label);
+                let mut value = egui::DragValue::new(&mut v).speed(speed).max_decimals(6);
+                if !unit.is_empty() {
+                    value = value.suffix(format!(" {unit}"));
+                }
+                let draft = &self.draft;
+                ui.add(value)
+                    .labelled_by(name.id)
+                    .on_hover_ui(|ui| {
+                        ui.label(tip);
+                        ui.weak(format!("{path} — {}", allowed(path, draft)));
+                    })
+                    .changed()
+            })
+            .inner;
+        if changed {
+            self.try_edit(path, |s| {
+                if let Some(field) = s.field_mut(path) {
+                    *field = v;
+                }
+            });
+        }
+        self.error_below(ui, path);
+    }
+
+    /// The sliding-surface gains λ, γ, k of eqs. 46–50 per axis, under `prefix`
+    /// (`controller.smc` or `controller.cascade`); `paper` adds the printed values to the tips.
+    fn surface_gains_ui(&mut self, ui: &mut egui::Ui, prefix: &str, paper: bool) {
+        let gains = [
+            (
+                "λ",
+                "1/s",
+                "Sliding surface S = ė + λe (eq. 46)",
+                "lambda",
+                "50",
+            ),
+            ("γ", "1/s", "Reaching gain (eq. 48)", "gamma", "40, 4"),
+            ("k", "m/s²", "Switching gain (eq. 50)", "k", "0.1"),
+        ];
+        for (symbol, unit, tip, name, printed) in gains {
+            let tip = if paper {
+                format!("{tip}; paper: {printed}")
+            } else {
+                tip.to_string()
+            };
+            for (axis, i) in [("x", 0), ("y", 1)] {
+                let path = format!("{prefix}.{name}[{i}]");
+                self.num_at(ui, &format!("{symbol} {axis}"), unit, &tip, &path);
+            }
+        }
+    }
+
     /// The same number for the X and Y axes.
     fn pair(
         &mut self,
@@ -297,13 +359,12 @@ impl SphereLabApp {
     /// What the path demands against what the robot holds at the tilt limit, with the fixes.
     fn feasibility_ui(&mut self, ui: &mut egui::Ui) {
         ui.label(RichText::new("feasibility").strong());
-        self.num(
+        self.num_at(
             ui,
             "tilt limit δ_max",
             "rad",
             "Largest pendulum tilt the robot may use: the feasibility check, the speed governor and the tilt cascade keep within it",
             "max_tilt_rad",
-            |s| &mut s.max_tilt_rad,
         );
         let f = *self.sim.feasibility();
         let color = if f.feasible() {
@@ -354,30 +415,29 @@ impl SphereLabApp {
         if !self.draft.reference.governor.enabled {
             return;
         }
-        self.num(
-            ui,
-            "acceleration share",
-            "",
-            "Share of the capacity at the tilt limit the path may ask for; the rest is left to the feedback",
-            "reference.governor.accel_share",
-            |s| &mut s.reference.governor.accel_share,
-        );
-        self.num(
-            ui,
-            "lag for half speed",
-            "m",
-            "Distance between robot and desired point at which the governor halves the speed",
-            "reference.governor.lag_m",
-            |s| &mut s.reference.governor.lag_m,
-        );
-        self.num(
-            ui,
-            "rate filter",
-            "rad/s",
-            "Bandwidth of the third-order filter that smooths the speed",
-            "reference.governor.bandwidth_radps",
-            |s| &mut s.reference.governor.bandwidth_radps,
-        );
+        let fields = [
+            (
+                "acceleration share",
+                "",
+                "Share of the capacity at the tilt limit the path may ask for; the rest is left to the feedback",
+                "accel_share",
+            ),
+            (
+                "lag for half speed",
+                "m",
+                "Distance between robot and desired point at which the governor halves the speed",
+                "lag_m",
+            ),
+            (
+                "rate filter",
+                "rad/s",
+                "Bandwidth of the third-order filter that smooths the speed",
+                "bandwidth_radps",
+            ),
+        ];
+        for (label, unit, tip, name) in fields {
+            self.num_at(ui, label, unit, tip, &format!("reference.governor.{name}"));
+        }
     }
 
     fn initial_ui(&mut self, ui: &mut egui::Ui) {
@@ -647,83 +707,27 @@ impl SphereLabApp {
     fn cascade_ui(&mut self, ui: &mut egui::Ui) {
         ui.label(RichText::new(WHY_CASCADE).small());
         ui.label(RichText::new("outer loop: eq. 52's demand, ζ = I").strong());
-        self.pair(
-            ui,
-            "λ",
-            "1/s",
-            "Sliding surface S = ė + λe (eq. 46)",
-            [
-                "controller.cascade.lambda[0]",
-                "controller.cascade.lambda[1]",
-            ],
-            [
-                |s| &mut s.controller.cascade.lambda[0],
-                |s| &mut s.controller.cascade.lambda[1],
-            ],
-        );
-        self.pair(
-            ui,
-            "γ",
-            "1/s",
-            "Reaching gain (eq. 48)",
-            ["controller.cascade.gamma[0]", "controller.cascade.gamma[1]"],
-            [
-                |s| &mut s.controller.cascade.gamma[0],
-                |s| &mut s.controller.cascade.gamma[1],
-            ],
-        );
-        self.pair(
-            ui,
-            "k",
-            "m/s²",
-            "Switching gain (eq. 50)",
-            ["controller.cascade.k[0]", "controller.cascade.k[1]"],
-            [
-                |s| &mut s.controller.cascade.k[0],
-                |s| &mut s.controller.cascade.k[1],
-            ],
-        );
-        self.num(
-            ui,
-            "ε",
-            "m/s",
-            "Boundary layer of tanh(S/ε)",
-            "controller.cascade.boundary_layer",
-            |s| &mut s.controller.cascade.boundary_layer,
-        );
-        ui.label(RichText::new("inner loop: the tilt, σ = δ̇ − δ̇_d + λ_δ(δ − δ_d)").strong());
-        self.num(
-            ui,
-            "λ_δ",
-            "1/s",
-            "Tilt sliding surface slope",
-            "controller.cascade.tilt_lambda",
-            |s| &mut s.controller.cascade.tilt_lambda,
-        );
-        self.num(
-            ui,
-            "γ_δ",
-            "1/s",
-            "Tilt reaching gain",
-            "controller.cascade.tilt_gamma",
-            |s| &mut s.controller.cascade.tilt_gamma,
-        );
-        self.num(
-            ui,
-            "k_δ",
-            "rad/s²",
-            "Tilt switching gain",
-            "controller.cascade.tilt_k",
-            |s| &mut s.controller.cascade.tilt_k,
-        );
-        self.num(
-            ui,
-            "ε_δ",
-            "rad/s",
-            "Boundary layer of the tilt switching term",
-            "controller.cascade.tilt_boundary_layer",
-            |s| &mut s.controller.cascade.tilt_boundary_layer,
-        );
+        self.surface_gains_ui(ui, "controller.cascade", false);
+        let fields = [
+            ("ε", "m/s", "Boundary layer of tanh(S/ε)", "boundary_layer"),
+            ("λ_δ", "1/s", "Tilt sliding surface slope", "tilt_lambda"),
+            ("γ_δ", "1/s", "Tilt reaching gain", "tilt_gamma"),
+            ("k_δ", "rad/s²", "Tilt switching gain", "tilt_k"),
+            (
+                "ε_δ",
+                "rad/s",
+                "Boundary layer of the tilt switching term",
+                "tilt_boundary_layer",
+            ),
+        ];
+        for (i, (label, unit, tip, name)) in fields.into_iter().enumerate() {
+            if i == 1 {
+                ui.label(
+                    RichText::new("inner loop: the tilt, σ = δ̇ − δ̇_d + λ_δ(δ − δ_d)").strong(),
+                );
+            }
+            self.num_at(ui, label, unit, tip, &format!("controller.cascade.{name}"));
+        }
         ui.weak(format!(
             "tilt limit δ_max = {:.2} rad (Reference section); no J is inverted, so the J guard and the acceleration clip do not apply",
             self.draft.max_tilt_rad
@@ -731,39 +735,7 @@ impl SphereLabApp {
     }
 
     fn smc_ui(&mut self, ui: &mut egui::Ui) {
-        self.pair(
-            ui,
-            "λ",
-            "1/s",
-            "Sliding surface S = ė + λe (eq. 46); paper: 50",
-            ["controller.smc.lambda[0]", "controller.smc.lambda[1]"],
-            [
-                |s| &mut s.controller.smc.lambda[0],
-                |s| &mut s.controller.smc.lambda[1],
-            ],
-        );
-        self.pair(
-            ui,
-            "γ",
-            "1/s",
-            "Reaching gain (eq. 48); paper: 40, 4",
-            ["controller.smc.gamma[0]", "controller.smc.gamma[1]"],
-            [
-                |s| &mut s.controller.smc.gamma[0],
-                |s| &mut s.controller.smc.gamma[1],
-            ],
-        );
-        self.pair(
-            ui,
-            "k",
-            "m/s²",
-            "Switching gain (eq. 50); paper: 0.1",
-            ["controller.smc.k[0]", "controller.smc.k[1]"],
-            [
-                |s| &mut s.controller.smc.k[0],
-                |s| &mut s.controller.smc.k[1],
-            ],
-        );
+        self.surface_gains_ui(ui, "controller.smc", true);
         let zeta = self.draft.controller.smc.zeta.choice;
         egui::ComboBox::from_label("ζ")
             .selected_text(zeta.label())

@@ -530,6 +530,14 @@ impl Scenario {
         out
     }
 
+    /// The numeric field at `path` (e.g. `controller.cascade.lambda[0]`), from the same table.
+    pub fn field_mut(&mut self, path: &str) -> Option<&mut f64> {
+        self.numeric_fields_mut()
+            .into_iter()
+            .find(|(f, _)| f.path == path)
+            .map(|(_, v)| v)
+    }
+
     /// The numeric fields with their current values.
     pub fn numeric_fields(&self) -> Vec<(Field, f64)> {
         let mut copy = self.clone();
