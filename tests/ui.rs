@@ -713,3 +713,25 @@ fn feasibility_and_the_tilt_cascade_work_from_the_panel() {
     let (field, _) = h.state().field_error().cloned().expect("rejected");
     assert_eq!(field, "max_tilt_rad");
 }
+
+/// Every number the panel shows is named by a path of the core's field table: with every
+/// section open, for each control law and observer, no field is missing.
+#[test]
+fn every_panel_field_is_in_the_cores_table() {
+    use sphere_lab::sim::control::ControllerKind;
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    for section in ["Reference", "Initial conditions", "Robot", "Observer", "Noise"] {
+        h.get_by_label(section).click();
+        h.run_steps(2);
+    }
+    for kind in ControllerKind::ALL {
+        h.state_mut().try_edit("controller.kind", |d| {
+            d.controller.kind = kind;
+            d.reference.governor.enabled = true;
+            d.noise.enabled = true;
+        });
+        h.run_steps(3);
+        assert!(h.query_by_label_contains("no field").is_none(), "{kind:?}");
+    }
+}

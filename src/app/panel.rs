@@ -17,8 +17,6 @@ use crate::sim::record::EventKind;
 use crate::sim::reference::PathShape;
 use crate::sim::simulation::observer_gains;
 
-type Get = fn(&mut Scenario) -> &mut f64;
-
 const WHY_PRINTED_FAILS: &str = "Why the printed design fails: the robot starts 0.5–2 m from the \
     reference, so eq. 52 asks for far more than 10 N·m and both torques saturate. The pendulum is \
     light (0.015 kg·m² about the shell centre), so 10 N·m throws it over the top within 0.1 s. With \
@@ -53,40 +51,9 @@ fn allowed(path: &str, draft: &Scenario) -> String {
 }
 
 impl SphereLabApp {
-    /// A number with its unit; a rejected value shows the core's message below it.
-    fn num(&mut self, ui: &mut egui::Ui, label: &str, unit: &str, tip: &str, path: &str, get: Get) {
-        let mut v = *get(&mut self.draft);
-        let speed = drag_speed(v);
-        let changed = ui
-            .horizontal(|ui| {
-                let name = ui.label(label);
-                let r = ui.add(
-                    egui::DragValue::new(&mut v)
-                        .speed(speed)
-                        .max_decimals(6)
-                        .suffix(if unit.is_empty() {
-                            String::new()
-                        } else {
-                            format!(" {unit}")
-                        }),
-                );
-                let draft = &self.draft;
-                r.labelled_by(name.id)
-                    .on_hover_ui(|ui| {
-                        ui.label(tip);
-                        ui.weak(format!("{path} — {}", allowed(path, draft)));
-                    })
-                    .changed()
-            })
-            .inner;
-        if changed {
-            self.try_edit(path, |s| *get(s) = v);
-        }
-        self.error_below(ui, path);
-    }
-
-    /// A number named by its path in the core's field table ([`Scenario::field_mut`]): the
-    /// value, range and validation come from there, so the path is written once.
+    /// A number with its unit, named by its path in the core's field table
+    /// ([`Scenario::field_mut`]): value, range and validation come from there, so the path is
+    /// written once. A rejected value shows the core's message below it.
     fn num_at(&mut self, ui: &mut egui::Ui, label: &str, unit: &str, tip: &str, path: &str) {
         let Some(mut v) = self.draft.field_mut(path).map(|v| *v) else {
             ui.colored_label(ui.visuals().error_fg_color, format!("no field {path}"));
@@ -148,17 +115,9 @@ impl SphereLabApp {
     }
 
     /// The same number for the X and Y axes.
-    fn pair(
-        &mut self,
-        ui: &mut egui::Ui,
-        label: &str,
-        unit: &str,
-        tip: &str,
-        paths: [&str; 2],
-        get: [Get; 2],
-    ) {
-        self.num(ui, &format!("{label} x"), unit, tip, paths[0], get[0]);
-        self.num(ui, &format!("{label} y"), unit, tip, paths[1], get[1]);
+    fn pair_at(&mut self, ui: &mut egui::Ui, label: &str, unit: &str, tip: &str, paths: [&str; 2]) {
+        self.num_at(ui, &format!("{label} x"), unit, tip, paths[0]);
+        self.num_at(ui, &format!("{label} y"), unit, tip, paths[1]);
     }
 
     fn error_below(&self, ui: &mut egui::Ui, path: &str) {
@@ -276,21 +235,19 @@ impl SphereLabApp {
             "t = {t:.3} s of {:.1} s",
             self.sim.scenario().duration_secs
         ));
-        self.num(
+        self.num_at(
             ui,
             "duration",
             "s",
             "Simulated time (restarts the run)",
             "duration_secs",
-            |s| &mut s.duration_secs,
         );
-        self.num(
+        self.num_at(
             ui,
             "step dt",
             "s",
             "Integration and sampling step; the paper samples at 1 ms (restarts)",
             "dt_secs",
-            |s| &mut s.dt_secs,
         );
         ui.weak("Controller and metrics changes apply live; everything else restarts the run.");
     }
@@ -307,49 +264,44 @@ impl SphereLabApp {
                 }
             });
         if shape == PathShape::Line {
-            self.num(
+            self.num_at(
                 ui,
                 "line speed",
                 "m/s",
                 "Speed along the line",
                 "reference.line_speed_mps",
-                |s| &mut s.reference.line_speed_mps,
             );
-            self.num(
+            self.num_at(
                 ui,
                 "heading",
                 "rad",
                 "Direction of the line from +X towards +Y",
                 "reference.line_heading_rad",
-                |s| &mut s.reference.line_heading_rad,
             );
         } else {
-            self.num(
+            self.num_at(
                 ui,
                 "size A",
                 "m",
                 "Radius / half-width (eq. 61: A = 1)",
                 "reference.size_m",
-                |s| &mut s.reference.size_m,
             );
-            self.num(
+            self.num_at(
                 ui,
                 "rate ω",
                 "rad/s",
                 "Angular rate (eq. 61: ω = 1)",
                 "reference.angular_rate_radps",
-                |s| &mut s.reference.angular_rate_radps,
             );
         }
         self.flag(ui, "soft start", "Begin at the robot's position and velocity and blend into the path (degree-7, continuous up to jerk)", "reference.soft_start", |s| &mut s.reference.soft_start);
         if self.draft.reference.soft_start {
-            self.num(
+            self.num_at(
                 ui,
                 "blend time",
                 "s",
                 "Duration of the soft start",
                 "reference.soft_start_secs",
-                |s| &mut s.reference.soft_start_secs,
             );
         }
         self.feasibility_ui(ui);
@@ -441,51 +393,35 @@ impl SphereLabApp {
     }
 
     fn initial_ui(&mut self, ui: &mut egui::Ui) {
-        self.pair(
+        self.pair_at(
             ui,
             "position G(0)",
             "m",
             "Initial shell centre (eq. 61: G(0) = (0.5, 0))",
             ["initial.position_m[0]", "initial.position_m[1]"],
-            [
-                |s| &mut s.initial.position_m[0],
-                |s| &mut s.initial.position_m[1],
-            ],
         );
-        self.pair(
+        self.pair_at(
             ui,
             "velocity Ġ(0)",
             "m/s",
             "Initial velocity",
             ["initial.velocity_mps[0]", "initial.velocity_mps[1]"],
-            [
-                |s| &mut s.initial.velocity_mps[0],
-                |s| &mut s.initial.velocity_mps[1],
-            ],
         );
-        self.pair(
+        self.pair_at(
             ui,
             "pendulum tilt δ(0)",
             "rad",
             "δx = α − θ, δy = β − φ; 0 hangs down",
             ["initial.tilt_rad[0]", "initial.tilt_rad[1]"],
-            [
-                |s| &mut s.initial.tilt_rad[0],
-                |s| &mut s.initial.tilt_rad[1],
-            ],
         );
-        self.pair(
+        self.pair_at(
             ui,
             "tilt rate dδ/dt(0)",
             "rad/s",
             "Initial tilt rates",
             ["initial.tilt_rate_radps[0]", "initial.tilt_rate_radps[1]"],
-            [
-                |s| &mut s.initial.tilt_rate_radps[0],
-                |s| &mut s.initial.tilt_rate_radps[1],
-            ],
         );
-        self.pair(
+        self.pair_at(
             ui,
             "estimate error in δ",
             "rad",
@@ -494,12 +430,8 @@ impl SphereLabApp {
                 "initial.estimate_tilt_error_rad[0]",
                 "initial.estimate_tilt_error_rad[1]",
             ],
-            [
-                |s| &mut s.initial.estimate_tilt_error_rad[0],
-                |s| &mut s.initial.estimate_tilt_error_rad[1],
-            ],
         );
-        self.pair(
+        self.pair_at(
             ui,
             "estimate error Ĝ − G",
             "m",
@@ -508,40 +440,22 @@ impl SphereLabApp {
                 "initial.estimate_position_error_m[0]",
                 "initial.estimate_position_error_m[1]",
             ],
-            [
-                |s| &mut s.initial.estimate_position_error_m[0],
-                |s| &mut s.initial.estimate_position_error_m[1],
-            ],
         );
     }
 
     fn robot_ui(&mut self, ui: &mut egui::Ui) {
         ui.label(RichText::new("plant (section 6)").strong());
-        self.num(ui, "Ms", "kg", "Shell mass", "plant.shell_mass_kg", |s| {
-            &mut s.plant.shell_mass_kg
-        });
-        self.num(
-            ui,
-            "Mp",
-            "kg",
-            "Pendulum mass",
-            "plant.pendulum_mass_kg",
-            |s| &mut s.plant.pendulum_mass_kg,
-        );
-        self.num(ui, "ρ", "m", "Shell radius", "plant.shell_radius_m", |s| {
-            &mut s.plant.shell_radius_m
-        });
-        self.num(
+        self.num_at(ui, "Ms", "kg", "Shell mass", "plant.shell_mass_kg");
+        self.num_at(ui, "Mp", "kg", "Pendulum mass", "plant.pendulum_mass_kg");
+        self.num_at(ui, "ρ", "m", "Shell radius", "plant.shell_radius_m");
+        self.num_at(
             ui,
             "h",
             "m",
             "Pendulum length (the l of section 6)",
             "plant.pendulum_length_m",
-            |s| &mut s.plant.pendulum_length_m,
         );
-        self.num(ui, "g", "m/s²", "Gravity", "plant.gravity_mps2", |s| {
-            &mut s.plant.gravity_mps2
-        });
+        self.num_at(ui, "g", "m/s²", "Gravity", "plant.gravity_mps2");
         let p = self.draft.plant;
         ui.weak(format!(
             "Is = ⅔ Ms ρ² = {:.5} kg·m², Ip = Mp h²/12 + Mp (h/2)² = {:.5} kg·m² (eq. 12)",
@@ -549,37 +463,33 @@ impl SphereLabApp {
             p.pendulum_inertia()
         ));
         ui.label(RichText::new("nominal model (observer and controller)").strong());
-        self.num(
+        self.num_at(
             ui,
             "Ms mismatch",
             "%",
             "Nominal shell mass relative to the plant",
             "nominal_mismatch.shell_mass_pct",
-            |s| &mut s.nominal_mismatch.shell_mass_pct,
         );
-        self.num(
+        self.num_at(
             ui,
             "Mp mismatch",
             "%",
             "Nominal pendulum mass relative to the plant",
             "nominal_mismatch.pendulum_mass_pct",
-            |s| &mut s.nominal_mismatch.pendulum_mass_pct,
         );
-        self.num(
+        self.num_at(
             ui,
             "ρ mismatch",
             "%",
             "Nominal radius relative to the plant",
             "nominal_mismatch.shell_radius_pct",
-            |s| &mut s.nominal_mismatch.shell_radius_pct,
         );
-        self.num(
+        self.num_at(
             ui,
             "h mismatch",
             "%",
             "Nominal pendulum length relative to the plant",
             "nominal_mismatch.pendulum_length_pct",
-            |s| &mut s.nominal_mismatch.pendulum_length_pct,
         );
         let map = self.draft.input_map;
         egui::ComboBox::from_label("input map")
@@ -628,48 +538,38 @@ impl SphereLabApp {
             ControllerKind::Smc => self.smc_ui(ui),
             ControllerKind::TiltCascade => {
                 self.cascade_ui(ui);
-                self.num(
+                self.num_at(
                     ui,
                     "torque limit",
                     "N·m",
                     "Saturation of each torque (section 6: 10 N·m)",
                     "controller.torque_limit_nm",
-                    |s| &mut s.controller.torque_limit_nm,
                 );
                 return;
             }
             ControllerKind::FeedbackLinearization => {
-                self.pair(
+                self.pair_at(
                     ui,
                     "K_p",
                     "1/s²",
                     "Position gain (the paper gives none)",
                     ["controller.fl.kp[0]", "controller.fl.kp[1]"],
-                    [
-                        |s| &mut s.controller.fl.kp[0],
-                        |s| &mut s.controller.fl.kp[1],
-                    ],
                 );
-                self.pair(
+                self.pair_at(
                     ui,
                     "K_d",
                     "1/s",
                     "Velocity gain (the paper gives none)",
                     ["controller.fl.kd[0]", "controller.fl.kd[1]"],
-                    [
-                        |s| &mut s.controller.fl.kd[0],
-                        |s| &mut s.controller.fl.kd[1],
-                    ],
                 );
             }
         }
-        self.num(
+        self.num_at(
             ui,
             "torque limit",
             "N·m",
             "Saturation of each torque (section 6: 10 N·m)",
             "controller.torque_limit_nm",
-            |s| &mut s.controller.torque_limit_nm,
         );
         ui.label(RichText::new("safety").strong());
         self.flag(
@@ -679,13 +579,12 @@ impl SphereLabApp {
             "controller.safety.j_guard",
             |s| &mut s.controller.safety.j_guard,
         );
-        self.num(
+        self.num_at(
             ui,
             "j_min",
             "m/s²/N·m",
             "J guard threshold (also the 'J near zero' event)",
             "controller.safety.j_min",
-            |s| &mut s.controller.safety.j_min,
         );
         self.flag(
             ui,
@@ -694,13 +593,12 @@ impl SphereLabApp {
             "controller.safety.accel_clip",
             |s| &mut s.controller.safety.accel_clip,
         );
-        self.num(
+        self.num_at(
             ui,
             "max accel.",
             "m/s²",
             "Largest demanded acceleration per axis",
             "controller.safety.accel_max_mps2",
-            |s| &mut s.controller.safety.accel_max_mps2,
         );
     }
 
@@ -755,29 +653,26 @@ impl SphereLabApp {
             );
         }
         if zeta == ZetaChoice::Custom {
-            self.num(
+            self.num_at(
                 ui,
                 "a",
                 "",
                 "ζ = [[a, b], [b, c]], positive definite",
                 "controller.smc.zeta.custom[0]",
-                |s| &mut s.controller.smc.zeta.custom[0],
             );
-            self.num(
+            self.num_at(
                 ui,
                 "b",
                 "",
                 "ζ = [[a, b], [b, c]], positive definite",
                 "controller.smc.zeta.custom[1]",
-                |s| &mut s.controller.smc.zeta.custom[1],
             );
-            self.num(
+            self.num_at(
                 ui,
                 "c",
                 "",
                 "ζ = [[a, b], [b, c]], positive definite",
                 "controller.smc.zeta.custom[2]",
-                |s| &mut s.controller.smc.zeta.custom[2],
             );
             self.error_below(ui, "controller.smc.zeta.custom");
         }
@@ -793,13 +688,12 @@ impl SphereLabApp {
             }
         });
         if switching == Switching::Tanh {
-            self.num(
+            self.num_at(
                 ui,
                 "ε",
                 "m/s",
                 "Boundary layer of tanh(S/ε); the paper gives none (1 = plain tanh)",
                 "controller.smc.boundary_layer",
-                |s| &mut s.controller.smc.boundary_layer,
             );
         }
     }
@@ -848,68 +742,24 @@ impl SphereLabApp {
             );
             let tip =
                 "Observer pole of the shell-angle correction (real; slow filters position noise)";
-            let theta: [Get; 2] = [
-                |s| &mut s.observer.poles[0].theta,
-                |s| &mut s.observer.poles[1].theta,
-            ];
             let name = ["x", "y"][axis];
             let path = format!("observer.poles[{axis}].theta");
-            self.num(
-                ui,
-                &format!("θ pole {name}"),
-                "1/s",
-                tip,
-                &path,
-                theta[axis],
-            );
-            type Re = [[Get; 2]; 3];
-            let re: [Re; 2] = [
-                [
-                    [
-                        |s| &mut s.observer.poles[0].rate[0][0],
-                        |s| &mut s.observer.poles[0].rate[0][1],
-                    ],
-                    [
-                        |s| &mut s.observer.poles[0].rate[1][0],
-                        |s| &mut s.observer.poles[0].rate[1][1],
-                    ],
-                    [
-                        |s| &mut s.observer.poles[0].rate[2][0],
-                        |s| &mut s.observer.poles[0].rate[2][1],
-                    ],
-                ],
-                [
-                    [
-                        |s| &mut s.observer.poles[1].rate[0][0],
-                        |s| &mut s.observer.poles[1].rate[0][1],
-                    ],
-                    [
-                        |s| &mut s.observer.poles[1].rate[1][0],
-                        |s| &mut s.observer.poles[1].rate[1][1],
-                    ],
-                    [
-                        |s| &mut s.observer.poles[1].rate[2][0],
-                        |s| &mut s.observer.poles[1].rate[2][1],
-                    ],
-                ],
-            ];
-            for (j, [get_re, get_im]) in re[axis].into_iter().enumerate() {
+            self.num_at(ui, &format!("θ pole {name}"), "1/s", tip, &path);
+            for j in 0..3 {
                 ui.horizontal(|ui| {
-                    self.num(
+                    self.num_at(
                         ui,
                         &format!("rate pole {} {name}", j + 1),
                         "",
                         "Poles of the observer on the shell rate for (shell rate, δ, dδ/dt)",
                         &format!("observer.poles[{axis}].rate[{j}][0]"),
-                        get_re,
                     );
-                    self.num(
+                    self.num_at(
                         ui,
                         &format!("im {} {name}", j + 1),
                         "",
                         "Imaginary part; complex poles come as a conjugate pair",
                         &format!("observer.poles[{axis}].rate[{j}][1]"),
-                        get_im,
                     );
                 });
             }
@@ -984,29 +834,26 @@ impl SphereLabApp {
             }
         });
         self.error_below(ui, "observer.rbf.nodes");
-        self.num(
+        self.num_at(
             ui,
             "width η",
             "",
             "Gaussian width in normalized inputs",
             "observer.rbf.width",
-            |s| &mut s.observer.rbf.width,
         );
-        self.num(
+        self.num_at(
             ui,
             "learning rate γ",
             "",
             "Adaptation gain of eq. 33",
             "observer.rbf.learning_rate",
-            |s| &mut s.observer.rbf.learning_rate,
         );
-        self.num(
+        self.num_at(
             ui,
             "σ-modification",
             "",
             "Leakage that keeps the weights bounded (0 = as printed)",
             "observer.rbf.sigma",
-            |s| &mut s.observer.rbf.sigma,
         );
         self.flag(
             ui,
@@ -1015,13 +862,12 @@ impl SphereLabApp {
             "observer.rbf.filter",
             |s| &mut s.observer.rbf.filter,
         );
-        self.num(
+        self.num_at(
             ui,
             "filter pole p",
             "rad/s",
             "eq. 64: 2",
             "observer.rbf.filter_pole_radps",
-            |s| &mut s.observer.rbf.filter_pole_radps,
         );
     }
 
@@ -1033,29 +879,26 @@ impl SphereLabApp {
             "noise.enabled",
             |s| &mut s.noise.enabled,
         );
-        self.num(
+        self.num_at(
             ui,
             "power",
             "rad²·s",
             "Noise power; paper: 0.01",
             "noise.power",
-            |s| &mut s.noise.power,
         );
-        self.num(
+        self.num_at(
             ui,
             "sample time",
             "s",
             "Hold time of each sample; paper: 0.1",
             "noise.sample_time_secs",
-            |s| &mut s.noise.sample_time_secs,
         );
-        self.num(
+        self.num_at(
             ui,
             "filter τ",
             "s",
             "Filter 1/(τs + 1); paper: 2",
             "noise.filter_time_constant_secs",
-            |s| &mut s.noise.filter_time_constant_secs,
         );
         let mut seed = self.draft.noise.seed;
         ui.horizontal(|ui| {
@@ -1140,29 +983,26 @@ impl SphereLabApp {
             }
         });
         ui.label(RichText::new("metrics").strong());
-        self.num(
+        self.num_at(
             ui,
             "window from",
             "s",
             "Start of the RMS / max window",
             "metrics.window_start_secs",
-            |s| &mut s.metrics.window_start_secs,
         );
-        self.num(
+        self.num_at(
             ui,
             "window to",
             "s",
             "End of the window",
             "metrics.window_end_secs",
-            |s| &mut s.metrics.window_end_secs,
         );
-        self.num(
+        self.num_at(
             ui,
             "settled below",
             "m",
             "Settling threshold on the path error",
             "metrics.settle_threshold_m",
-            |s| &mut s.metrics.settle_threshold_m,
         );
     }
 

@@ -290,11 +290,7 @@ impl Model {
     /// `s̈ = (b1 Z2 − b2 Z1) / (b2 m1 − b1 m2)` with `m = M [1, 1]ᵀ`. At `δ = π/2` its size is
     /// the most the robot can accelerate without the pendulum passing the horizontal.
     pub fn held_accel(&self, axis: Axis, delta: f64) -> f64 {
-        let m = self.axis_mass_matrix(delta);
-        let (m1, m2) = (m[0][0] + m[0][1], m[1][0] + m[1][1]);
-        let sin = delta.sin();
-        let z1 = -self.mp_h * self.params.gravity_mps2 * sin;
-        let z2 = self.mgh * sin;
+        let (m1, m2, z1, z2) = self.held_terms(delta);
         let [b1, b2] = self.input;
         axis.position_sign() * self.radius() * (b1 * z2 - b2 * z1) / (b2 * m1 - b1 * m2)
     }
@@ -303,13 +299,21 @@ impl Model {
     /// [`Self::held_accel`], N·m: `τ = (m1 Z2 − m2 Z1) / (b2 m1 − b1 m2)` from the same two
     /// rows.
     pub fn holding_torque(&self, delta: f64) -> f64 {
-        let m = self.axis_mass_matrix(delta);
-        let (m1, m2) = (m[0][0] + m[0][1], m[1][0] + m[1][1]);
-        let sin = delta.sin();
-        let z1 = -self.mp_h * self.params.gravity_mps2 * sin;
-        let z2 = self.mgh * sin;
+        let (m1, m2, z1, z2) = self.held_terms(delta);
         let [b1, b2] = self.input;
         (m1 * z2 - m2 * z1) / (b2 * m1 - b1 * m2)
+    }
+
+    /// `m = M [1, 1]ᵀ` and `Z` at tilt `delta` with `δ̇ = 0`.
+    fn held_terms(&self, delta: f64) -> (f64, f64, f64, f64) {
+        let m = self.axis_mass_matrix(delta);
+        let sin = delta.sin();
+        (
+            m[0][0] + m[0][1],
+            m[1][0] + m[1][1],
+            -self.mp_h * self.params.gravity_mps2 * sin,
+            self.mgh * sin,
+        )
     }
 
     /// Linearization about the hanging rest state, from the model itself: exact in the torque
