@@ -721,7 +721,13 @@ fn every_panel_field_is_in_the_cores_table() {
     use sphere_lab::sim::control::ControllerKind;
     let mut h = harness(AppOptions::default());
     h.run_steps(2);
-    for section in ["Reference", "Initial conditions", "Robot", "Observer", "Noise"] {
+    for section in [
+        "Reference",
+        "Initial conditions",
+        "Robot",
+        "Observer",
+        "Noise",
+    ] {
         h.get_by_label(section).click();
         h.run_steps(2);
     }
