@@ -19,6 +19,7 @@ use sphere_lab::sim::batch::{
     threads_for_memory,
 };
 use sphere_lab::sim::export::write_csv;
+use sphere_lab::sim::feasibility::Feasibility;
 use sphere_lab::sim::presets::{PRESETS, preset};
 use sphere_lab::sim::record::Event;
 use sphere_lab::sim::scenario::MAX_SCENARIO_BYTES;
@@ -237,6 +238,8 @@ struct RunArgs {
 struct RunReport<'a> {
     scenario: &'a str,
     metrics: Metrics,
+    /// The robot's capacity at the tilt limit against the reference's demand.
+    feasibility: &'a Feasibility,
     /// The divergence that stopped the run, if any.
     error: Option<String>,
     events: Vec<EventReport<'a>>,
@@ -386,6 +389,7 @@ fn run_scenario(args: RunArgs, out: &mut impl Write) -> Result<Outcome> {
     let report = RunReport {
         scenario: &sim.scenario().name,
         metrics,
+        feasibility: sim.feasibility(),
         error: outcome.as_ref().err().map(ToString::to_string),
         events: sim
             .monitor()
@@ -478,9 +482,7 @@ fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()>
     )?;
     writeln!(out, "max |tilt|          {:.4} rad", m.max_tilt_rad)?;
     writeln!(out, "over the top        {}", m.over_top_count)?;
-    if let Some(f) = &m.feasibility {
-        writeln!(out, "feasibility         {}", f.summary())?;
-    }
+    writeln!(out, "feasibility         {}", report.feasibility.summary())?;
     writeln!(
         out,
         "events              {}",

@@ -2,7 +2,6 @@
 
 use serde::Serialize;
 
-use super::feasibility::Feasibility;
 use super::record::StepRecord;
 use super::simulation::Simulation;
 
@@ -52,8 +51,6 @@ pub struct Metrics {
     pub past_horizontal_count: u32,
     /// Whether the run reached its duration without diverging.
     pub completed: bool,
-    /// The robot's capacity at the tilt limit against the reference's demand.
-    pub feasibility: Option<Feasibility>,
 }
 
 impl Metrics {
@@ -79,7 +76,6 @@ impl Metrics {
             over_top_count: 0,
             past_horizontal_count: 0,
             completed: false,
-            feasibility: None,
         }
     }
 
@@ -144,7 +140,6 @@ impl Metrics {
             over_top_count: monitor.over_top_count.iter().sum(),
             past_horizontal_count: monitor.past_horizontal_count.iter().sum(),
             completed: sim.failure().is_none() && sim.is_done(),
-            feasibility: Some(*sim.feasibility()),
         }
     }
 }

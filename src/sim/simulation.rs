@@ -1,6 +1,8 @@
 //! The closed loop: plant, measurement, observer, controller, saturation, sampled once per
 //! step with the control held over it (as the paper samples at 1 ms), integrated with RK4.
 
+use std::sync::OnceLock;
+
 use nalgebra::Vector2;
 
 use super::control::{self, ControlInput, Controller, ControllerConfig};
@@ -36,7 +38,8 @@ pub struct Simulation {
     j_at_rest: Vector2<f64>,
     /// The speed governor, when the reference has one.
     governor: Option<Governor>,
-    feasibility: Feasibility,
+    /// Computed on first use: batch runs never need it.
+    feasibility: OnceLock<Feasibility>,
     x: State,
     /// The measurement at the current instant (noise included).
     y: super::observer::Output,
@@ -134,7 +137,7 @@ impl Simulation {
             observer,
             j_at_rest,
             governor,
-            feasibility: Feasibility::of(&scenario),
+            feasibility: OnceLock::new(),
             plant,
             nominal,
             x: x0,
@@ -183,9 +186,11 @@ impl Simulation {
         self.failure.is_some() || self.step >= self.total_steps
     }
 
-    /// The robot's capacity at the tilt limit against the reference's demand.
+    /// The robot's capacity at the tilt limit against the reference's demand (computed on the
+    /// first call, about a millisecond).
     pub fn feasibility(&self) -> &Feasibility {
-        &self.feasibility
+        self.feasibility
+            .get_or_init(|| Feasibility::of(&self.scenario))
     }
 
     /// The speed governor, when the reference has one.
