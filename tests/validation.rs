@@ -6,6 +6,8 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns
 
 use proptest::prelude::*;
+use sphere_lab::sim::feasibility::check_tilt_limit;
+use sphere_lab::sim::model::Model;
 use sphere_lab::sim::presets::{PRESETS, preset};
 use sphere_lab::sim::scenario::{MAX_SCENARIO_BYTES, Range};
 use sphere_lab::sim::{Scenario, SimError, Simulation};
@@ -191,6 +193,12 @@ fn random_scenario(preset_index: usize, unit: &[f64]) -> Scenario {
     s.duration_secs = 2.0;
     s.dt_secs = s.dt_secs.max(1e-4);
     s.metrics.window_start_secs = 0.0;
+    // The tilt limit must stay below the tilt where the nominal robot's held acceleration stops
+    // growing (odd robots reach it before the horizontal).
+    let nominal = Model::new(s.nominal_params(), s.input_map);
+    while check_tilt_limit(&nominal, s.max_tilt_rad, "nominal").is_err() {
+        s.max_tilt_rad *= 0.8;
+    }
     s
 }
 
