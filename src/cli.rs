@@ -338,7 +338,7 @@ fn open_window(args: WindowArgs) -> Result<()> {
         "Sphere Lab",
         native,
         Box::new(move |cc| {
-            let mut app = SphereLabApp::new(cc, Box::new(Desktop), options);
+            let mut app = SphereLabApp::new(cc, Box::new(Desktop::default()), options);
             if let Some(speed) = speed {
                 app.set_speed(speed);
             }

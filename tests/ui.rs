@@ -20,7 +20,7 @@ fn app(options: AppOptions, size: [f32; 2], wgpu: bool) -> Harness<'static, Sphe
     };
     let builder = Harness::builder().with_size(size);
     let builder = if wgpu { builder.wgpu() } else { builder };
-    builder.build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop), options))
+    builder.build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop::default()), options))
 }
 
 /// The app at 1280 × 800 without a render state.
@@ -631,11 +631,16 @@ fn monte_carlo_runs_from_its_tab() {
 /// the threaded one's, and it reports its throughput while simulating.
 #[test]
 fn sliced_jobs_match_threaded_ones() {
-    use sphere_lab::app::platform::Platform;
+    use sphere_lab::app::platform::{OpenedFile, Platform};
     struct NoThreads;
     impl Platform for NoThreads {
-        fn save_file(&self, _: &str, _: &str, _: &[u8]) -> Result<String, String> {
+        fn save_file(&self, _: &str, _: &str, _: &[u8]) -> Result<Option<String>, String> {
             Err("not here".into())
+        }
+        fn open_file(&self, _: &egui::Context) {}
+        fn open_dropped(&self, _: &egui::DroppedFileHandle, _: &egui::Context) {}
+        fn take_opened(&self) -> Option<Result<OpenedFile, String>> {
+            None
         }
         fn link_base(&self) -> String {
             String::new()
@@ -662,7 +667,7 @@ fn sliced_jobs_match_threaded_ones() {
         (h.state().tools().sweep_result.clone().unwrap(), report)
     };
     let (sliced, report) = run(Box::new(NoThreads));
-    let (threaded, threaded_report) = run(Box::new(Desktop));
+    let (threaded, threaded_report) = run(Box::<Desktop>::default());
     assert_eq!(sliced.values, threaded.values);
     assert!(report.steps_per_busy_sec().is_some_and(|r| r > 0.0));
     assert_eq!(threaded_report.steps_per_busy_sec(), None);
@@ -739,5 +744,155 @@ fn every_panel_field_is_in_the_cores_table() {
         });
         h.run_steps(3);
         assert!(h.query_by_label_contains("no field").is_none(), "{kind:?}");
+    }
+}
+
+/// A platform whose open dialog always answers with `answer`.
+struct Picks {
+    answer: Result<sphere_lab::app::platform::OpenedFile, String>,
+    opened: std::cell::RefCell<Option<Result<sphere_lab::app::platform::OpenedFile, String>>>,
+}
+
+impl sphere_lab::app::platform::Platform for Picks {
+    fn save_file(&self, _: &str, _: &str, _: &[u8]) -> Result<Option<String>, String> {
+        Ok(None)
+    }
+    fn open_file(&self, _: &egui::Context) {
+        *self.opened.borrow_mut() = Some(self.answer.clone());
+    }
+    fn open_dropped(&self, _: &egui::DroppedFileHandle, _: &egui::Context) {}
+    fn take_opened(&self) -> Option<Result<sphere_lab::app::platform::OpenedFile, String>> {
+        self.opened.borrow_mut().take()
+    }
+    fn link_base(&self) -> String {
+        String::new()
+    }
+}
+
+fn notice_texts(h: &Harness<'_, SphereLabApp>) -> Vec<String> {
+    h.state().notices().iter().map(|n| n.text.clone()).collect()
+}
+
+/// "Open…" and the O key load the file the dialog answers with; a bad file is named in the
+/// notice and changes nothing.
+#[test]
+fn a_scenario_file_opens_from_the_dialog() {
+    use sphere_lab::app::platform::OpenedFile;
+    use sphere_lab::sim::presets::preset;
+    let mut wanted = preset("fig10-11-smc-corrected").unwrap();
+    wanted.name = "from a file".into();
+    let file = OpenedFile {
+        name: "mine.json".into(),
+        text: wanted.to_json(),
+    };
+    let options = || AppOptions {
+        fresh: true,
+        ..AppOptions::default()
+    };
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .build_eframe(move |cc| {
+            let platform = Picks {
+                answer: Ok(file),
+                opened: Default::default(),
+            };
+            SphereLabApp::new(cc, Box::new(platform), options())
+        });
+    h.run_steps(2);
+    h.get_by_label("Export and share").scroll_to_me();
+    h.run_steps(20);
+    h.get_by_label("Export and share").click();
+    h.run_steps(2);
+    h.get_by_label("Open…").scroll_to_me();
+    h.run_steps(20);
+    h.get_by_label("Open…").click();
+    h.run_steps(2);
+    assert_eq!(h.state().draft(), &wanted);
+    assert_eq!(h.state().preset_name(), None);
+    assert!(notice_texts(&h).iter().any(|t| t == "Loaded mine.json."));
+
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .build_eframe(move |cc| {
+            let platform = Picks {
+                answer: Ok(OpenedFile {
+                    name: "broken.json".into(),
+                    text: "{\"version\": 1, \"dt_secs\": -1}".into(),
+                }),
+                opened: Default::default(),
+            };
+            SphereLabApp::new(cc, Box::new(platform), options())
+        });
+    h.run_steps(2);
+    let before = h.state().draft().clone();
+    h.key_press(egui::Key::O);
+    h.run_steps(2);
+    assert_eq!(h.state().draft(), &before);
+    let texts = notice_texts(&h);
+    assert!(
+        texts
+            .iter()
+            .any(|t| t.starts_with("broken.json not loaded:") && t.contains("dt_secs")),
+        "{texts:?}"
+    );
+}
+
+/// A file dropped on the window, as the desktop integration hands it over.
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+/// A scenario JSON dropped on the window loads; one too large, not UTF-8, not a scenario or
+/// not a plain file is refused with a message naming it.
+#[test]
+fn a_dropped_scenario_file_loads() {
+    use sphere_lab::sim::presets::preset;
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    let mut drop = |name: &str, bytes: Option<Vec<u8>>| {
+        let path = dir.path().join(name);
+        match bytes {
+            Some(bytes) => std::fs::write(&path, bytes).unwrap(),
+            None => std::fs::create_dir(&path).unwrap(),
+        }
+        h.input_mut()
+            .dropped_files
+            .push(std::sync::Arc::new(Dropped(path)));
+        h.run_steps(2);
+        (h.state().draft().clone(), notice_texts(&h))
+    };
+    let mut wanted = preset("robust-circle").unwrap();
+    wanted.name = "dropped".into();
+    let (loaded, _) = drop("drop.json", Some(wanted.to_json().into_bytes()));
+    assert_eq!(loaded, wanted);
+    for (name, bytes, says) in [
+        (
+            "huge.json",
+            Some(vec![b' '; 300 * 1024]),
+            "is more than the 262144 bytes",
+        ),
+        (
+            "latin1.json",
+            Some(vec![b'{', 0xe9, b'}']),
+            "is not UTF-8 text",
+        ),
+        ("list.json", Some(b"[]".to_vec()), "expected a JSON object"),
+        ("folder.json", None, "it is a directory"),
+    ] {
+        let (draft, texts) = drop(name, bytes);
+        assert_eq!(draft, wanted, "{name} changed the scenario");
+        assert!(
+            texts.iter().any(|t| t.contains(name) && t.contains(says)),
+            "{name}: {texts:?}"
+        );
     }
 }

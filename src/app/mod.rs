@@ -303,6 +303,37 @@ impl SphereLabApp {
         }
     }
 
+    /// Loads a scenario from `text` (a file called `name`, or pasted) and restarts; says
+    /// whether it loaded, and why not when it did not.
+    fn load_scenario_text(&mut self, name: &str, text: &str) -> bool {
+        match Scenario::from_json(text) {
+            Ok(scenario) => {
+                self.preset = None;
+                self.restart_with(scenario);
+                self.notify(Level::Info, format!("Loaded {name}."));
+                true
+            }
+            Err(e) => {
+                self.notify(Level::Error, format!("{name} not loaded: {e}"));
+                false
+            }
+        }
+    }
+
+    /// Loads a scenario file chosen in the open dialog or dropped on the window, once read.
+    fn poll_opened(&mut self, ctx: &egui::Context) {
+        if let Some(file) = ctx.input(|i| i.raw.dropped_files.first().cloned()) {
+            self.platform.open_dropped(&file, ctx);
+        }
+        match self.platform.take_opened() {
+            Some(Ok(file)) => {
+                self.load_scenario_text(&file.name, &file.text);
+            }
+            Some(Err(e)) => self.notify(Level::Error, format!("Not loaded: {e}")),
+            None => {}
+        }
+    }
+
     /// Replaces the scenario and restarts at t = 0 (keeping play/pause).
     fn restart_with(&mut self, scenario: Scenario) {
         match Simulation::new(scenario) {
@@ -441,6 +472,9 @@ impl SphereLabApp {
         if pressed(Key::Minus) {
             self.clock.speed = (self.clock.speed / 2.0).max(*clock::SPEED_RANGE.start());
         }
+        if pressed(Key::O) {
+            self.platform.open_file(ctx);
+        }
         if pressed(Key::H) || pressed(Key::Questionmark) || pressed(Key::F1) {
             self.show_help = !self.show_help;
         }
@@ -452,6 +486,7 @@ impl SphereLabApp {
         p.set_marker("frames", &self.frames.to_string());
         p.set_marker("simTime", &format!("{:.3}", self.sim.time()));
         p.set_marker("preset", self.preset.as_deref().unwrap_or(""));
+        p.set_marker("scenario", &self.sim.scenario().name);
         p.set_marker("playing", if self.clock.playing { "1" } else { "0" });
         let error = self.sim.failure().map(ToString::to_string).or_else(|| {
             self.notices
@@ -642,6 +677,7 @@ impl eframe::App for SphereLabApp {
         self.save_screenshot();
         self.poll_job(ctx, interval);
         self.keyboard(ctx);
+        self.poll_opened(ctx);
         let frame_secs = f64::from(ctx.input(|i| i.unstable_dt));
         let steps = self
             .clock

@@ -978,7 +978,18 @@ impl SphereLabApp {
                 );
                 self.report(result);
             }
-            if ui.button("Load JSON…").clicked() {
+            if ui
+                .button("Open…")
+                .on_hover_text("Load a scenario JSON file (or drop one on the window) · O")
+                .clicked()
+            {
+                self.platform.open_file(ui.ctx());
+            }
+            if ui
+                .button("Paste JSON…")
+                .on_hover_text("Load a scenario pasted as text")
+                .clicked()
+            {
                 self.json_text = Some(String::new());
             }
         });
@@ -1006,9 +1017,10 @@ impl SphereLabApp {
         );
     }
 
-    pub(super) fn report(&mut self, result: Result<String, String>) {
+    pub(super) fn report(&mut self, result: Result<Option<String>, String>) {
         match result {
-            Ok(where_) => self.notify(Level::Info, where_),
+            Ok(Some(where_)) => self.notify(Level::Info, where_),
+            Ok(None) => {}
             Err(e) => self.notify(Level::Error, e),
         }
     }
@@ -1204,6 +1216,7 @@ impl SphereLabApp {
                         ("R", "reset to t = 0"),
                         ("L", "loop on / off"),
                         ("+ / −", "speed × 2 / ÷ 2"),
+                        ("O", "open a scenario file (or drop one on the window)"),
                         ("H, ?, F1", "this help"),
                     ] {
                         ui.label(RichText::new(key).monospace());
@@ -1237,16 +1250,8 @@ impl SphereLabApp {
                     });
                 load = ui.button("Load").clicked();
             });
-        if load {
-            match Scenario::from_json(&text) {
-                Ok(scenario) => {
-                    self.preset = None;
-                    self.restart_with(scenario);
-                    self.notify(Level::Info, "Scenario loaded.");
-                    return;
-                }
-                Err(e) => self.notify(Level::Error, format!("Not loaded: {e}")),
-            }
+        if load && self.load_scenario_text("the pasted scenario", &text) {
+            return;
         }
         if open {
             self.json_text = Some(text);

@@ -1,9 +1,24 @@
 //! What differs between the browser and the desktop, behind one small trait.
 
+/// A scenario file the user chose to open: its name and text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OpenedFile {
+    pub name: String,
+    pub text: String,
+}
+
 /// Services the app needs from where it runs.
 pub trait Platform {
-    /// Offers `bytes` to the user as a file called `name`; says where it went.
-    fn save_file(&self, name: &str, mime: &str, bytes: &[u8]) -> Result<String, String>;
+    /// Offers `bytes` to the user as a file called `name` (a save dialog, or a download);
+    /// says where it went, or `None` when the user cancelled.
+    fn save_file(&self, name: &str, mime: &str, bytes: &[u8]) -> Result<Option<String>, String>;
+    /// Asks the user for a scenario JSON to open (an open dialog, or the browser's file
+    /// picker). The choice arrives through [`Platform::take_opened`], with a repaint of `ctx`.
+    fn open_file(&self, ctx: &egui::Context);
+    /// Reads a file dropped on the window as a scenario; it arrives like an opened one.
+    fn open_dropped(&self, file: &egui::DroppedFileHandle, ctx: &egui::Context);
+    /// The file chosen or dropped since the last call, or why it could not be read.
+    fn take_opened(&self) -> Option<Result<OpenedFile, String>>;
     /// The address a share link's fragment is appended to.
     fn link_base(&self) -> String;
     /// Publishes a value for automated tests (the web page's `document.body.dataset`).
@@ -14,22 +29,62 @@ pub trait Platform {
     }
 }
 
-/// The desktop: files go to the working directory, written like the command line's outputs
-/// ([`crate::files::write_atomically`]: never over something that is not a plain file, never
-/// half a file).
 #[cfg(not(target_arch = "wasm32"))]
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Desktop;
+fn read_scenario(path: &std::path::Path) -> Result<OpenedFile, String> {
+    use crate::sim::scenario::MAX_SCENARIO_BYTES;
+    let text = crate::files::read_bounded(path, MAX_SCENARIO_BYTES, "scenario")
+        .map_err(|e| format!("{e:#}"))?;
+    let name = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    Ok(OpenedFile { name, text })
+}
+
+/// The desktop: native save and open dialogs; files are written like the command line's
+/// outputs ([`crate::files::write_atomically`]: never over something that is not a plain
+/// file, never half a file) and read like its inputs ([`crate::files::read_bounded`]).
+#[cfg(not(target_arch = "wasm32"))]
+#[derive(Debug, Default)]
+pub struct Desktop {
+    opened: std::cell::RefCell<Option<Result<OpenedFile, String>>>,
+}
 
 #[cfg(not(target_arch = "wasm32"))]
 impl Platform for Desktop {
-    fn save_file(&self, name: &str, _mime: &str, bytes: &[u8]) -> Result<String, String> {
-        let path = std::env::current_dir()
-            .map_err(|e| format!("no working directory: {e}"))?
-            .join(name);
+    fn save_file(&self, name: &str, _mime: &str, bytes: &[u8]) -> Result<Option<String>, String> {
+        let mut dialog = rfd::FileDialog::new().set_file_name(name);
+        if let Some(ext) = std::path::Path::new(name)
+            .extension()
+            .and_then(|e| e.to_str())
+        {
+            dialog = dialog.add_filter(ext.to_uppercase(), &[ext]);
+        }
+        let Some(path) = dialog.save_file() else {
+            return Ok(None);
+        };
         crate::files::write_atomically(&path, |w| Ok(w.write_all(bytes)?))
             .map_err(|e| format!("{e:#}"))?;
-        Ok(format!("saved {}", path.display()))
+        Ok(Some(format!("saved {}", path.display())))
+    }
+
+    fn open_file(&self, ctx: &egui::Context) {
+        let picked = rfd::FileDialog::new()
+            .add_filter("Scenario JSON", &["json"])
+            .pick_file();
+        if let Some(path) = picked {
+            *self.opened.borrow_mut() = Some(read_scenario(&path));
+            ctx.request_repaint();
+        }
+    }
+
+    fn open_dropped(&self, file: &egui::DroppedFileHandle, ctx: &egui::Context) {
+        *self.opened.borrow_mut() = Some(read_scenario(file.path()));
+        ctx.request_repaint();
+    }
+
+    fn take_opened(&self) -> Option<Result<OpenedFile, String>> {
+        self.opened.borrow_mut().take()
     }
 
     fn link_base(&self) -> String {

@@ -3,18 +3,26 @@
 use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 
-use super::platform::Platform;
-use super::{AppOptions, SphereLabApp};
+use std::cell::RefCell;
+use std::rc::Rc;
 
-/// The page: `document.body.dataset` markers and downloads.
-pub struct Browser;
+use super::platform::{OpenedFile, Platform};
+use super::{AppOptions, SphereLabApp};
+use crate::sim::scenario::MAX_SCENARIO_BYTES;
+
+/// The page: `document.body.dataset` markers, downloads and the file picker.
+#[derive(Default)]
+pub struct Browser {
+    /// Filled when the file picker's choice has been read.
+    opened: Rc<RefCell<Option<Result<OpenedFile, String>>>>,
+}
 
 fn document() -> Option<web_sys::Document> {
     web_sys::window()?.document()
 }
 
 impl Platform for Browser {
-    fn save_file(&self, name: &str, mime: &str, bytes: &[u8]) -> Result<String, String> {
+    fn save_file(&self, name: &str, mime: &str, bytes: &[u8]) -> Result<Option<String>, String> {
         let fail = |e: JsValue| format!("download failed: {e:?}");
         let doc = document().ok_or("no document")?;
         let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes));
@@ -32,7 +40,24 @@ impl Platform for Browser {
         anchor.set_download(name);
         anchor.click();
         let _ = web_sys::Url::revoke_object_url(&url);
-        Ok(format!("downloaded {name}"))
+        Ok(Some(format!("downloaded {name}")))
+    }
+
+    fn open_file(&self, ctx: &egui::Context) {
+        if let Err(e) = pick_file(Rc::clone(&self.opened), ctx.clone()) {
+            *self.opened.borrow_mut() = Some(Err(format!("no file picker: {e:?}")));
+        }
+    }
+
+    fn open_dropped(&self, file: &egui::DroppedFileHandle, ctx: &egui::Context) {
+        match file.web_file() {
+            Some(file) => read_scenario(file.clone(), Rc::clone(&self.opened), ctx.clone()),
+            None => *self.opened.borrow_mut() = Some(Err("the dropped file cannot be read".into())),
+        }
+    }
+
+    fn take_opened(&self) -> Option<Result<OpenedFile, String>> {
+        self.opened.borrow_mut().take()
     }
 
     fn link_base(&self) -> String {
@@ -51,6 +76,60 @@ impl Platform for Browser {
     }
 }
 
+type Slot = Rc<RefCell<Option<Result<OpenedFile, String>>>>;
+
+/// Opens the browser's file picker (an `<input type="file">`, clicked within the user's
+/// gesture); the chosen file is read into `slot`.
+fn pick_file(slot: Slot, ctx: egui::Context) -> Result<(), JsValue> {
+    let doc = document().ok_or("no document")?;
+    let input: web_sys::HtmlInputElement = doc.create_element("input")?.dyn_into()?;
+    input.set_type("file");
+    input.set_accept(".json,application/json");
+    let chosen = input.clone();
+    let on_change = Closure::once_into_js(move || {
+        if let Some(file) = chosen.files().and_then(|files| files.get(0)) {
+            read_scenario(file, slot, ctx);
+        }
+    });
+    input.set_onchange(Some(on_change.unchecked_ref()));
+    input.click();
+    Ok(())
+}
+
+/// Reads `file` as a scenario's text into `slot` and repaints: at most
+/// [`MAX_SCENARIO_BYTES`] (looked at before reading, so a huge file is never loaded), UTF-8.
+fn read_scenario(file: web_sys::File, slot: Slot, ctx: egui::Context) {
+    let name = file.name();
+    let finish = move |result| {
+        *slot.borrow_mut() = Some(result);
+        ctx.request_repaint();
+    };
+    if file.size() > MAX_SCENARIO_BYTES as f64 {
+        finish(Err(format!(
+            "{name} is more than the {MAX_SCENARIO_BYTES} bytes a scenario may be"
+        )));
+        return;
+    }
+    wasm_bindgen_futures::spawn_local(async move {
+        let read = wasm_bindgen_futures::JsFuture::from(file.array_buffer()).await;
+        let result = match read {
+            Ok(buffer) => String::from_utf8(js_sys::Uint8Array::new(&buffer).to_vec())
+                .map(|text| OpenedFile {
+                    name: name.clone(),
+                    text,
+                })
+                .map_err(|e| {
+                    format!(
+                        "{name} is not UTF-8 text (invalid byte at offset {})",
+                        e.utf8_error().valid_up_to()
+                    )
+                }),
+            Err(e) => Err(format!("cannot read {name}: {e:?}")),
+        };
+        finish(result);
+    });
+}
+
 fn show_page_error(message: &str) {
     let Some(doc) = document() else { return };
     if let Some(el) = doc.get_element_by_id("loading") {
@@ -60,7 +139,7 @@ fn show_page_error(message: &str) {
         el.set_text_content(Some(message));
         let _ = el.set_attribute("style", "display: block");
     }
-    Browser.set_marker("error", message);
+    Browser::default().set_marker("error", message);
 }
 
 /// Starts the app on the canvas `#sphere_lab_canvas`, with the URL fragment as its link.
@@ -86,7 +165,13 @@ pub fn start() {
             .start(
                 canvas,
                 eframe::WebOptions::default(),
-                Box::new(move |cc| Ok(Box::new(SphereLabApp::new(cc, Box::new(Browser), options)))),
+                Box::new(move |cc| {
+                    Ok(Box::new(SphereLabApp::new(
+                        cc,
+                        Box::new(Browser::default()),
+                        options,
+                    )))
+                }),
             )
             .await;
         match result {

@@ -2,13 +2,15 @@
 // autoplay in the URL fragment, waits until it is ready, checks that frames and simulated
 // time advance, that no page error occurred, and takes screenshots for the pixel checks
 // done by run.sh, of the whole page and of the 3D view (whose place the app publishes in
-// `data-view3d` as "x,y,width,height" in CSS pixels). Usage: node browser.mjs URL OUT_DIR
+// `data-view3d` as "x,y,width,height" in CSS pixels). A scenario file (SCENARIO, named
+// "robust circle") loads through the file picker (the O key) and by dropping it on the canvas;
+// one too large is refused with a message. Usage: node browser.mjs URL OUT_DIR SCENARIO
 import { chromium } from "playwright-core";
-import { mkdtempSync } from "node:fs";
+import { mkdtempSync, readFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 
-const [url, outDir] = process.argv.slice(2);
+const [url, outDir, scenarioPath] = process.argv.slice(2);
 const fail = (msg) => { console.error(`browser test FAILED: ${msg}`); process.exit(1); };
 
 const userDataDir = mkdtempSync(join(tmpdir(), "sphere-lab-chromium-"));
@@ -46,6 +48,28 @@ try {
   if (!(frames[1] > frames[0])) fail(`frames do not advance: ${frames}`);
   if (!(simTime[1] > simTime[0])) fail(`simulated time does not advance: ${simTime}`);
   if (b.playing !== "1") fail("not playing although the link asked for autoplay");
+  if (errors.length) fail(errors.join("\n"));
+  // Open a scenario file with the picker, then drop one on the canvas.
+  const scenario = JSON.parse(readFileSync(scenarioPath, "utf8"));
+  const pick = async (name, text) => {
+    const chooser = page.waitForEvent("filechooser", { timeout: 10_000 });
+    await page.mouse.move(900, 500);
+    await page.keyboard.press("o");
+    await (await chooser).setFiles({ name, mimeType: "application/json", buffer: Buffer.from(text) });
+  };
+  await pick("picked.json", JSON.stringify({ ...scenario, name: "picked in the browser" }));
+  await page.waitForFunction(() => document.body.dataset.scenario === "picked in the browser", null, { timeout: 10_000 })
+    .catch(() => fail("the scenario chosen in the file picker did not load"));
+  await pick("huge.json", " ".repeat(300 * 1024));
+  await page.waitForFunction(() => (document.body.dataset.error ?? "").includes("huge.json is more than"), null, { timeout: 10_000 })
+    .catch(async () => fail(`a huge file was not refused: ${(await read()).error}`));
+  await page.evaluate((text) => {
+    const data = new DataTransfer();
+    data.items.add(new File([text], "dropped.json", { type: "application/json" }));
+    document.getElementById("sphere_lab_canvas").dispatchEvent(new DragEvent("drop", { dataTransfer: data, bubbles: true, cancelable: true }));
+  }, JSON.stringify({ ...scenario, name: "dropped in the browser" }));
+  await page.waitForFunction(() => document.body.dataset.scenario === "dropped in the browser", null, { timeout: 10_000 })
+    .catch(() => fail("the scenario dropped on the canvas did not load"));
   if (errors.length) fail(errors.join("\n"));
   // The benchmark sweeps (20 × 20 runs of 20 s, RBF off and on), sliced across frames: each
   // must finish with the page drawing meanwhile; time and frame rate are reported, not asserted.

@@ -23,7 +23,8 @@ port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0
 /usr/bin/python3 -m http.server "$port" --bind 127.0.0.1 --directory "$root/dist" > "$out/server.log" 2>&1 &
 server=$!
 for _ in $(seq 50); do curl -sf "http://127.0.0.1:$port/" > /dev/null && break; sleep 0.1; done
-node browser.mjs "http://127.0.0.1:$port/#preset=fig4-7-corrected&play=1" "$out"
+"$target_dir/debug/sphere-lab" preset robust-circle > "$out/scenario.json"
+node browser.mjs "http://127.0.0.1:$port/#preset=fig4-7-corrected&play=1" "$out" "$out/scenario.json"
 # The plot area (right half, below the status bar) must show something.
 not_blank "$out/web-2.png" 600x300+660+120
 cmp -s "$out/web-1.png" "$out/web-2.png" && { echo "the page did not change while playing"; exit 1; }
