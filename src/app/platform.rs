@@ -53,22 +53,33 @@ pub struct Desktop {
 #[cfg(not(target_arch = "wasm32"))]
 impl Platform for Desktop {
     fn save_file(&self, name: &str, _mime: &str, bytes: &[u8]) -> Result<Option<String>, String> {
-        let mut dialog = rfd::FileDialog::new().set_file_name(name);
-        if let Some(ext) = std::path::Path::new(name)
-            .extension()
-            .and_then(|e| e.to_str())
-        {
-            dialog = dialog.add_filter(ext.to_uppercase(), &[ext]);
-        }
-        let Some(path) = dialog.save_file() else {
-            return Ok(None);
+        let (path, said) = if dialogs_available() {
+            let mut dialog = rfd::FileDialog::new().set_file_name(name);
+            if let Some(ext) = std::path::Path::new(name)
+                .extension()
+                .and_then(|e| e.to_str())
+            {
+                dialog = dialog.add_filter(ext.to_uppercase(), &[ext]);
+            }
+            let Some(path) = dialog.save_file() else {
+                return Ok(None);
+            };
+            (path, "saved")
+        } else {
+            let dir = std::env::current_dir().map_err(|e| format!("no working directory: {e}"))?;
+            (dir.join(name), NO_DIALOG_SAVED)
         };
         crate::files::write_atomically(&path, |w| Ok(w.write_all(bytes)?))
             .map_err(|e| format!("{e:#}"))?;
-        Ok(Some(format!("saved {}", path.display())))
+        Ok(Some(format!("{said} {}", path.display())))
     }
 
     fn open_file(&self, ctx: &egui::Context) {
+        if !dialogs_available() {
+            *self.opened.borrow_mut() = Some(Err(NO_DIALOG_OPEN.into()));
+            ctx.request_repaint();
+            return;
+        }
         let picked = rfd::FileDialog::new()
             .add_filter("Scenario JSON", &["json"])
             .pick_file();
@@ -95,4 +106,31 @@ impl Platform for Desktop {
     fn worker_threads(&self) -> usize {
         std::thread::available_parallelism().map_or(1, usize::from)
     }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+const NO_DIALOG_SAVED: &str = "no file dialog on this desktop (it needs xdg-desktop-portal or \
+zenity): saved in the working directory as";
+#[cfg(not(target_arch = "wasm32"))]
+const NO_DIALOG_OPEN: &str = "no file dialog on this desktop (it needs xdg-desktop-portal or \
+zenity): drop the file on the window, or use Paste JSON…";
+
+/// Whether a native file dialog can be shown. Elsewhere than on Linux and the BSDs the system
+/// has one; there, rfd talks to xdg-desktop-portal over the session bus or runs zenity.
+#[cfg(not(target_arch = "wasm32"))]
+fn dialogs_available() -> bool {
+    if !cfg!(any(
+        target_os = "linux",
+        target_os = "freebsd",
+        target_os = "netbsd",
+        target_os = "openbsd"
+    )) {
+        return true;
+    }
+    let on_path = |program: &str| {
+        std::env::var_os("PATH").is_some_and(|paths| {
+            std::env::split_paths(&paths).any(|dir| dir.join(program).is_file())
+        })
+    };
+    std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_some() || on_path("zenity")
 }
