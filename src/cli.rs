@@ -294,13 +294,18 @@ fn run(cli: Cli) -> Result<Outcome> {
         Command::Preset { name } => writeln!(out, "{}", preset(&name)?.to_json())?,
         Command::Run(args) => return run_scenario(args, &mut out),
         Command::Params => {
-            for (path, range, targets) in param_paths() {
-                let both = if targets.len() > 1 {
-                    " (both axes)"
+            for (path, field, targets) in param_paths() {
+                let both = if targets.len() > 1 { ", both axes" } else { "" };
+                let unit = if field.unit.is_empty() {
+                    "–"
                 } else {
-                    ""
+                    field.unit
                 };
-                writeln!(out, "{path:<44} {range}{both}")?;
+                writeln!(
+                    out,
+                    "{path:<44} {unit:<9} {}{both}: {}",
+                    field.range, field.doc
+                )?;
             }
         }
         Command::Sweep(args) => sweep(args)?,
@@ -340,7 +345,7 @@ fn open_window(args: WindowArgs) -> Result<()> {
         Box::new(move |cc| {
             let mut app = SphereLabApp::new(cc, Box::new(Desktop::default()), options);
             if let Some(speed) = speed {
-                app.set_speed(speed);
+                app.session_mut().set_speed(speed);
             }
             Ok(Box::new(app))
         }),

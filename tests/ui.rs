@@ -42,7 +42,7 @@ fn linked(fragment: &str) -> Harness<'static, SphereLabApp> {
 }
 
 fn time(h: &Harness<'_, SphereLabApp>) -> f64 {
-    h.state().simulation().time()
+    h.state().session().simulation().time()
 }
 
 #[test]
@@ -57,8 +57,8 @@ fn every_preset_loads_from_the_panel() {
         h.run_steps(20);
         h.get_by_label(p.title).click();
         h.run_steps(2);
-        assert_eq!(h.state().preset_name(), Some(p.name));
-        assert_eq!(h.state().simulation().scenario().name, p.name);
+        assert_eq!(h.state().session().preset_name(), Some(p.name));
+        assert_eq!(h.state().session().simulation().scenario().name, p.name);
         assert_eq!(time(&h), 0.0);
     }
 }
@@ -69,7 +69,7 @@ fn play_step_and_reset() {
     h.run_steps(2);
     h.get_by_label("Play").click();
     h.run_steps(30);
-    assert!(h.state().is_playing());
+    assert!(h.state().session().is_playing());
     let t = time(&h);
     assert!(t > 0.2, "30 frames of 1/60 s advance about 0.5 s, got {t}");
     h.get_by_label("Pause").click();
@@ -106,12 +106,15 @@ fn a_gain_typed_in_the_panel_is_used_from_then_on() {
     type_into(&mut h, "λ x", "12");
     let app = h.state();
     assert_eq!(
-        app.draft().controller.smc.lambda[0],
+        app.session().draft().controller.smc.lambda[0],
         12.0,
         "{:?}",
-        app.field_error()
+        app.session().field_error()
     );
-    assert_eq!(app.simulation().scenario().controller.smc.lambda[0], 12.0);
+    assert_eq!(
+        app.session().simulation().scenario().controller.smc.lambda[0],
+        12.0
+    );
     assert!(
         (time(&h) - 0.1).abs() < 1e-9,
         "a gain change does not restart the run"
@@ -119,7 +122,7 @@ fn a_gain_typed_in_the_panel_is_used_from_then_on() {
     // The next steps use λ = 12: S_x = ė_x + 12 e_x.
     h.get_by_label("+10 ms").click();
     h.run_steps(1);
-    let r = *h.state().simulation().records().last().unwrap();
+    let r = *h.state().session().simulation().records().last().unwrap();
     let s_expected = r.error_rate.x + 12.0 * (r.position_hat.x - r.reference_pos.x);
     assert!((r.surface.x - s_expected).abs() < 1e-12);
 }
@@ -130,13 +133,13 @@ fn an_invalid_value_is_rejected_with_the_cores_message() {
     h.run_steps(2);
     h.get_by_label("Robot").click();
     h.run_steps(2);
-    let before = h.state().draft().clone();
+    let before = h.state().session().draft().clone();
     type_into(&mut h, "Ms", "-5");
     let app = h.state();
-    let (field, message) = app.field_error().cloned().expect("rejected");
+    let (field, message) = app.session().field_error().cloned().expect("rejected");
     assert_eq!(field, "plant.shell_mass_kg");
     assert!(message.contains("allowed"), "{message}");
-    assert_eq!(app.draft(), &before, "never applied");
+    assert_eq!(app.session().draft(), &before, "never applied");
     assert!(
         h.query_by_label_contains("rejected: plant.shell_mass_kg")
             .is_some(),
@@ -154,23 +157,23 @@ fn a_diverging_run_is_reported_and_the_app_stays_usable() {
     // 10 N·m spins the pendulum up until the run stops (about 2 s of simulated time).
     for _ in 0..400 {
         h.run_steps(10);
-        if h.state().simulation().failure().is_some() {
+        if h.state().session().simulation().failure().is_some() {
             break;
         }
         let _ = h.state_mut();
     }
     let app = h.state();
     assert!(
-        app.simulation().failure().is_some(),
+        app.session().simulation().failure().is_some(),
         "still running at {}",
         time(&h)
     );
-    assert!(!app.is_playing());
+    assert!(!app.session().is_playing());
     assert!(app.notices().iter().any(|n| n.text.contains("diverged")));
     h.get_by_label("Reset").click();
     h.run_steps(1);
     assert_eq!(time(&h), 0.0);
-    assert!(h.state().simulation().failure().is_none());
+    assert!(h.state().session().simulation().failure().is_none());
 }
 
 #[test]
@@ -183,7 +186,10 @@ fn bad_links_load_defaults_with_a_notice() {
             .iter()
             .any(|n| n.text.contains("Link not loaded"))
     );
-    assert_eq!(app.preset_name(), Some(sphere_lab::app::DEFAULT_PRESET));
+    assert_eq!(
+        app.session().preset_name(),
+        Some(sphere_lab::app::DEFAULT_PRESET)
+    );
 }
 
 #[test]
@@ -379,10 +385,16 @@ fn compare_mode_runs_variants_on_one_clock() {
     open_compare(&mut h);
     h.get_by_label("Figs. 10–11 corrected").click();
     h.run_steps(2);
-    assert_eq!(h.state().variants().len(), 3);
+    assert_eq!(h.state().session().variants().len(), 3);
     h.get_by_label("Play").click();
     h.run_steps(20);
-    let times: Vec<f64> = h.state().variants().iter().map(|v| v.1.time()).collect();
+    let times: Vec<f64> = h
+        .state()
+        .session()
+        .variants()
+        .iter()
+        .map(|v| v.1.time())
+        .collect();
     assert!(times[0] > 0.1, "{times:?}");
     assert!(
         times.iter().all(|t| (t - times[0]).abs() < 1e-9),
@@ -394,9 +406,12 @@ fn compare_mode_runs_variants_on_one_clock() {
     );
     h.get_by_label_contains("B: ").click();
     h.run_steps(2);
-    assert_eq!(h.state().preset_name(), Some("fig10-11-smc-corrected"));
     assert_eq!(
-        h.state().simulation().scenario().name,
+        h.state().session().preset_name(),
+        Some("fig10-11-smc-corrected")
+    );
+    assert_eq!(
+        h.state().session().simulation().scenario().name,
         "fig10-11-smc-corrected"
     );
 }
@@ -409,9 +424,9 @@ fn a_diverging_variant_stops_alone() {
     open_compare(&mut h);
     h.get_by_label("Figs. 10–11 printed").click();
     h.run_steps(2);
-    h.state_mut().advance(2000);
+    h.state_mut().session_mut().advance(2000);
     let app = h.state();
-    let variants = app.variants();
+    let variants = app.session().variants();
     assert!(
         variants[0].1.failure().is_some(),
         "the printed observer-based run diverges by 2 s"
@@ -475,7 +490,7 @@ fn sweep_runs_and_a_cell_loads_its_gains() {
         .expect("a sweep result");
     assert_eq!(result.values.len(), 6);
     // Cell (2, 1) against a run of its own.
-    let mut single = h.state().draft().clone();
+    let mut single = h.state().session().draft().clone();
     single.duration_secs = 2.0;
     set(&mut single, &result.spec.x.param, result.x_values[2]).unwrap();
     set(&mut single, &result.spec.y.param, result.y_values[1]).unwrap();
@@ -494,7 +509,7 @@ fn sweep_runs_and_a_cell_loads_its_gains() {
     h.run_steps(1);
     h.drop_at(cell);
     h.run_steps(2);
-    let gains = h.state().simulation().scenario().controller.smc;
+    let gains = h.state().session().simulation().scenario().controller.smc;
     assert_eq!(gains.lambda, [result.x_values[2]; 2]);
     assert_eq!(gains.gamma, [result.y_values[1]; 2]);
 }
@@ -583,7 +598,13 @@ fn auto_tune_lowers_the_cost_and_applies_the_best() {
     h.get_by_label("Apply best").click();
     h.run_steps(2);
     assert_eq!(
-        h.state().simulation().scenario().controller.smc.lambda,
+        h.state()
+            .session()
+            .simulation()
+            .scenario()
+            .controller
+            .smc
+            .lambda,
         [result.best_params[0]; 2]
     );
 }
@@ -618,8 +639,11 @@ fn monte_carlo_runs_from_its_tab() {
     h.drop_at(middle);
     h.run_steps(2);
     let expected = result.scenario_of_run(run).unwrap();
-    assert_eq!(h.state().simulation().scenario().plant, expected.plant);
-    assert_eq!(h.state().simulation().time(), 0.0);
+    assert_eq!(
+        h.state().session().simulation().scenario().plant,
+        expected.plant
+    );
+    assert_eq!(h.state().session().simulation().time(), 0.0);
     h.state_mut().tools_mut().montecarlo.runs = 0;
     h.run_steps(1);
     h.get_by_label("Run Monte Carlo").click();
@@ -634,12 +658,12 @@ fn sliced_jobs_match_threaded_ones() {
     use sphere_lab::app::platform::{OpenedFile, Platform};
     struct NoThreads;
     impl Platform for NoThreads {
-        fn save_file(&self, _: &str, _: &str, _: &[u8]) -> Result<Option<String>, String> {
-            Err("not here".into())
+        fn save_file(&self, _: &str, _: &str, _: &[u8]) -> anyhow::Result<Option<String>> {
+            anyhow::bail!("not here")
         }
         fn open_file(&self, _: &egui::Context) {}
         fn open_dropped(&self, _: &egui::DroppedFileHandle, _: &egui::Context) {}
-        fn take_opened(&self) -> Option<Result<OpenedFile, String>> {
+        fn take_opened(&self) -> Option<anyhow::Result<OpenedFile>> {
             None
         }
         fn link_base(&self) -> String {
@@ -685,9 +709,11 @@ fn feasibility_and_the_tilt_cascade_work_from_the_panel() {
     h.get_by_label("Reference").click();
     h.run_steps(2);
     // (The path combo shares its label with the XY plot's legend.)
-    h.state_mut().try_edit("reference.shape", |d| {
-        d.reference.shape = sphere_lab::sim::reference::PathShape::FigureEight;
-    });
+    h.state_mut()
+        .session_mut()
+        .try_edit("reference.shape", |d| {
+            d.reference.shape = sphere_lab::sim::reference::PathShape::FigureEight;
+        });
     h.run_steps(2);
     assert!(
         h.query_by_label_contains("not feasible at this speed")
@@ -696,26 +722,34 @@ fn feasibility_and_the_tilt_cascade_work_from_the_panel() {
     );
     h.get_by_label_contains("use ω = ").click();
     h.run_steps(2);
-    let f = *h.state().simulation().feasibility();
+    let f = *h.state().session().simulation().feasibility();
     assert!(f.feasible(), "{}", f.summary());
-    assert!(h.state().draft().reference.angular_rate_radps < 1.0);
+    assert!(h.state().session().draft().reference.angular_rate_radps < 1.0);
     h.get_by_label("control law").click();
     h.run_steps(2);
     h.get_by_label("tilt cascade (SMC, tilt-limited)").click();
     h.run_steps(2);
     assert_eq!(
-        h.state().draft().controller.kind,
+        h.state().session().draft().controller.kind,
         ControllerKind::TiltCascade
     );
     assert!(h.query_by_label_contains("no field").is_none());
     h.get_by_label("λ_δ").scroll_to_me();
     h.run_steps(20);
     type_into(&mut h, "λ_δ", "20");
-    assert_eq!(h.state().draft().controller.cascade.tilt_lambda, 20.0);
+    assert_eq!(
+        h.state().session().draft().controller.cascade.tilt_lambda,
+        20.0
+    );
     h.get_by_label("tilt limit δ_max").scroll_to_me();
     h.run_steps(20);
     type_into(&mut h, "tilt limit δ_max", "2");
-    let (field, _) = h.state().field_error().cloned().expect("rejected");
+    let (field, _) = h
+        .state()
+        .session()
+        .field_error()
+        .cloned()
+        .expect("rejected");
     assert_eq!(field, "max_tilt_rad");
 }
 
@@ -737,11 +771,13 @@ fn every_panel_field_is_in_the_cores_table() {
         h.run_steps(2);
     }
     for kind in ControllerKind::ALL {
-        h.state_mut().try_edit("controller.kind", |d| {
-            d.controller.kind = kind;
-            d.reference.governor.enabled = true;
-            d.noise.enabled = true;
-        });
+        h.state_mut()
+            .session_mut()
+            .try_edit("controller.kind", |d| {
+                d.controller.kind = kind;
+                d.reference.governor.enabled = true;
+                d.noise.enabled = true;
+            });
         h.run_steps(3);
         assert!(h.query_by_label_contains("no field").is_none(), "{kind:?}");
     }
@@ -754,15 +790,18 @@ struct Picks {
 }
 
 impl sphere_lab::app::platform::Platform for Picks {
-    fn save_file(&self, _: &str, _: &str, _: &[u8]) -> Result<Option<String>, String> {
+    fn save_file(&self, _: &str, _: &str, _: &[u8]) -> anyhow::Result<Option<String>> {
         Ok(None)
     }
     fn open_file(&self, _: &egui::Context) {
         *self.opened.borrow_mut() = Some(self.answer.clone());
     }
     fn open_dropped(&self, _: &egui::DroppedFileHandle, _: &egui::Context) {}
-    fn take_opened(&self) -> Option<Result<sphere_lab::app::platform::OpenedFile, String>> {
-        self.opened.borrow_mut().take()
+    fn take_opened(&self) -> Option<anyhow::Result<sphere_lab::app::platform::OpenedFile>> {
+        self.opened
+            .borrow_mut()
+            .take()
+            .map(|r| r.map_err(anyhow::Error::msg))
     }
     fn link_base(&self) -> String {
         String::new()
@@ -807,8 +846,8 @@ fn a_scenario_file_opens_from_the_dialog() {
     h.run_steps(20);
     h.get_by_label("Open…").click();
     h.run_steps(2);
-    assert_eq!(h.state().draft(), &wanted);
-    assert_eq!(h.state().preset_name(), None);
+    assert_eq!(h.state().session().draft(), &wanted);
+    assert_eq!(h.state().session().preset_name(), None);
     assert!(notice_texts(&h).iter().any(|t| t == "Loaded mine.json."));
 
     let mut h = Harness::builder()
@@ -824,10 +863,10 @@ fn a_scenario_file_opens_from_the_dialog() {
             SphereLabApp::new(cc, Box::new(platform), options())
         });
     h.run_steps(2);
-    let before = h.state().draft().clone();
+    let before = h.state().session().draft().clone();
     h.key_press(egui::Key::O);
     h.run_steps(2);
-    assert_eq!(h.state().draft(), &before);
+    assert_eq!(h.state().session().draft(), &before);
     let texts = notice_texts(&h);
     assert!(
         texts
@@ -868,7 +907,7 @@ fn a_dropped_scenario_file_loads() {
             .dropped_files
             .push(std::sync::Arc::new(Dropped(path)));
         h.run_steps(2);
-        (h.state().draft().clone(), notice_texts(&h))
+        (h.state().session().draft().clone(), notice_texts(&h))
     };
     let mut wanted = preset("robust-circle").unwrap();
     wanted.name = "dropped".into();

@@ -2,39 +2,41 @@
 
 use std::io::Write;
 
+use anyhow::{Context, anyhow};
+
 use crate::sim::export::write_csv;
 use crate::sim::record::StepRecord;
 
 /// PNG encoding of a screenshot.
-pub fn png(image: &egui::ColorImage) -> Result<Vec<u8>, String> {
+pub fn png(image: &egui::ColorImage) -> anyhow::Result<Vec<u8>> {
     let [w, h] = image.size;
     let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
     let buffer = image::RgbaImage::from_raw(w as u32, h as u32, rgba)
-        .ok_or_else(|| format!("screenshot of {w}×{h} pixels has the wrong size"))?;
+        .ok_or_else(|| anyhow!("screenshot of {w}×{h} pixels has the wrong size"))?;
     let mut bytes = Vec::new();
     buffer
         .write_to(
             &mut std::io::Cursor::new(&mut bytes),
             image::ImageFormat::Png,
         )
-        .map_err(|e| format!("PNG encoding failed: {e}"))?;
+        .context("PNG encoding failed")?;
     Ok(bytes)
 }
 
 /// Every run's history in one CSV, each row led by its variant's name.
-pub fn variants_csv(runs: &[(&str, &[StepRecord])]) -> Result<Vec<u8>, String> {
+pub fn variants_csv(runs: &[(&str, &[StepRecord])]) -> anyhow::Result<Vec<u8>> {
     let mut out = Vec::new();
     for (i, (name, records)) in runs.iter().enumerate() {
         let mut one = Vec::new();
-        write_csv(records, &mut one).map_err(|e| e.to_string())?;
+        write_csv(records, &mut one)?;
         let text = String::from_utf8_lossy(&one);
         for (line_no, line) in text.lines().enumerate() {
             if line_no == 0 {
                 if i == 0 {
-                    writeln!(out, "variant,{line}").map_err(|e| e.to_string())?;
+                    writeln!(out, "variant,{line}")?;
                 }
             } else {
-                writeln!(out, "{name},{line}").map_err(|e| e.to_string())?;
+                writeln!(out, "{name},{line}")?;
             }
         }
     }

@@ -14,6 +14,28 @@ use crate::sim::batch::sweep::{SweepResult, SweepSpec};
 use crate::sim::batch::tune::{TuneResult, TuneSpec, Tuner};
 use crate::sim::batch::{BatchSpec, JobRun, SlicedRunner, threads_for_memory};
 
+/// The tools that run jobs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tool {
+    /// A grid of runs over two parameters.
+    Sweep,
+    /// Nelder–Mead on a weighted cost.
+    Tune,
+    /// Runs of randomly perturbed plants.
+    MonteCarlo,
+}
+
+impl Tool {
+    /// Its name in messages and test markers.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Sweep => "sweep",
+            Self::Tune => "auto-tune",
+            Self::MonteCarlo => "Monte Carlo",
+        }
+    }
+}
+
 /// What a finished job gives.
 #[derive(Clone, Debug)]
 pub enum Finished {
@@ -31,11 +53,12 @@ pub enum JobSpec {
 }
 
 impl JobSpec {
-    pub fn kind(&self) -> &'static str {
+    /// The tool it belongs to.
+    pub fn tool(&self) -> Tool {
         match self {
-            Self::Sweep(_) => "sweep",
-            Self::Tune(_) => "auto-tune",
-            Self::MonteCarlo(_) => "Monte Carlo",
+            Self::Sweep(_) => Tool::Sweep,
+            Self::Tune(_) => Tool::Tune,
+            Self::MonteCarlo(_) => Tool::MonteCarlo,
         }
     }
 
@@ -75,11 +98,11 @@ struct Shared {
     steps: AtomicUsize,
     /// Auto-tune's `(iteration, best cost)` so far.
     history: Mutex<Vec<(u32, f64)>>,
-    finished: Mutex<Option<Result<Finished, String>>>,
+    finished: Mutex<Option<anyhow::Result<Finished>>>,
 }
 
 impl Shared {
-    fn finish(&self, result: Result<Finished, String>) {
+    fn finish(&self, result: anyhow::Result<Finished>) {
         if let Ok(mut slot) = self.finished.lock() {
             *slot = Some(result);
         }
@@ -108,8 +131,11 @@ enum Sliced {
 /// What a job did: for the panel's "last job" line and the performance figures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JobReport {
-    pub kind: &'static str,
+    /// The tool that ran it.
+    pub tool: Tool,
+    /// Wall time from start to finish, s.
     pub wall_secs: f64,
+    /// Simulation steps taken.
     pub steps: u64,
     /// Time spent simulating in slices, s (sliced work: the rest of the wall time went to
     /// drawing frames).
@@ -130,7 +156,8 @@ impl JobReport {
 
 /// A running job.
 pub struct Job {
-    pub kind: &'static str,
+    /// The tool that runs it.
+    pub tool: Tool,
     started: Instant,
     total_steps: u64,
     shared: Arc<Shared>,
@@ -155,7 +182,7 @@ impl Job {
     /// (the web build, which has no threads).
     pub fn start(spec: JobSpec, threads: usize) -> Result<Self, SimError> {
         let mut job = Self {
-            kind: spec.kind(),
+            tool: spec.tool(),
             started: Instant::now(),
             total_steps: spec.total_steps(),
             shared: Arc::default(),
@@ -173,7 +200,7 @@ impl Job {
         let shared = Arc::clone(&job.shared);
         job.thread = Some(std::thread::spawn(move || {
             let result = run_on_threads(spec, threads, &shared);
-            shared.finish(result.map_err(|e| e.to_string()));
+            shared.finish(result.map_err(anyhow::Error::from));
         }));
         Ok(job)
     }
@@ -212,7 +239,7 @@ impl Job {
 
     /// The result, once the job is over (taken: a second call gives `None`). A worker that
     /// panicked ends the job with an error instead of leaving it running.
-    pub fn take_finished(&mut self) -> Option<Result<Finished, String>> {
+    pub fn take_finished(&mut self) -> Option<anyhow::Result<Finished>> {
         let result = self.shared.finished.lock().ok()?.take();
         let thread_over = self.thread.as_ref().is_some_and(|t| t.is_finished());
         if result.is_none() && !thread_over {
@@ -221,8 +248,10 @@ impl Job {
         let joined = self.thread.take().map(std::thread::JoinHandle::join);
         match (result, joined) {
             (Some(result), _) => Some(result),
-            (None, Some(Err(_))) => Some(Err("the worker thread panicked".into())),
-            (None, _) => Some(Err("the worker thread ended without a result".into())),
+            (None, Some(Err(_))) => Some(Err(anyhow::anyhow!("the worker thread panicked"))),
+            (None, _) => Some(Err(anyhow::anyhow!(
+                "the worker thread ended without a result"
+            ))),
         }
     }
 
@@ -245,7 +274,7 @@ impl Job {
     /// How the job went so far.
     pub fn report(&self) -> JobReport {
         JobReport {
-            kind: self.kind,
+            tool: self.tool,
             wall_secs: self.elapsed_secs(),
             steps: self.steps_done() as u64,
             sliced_secs: (self.sliced_secs > 0.0).then_some(self.sliced_secs),

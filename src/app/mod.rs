@@ -1,29 +1,40 @@
-//! The eframe application: panel, plots, diagnostics, persistence, share links. The same code
-//! runs natively and in the browser; what differs sits behind [`platform::Platform`].
+//! The eframe application. The same code runs natively and in the browser; what differs sits
+//! behind [`platform::Platform`].
+//!
+//! [`SphereLabApp`] is the shell: it owns the [`session::Session`] (the runs, the draft, the
+//! clock), the platform, the notices, the windows and the frame statistics. Each frame it
+//! hands the session to the panel sections ([`panel`]), the tools ([`tools`]) and the views
+//! ([`plots`], [`view3d`]); what they need from outside the session comes back as
+//! [`Action`]s, which only the shell carries out.
 
 pub mod clock;
-pub mod compare;
 pub mod decimate;
+mod diagnostics;
 mod export;
 pub mod jobs;
 pub mod link;
+pub mod notices;
 mod panel;
 pub mod platform;
 mod plots;
+pub mod session;
+mod status;
 pub mod tools;
 pub mod view3d;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
+mod windows;
 
 use std::sync::{Arc, Mutex};
 
-use web_time::Instant;
-
 use crate::sim::presets::preset;
-use crate::sim::{Metrics, Scenario, Simulation};
+use crate::sim::{Scenario, SimError, Simulation};
 use clock::Clock;
+use diagnostics::{FrameStats, Markers};
 use link::{LinkRequest, STORAGE_KEY, SavedState};
+use notices::{Level, Notice, Notices};
 use platform::Platform;
+use session::{MAX_VARIANTS, Session};
 
 /// Preset loaded when nothing else is asked for.
 pub const DEFAULT_PRESET: &str = "fig4-7-corrected";
@@ -54,51 +65,46 @@ pub enum BenchmarkSweep {
     RbfOn,
 }
 
-/// How bad a notice is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Level {
-    Info,
-    Warning,
-    Error,
+/// What a panel section or a tool asks the shell to do: everything outside the session.
+pub enum Action {
+    /// Tell the user.
+    Notify(Level, String),
+    /// The edited run diverged (said once).
+    Diverged(SimError),
+    /// Offer a file to the user: its bytes, or why they could not be made.
+    Save {
+        /// Suggested file name.
+        name: String,
+        /// Its MIME type (for the browser's download).
+        mime: &'static str,
+        /// Its content.
+        bytes: anyhow::Result<Vec<u8>>,
+    },
+    /// Ask for a scenario file to open.
+    Open,
+    /// Show the paste box.
+    Paste,
+    /// Save a PNG of the window (once drawn).
+    Screenshot,
+    /// Copy the share link of the draft to the clipboard.
+    CopyLink,
 }
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct Notice {
-    pub level: Level,
-    pub text: String,
-}
-
+/// The application shell.
 pub struct SphereLabApp {
     platform: Box<dyn Platform>,
-    sim: Simulation,
-    clock: Clock,
-    /// The scenario as edited in the panel; always valid (rejected edits never land here).
-    draft: Scenario,
-    preset: Option<String>,
-    /// The last rejected edit: field path and the core's message.
-    field_error: Option<(String, String)>,
-    notices: Vec<Notice>,
-    metrics: Metrics,
-    metrics_len: usize,
-    metrics_at: Option<Instant>,
-    looping: bool,
-    show_help: bool,
-    json_text: Option<String>,
-    frames: u64,
-    options: AppOptions,
-    frame_start: Option<Instant>,
-    frame_cpu_ms: Vec<f64>,
-    /// Wall time between successive frames, ms (kept when timing frames).
-    frame_interval_ms: Vec<f64>,
-    plot_data: plots::PlotData,
-    /// Counts restarts, so the plot columns and the 3D view know when to start over.
-    run: u64,
-    /// Runs started so far (every restart of any variant gets a new number).
-    runs_started: u64,
-    view3d: view3d::View3d,
-    compare: compare::Compare,
+    session: Session,
+    notices: Notices,
     tab: Tab,
+    show_help: bool,
+    /// The paste box's text, while it is open.
+    paste: Option<String>,
+    view3d: view3d::View3d,
+    /// The plots' columns of each compare slot (each follows its run by number).
+    plot_data: [plots::PlotData; MAX_VARIANTS],
     tools: tools::Tools,
+    stats: FrameStats,
+    options: AppOptions,
     /// Where a requested screenshot arrives (filled by eframe after the frame is drawn).
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
 }
@@ -110,105 +116,123 @@ pub enum Tab {
     Live,
     /// e vs ė per axis, S_x vs S_y.
     Phase,
+    /// The gain sweep.
     Sweep,
+    /// Auto-tune.
     Tune,
+    /// Monte Carlo.
     MonteCarlo,
 }
 
+/// The scenario to start with: the link's, else the saved state's, else the default
+/// preset; with the speed, whether to play, the benchmark sweep asked for, and what went
+/// wrong on the way.
+fn starting_point(
+    options: &AppOptions,
+    saved: Option<String>,
+) -> (
+    Scenario,
+    Option<String>,
+    f64,
+    bool,
+    Option<BenchmarkSweep>,
+    Notices,
+) {
+    let mut notices = Notices::default();
+    let mut start: Option<(Scenario, Option<String>)> = None;
+    let mut speed = 1.0;
+    let mut play = options.play;
+    let mut sweep = options.start_sweep;
+    if let Some(fragment) = options.link.as_deref() {
+        match link::parse_fragment(fragment) {
+            Ok(Some(LinkRequest {
+                scenario,
+                preset,
+                play: p,
+                start_sweep,
+            })) => {
+                play |= p;
+                sweep = sweep.or(start_sweep);
+                start = Some((scenario, preset));
+            }
+            Ok(None) => {}
+            Err(e) => notices.push(
+                Level::Error,
+                format!("Link not loaded: {e:#}. Defaults loaded."),
+            ),
+        }
+    }
+    if let Some(text) = saved.filter(|_| start.is_none() && !options.fresh) {
+        match SavedState::parse(&text) {
+            Ok((scenario, name, saved_speed)) => {
+                speed = saved_speed;
+                start = Some((scenario, name));
+            }
+            Err(e) => notices.push(
+                Level::Warning,
+                format!("Saved state discarded: {e:#}. Defaults loaded."),
+            ),
+        }
+    }
+    let (scenario, preset) =
+        start.unwrap_or_else(|| (default_scenario(), Some(DEFAULT_PRESET.to_string())));
+    (scenario, preset, speed, play, sweep, notices)
+}
+
 impl SphereLabApp {
+    /// The app on `platform`, started as `options` say.
     pub fn new(
         cc: &eframe::CreationContext<'_>,
         platform: Box<dyn Platform>,
         options: AppOptions,
     ) -> Self {
         install_math_font(&cc.egui_ctx);
-        let mut notices = Vec::new();
-        let mut start: Option<(Scenario, Option<String>)> = None;
-        let mut speed = 1.0;
-        let mut play = options.play;
-        let mut sweep = options.start_sweep;
-        if let Some(fragment) = options.link.as_deref() {
-            match link::parse_fragment(fragment) {
-                Ok(Some(LinkRequest {
-                    scenario,
-                    preset,
-                    play: p,
-                    start_sweep,
-                })) => {
-                    play |= p;
-                    sweep = sweep.or(start_sweep);
-                    start = Some((scenario, preset));
-                }
-                Ok(None) => {}
-                Err(e) => notices.push(Notice {
-                    level: Level::Error,
-                    text: format!("Link not loaded: {e}. Defaults loaded."),
-                }),
-            }
-        }
         let saved = cc.storage.and_then(|s| s.get_string(STORAGE_KEY));
-        if let Some(text) = saved.filter(|_| start.is_none() && !options.fresh) {
-            match SavedState::parse(&text) {
-                Ok((scenario, name, saved_speed)) => {
-                    speed = saved_speed;
-                    start = Some((scenario, name));
-                }
-                Err(e) => notices.push(Notice {
-                    level: Level::Warning,
-                    text: format!("Saved state discarded: {e}. Defaults loaded."),
-                }),
-            }
-        }
-        let (scenario, preset_name) =
-            start.unwrap_or_else(|| (default_scenario(), Some(DEFAULT_PRESET.to_string())));
-        let sim = match Simulation::new(scenario.clone()) {
-            Ok(sim) => sim,
+        let (scenario, preset, speed, play, sweep, mut notices) = starting_point(&options, saved);
+        let (sim, preset) = match Simulation::new(scenario) {
+            Ok(sim) => (sim, preset),
             Err(e) => {
-                notices.push(Notice {
-                    level: Level::Error,
-                    text: format!("Scenario not loaded: {e}. Defaults loaded."),
-                });
-                Simulation::new(default_scenario()).unwrap_or_else(|_| unreachable_default())
+                notices.push(
+                    Level::Error,
+                    format!("Scenario not loaded: {e}. Defaults loaded."),
+                );
+                let sim =
+                    Simulation::new(default_scenario()).unwrap_or_else(|_| unreachable_default());
+                (sim, Some(DEFAULT_PRESET.to_string()))
             }
         };
-        let mut app = Self {
-            platform,
-            draft: sim.scenario().clone(),
-            metrics: sim.metrics(),
-            metrics_len: 0,
-            metrics_at: None,
-            sim,
-            clock: Clock::new(play, speed),
-            preset: preset_name,
-            field_error: None,
-            notices,
-            looping: false,
-            show_help: false,
-            json_text: None,
-            frames: 0,
-            options,
-            frame_start: None,
-            frame_cpu_ms: Vec::new(),
-            frame_interval_ms: Vec::new(),
-            plot_data: plots::PlotData::default(),
-            run: 0,
-            runs_started: 0,
-            view3d: view3d::View3d::new(cc),
-            compare: compare::Compare::default(),
-            tab: Tab::Live,
-            tools: tools::Tools::default(),
-            screenshot: Arc::default(),
-        };
-        app.warm_start();
+        let mut session = Session::new(sim, preset, Clock::new(play, speed));
+        warm_start(&mut session, options.warm_start_secs);
+        let mut tools = tools::Tools::new(platform.worker_threads());
+        let mut tab = Tab::Live;
         if let Some(which) = sweep {
-            app.start_benchmark_sweep(which);
+            tools.start_benchmark_sweep(session.draft(), which == BenchmarkSweep::RbfOn);
+            tab = Tab::Sweep;
         }
-        app
+        Self {
+            platform,
+            session,
+            notices,
+            tab,
+            show_help: false,
+            paste: None,
+            view3d: view3d::View3d::new(cc),
+            plot_data: Default::default(),
+            tools,
+            stats: FrameStats::new(options.frame_timing),
+            options,
+            screenshot: Arc::default(),
+        }
     }
 
-    /// The running simulation.
-    pub fn simulation(&self) -> &Simulation {
-        &self.sim
+    /// The session: the runs, the draft and the clock.
+    pub fn session(&self) -> &Session {
+        &self.session
+    }
+
+    /// The session, to drive it.
+    pub fn session_mut(&mut self) -> &mut Session {
+        &mut self.session
     }
 
     /// The 3D view (camera, rect, whether it has a GPU).
@@ -216,48 +240,24 @@ impl SphereLabApp {
         &self.view3d
     }
 
-    /// The scenario as edited in the panel.
-    pub fn draft(&self) -> &Scenario {
-        &self.draft
-    }
-
-    /// The last rejected edit (field path, message).
-    pub fn field_error(&self) -> Option<&(String, String)> {
-        self.field_error.as_ref()
-    }
-
+    /// The notices shown.
     pub fn notices(&self) -> &[Notice] {
-        &self.notices
+        self.notices.list()
     }
 
-    pub fn preset_name(&self) -> Option<&str> {
-        self.preset.as_deref()
+    /// The tools' forms, results and running job.
+    pub fn tools(&self) -> &tools::Tools {
+        &self.tools
     }
 
-    pub fn is_playing(&self) -> bool {
-        self.clock.playing
+    /// The tools, to fill their forms.
+    pub fn tools_mut(&mut self) -> &mut tools::Tools {
+        &mut self.tools
     }
 
-    /// Sets the playback speed (clamped to [`clock::SPEED_RANGE`]).
-    pub fn set_speed(&mut self, speed: f64) {
-        let (lo, hi) = (*clock::SPEED_RANGE.start(), *clock::SPEED_RANGE.end());
-        self.clock.speed = if speed.is_finite() {
-            speed.clamp(lo, hi)
-        } else {
-            1.0
-        };
-    }
-
-    fn warm_start(&mut self) {
-        let target = self
-            .options
-            .warm_start_secs
-            .clamp(0.0, self.sim.scenario().duration_secs);
-        while self.sim.time() + 0.5 * self.sim.scenario().dt_secs < target {
-            if !matches!(self.sim.step(), Ok(true)) {
-                break;
-            }
-        }
+    /// Runs the sweep form on the draft (the "Run sweep" button).
+    pub fn run_sweep(&mut self) {
+        self.tools.run_sweep(self.session.draft());
     }
 
     /// Asks for a PNG of the window; it is saved when it arrives (a frame or two later).
@@ -273,51 +273,25 @@ impl SphereLabApp {
     fn save_screenshot(&mut self) {
         let image = self.screenshot.lock().ok().and_then(|mut s| s.take());
         if let Some(image) = image {
-            let name = self.preset.clone().unwrap_or_else(|| "scenario".into());
-            let result = export::png(&image).and_then(|bytes| {
-                self.platform
-                    .save_file(&format!("sphere-lab-{name}.png"), "image/png", &bytes)
-            });
-            self.report(result);
-        }
-    }
-
-    fn notify(&mut self, level: Level, text: impl Into<String>) {
-        self.notices.push(Notice {
-            level,
-            text: text.into(),
-        });
-        if self.notices.len() > 8 {
-            self.notices.remove(0);
-        }
-    }
-
-    /// Loads a preset by name and restarts.
-    pub fn load_preset(&mut self, name: &str) {
-        match preset(name) {
-            Ok(scenario) => {
-                self.preset = Some(name.to_string());
-                self.restart_with(scenario);
-            }
-            Err(e) => self.notify(Level::Error, e.to_string()),
+            let name = self.session.preset_name().unwrap_or("scenario");
+            let name = format!("sphere-lab-{name}.png");
+            let saved = export::png(&image)
+                .and_then(|bytes| self.platform.save_file(&name, "image/png", &bytes));
+            self.notices.saved(saved);
         }
     }
 
     /// Loads a scenario from `text` (a file called `name`, or pasted) and restarts; says
     /// whether it loaded, and why not when it did not.
     fn load_scenario_text(&mut self, name: &str, text: &str) -> bool {
-        match Scenario::from_json(text) {
-            Ok(scenario) => {
-                self.preset = None;
-                self.restart_with(scenario);
-                self.notify(Level::Info, format!("Loaded {name}."));
-                true
-            }
-            Err(e) => {
-                self.notify(Level::Error, format!("{name} not loaded: {e}"));
-                false
-            }
+        let loaded = Scenario::from_json(text).and_then(|s| self.session.load_scenario(s));
+        match &loaded {
+            Ok(()) => self.notices.push(Level::Info, format!("Loaded {name}.")),
+            Err(e) => self
+                .notices
+                .push(Level::Error, format!("{name} not loaded: {e}")),
         }
+        loaded.is_ok()
     }
 
     /// Loads a scenario file chosen in the open dialog or dropped on the window, once read.
@@ -329,120 +303,32 @@ impl SphereLabApp {
             Some(Ok(file)) => {
                 self.load_scenario_text(&file.name, &file.text);
             }
-            Some(Err(e)) => self.notify(Level::Error, format!("Not loaded: {e}")),
+            Some(Err(e)) => self.notices.push(Level::Error, format!("Not loaded: {e}")),
             None => {}
         }
     }
 
-    /// Replaces the scenario and restarts at t = 0 (keeping play/pause).
-    fn restart_with(&mut self, scenario: Scenario) {
-        match Simulation::new(scenario) {
-            Ok(sim) => {
-                self.draft = sim.scenario().clone();
-                self.sim = sim;
-                self.field_error = None;
-                self.metrics_len = 0;
-                self.runs_started += 1;
-                self.run = self.runs_started;
-            }
-            Err(e) => self.notify(Level::Error, format!("Not applied: {e}")),
-        }
-    }
-
-    /// Restarts the current scenario (and the compared variants) at t = 0.
-    pub fn reset(&mut self) {
-        self.restart_with(self.sim.scenario().clone());
-        self.reset_variants();
-    }
-
-    /// Tries an edit of the draft. A valid result is applied — live when only the controller
-    /// or the metrics changed, by restarting otherwise; an invalid one is rejected with the
-    /// core's message and changes nothing.
-    pub fn try_edit(&mut self, path: &str, edit: impl FnOnce(&mut Scenario)) {
-        let mut candidate = self.draft.clone();
-        edit(&mut candidate);
-        if candidate == self.draft {
-            return;
-        }
-        if let Err(e) = candidate.validate() {
-            let field = e.field().unwrap_or(path).to_string();
-            self.field_error = Some((field, e.to_string()));
-            return;
-        }
-        self.field_error = None;
-        if restarts(self.sim.scenario(), &candidate) {
-            self.preset = None;
-            self.restart_with(candidate);
-        } else {
-            let applied = self
-                .sim
-                .set_controller(candidate.controller)
-                .and_then(|()| self.sim.set_metrics(candidate.metrics));
-            match applied {
-                Ok(()) => {
-                    self.draft = candidate;
-                    self.metrics_len = 0;
+    /// Carries out what the panel and the tools asked for.
+    fn perform(&mut self, ctx: &egui::Context, actions: Vec<Action>) {
+        for action in actions {
+            match action {
+                Action::Notify(level, text) => self.notices.push(level, text),
+                Action::Diverged(e) => self.notices.diverged(&e),
+                Action::Save { name, mime, bytes } => {
+                    let saved = bytes.and_then(|b| self.platform.save_file(&name, mime, &b));
+                    self.notices.saved(saved);
                 }
-                Err(e) => self.field_error = Some((path.to_string(), e.to_string())),
-            }
-        }
-    }
-
-    /// Advances by `steps` steps; stops at the end (or loops) and on divergence.
-    pub fn advance(&mut self, steps: u64) {
-        if self.compare.on && !self.compare.others.is_empty() {
-            self.advance_variants(steps);
-            return;
-        }
-        for _ in 0..steps {
-            match self.sim.step() {
-                Ok(true) => {}
-                Ok(false) => {
-                    if self.looping {
-                        self.reset();
-                    } else {
-                        self.clock.playing = false;
-                    }
-                    break;
-                }
-                Err(e) => {
-                    self.clock.playing = false;
-                    self.report_divergence(&e);
-                    break;
+                Action::Open => self.platform.open_file(ctx),
+                Action::Paste => self.paste = Some(String::new()),
+                Action::Screenshot => self.request_screenshot(ctx),
+                Action::CopyLink => {
+                    let fragment = link::scenario_fragment(self.session.draft(), false);
+                    ctx.copy_text(format!("{}#{fragment}", self.platform.link_base()));
+                    self.notices
+                        .push(Level::Info, "Link copied to the clipboard.");
                 }
             }
         }
-    }
-
-    fn report_divergence(&mut self, e: &crate::sim::SimError) {
-        if !self.notices.iter().any(|n| n.text.contains("diverged")) {
-            self.notify(
-                Level::Error,
-                format!("{e}. The run is stopped; reset or change the settings."),
-            );
-        }
-    }
-
-    /// Steps by `secs` of simulated time and pauses.
-    pub fn step_by(&mut self, secs: f64) {
-        self.clock.playing = false;
-        let steps = (secs / self.sim.scenario().dt_secs).round().max(1.0) as u64;
-        self.advance(steps);
-    }
-
-    /// The metrics of the run, recomputed (an O(history) pass) when the run changed, at most
-    /// five times a second while playing.
-    fn current_metrics(&mut self) -> &Metrics {
-        let changed = self.metrics_len != self.sim.records().len();
-        let stale = self
-            .metrics_at
-            .is_none_or(|at| at.elapsed().as_secs_f64() > 0.2);
-        if changed && (stale || !self.clock.playing) {
-            self.metrics = self.sim.metrics();
-            self.metrics_len = self.sim.records().len();
-            self.metrics_at = Some(Instant::now());
-        }
-        &self.metrics
     }
 
     fn keyboard(&mut self, ctx: &egui::Context) {
@@ -451,26 +337,29 @@ impl SphereLabApp {
         }
         use egui::Key;
         let pressed = |key| ctx.input(|i| i.key_pressed(key));
+        let session = &mut self.session;
+        let clock = &mut session.clock;
         if pressed(Key::Space) {
-            self.clock.playing = !self.clock.playing;
-        }
-        if pressed(Key::Period) {
-            self.step_by(0.001);
-        }
-        if pressed(Key::Comma) {
-            self.step_by(0.1);
-        }
-        if pressed(Key::R) {
-            self.reset();
-        }
-        if pressed(Key::L) {
-            self.looping = !self.looping;
+            clock.playing = !clock.playing;
         }
         if pressed(Key::Plus) || pressed(Key::Equals) {
-            self.clock.speed = (self.clock.speed * 2.0).min(*clock::SPEED_RANGE.end());
+            clock.speed = (clock.speed * 2.0).min(*clock::SPEED_RANGE.end());
         }
         if pressed(Key::Minus) {
-            self.clock.speed = (self.clock.speed / 2.0).max(*clock::SPEED_RANGE.start());
+            clock.speed = (clock.speed / 2.0).max(*clock::SPEED_RANGE.start());
+        }
+        if pressed(Key::L) {
+            session.looping = !session.looping;
+        }
+        for (key, secs) in [(Key::Period, 0.001), (Key::Comma, 0.1)] {
+            if pressed(key)
+                && let Some(e) = session.step_by(secs)
+            {
+                self.notices.diverged(&e);
+            }
+        }
+        if pressed(Key::R) {
+            session.reset();
         }
         if pressed(Key::O) {
             self.platform.open_file(ctx);
@@ -480,94 +369,115 @@ impl SphereLabApp {
         }
     }
 
-    fn publish_markers(&self) {
-        let p = &self.platform;
-        p.set_marker("ready", "1");
-        p.set_marker("frames", &self.frames.to_string());
-        p.set_marker("simTime", &format!("{:.3}", self.sim.time()));
-        p.set_marker("preset", self.preset.as_deref().unwrap_or(""));
-        p.set_marker("scenario", &self.sim.scenario().name);
-        p.set_marker("playing", if self.clock.playing { "1" } else { "0" });
-        let error = self.sim.failure().map(ToString::to_string).or_else(|| {
-            self.notices
-                .iter()
-                .rev()
-                .find(|n| n.level == Level::Error)
-                .map(|n| n.text.clone())
-        });
-        p.set_marker("error", error.as_deref().unwrap_or(""));
-        p.set_marker("job", self.tools.job.as_ref().map_or("", |j| j.kind));
-        if let Some(r) = self.tools.last_run {
-            let busy = r.steps_per_busy_sec().unwrap_or(f64::NAN);
-            let rate = r.steps_per_sec();
-            p.set_marker(
-                "lastJob",
-                &format!("{},{:.3},{rate:.0},{busy:.0}", r.kind, r.wall_secs),
-            );
-        }
-        let r = self.view3d.rect;
-        p.set_marker(
-            "view3d",
-            &format!(
-                "{:.0},{:.0},{:.0},{:.0}",
-                r.min.x,
-                r.min.y,
-                r.width(),
-                r.height()
-            ),
-        );
-    }
-
     fn finish_frame(&mut self, ctx: &egui::Context) {
-        self.frames += 1;
-        if let Some(start) = self.frame_start.filter(|_| self.options.frame_timing) {
-            self.frame_cpu_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        self.stats.end();
+        let sim = self.session.simulation();
+        let error = sim
+            .failure()
+            .map(ToString::to_string)
+            .or_else(|| self.notices.latest_error().map(str::to_string));
+        Markers {
+            frames: self.stats.frames,
+            sim_time_secs: sim.time(),
+            preset: self.session.preset_name().unwrap_or(""),
+            scenario: &sim.scenario().name,
+            playing: self.session.is_playing(),
+            error: error.as_deref().unwrap_or(""),
+            job: self.tools.job.as_ref().map_or("", |j| j.tool.label()),
+            last_job: self.tools.last_run,
+            view3d: self.view3d.rect,
         }
-        self.publish_markers();
-        if self
-            .options
-            .quit_after_frames
-            .is_some_and(|n| self.frames == n)
-        {
+        .publish(self.platform.as_ref());
+        let frames = self.stats.frames;
+        let budget = self.options.quit_after_frames;
+        if budget == Some(frames) {
             if self.options.frame_timing {
-                let speed = self.clock.speed;
-                print_timing(
-                    &format!("frame CPU time at {speed}×"),
-                    &mut self.frame_cpu_ms,
-                );
-                print_timing("frame interval (wall)", &mut self.frame_interval_ms);
-                print_timing("3D scene build", &mut self.view3d.build_ms);
-                if let Some(mut prepare) = self
-                    .view3d
-                    .render_stats()
-                    .and_then(|s| s.prepare_ms.lock().ok())
-                {
-                    print_timing("3D upload and encoding", &mut prepare);
-                }
+                self.stats.print(self.session.clock.speed);
+                self.view3d.print_timing();
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
         // Keep drawing while playing, and until a frame budget is used up even when paused.
-        if self.clock.playing
-            || self
-                .options
-                .quit_after_frames
-                .is_some_and(|n| self.frames < n)
-        {
+        if self.session.is_playing() || budget.is_some_and(|n| frames < n) {
             ctx.request_repaint();
+        }
+    }
+
+    /// The live tabs: 3D view and time plots, or phase portraits, of every shown run.
+    fn runs_ui(&mut self, ui: &mut egui::Ui) {
+        let runs = self.session.runs();
+        for run in &runs {
+            self.plot_data[run.slot].sync(run.simulation().records(), run.id());
+        }
+        let active = self.session.active().slot;
+        let traces: Vec<plots::Trace<'_>> = runs
+            .iter()
+            .map(|run| plots::Trace {
+                data: &self.plot_data[run.slot],
+                label: panel::slot_name(run.slot),
+                colour: panel::COLOURS[run.slot],
+                primary: run.slot == active,
+            })
+            .collect();
+        let sim = self.session.simulation();
+        if self.tab == Tab::Phase {
+            plots::phase_ui(ui, sim, &traces);
+            return;
+        }
+        fn shown(run: &session::Run) -> view3d::Shown<'_> {
+            view3d::Shown {
+                sim: run.simulation(),
+                run: run.id(),
+                slot: run.slot,
+            }
+        }
+        let main = shown(self.session.active());
+        let others: Vec<view3d::Shown<'_>> = runs
+            .iter()
+            .filter(|r| r.slot != active)
+            .map(|r| shown(r))
+            .collect();
+        let timing = self.options.frame_timing;
+        let view3d = &mut self.view3d;
+        plots::plots_ui(ui, sim, &traces, |ui| {
+            view3d.view3d_ui(ui, main, &others, timing);
+        });
+    }
+
+    /// The central area's tabs and the chosen one.
+    fn central_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        ui.horizontal(|ui| {
+            let tabs = [
+                (Tab::Live, "Live"),
+                (Tab::Phase, "Phase portraits"),
+                (Tab::Sweep, "Gain sweep"),
+                (Tab::Tune, "Auto-tune"),
+                (Tab::MonteCarlo, "Monte Carlo"),
+            ];
+            for (tab, title) in tabs {
+                ui.selectable_value(&mut self.tab, tab, title);
+            }
+        });
+        let (tools, session) = (&mut self.tools, &mut self.session);
+        match self.tab {
+            Tab::Live | Tab::Phase => self.runs_ui(ui),
+            Tab::Sweep => tools.sweep_ui(ui, session, actions),
+            Tab::Tune => tools.tune_ui(ui, session, actions),
+            Tab::MonteCarlo => tools.montecarlo_ui(ui, session, actions),
         }
     }
 }
 
-/// Whether going from `running` to `candidate` needs a restart (anything but the controller
-/// and the metrics changed).
-fn restarts(running: &Scenario, candidate: &Scenario) -> bool {
-    let mut same = candidate.clone();
-    same.controller = running.controller;
-    same.metrics = running.metrics;
-    same.name.clone_from(&running.name);
-    same.description.clone_from(&running.description);
-    &same != running
+/// Simulates `session` this far before the first frame, s.
+fn warm_start(session: &mut Session, secs: f64) {
+    let target = secs.clamp(0.0, session.simulation().scenario().duration_secs);
+    let dt = session.simulation().scenario().dt_secs;
+    while session.simulation().time() + 0.5 * dt < target {
+        let before = session.simulation().time();
+        if session.advance(1).is_some() || session.simulation().time() == before {
+            break;
+        }
+    }
 }
 
 /// The equations need glyphs egui's default fonts lack (ᵀ, ⁻¹, subscripts, combining
@@ -599,133 +509,52 @@ fn unreachable_default() -> Simulation {
     }
 }
 
-fn print_timing(what: &str, samples: &mut [f64]) {
-    if samples.is_empty() {
-        return;
-    }
-    // Skip the first frames (start-up, shader compilation).
-    let skip = (samples.len() / 10).min(30);
-    let s = &mut samples[skip..];
-    s.sort_by(f64::total_cmp);
-    let q = |p: f64| s[((s.len() - 1) as f64 * p).round() as usize];
-    println!(
-        "{what}: median {:.3} ms, p90 {:.3} ms, max {:.3} ms over {} frames",
-        q(0.5),
-        q(0.9),
-        q(1.0),
-        s.len()
-    );
-}
-
-impl SphereLabApp {
-    /// The live tabs: 3D view and time plots, or phase portraits, of every compared run.
-    fn runs_ui(&mut self, ui: &mut egui::Ui) {
-        self.plot_data.sync(self.sim.records(), self.run);
-        let others = if self.compare.on {
-            &mut self.compare.others[..]
-        } else {
-            &mut []
-        };
-        for v in others.iter_mut() {
-            v.plot_data.sync(v.sim.records(), v.run);
-        }
-        let active = self.compare.active_slot;
-        let trace = |data, slot| plots::Trace {
-            data,
-            label: compare::slot_name(slot),
-            colour: compare::COLOURS[slot % compare::MAX_VARIANTS],
-            primary: slot == active,
-        };
-        let mut traces = vec![trace(&self.plot_data, active)];
-        traces.extend(others.iter().map(|v| trace(&v.plot_data, v.slot)));
-        traces.sort_by_key(|t| t.label);
-        if self.tab == Tab::Phase {
-            plots::phase_ui(ui, &self.sim, &traces);
-            return;
-        }
-        let main = view3d::Shown {
-            sim: &self.sim,
-            run: self.run,
-            slot: active,
-        };
-        let shown: Vec<view3d::Shown<'_>> = others
-            .iter()
-            .map(|v| view3d::Shown {
-                sim: &v.sim,
-                run: v.run,
-                slot: v.slot,
-            })
-            .collect();
-        let timing = self.options.frame_timing;
-        let view3d = &mut self.view3d;
-        plots::plots_ui(ui, &self.sim, &traces, |ui| {
-            view3d.view3d_ui(ui, main, &shown, timing);
-        });
-    }
-}
-
 impl eframe::App for SphereLabApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
-        let now = Instant::now();
-        let interval = self
-            .frame_start
-            .map_or(0.0, |last| (now - last).as_secs_f64());
-        if self.options.frame_timing && self.frame_start.is_some() {
-            self.frame_interval_ms.push(interval * 1e3);
-        }
-        self.frame_start = Some(now);
+        let interval = self.stats.begin();
         self.save_screenshot();
-        self.poll_job(ctx, interval);
+        self.tools.poll_job(ctx, interval, &mut self.notices);
         self.keyboard(ctx);
         self.poll_opened(ctx);
         let frame_secs = f64::from(ctx.input(|i| i.unstable_dt));
-        let steps = self
-            .clock
-            .steps_for_frame(frame_secs, self.sim.scenario().dt_secs);
-        self.advance(steps);
+        let dt = self.session.simulation().scenario().dt_secs;
+        let steps = self.session.clock.steps_for_frame(frame_secs, dt);
+        if let Some(e) = self.session.advance(steps) {
+            self.notices.diverged(&e);
+        }
+        self.session.refresh_metrics();
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        self.top_ui(ui);
+        let mut actions = Vec::new();
+        status::status_ui(ui, &self.session, &mut self.notices);
         egui::Panel::left("panel")
             .resizable(true)
             .default_size(330.0)
             .min_size(220.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.panel_ui(ui));
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    panel::panel_ui(ui, &mut self.session, &mut actions)
+                });
             });
-        egui::CentralPanel::default().show(ui, |ui| {
-            ui.horizontal(|ui| {
-                let tabs = [
-                    (Tab::Live, "Live"),
-                    (Tab::Phase, "Phase portraits"),
-                    (Tab::Sweep, "Gain sweep"),
-                    (Tab::Tune, "Auto-tune"),
-                    (Tab::MonteCarlo, "Monte Carlo"),
-                ];
-                for (tab, title) in tabs {
-                    ui.selectable_value(&mut self.tab, tab, title);
-                }
-            });
-            match self.tab {
-                Tab::Live | Tab::Phase => self.runs_ui(ui),
-                Tab::Sweep => self.sweep_ui(ui),
-                Tab::Tune => self.tune_ui(ui),
-                Tab::MonteCarlo => self.montecarlo_ui(ui),
-            }
-        });
-        self.help_ui(ui.ctx());
-        self.json_ui(ui.ctx());
+        egui::CentralPanel::default().show(ui, |ui| self.central_ui(ui, &mut actions));
         let ctx = ui.ctx().clone();
+        windows::help_ui(&ctx, &mut self.show_help);
+        if let Some(text) = windows::paste_ui(&ctx, &mut self.paste)
+            && self.load_scenario_text("the pasted scenario", &text)
+        {
+            self.paste = None;
+        }
+        self.perform(&ctx, actions);
         self.finish_frame(&ctx);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         let state = SavedState {
             version: link::SAVED_STATE_VERSION,
-            scenario_json: self.draft.to_json(),
-            preset: self.preset.clone(),
-            speed: self.clock.speed,
+            scenario_json: self.session.draft().to_json(),
+            preset: self.session.preset_name().map(str::to_string),
+            speed: self.session.clock.speed,
         };
         storage.set_string(STORAGE_KEY, state.to_json());
     }

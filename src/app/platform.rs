@@ -11,14 +11,14 @@ pub struct OpenedFile {
 pub trait Platform {
     /// Offers `bytes` to the user as a file called `name` (a save dialog, or a download);
     /// says where it went, or `None` when the user cancelled.
-    fn save_file(&self, name: &str, mime: &str, bytes: &[u8]) -> Result<Option<String>, String>;
+    fn save_file(&self, name: &str, mime: &str, bytes: &[u8]) -> anyhow::Result<Option<String>>;
     /// Asks the user for a scenario JSON to open (an open dialog, or the browser's file
     /// picker). The choice arrives through [`Platform::take_opened`], with a repaint of `ctx`.
     fn open_file(&self, ctx: &egui::Context);
     /// Reads a file dropped on the window as a scenario; it arrives like an opened one.
     fn open_dropped(&self, file: &egui::DroppedFileHandle, ctx: &egui::Context);
     /// The file chosen or dropped since the last call, or why it could not be read.
-    fn take_opened(&self) -> Option<Result<OpenedFile, String>>;
+    fn take_opened(&self) -> Option<anyhow::Result<OpenedFile>>;
     /// The address a share link's fragment is appended to.
     fn link_base(&self) -> String;
     /// Publishes a value for automated tests (the web page's `document.body.dataset`).
@@ -30,10 +30,9 @@ pub trait Platform {
 }
 
 #[cfg(not(target_arch = "wasm32"))]
-fn read_scenario(path: &std::path::Path) -> Result<OpenedFile, String> {
+fn read_scenario(path: &std::path::Path) -> anyhow::Result<OpenedFile> {
     use crate::sim::scenario::MAX_SCENARIO_BYTES;
-    let text = crate::files::read_bounded(path, MAX_SCENARIO_BYTES, "scenario")
-        .map_err(|e| format!("{e:#}"))?;
+    let text = crate::files::read_bounded(path, MAX_SCENARIO_BYTES, "scenario")?;
     let name = path.file_name().map_or_else(
         || path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
@@ -45,14 +44,14 @@ fn read_scenario(path: &std::path::Path) -> Result<OpenedFile, String> {
 /// outputs ([`crate::files::write_atomically`]: never over something that is not a plain
 /// file, never half a file) and read like its inputs ([`crate::files::read_bounded`]).
 #[cfg(not(target_arch = "wasm32"))]
-#[derive(Debug, Default)]
+#[derive(Default)]
 pub struct Desktop {
-    opened: std::cell::RefCell<Option<Result<OpenedFile, String>>>,
+    opened: std::cell::RefCell<Option<anyhow::Result<OpenedFile>>>,
 }
 
 #[cfg(not(target_arch = "wasm32"))]
 impl Platform for Desktop {
-    fn save_file(&self, name: &str, _mime: &str, bytes: &[u8]) -> Result<Option<String>, String> {
+    fn save_file(&self, name: &str, _mime: &str, bytes: &[u8]) -> anyhow::Result<Option<String>> {
         let (path, said) = if dialogs_available() {
             let mut dialog = rfd::FileDialog::new().set_file_name(name);
             if let Some(ext) = std::path::Path::new(name)
@@ -66,17 +65,16 @@ impl Platform for Desktop {
             };
             (path, "saved")
         } else {
-            let dir = std::env::current_dir().map_err(|e| format!("no working directory: {e}"))?;
+            let dir = anyhow::Context::context(std::env::current_dir(), "no working directory")?;
             (dir.join(name), NO_DIALOG_SAVED)
         };
-        crate::files::write_atomically(&path, |w| Ok(w.write_all(bytes)?))
-            .map_err(|e| format!("{e:#}"))?;
+        crate::files::write_atomically(&path, |w| Ok(w.write_all(bytes)?))?;
         Ok(Some(format!("{said} {}", path.display())))
     }
 
     fn open_file(&self, ctx: &egui::Context) {
         if !dialogs_available() {
-            *self.opened.borrow_mut() = Some(Err(NO_DIALOG_OPEN.into()));
+            *self.opened.borrow_mut() = Some(Err(anyhow::anyhow!(NO_DIALOG_OPEN)));
             ctx.request_repaint();
             return;
         }
@@ -94,7 +92,7 @@ impl Platform for Desktop {
         ctx.request_repaint();
     }
 
-    fn take_opened(&self) -> Option<Result<OpenedFile, String>> {
+    fn take_opened(&self) -> Option<anyhow::Result<OpenedFile>> {
         self.opened.borrow_mut().take()
     }
 

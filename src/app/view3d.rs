@@ -9,7 +9,8 @@ use egui::{Align2, Color32, FontId, Sense, Stroke, StrokeKind, Vec2};
 use glam::{Vec3, vec2};
 use web_time::Instant;
 
-use super::compare::{COLOURS, MAX_VARIANTS};
+use super::panel::COLOURS;
+use super::session::MAX_VARIANTS;
 use crate::render::camera::{OrbitCamera, project};
 use crate::render::geometry::RollingShell;
 use crate::render::gpu::{RenderStats, Renderer, SceneCallback};
@@ -118,6 +119,14 @@ impl View3d {
     /// The renderer's statistics; `None` without a wgpu render state.
     pub fn render_stats(&self) -> Option<&RenderStats> {
         self.gpu.as_deref().ok()
+    }
+
+    /// Prints the scene build and GPU upload times per frame (`--frame-timing`).
+    pub fn print_timing(&mut self) {
+        super::diagnostics::print_timing("3D scene build", &mut self.build_ms);
+        if let Some(mut prepare) = self.render_stats().and_then(|s| s.prepare_ms.lock().ok()) {
+            super::diagnostics::print_timing("3D upload and encoding", &mut prepare);
+        }
     }
 
     /// Draws `main` (the run being edited, with its trail and desired position) and the

@@ -14,7 +14,7 @@ use crate::sim::scenario::MAX_SCENARIO_BYTES;
 #[derive(Default)]
 pub struct Browser {
     /// Filled when the file picker's choice has been read.
-    opened: Rc<RefCell<Option<Result<OpenedFile, String>>>>,
+    opened: Rc<RefCell<Option<anyhow::Result<OpenedFile>>>>,
 }
 
 fn document() -> Option<web_sys::Document> {
@@ -22,9 +22,9 @@ fn document() -> Option<web_sys::Document> {
 }
 
 impl Platform for Browser {
-    fn save_file(&self, name: &str, mime: &str, bytes: &[u8]) -> Result<Option<String>, String> {
-        let fail = |e: JsValue| format!("download failed: {e:?}");
-        let doc = document().ok_or("no document")?;
+    fn save_file(&self, name: &str, mime: &str, bytes: &[u8]) -> anyhow::Result<Option<String>> {
+        let fail = |e: JsValue| anyhow::anyhow!("download failed: {e:?}");
+        let doc = document().ok_or_else(|| anyhow::anyhow!("no document"))?;
         let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes));
         let options = web_sys::BlobPropertyBag::new();
         options.set_type(mime);
@@ -35,7 +35,7 @@ impl Platform for Browser {
             .create_element("a")
             .map_err(fail)?
             .dyn_into()
-            .map_err(|_| "cannot create a link".to_string())?;
+            .map_err(|_| anyhow::anyhow!("cannot create a link"))?;
         anchor.set_href(&url);
         anchor.set_download(name);
         anchor.click();
@@ -45,18 +45,21 @@ impl Platform for Browser {
 
     fn open_file(&self, ctx: &egui::Context) {
         if let Err(e) = pick_file(Rc::clone(&self.opened), ctx.clone()) {
-            *self.opened.borrow_mut() = Some(Err(format!("no file picker: {e:?}")));
+            *self.opened.borrow_mut() = Some(Err(anyhow::anyhow!("no file picker: {e:?}")));
         }
     }
 
     fn open_dropped(&self, file: &egui::DroppedFileHandle, ctx: &egui::Context) {
         match file.web_file() {
             Some(file) => read_scenario(file.clone(), Rc::clone(&self.opened), ctx.clone()),
-            None => *self.opened.borrow_mut() = Some(Err("the dropped file cannot be read".into())),
+            None => {
+                *self.opened.borrow_mut() =
+                    Some(Err(anyhow::anyhow!("the dropped file cannot be read")));
+            }
         }
     }
 
-    fn take_opened(&self) -> Option<Result<OpenedFile, String>> {
+    fn take_opened(&self) -> Option<anyhow::Result<OpenedFile>> {
         self.opened.borrow_mut().take()
     }
 
@@ -76,7 +79,7 @@ impl Platform for Browser {
     }
 }
 
-type Slot = Rc<RefCell<Option<Result<OpenedFile, String>>>>;
+type Slot = Rc<RefCell<Option<anyhow::Result<OpenedFile>>>>;
 
 /// Opens the browser's file picker (an `<input type="file">`, clicked within the user's
 /// gesture); the chosen file is read into `slot`.
@@ -105,7 +108,7 @@ fn read_scenario(file: web_sys::File, slot: Slot, ctx: egui::Context) {
         ctx.request_repaint();
     };
     if file.size() > MAX_SCENARIO_BYTES as f64 {
-        finish(Err(format!(
+        finish(Err(anyhow::anyhow!(
             "{name} is more than the {MAX_SCENARIO_BYTES} bytes a scenario may be"
         )));
         return;
@@ -119,12 +122,12 @@ fn read_scenario(file: web_sys::File, slot: Slot, ctx: egui::Context) {
                     text,
                 })
                 .map_err(|e| {
-                    format!(
+                    anyhow::anyhow!(
                         "{name} is not UTF-8 text (invalid byte at offset {})",
                         e.utf8_error().valid_up_to()
                     )
                 }),
-            Err(e) => Err(format!("cannot read {name}: {e:?}")),
+            Err(e) => Err(anyhow::anyhow!("cannot read {name}: {e:?}")),
         };
         finish(result);
     });

@@ -78,252 +78,20 @@ impl Renderer {
         target_format: wgpu::TextureFormat,
         stats: Arc<RenderStats>,
     ) -> Self {
-        let supports = |format| {
-            adapter
-                .get_texture_format_features(format)
-                .flags
-                .sample_count_supported(MSAA_SAMPLES)
-        };
-        let sample_count = if supports(COLOUR_FORMAT) && supports(DEPTH_FORMAT) {
-            MSAA_SAMPLES
-        } else {
-            1
-        };
-        let module = |label, source: &str| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            })
-        };
-        let mesh_module = module("sphere_lab mesh", &shaders::mesh());
-        let ground_module = module("sphere_lab ground", &shaders::ground());
-        let line_module = module("sphere_lab line", &shaders::line());
-        let composite_module = module("sphere_lab composite", shaders::COMPOSITE);
-
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("sphere_lab globals"),
-            size: std::mem::size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sphere_lab globals"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: NonZeroU64::new(std::mem::size_of::<Globals>() as u64),
-                },
-                count: None,
-            }],
-        });
-        let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sphere_lab globals"),
-            layout: &globals_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
-        });
-        let composite_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("sphere_lab composite"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        multisampled: false,
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
-        });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("sphere_lab composite"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..wgpu::SamplerDescriptor::default()
-        });
-        let layout = |label, group: &wgpu::BindGroupLayout| {
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(label),
-                bind_group_layouts: &[Some(group)],
-                immediate_size: 0,
-            })
-        };
-        let scene_layout = layout("sphere_lab scene", &globals_layout);
-        let composite_pipeline_layout = layout("sphere_lab composite", &composite_layout);
-
-        let vertex_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<Vertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-        };
-        let instance_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<Instance>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &wgpu::vertex_attr_array![
-                2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
-            ],
-        };
-        let ground_vertex_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<Vertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3],
-        };
-        let line_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<LineVertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Unorm8x4],
-        };
-        let scene_pipeline = |label,
-                              module: &wgpu::ShaderModule,
-                              buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-                              translucent: bool,
-                              cull: Option<wgpu::Face>| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&scene_layout),
-                vertex: wgpu::VertexState {
-                    module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: cull,
-                    ..wgpu::PrimitiveState::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(!translucent),
-                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                    stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState::default(),
-                }),
-                multisample: wgpu::MultisampleState {
-                    count: sample_count,
-                    ..wgpu::MultisampleState::default()
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOUR_FORMAT,
-                        blend: translucent.then_some(wgpu::BlendState::ALPHA_BLENDING),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let mesh_buffers = [Some(vertex_layout), Some(instance_layout)];
-        let mesh_opaque = scene_pipeline(
-            "sphere_lab mesh opaque",
-            &mesh_module,
-            &mesh_buffers,
-            false,
-            Some(wgpu::Face::Back),
-        );
-        let mesh_translucent = scene_pipeline(
-            "sphere_lab mesh translucent",
-            &mesh_module,
-            &mesh_buffers,
-            true,
-            Some(wgpu::Face::Back),
-        );
-        let ground = scene_pipeline(
-            "sphere_lab ground",
-            &ground_module,
-            &[Some(ground_vertex_layout)],
-            false,
-            None,
-        );
-        let lines = scene_pipeline(
-            "sphere_lab lines",
-            &line_module,
-            &[Some(line_layout)],
-            true,
-            None,
-        );
-        let composite = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("sphere_lab composite"),
-            layout: Some(&composite_pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &composite_module,
-                entry_point: Some("vs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            // egui's own pass: one sample, no depth (eframe's defaults, which Sphere Lab keeps).
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &composite_module,
-                entry_point: Some(if target_format.is_srgb() {
-                    "fs_linear"
-                } else {
-                    "fs_gamma"
-                }),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: target_format,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-
-        let mut all = Mesh::default();
-        let meshes = MeshKind::ALL.map(|kind| match kind {
-            MeshKind::Sphere => mesh::sphere(24, 48),
-            MeshKind::Cylinder => mesh::cylinder(20),
-            MeshKind::Cone => mesh::cone(20),
-            MeshKind::Disc => mesh::disc(40),
-        });
-        let mesh_ranges = meshes.each_ref().map(|m| all.append(m));
-        let ground_range = all.append(&mesh::quad());
-        let mesh_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("sphere_lab mesh vertices"),
-            contents: bytemuck::cast_slice(&all.vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let mesh_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("sphere_lab mesh indices"),
-            contents: bytemuck::cast_slice(&all.indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
-        let buffer = |label, size: usize| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: size as u64,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
+        let sample_count = supported_sample_count(adapter);
+        let (globals, globals_layout, globals_group) = globals_bindings(device);
+        let (composite_layout, sampler) = composite_bindings(device);
+        let scene_layout = pipeline_layout(device, "sphere_lab scene", &globals_layout);
+        let [mesh_opaque, mesh_translucent] = mesh_pipelines(device, &scene_layout, sample_count);
+        let (mesh_vertices, mesh_indices, mesh_ranges, ground_range) = mesh_buffers(device);
         let line_bytes = MAX_LINE_VERTICES * std::mem::size_of::<LineVertex>();
         Self {
             sample_count,
             mesh_opaque,
             mesh_translucent,
-            ground,
-            lines,
-            composite,
+            ground: ground_pipeline(device, &scene_layout, sample_count),
+            lines: line_pipeline(device, &scene_layout, sample_count),
+            composite: composite_pipeline(device, &composite_layout, target_format),
             globals,
             globals_group,
             composite_layout,
@@ -332,12 +100,13 @@ impl Renderer {
             mesh_indices,
             mesh_ranges,
             ground_range,
-            instances: buffer(
+            instances: vertex_buffer(
+                device,
                 "sphere_lab instances",
                 MAX_INSTANCES * std::mem::size_of::<Instance>(),
             ),
-            dynamic_lines: buffer("sphere_lab trail", line_bytes),
-            path_lines: buffer("sphere_lab path", line_bytes),
+            dynamic_lines: vertex_buffer(device, "sphere_lab trail", line_bytes),
+            path_lines: vertex_buffer(device, "sphere_lab path", line_bytes),
             path_key: None,
             path_len: 0,
             target: None,
@@ -512,6 +281,330 @@ impl Renderer {
             pass.draw_indexed(range, 0, draw.instance..draw.instance + 1);
         }
     }
+}
+
+/// [`MSAA_SAMPLES`] where the adapter supports it for both target formats, else 1.
+fn supported_sample_count(adapter: &wgpu::Adapter) -> u32 {
+    let supports = |format| {
+        adapter
+            .get_texture_format_features(format)
+            .flags
+            .sample_count_supported(MSAA_SAMPLES)
+    };
+    if supports(COLOUR_FORMAT) && supports(DEPTH_FORMAT) {
+        MSAA_SAMPLES
+    } else {
+        1
+    }
+}
+
+/// The [`Globals`] uniform buffer, with its bind group layout and bind group.
+fn globals_bindings(
+    device: &wgpu::Device,
+) -> (wgpu::Buffer, wgpu::BindGroupLayout, wgpu::BindGroup) {
+    let globals = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("sphere_lab globals"),
+        size: std::mem::size_of::<Globals>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("sphere_lab globals"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: NonZeroU64::new(std::mem::size_of::<Globals>() as u64),
+            },
+            count: None,
+        }],
+    });
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("sphere_lab globals"),
+        layout: &layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: globals.as_entire_binding(),
+        }],
+    });
+    (globals, layout, group)
+}
+
+/// The composite's bind group layout (the resolved colour and a sampler) and its sampler.
+fn composite_bindings(device: &wgpu::Device) -> (wgpu::BindGroupLayout, wgpu::Sampler) {
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("sphere_lab composite"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    multisampled: false,
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+        ],
+    });
+    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("sphere_lab composite"),
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..wgpu::SamplerDescriptor::default()
+    });
+    (layout, sampler)
+}
+
+/// A shader module compiled from WGSL `source`.
+fn shader_module(device: &wgpu::Device, label: &str, source: &str) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(label),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    })
+}
+
+/// A pipeline layout with the one bind group `group`.
+fn pipeline_layout(
+    device: &wgpu::Device,
+    label: &str,
+    group: &wgpu::BindGroupLayout,
+) -> wgpu::PipelineLayout {
+    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(group)],
+        immediate_size: 0,
+    })
+}
+
+/// What every pipeline shares: `module`'s `vs_main` and `fs_entry`, wgpu's defaults elsewhere.
+fn pipeline_descriptor<'a>(
+    label: &'a str,
+    layout: &'a wgpu::PipelineLayout,
+    module: &'a wgpu::ShaderModule,
+    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    fs_entry: &'a str,
+    targets: &'a [Option<wgpu::ColorTargetState>],
+) -> wgpu::RenderPipelineDescriptor<'a> {
+    wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs_main"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            buffers,
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(fs_entry),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    }
+}
+
+/// A depth-tested pipeline into the view's target; a `translucent` one blends, writing no depth.
+fn scene_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+    translucent: bool,
+    cull: Option<wgpu::Face>,
+    sample_count: u32,
+) -> wgpu::RenderPipeline {
+    let targets = [Some(wgpu::ColorTargetState {
+        format: COLOUR_FORMAT,
+        blend: translucent.then_some(wgpu::BlendState::ALPHA_BLENDING),
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        primitive: wgpu::PrimitiveState {
+            cull_mode: cull,
+            ..wgpu::PrimitiveState::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(!translucent),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        }),
+        multisample: wgpu::MultisampleState {
+            count: sample_count,
+            ..wgpu::MultisampleState::default()
+        },
+        ..pipeline_descriptor(label, layout, module, buffers, "fs_main", &targets)
+    })
+}
+
+/// The opaque and the translucent mesh pipeline: unit meshes drawn per [`Instance`].
+fn mesh_pipelines(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    sample_count: u32,
+) -> [wgpu::RenderPipeline; 2] {
+    let module = shader_module(device, "sphere_lab mesh", &shaders::mesh());
+    let vertex_layout = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Vertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+    };
+    let instance_layout = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Instance>() as u64,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &wgpu::vertex_attr_array![
+            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
+        ],
+    };
+    let buffers = [Some(vertex_layout), Some(instance_layout)];
+    let pipeline = |label, translucent| {
+        scene_pipeline(
+            device,
+            label,
+            layout,
+            &module,
+            &buffers,
+            translucent,
+            Some(wgpu::Face::Back),
+            sample_count,
+        )
+    };
+    [
+        pipeline("sphere_lab mesh opaque", false),
+        pipeline("sphere_lab mesh translucent", true),
+    ]
+}
+
+/// The ground pipeline: the quad's positions, opaque, both faces drawn.
+fn ground_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    sample_count: u32,
+) -> wgpu::RenderPipeline {
+    let module = shader_module(device, "sphere_lab ground", &shaders::ground());
+    let vertex_layout = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Vertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3],
+    };
+    let buffers = [Some(vertex_layout)];
+    scene_pipeline(
+        device,
+        "sphere_lab ground",
+        layout,
+        &module,
+        &buffers,
+        false,
+        None,
+        sample_count,
+    )
+}
+
+/// The ribbon pipeline: [`LineVertex`] triangles, translucent, both faces drawn.
+fn line_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    sample_count: u32,
+) -> wgpu::RenderPipeline {
+    let module = shader_module(device, "sphere_lab line", &shaders::line());
+    let vertex_layout = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<LineVertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Unorm8x4],
+    };
+    let buffers = [Some(vertex_layout)];
+    scene_pipeline(
+        device,
+        "sphere_lab lines",
+        layout,
+        &module,
+        &buffers,
+        true,
+        None,
+        sample_count,
+    )
+}
+
+/// The pipeline that draws the view's resolved target into egui's `target_format` frame.
+fn composite_pipeline(
+    device: &wgpu::Device,
+    group: &wgpu::BindGroupLayout,
+    target_format: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    let module = shader_module(device, "sphere_lab composite", shaders::COMPOSITE);
+    let layout = pipeline_layout(device, "sphere_lab composite", group);
+    let fs_entry = if target_format.is_srgb() {
+        "fs_linear"
+    } else {
+        "fs_gamma"
+    };
+    let targets = [Some(wgpu::ColorTargetState {
+        format: target_format,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    // egui's own pass: one sample, no depth (eframe's defaults, which Sphere Lab keeps).
+    let descriptor = pipeline_descriptor(
+        "sphere_lab composite",
+        &layout,
+        &module,
+        &[],
+        fs_entry,
+        &targets,
+    );
+    device.create_render_pipeline(&descriptor)
+}
+
+/// The unit meshes and the ground quad in one vertex and one index buffer, and their ranges.
+fn mesh_buffers(
+    device: &wgpu::Device,
+) -> (wgpu::Buffer, wgpu::Buffer, [Range<u32>; 4], Range<u32>) {
+    let mut all = Mesh::default();
+    let meshes = MeshKind::ALL.map(|kind| match kind {
+        MeshKind::Sphere => mesh::sphere(24, 48),
+        MeshKind::Cylinder => mesh::cylinder(20),
+        MeshKind::Cone => mesh::cone(20),
+        MeshKind::Disc => mesh::disc(40),
+    });
+    let ranges = meshes.each_ref().map(|m| all.append(m));
+    let ground_range = all.append(&mesh::quad());
+    let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("sphere_lab mesh vertices"),
+        contents: bytemuck::cast_slice(&all.vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("sphere_lab mesh indices"),
+        contents: bytemuck::cast_slice(&all.indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    (vertices, indices, ranges, ground_range)
+}
+
+/// An empty vertex buffer of `size` bytes, filled by the queue.
+fn vertex_buffer(device: &wgpu::Device, label: &str, size: usize) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size as u64,
+        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
 }
 
 /// One frame of the view, handed to egui's renderer.

@@ -2,6 +2,8 @@
 
 use thiserror::Error;
 
+/// Everything that can go wrong in the core: a document or scenario that cannot be used, or a
+/// run that diverged.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum SimError {
@@ -10,18 +12,27 @@ pub enum SimError {
     InvalidParameter {
         /// Path of the field in the scenario, e.g. `controller.smc.lambda[0]`.
         field: String,
+        /// The offending value, as text.
         value: String,
         /// The allowed range or rule, in words.
         allowed: String,
     },
+    /// A document (scenario or sweep spec) states a format version this build does not read.
     #[error("scenario version {found} is not supported: this build reads version {supported}")]
-    UnsupportedVersion { found: u32, supported: u32 },
+    UnsupportedVersion {
+        /// The version the document states.
+        found: u32,
+        /// The only version this build reads.
+        supported: u32,
+    },
     /// A document longer than its kind may be.
     #[error("the {document} is {bytes} bytes, more than the {limit} allowed")]
     InputTooLarge {
         /// What the text was read as: "scenario", "sweep spec", …
         document: &'static str,
+        /// Length of the text, bytes.
         bytes: usize,
+        /// Most bytes allowed for this kind of document.
         limit: usize,
     },
     /// A document that is not valid JSON of its kind.
@@ -31,6 +42,7 @@ pub enum SimError {
         document: &'static str,
         /// Path of the offending field, empty for the document as a whole.
         path: String,
+        /// What is wrong, in words (the JSON parser's message).
         message: String,
     },
     /// A required field is missing from a document.
@@ -38,14 +50,27 @@ pub enum SimError {
         "{document} JSON has no `{field}` field (every {document} states its format version, e.g. \"version\": 1)"
     )]
     MissingField {
+        /// What the text was read as: "scenario", "sweep spec", …
         document: &'static str,
+        /// Name of the missing field, e.g. `version`.
         field: &'static str,
     },
+    /// No preset has the name asked for.
     #[error("unknown preset `{name}`; known presets: {known}")]
-    UnknownPreset { name: String, known: String },
+    UnknownPreset {
+        /// The name asked for (its first 64 characters).
+        name: String,
+        /// Names of all presets, comma-separated.
+        known: String,
+    },
     /// The simulation left the range where it means anything.
     #[error("the simulation diverged at t = {t_secs:.3} s: {cause}")]
-    Diverged { t_secs: f64, cause: String },
+    Diverged {
+        /// Time of the first state out of range (the end of the failing step), s.
+        t_secs: f64,
+        /// Which state (plant or estimate) and which coordinate left its range, in words.
+        cause: String,
+    },
 }
 
 fn at(path: &str) -> String {

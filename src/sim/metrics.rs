@@ -5,6 +5,7 @@ use serde::Serialize;
 use super::record::StepRecord;
 use super::simulation::Simulation;
 
+/// Closed-loop figures of merit of one run, from its recorded history.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Metrics {
     /// Simulated time covered, s.

@@ -1,6 +1,8 @@
 //! The simulation core: model, references, noise, observers, controllers, scenarios, metrics,
 //! and batch runs (sweeps, tuning, Monte Carlo). Nothing here knows about the screen.
 
+#![warn(missing_docs)]
+
 pub mod batch;
 pub mod control;
 pub mod document;

@@ -52,6 +52,7 @@ pub enum Axis {
 }
 
 impl Axis {
+    /// Both axes, X first.
     pub const BOTH: [Axis; 2] = [Axis::X, Axis::Y];
 
     /// Offset of this axis's `[shell, shell rate, pendulum, pendulum rate]` block in [`State`].
@@ -78,6 +79,7 @@ impl Axis {
         }
     }
 
+    /// Lower-case name for messages and events: `"x"` or `"y"`.
     pub const fn name(self) -> &'static str {
         match self {
             Axis::X => "x",
@@ -142,7 +144,9 @@ pub struct AxisLinearization {
 /// The model of eq. 17 with its constants precomputed, for a given input map.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model {
+    /// The physical parameters the model is built on.
     pub params: RobotParams,
+    /// Where the motor torques act in the generalized forces (eq. 16).
     pub input_map: InputMap,
     /// `Mp ρ h`.
     c: f64,
@@ -158,6 +162,7 @@ pub struct Model {
 }
 
 impl Model {
+    /// The model of `params` with the torques applied through `input_map`.
     pub fn new(params: RobotParams, input_map: InputMap) -> Self {
         let RobotParams {
             shell_mass_kg: ms,

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NoiseConfig {
+    /// Add the noise to the measured θ and φ. Paper: on for figs. 8–9.
     pub enabled: bool,
     /// Noise power (PSD height) of the band-limited white noise, rad²·s. Paper: 0.01.
     pub power: f64,

@@ -92,6 +92,7 @@ pub enum InputMap {
 }
 
 impl InputMap {
+    /// Both maps, in declaration order (the order the menus list them).
     pub const ALL: [InputMap; 2] = [InputMap::Paper, InputMap::Motor];
 
     /// Generalized force per unit motor torque on (shell, pendulum) coordinates of one axis.
@@ -109,6 +110,7 @@ impl InputMap {
         b1 * shell_rate + b2 * pendulum_rate
     }
 
+    /// Short name for the user interface.
     pub fn label(self) -> &'static str {
         match self {
             Self::Paper => "paper [τ, τ]",

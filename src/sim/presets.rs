@@ -17,12 +17,15 @@ use super::scenario::Scenario;
 
 /// A named scenario with a description a teacher can read aloud.
 pub struct Preset {
+    /// Identifier that [`preset`] looks up, e.g. `fig4-7-printed`; also the scenario's name.
     pub name: &'static str,
+    /// Short title for people, e.g. "Figs. 4–7 as printed".
     pub title: &'static str,
     build: fn() -> Scenario,
 }
 
 impl Preset {
+    /// Builds the preset's scenario, named after the preset.
     pub fn scenario(&self) -> Scenario {
         let mut s = (self.build)();
         s.name = self.name.to_string();

@@ -45,6 +45,7 @@ pub struct StepRecord {
     pub d: Vector2<f64>,
     /// Nominal `[J11, J22](x̂)`, m/s² per N·m.
     pub j: Vector2<f64>,
+    /// Per-axis conditions at this step: saturation, safety measures, `J` near zero.
     pub flags: StepFlags,
 }
 
@@ -68,8 +69,12 @@ impl StepRecord {
 /// Per-axis conditions at one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct StepFlags {
+    /// The commanded torque exceeded `±torque_limit_nm`, so the applied torque was clipped.
     pub saturated: [bool; 2],
+    /// The J guard replaced `J_ii(x̂)` in the inversion.
     pub j_guard: [bool; 2],
+    /// The demanded acceleration was limited: clipped to `±accel_max_mps2`, or (tilt
+    /// cascade) past the identity part of the soft limit on the held acceleration.
     pub accel_clip: [bool; 2],
     /// `|J_ii(x̂)|` below the guard threshold.
     pub j_near_zero: [bool; 2],
@@ -78,28 +83,52 @@ pub struct StepFlags {
 /// Something worth telling the user, with the time it happened.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Event {
+    /// Time of the step at which it happened, s.
     pub t_secs: f64,
+    /// What happened.
     pub kind: EventKind,
 }
 
+/// What an [`Event`] reports; `axis` is `"x"` or `"y"`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum EventKind {
     /// The pendulum's tilt passed ±π/2.
-    PastHorizontal { axis: &'static str },
+    PastHorizontal {
+        /// The pendulum's axis, `"x"` or `"y"`.
+        axis: &'static str,
+    },
     /// The pendulum's tilt passed an odd multiple of π: it went over the top.
-    OverTop { axis: &'static str },
+    OverTop {
+        /// The pendulum's axis, `"x"` or `"y"`.
+        axis: &'static str,
+    },
     /// `|J_ii(x̂)|` fell below the guard threshold.
-    JNearZero { axis: &'static str, j: f64 },
+    JNearZero {
+        /// The axis of `J_ii`, `"x"` or `"y"`.
+        axis: &'static str,
+        /// `J_ii(x̂)` at that step, m/s² per N·m.
+        j: f64,
+    },
     /// The J guard replaced `J_ii`.
-    JGuard { axis: &'static str },
+    JGuard {
+        /// The axis of `J_ii`, `"x"` or `"y"`.
+        axis: &'static str,
+    },
     /// The demanded acceleration was clipped.
-    AccelClip { axis: &'static str },
+    AccelClip {
+        /// The axis whose demand was clipped, `"x"` or `"y"`.
+        axis: &'static str,
+    },
     /// The run stopped.
-    Diverged { cause: String },
+    Diverged {
+        /// Which state (plant or estimate) and which coordinate left its range, in words.
+        cause: String,
+    },
 }
 
 impl Event {
+    /// The event as one line for the user, e.g. `t = 1.234 s: pendulum x over the top`.
     pub fn message(&self) -> String {
         let t = self.t_secs;
         match &self.kind {
@@ -126,10 +155,13 @@ pub const MAX_EVENTS: usize = 2_000;
 #[derive(Clone, Debug, Default)]
 pub struct EventMonitor {
     previous: Option<(StepFlags, [bool; 2], [i64; 2])>,
+    /// The events in the order they happened, at most [`MAX_EVENTS`].
     pub events: Vec<Event>,
     /// Events beyond [`MAX_EVENTS`], not stored.
     pub dropped: usize,
+    /// Times each pendulum `[x, y]` went over the top (its tilt crossed an odd multiple of π).
     pub over_top_count: [u32; 2],
+    /// Times each pendulum `[x, y]` passed the horizontal (its tilt, wrapped to ±π, passed ±π/2).
     pub past_horizontal_count: [u32; 2],
 }
 
@@ -139,6 +171,8 @@ fn sector(tilt: f64) -> i64 {
 }
 
 impl EventMonitor {
+    /// Compares `record` with the previous step and pushes an event for each condition that
+    /// has just begun (counting the tilt crossings); the first record only sets the baseline.
     pub fn observe(&mut self, record: &StepRecord) {
         let tilt = record.tilt();
         let past = [0, 1].map(|i| {
@@ -180,6 +214,7 @@ impl EventMonitor {
         self.previous = Some((flags, past, sectors));
     }
 
+    /// Stores an event at `t_secs`, s, or counts it in `dropped` once [`MAX_EVENTS`] are stored.
     pub fn push(&mut self, t_secs: f64, kind: EventKind) {
         if self.events.len() < MAX_EVENTS {
             self.events.push(Event { t_secs, kind });

@@ -23,6 +23,7 @@ pub enum PathShape {
 }
 
 impl PathShape {
+    /// Every shape, in declaration order (the order the menus list them).
     pub const ALL: [PathShape; 4] = [
         PathShape::Circle,
         PathShape::FigureEight,
@@ -30,6 +31,7 @@ impl PathShape {
         PathShape::RoundedSquare,
     ];
 
+    /// Short name for the user interface.
     pub fn label(self) -> &'static str {
         match self {
             PathShape::Circle => "circle (eq. 61)",
@@ -44,6 +46,7 @@ impl PathShape {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReferenceConfig {
+    /// Shape of the path. Paper: the circle of eq. 61.
     pub shape: PathShape,
     /// Size `A` of closed paths (radius, half-width), m. Paper: 1.
     pub size_m: f64,
@@ -155,6 +158,7 @@ impl Reference {
         }
     }
 
+    /// The settings the reference was built from.
     pub fn config(&self) -> &ReferenceConfig {
         &self.config
     }

@@ -77,11 +77,17 @@ pub struct Scenario {
     pub plant: RobotParams,
     /// The nominal model (observer and controller) relative to the plant.
     pub nominal_mismatch: ParamMismatch,
+    /// How the two torques act on shell and pendulum (eq. 16).
     pub input_map: InputMap,
+    /// The reference path G_d(t) (eq. 61).
     pub reference: ReferenceConfig,
+    /// The initial state of the plant and of the observer's estimate.
     pub initial: InitialConditions,
+    /// The observer and its gains.
     pub observer: ObserverConfig,
+    /// The control law, its gains, the torque limit and the safety layer.
     pub controller: ControllerConfig,
+    /// Measurement noise on θ and φ (section 6).
     pub noise: NoiseConfig,
     /// Integration and sampling step, s. Paper: 0.001.
     pub dt_secs: f64,
@@ -90,6 +96,7 @@ pub struct Scenario {
     /// Tilt limit `δ_max` of the pendulum, rad: the feasibility check, the speed governor and
     /// the tilt cascade keep within it. Default 1.
     pub max_tilt_rad: f64,
+    /// The window and threshold of the metrics.
     pub metrics: MetricsConfig,
 }
 
@@ -121,9 +128,13 @@ impl Default for Scenario {
 /// An allowed interval, with open or closed ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Range {
+    /// Lower end.
     pub lo: f64,
+    /// Upper end.
     pub hi: f64,
+    /// The lower end itself is excluded.
     pub lo_open: bool,
+    /// The upper end itself is excluded.
     pub hi_open: bool,
 }
 
@@ -165,6 +176,7 @@ impl Range {
         }
     }
 
+    /// Whether `v` lies in the interval (never for NaN).
     pub fn contains(&self, v: f64) -> bool {
         let lo_ok = if self.lo_open {
             v > self.lo
@@ -190,11 +202,18 @@ impl std::fmt::Display for Range {
     }
 }
 
-/// A numeric scenario field: its path and allowed range.
+/// A numeric scenario field: its path, allowed range, unit and meaning — the one source the
+/// panel, validation, sweeps and `sphere-lab params` read.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Field {
+    /// Path in the scenario, e.g. `controller.smc.lambda[0]`.
     pub path: String,
+    /// Values validation accepts.
     pub range: Range,
+    /// Unit of the value ("" for a pure number), e.g. `rad/s`.
+    pub unit: &'static str,
+    /// What the field means, for tooltips and listings.
+    pub doc: &'static str,
 }
 
 fn invalid(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> SimError {
@@ -216,21 +235,23 @@ impl Scenario {
         let mut out = Vec::with_capacity(96);
 
         macro_rules! field {
-            ($path:expr, $range:expr, $v:expr) => {
+            ($path:expr, $range:expr, $unit:expr, $doc:expr, $v:expr) => {
                 out.push((
                     Field {
                         path: $path.to_string(),
                         range: $range,
+                        unit: $unit,
+                        doc: $doc,
                     },
                     $v,
                 ))
             };
         }
         macro_rules! pair {
-            ($path:expr, $range:expr, $v:expr) => {{
+            ($path:expr, $range:expr, $unit:expr, $doc:expr, $v:expr) => {{
                 let [a, b] = $v;
-                field!(format!("{}[0]", $path), $range, a);
-                field!(format!("{}[1]", $path), $range, b);
+                field!(format!("{}[0]", $path), $range, $unit, $doc, a);
+                field!(format!("{}[1]", $path), $range, $unit, $doc, b);
             }};
         }
 
@@ -252,26 +273,36 @@ impl Scenario {
         field!(
             "plant.shell_mass_kg",
             Range::above(0.0, 1000.0),
+            "kg",
+            "Shell mass M_s (section 6: 3 kg)",
             &mut p.shell_mass_kg
         );
         field!(
             "plant.pendulum_mass_kg",
             Range::above(0.0, 1000.0),
+            "kg",
+            "Pendulum mass M_p (section 6: 2 kg)",
             &mut p.pendulum_mass_kg
         );
         field!(
             "plant.shell_radius_m",
             Range::above(0.0, 10.0),
+            "m",
+            "Shell radius ρ (section 6: 0.2 m)",
             &mut p.shell_radius_m
         );
         field!(
             "plant.pendulum_length_m",
             Range::above(0.0, 10.0),
+            "m",
+            "Distance h from the shell centre to the pendulum's centre of mass, the l of section 6 (0.075 m); shorter than ρ",
             &mut p.pendulum_length_m
         );
         field!(
             "plant.gravity_mps2",
             Range::above(0.0, 100.0),
+            "m/s²",
+            "Gravitational acceleration g (9.81 m/s²)",
             &mut p.gravity_mps2
         );
 
@@ -279,90 +310,136 @@ impl Scenario {
         field!(
             "nominal_mismatch.shell_mass_pct",
             pct,
+            "%",
+            "Nominal shell mass (what the observer and controller assume) relative to the plant",
             &mut m.shell_mass_pct
         );
         field!(
             "nominal_mismatch.pendulum_mass_pct",
             pct,
+            "%",
+            "Nominal pendulum mass relative to the plant",
             &mut m.pendulum_mass_pct
         );
         field!(
             "nominal_mismatch.shell_radius_pct",
             pct,
+            "%",
+            "Nominal shell radius relative to the plant",
             &mut m.shell_radius_pct
         );
         field!(
             "nominal_mismatch.pendulum_length_pct",
             pct,
+            "%",
+            "Nominal pendulum length relative to the plant",
             &mut m.pendulum_length_pct
         );
 
-        field!("reference.size_m", Range::above(0.0, 100.0), &mut r.size_m);
+        field!(
+            "reference.size_m",
+            Range::above(0.0, 100.0),
+            "m",
+            "Radius / half-width of the path (eq. 61: A = 1)",
+            &mut r.size_m
+        );
         field!(
             "reference.angular_rate_radps",
             Range::above(0.0, 10.0),
+            "rad/s",
+            "Angular rate along the path (eq. 61: ω = 1)",
             &mut r.angular_rate_radps
         );
         field!(
             "reference.line_speed_mps",
             Range::closed(0.0, 10.0),
+            "m/s",
+            "Speed along the line",
             &mut r.line_speed_mps
         );
         field!(
             "reference.line_heading_rad",
             Range::closed(-2.0 * PI, 2.0 * PI),
+            "rad",
+            "Direction of the line from +X towards +Y",
             &mut r.line_heading_rad
         );
         field!(
             "reference.soft_start_secs",
             Range::closed(0.1, 60.0),
+            "s",
+            "Duration of the soft start",
             &mut r.soft_start_secs
         );
         field!(
             "reference.governor.accel_share",
             Range::above(0.0, 1.0),
+            "",
+            "Share of the capacity at the tilt limit the path may ask for; the rest is left to the feedback",
             &mut r.governor.accel_share
         );
         field!(
             "reference.governor.lag_m",
             Range::above(0.0, 100.0),
+            "m",
+            "Distance between robot and desired point at which the governor halves the speed",
             &mut r.governor.lag_m
         );
         field!(
             "reference.governor.bandwidth_radps",
             Range::above(0.0, 100.0),
+            "rad/s",
+            "Bandwidth of the third-order filter that smooths the speed",
             &mut r.governor.bandwidth_radps
         );
 
         pair!(
             "initial.position_m",
             Range::closed(-100.0, 100.0),
+            "m",
+            "Initial shell centre G(0) (eq. 61: (0.5, 0))",
             &mut i.position_m
         );
         pair!(
             "initial.velocity_mps",
             Range::closed(-10.0, 10.0),
+            "m/s",
+            "Initial velocity Ġ(0)",
             &mut i.velocity_mps
         );
-        pair!("initial.tilt_rad", Range::open(-PI, PI), &mut i.tilt_rad);
+        pair!(
+            "initial.tilt_rad",
+            Range::open(-PI, PI),
+            "rad",
+            "Initial pendulum tilt δ(0): δx = α − θ, δy = β − φ; 0 hangs down",
+            &mut i.tilt_rad
+        );
         pair!(
             "initial.tilt_rate_radps",
             Range::closed(-50.0, 50.0),
+            "rad/s",
+            "Initial tilt rate dδ/dt(0)",
             &mut i.tilt_rate_radps
         );
         pair!(
             "initial.estimate_tilt_error_rad",
             Range::closed(-PI, PI),
+            "rad",
+            "The observer's initial error in the tilts",
             &mut i.estimate_tilt_error_rad
         );
         pair!(
             "initial.estimate_tilt_rate_error_radps",
             Range::closed(-50.0, 50.0),
+            "rad/s",
+            "The observer's initial error in the tilt rates",
             &mut i.estimate_tilt_rate_error_radps
         );
         pair!(
             "initial.estimate_position_error_m",
             Range::closed(-10.0, 10.0),
+            "m",
+            "The observer's initial error in the position, Ĝ − G",
             &mut i.estimate_position_error_m
         );
 
@@ -370,17 +447,23 @@ impl Scenario {
             field!(
                 format!("observer.poles[{a}].theta"),
                 Range::below(-500.0, 0.0),
+                "1/s",
+                "Observer pole of the shell-angle correction (real; slow filters position noise)",
                 &mut poles.theta
             );
             for (j, [re, im]) in poles.rate.iter_mut().map(|p| p.each_mut()).enumerate() {
                 field!(
                     format!("observer.poles[{a}].rate[{j}][0]"),
                     Range::below(-500.0, 0.0),
+                    "1/s",
+                    "Real part of an observer pole on the shell rate for (shell rate, δ, dδ/dt)",
                     re
                 );
                 field!(
                     format!("observer.poles[{a}].rate[{j}][1]"),
                     Range::closed(-500.0, 500.0),
+                    "1/s",
+                    "Imaginary part; complex poles come as a conjugate pair",
                     im
                 );
             }
@@ -388,146 +471,305 @@ impl Scenario {
         field!(
             "observer.rbf.width",
             Range::above(0.0, 10.0),
+            "",
+            "Gaussian width η of the RBF network, in normalized inputs",
             &mut o.rbf.width
         );
         field!(
             "observer.rbf.learning_rate",
             Range::closed(0.0, 1e4),
+            "",
+            "Adaptation gain γ of the RBF weights (eq. 33)",
             &mut o.rbf.learning_rate
         );
         field!(
             "observer.rbf.sigma",
             Range::closed(0.0, 100.0),
+            "",
+            "σ-modification: leakage that keeps the RBF weights bounded (0 = as printed)",
             &mut o.rbf.sigma
         );
         field!(
             "observer.rbf.filter_pole_radps",
             Range::above(0.0, 100.0),
+            "rad/s",
+            "Pole p of the observer's input filter (eq. 64: 2)",
             &mut o.rbf.filter_pole_radps
         );
 
         pair!(
             "controller.smc.lambda",
             Range::above(0.0, 1000.0),
+            "1/s",
+            "Sliding surface slope λ, S = ė + λe (eq. 46; paper: 50)",
             &mut c.smc.lambda
         );
         pair!(
             "controller.smc.gamma",
             Range::closed(0.0, 1000.0),
+            "1/s",
+            "Reaching gain γ (eq. 48; paper: 40, 4)",
             &mut c.smc.gamma
         );
-        pair!("controller.smc.k", Range::closed(0.0, 100.0), &mut c.smc.k);
+        pair!(
+            "controller.smc.k",
+            Range::closed(0.0, 100.0),
+            "m/s²",
+            "Switching gain k (eq. 50; paper: 0.1)",
+            &mut c.smc.k
+        );
         let [za, zb, zc] = &mut c.smc.zeta.custom;
         field!(
             "controller.smc.zeta.custom[0]",
             Range::closed(-100.0, 100.0),
+            "",
+            "ζ = [[a, b], [b, c]], positive definite: a",
             za
         );
         field!(
             "controller.smc.zeta.custom[1]",
             Range::closed(-100.0, 100.0),
+            "",
+            "ζ = [[a, b], [b, c]], positive definite: b",
             zb
         );
         field!(
             "controller.smc.zeta.custom[2]",
             Range::closed(-100.0, 100.0),
+            "",
+            "ζ = [[a, b], [b, c]], positive definite: c",
             zc
         );
         field!(
             "controller.smc.boundary_layer",
             Range::above(0.0, 100.0),
+            "m/s",
+            "Boundary layer ε of tanh(S/ε), replacing sgn(S) of eq. 50; the paper gives none (1 = plain tanh)",
             &mut c.smc.boundary_layer
         );
         let cascade = &mut c.cascade;
         pair!(
             "controller.cascade.lambda",
             Range::above(0.0, 1000.0),
+            "1/s",
+            "Outer sliding surface slope λ, S = ė + λe (eq. 46)",
             &mut cascade.lambda
         );
         pair!(
             "controller.cascade.gamma",
             Range::closed(0.0, 1000.0),
+            "1/s",
+            "Outer reaching gain γ (eq. 48)",
             &mut cascade.gamma
         );
         pair!(
             "controller.cascade.k",
             Range::closed(0.0, 100.0),
+            "m/s²",
+            "Outer switching gain k (eq. 50)",
             &mut cascade.k
         );
         field!(
             "controller.cascade.boundary_layer",
             Range::above(0.0, 100.0),
+            "m/s",
+            "Boundary layer ε of the outer tanh(S/ε)",
             &mut cascade.boundary_layer
         );
         field!(
             "controller.cascade.tilt_lambda",
             Range::above(0.0, 1000.0),
+            "1/s",
+            "Tilt sliding surface slope λ_δ",
             &mut cascade.tilt_lambda
         );
         field!(
             "controller.cascade.tilt_gamma",
             Range::closed(0.0, 1000.0),
+            "1/s",
+            "Tilt reaching gain γ_δ",
             &mut cascade.tilt_gamma
         );
         field!(
             "controller.cascade.tilt_k",
             Range::closed(0.0, 1000.0),
+            "rad/s²",
+            "Tilt switching gain k_δ",
             &mut cascade.tilt_k
         );
         field!(
             "controller.cascade.tilt_boundary_layer",
             Range::above(0.0, 100.0),
+            "rad/s",
+            "Boundary layer ε_δ of the tilt switching term",
             &mut cascade.tilt_boundary_layer
         );
-        pair!("controller.fl.kp", Range::closed(0.0, 1e4), &mut c.fl.kp);
-        pair!("controller.fl.kd", Range::closed(0.0, 1e3), &mut c.fl.kd);
+        pair!(
+            "controller.fl.kp",
+            Range::closed(0.0, 1e4),
+            "1/s²",
+            "Position gain K_p of the feedback linearization (the paper gives none)",
+            &mut c.fl.kp
+        );
+        pair!(
+            "controller.fl.kd",
+            Range::closed(0.0, 1e3),
+            "1/s",
+            "Velocity gain K_d of the feedback linearization (the paper gives none)",
+            &mut c.fl.kd
+        );
         field!(
             "controller.torque_limit_nm",
             Range::above(0.0, 1000.0),
+            "N·m",
+            "Saturation of each torque (section 6: 10 N·m)",
             &mut c.torque_limit_nm
         );
         field!(
             "controller.safety.j_min",
             Range::above(0.0, 100.0),
+            "m/s²/N·m",
+            "J guard threshold (also the 'J near zero' event)",
             &mut c.safety.j_min
         );
         field!(
             "controller.safety.accel_max_mps2",
             Range::above(0.0, 100.0),
+            "m/s²",
+            "Largest demanded acceleration per axis (acceleration clip)",
             &mut c.safety.accel_max_mps2
         );
 
-        field!("noise.power", Range::closed(0.0, 10.0), &mut n.power);
+        field!(
+            "noise.power",
+            Range::closed(0.0, 10.0),
+            "rad²·s",
+            "Power of the measurement noise (paper: 0.01)",
+            &mut n.power
+        );
         field!(
             "noise.sample_time_secs",
             Range::above(0.0, 10.0),
+            "s",
+            "Hold time of each noise sample (paper: 0.1)",
             &mut n.sample_time_secs
         );
         field!(
             "noise.filter_time_constant_secs",
             Range::above(0.0, 100.0),
+            "s",
+            "Time constant τ of the noise filter 1/(τs + 1) (paper: 2)",
             &mut n.filter_time_constant_secs
         );
 
-        field!("dt_secs", Range::closed(1e-5, 0.01), dt_secs);
-        field!("duration_secs", Range::above(0.0, 600.0), duration_secs);
-        field!("max_tilt_rad", Range::open(0.0, PI / 2.0), max_tilt_rad);
+        field!(
+            "dt_secs",
+            Range::closed(1e-5, 0.01),
+            "s",
+            "Integration and sampling step; the paper samples at 1 ms (restarts the run)",
+            dt_secs
+        );
+        field!(
+            "duration_secs",
+            Range::above(0.0, 600.0),
+            "s",
+            "Simulated time (restarts the run)",
+            duration_secs
+        );
+        field!(
+            "max_tilt_rad",
+            Range::open(0.0, PI / 2.0),
+            "rad",
+            "Largest pendulum tilt δ_max the robot may use: the feasibility check, the speed governor and the tilt cascade keep within it",
+            max_tilt_rad
+        );
         field!(
             "metrics.window_start_secs",
             Range::closed(0.0, 600.0),
+            "s",
+            "Start of the RMS / max window",
             &mut me.window_start_secs
         );
         field!(
             "metrics.window_end_secs",
             Range::above(0.0, 600.0),
+            "s",
+            "End of the RMS / max window",
             &mut me.window_end_secs
         );
         field!(
             "metrics.settle_threshold_m",
             Range::above(0.0, 10.0),
+            "m",
+            "Settling threshold on the path error",
             &mut me.settle_threshold_m
         );
         out
+    }
+
+    /// Every on/off switch with its path and meaning: the panel's checkboxes read them here.
+    pub fn switches_mut(&mut self) -> [(&'static str, &'static str, &mut bool); 7] {
+        let Scenario {
+            reference: r,
+            observer: o,
+            controller: c,
+            noise: n,
+            ..
+        } = self;
+        [
+            (
+                "reference.soft_start",
+                "Begin at the robot's position and velocity and blend into the path (degree-7, continuous up to jerk)",
+                &mut r.soft_start,
+            ),
+            (
+                "reference.governor.enabled",
+                "Advance the desired point along the path by a progress variable, slower where the path would ask for more acceleration than the robot holds or when the robot falls behind (continuous up to jerk)",
+                &mut r.governor.enabled,
+            ),
+            (
+                "controller.safety.j_guard",
+                "Keep |J_ii| ≥ j_min with its sign at rest, instead of dividing by a J near zero",
+                &mut c.safety.j_guard,
+            ),
+            (
+                "controller.safety.accel_clip",
+                "Clip the demanded acceleration d²G/dt² per axis",
+                &mut c.safety.accel_clip,
+            ),
+            (
+                "observer.rbf.enabled",
+                "Learn the residual the nominal model misses (eqs. 31–33)",
+                &mut o.rbf.enabled,
+            ),
+            (
+                "observer.rbf.filter",
+                "Filter the basis by 1/(s + p) before adapting (eq. 64: p = 2)",
+                &mut o.rbf.filter,
+            ),
+            (
+                "noise.enabled",
+                "Band-limited white noise on the measured θ and φ (section 6)",
+                &mut n.enabled,
+            ),
+        ]
+    }
+
+    /// The switch at `path`: its meaning and value.
+    pub fn switch(&self, path: &str) -> Option<(&'static str, bool)> {
+        self.clone()
+            .switches_mut()
+            .into_iter()
+            .find(|(p, _, _)| *p == path)
+            .map(|(_, doc, v)| (doc, *v))
+    }
+
+    /// The switch at `path`, to set.
+    pub fn switch_mut(&mut self, path: &str) -> Option<&mut bool> {
+        self.switches_mut()
+            .into_iter()
+            .find(|(p, _, _)| *p == path)
+            .map(|(_, _, v)| v)
     }
 
     /// The numeric field at `path` (e.g. `controller.cascade.lambda[0]`), from the same table.
@@ -686,6 +928,7 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// The scenario as pretty-printed JSON, as [`Scenario::from_json`] reads it.
     pub fn to_json(&self) -> String {
         // A scenario holds only plain data: serialization cannot fail.
         serde_json::to_string_pretty(self).unwrap_or_default()

@@ -153,6 +153,7 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// The scenario this run simulates (validated).
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
     }
@@ -172,6 +173,7 @@ impl Simulation {
         &self.history
     }
 
+    /// The events detected so far and their counts.
     pub fn monitor(&self) -> &EventMonitor {
         &self.monitor
     }

@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 use super::error::SimError;
 use super::metrics::Metrics;
 use super::observer::ObserverKind;
-use super::scenario::{Range, Scenario};
+use super::scenario::{Field, Range, Scenario};
 use super::simulation::{Simulation, observer_gains};
 
 /// The spec format (sweep, tune, Monte Carlo) this build reads and writes.
@@ -117,6 +117,7 @@ pub enum Metric {
 }
 
 impl Metric {
+    /// Every metric, in declaration order (the order the menus list them).
     pub const ALL: [Metric; 10] = [
         Metric::RmsError,
         Metric::MaxError,
@@ -236,7 +237,8 @@ impl Param {
                  the duration itself)",
             ));
         }
-        let Some((_, range, targets)) = table.into_iter().find(|(p, _, _)| p == path) else {
+        let Some((_, Field { range, .. }, targets)) = table.into_iter().find(|(p, _, _)| p == path)
+        else {
             return Err(invalid(
                 spec_field,
                 path.chars().take(100).collect::<String>(),
@@ -299,10 +301,10 @@ pub fn set(scenario: &mut Scenario, path: &str, value: f64) -> Result<(), SimErr
     Param::parse(path, path)?.set(scenario, value)
 }
 
-/// Every path a [`Param`] accepts, with its range and the fields it sets: each field of
-/// [`Scenario::numeric_fields_mut`], plus `P` for each array of two `P[0]`, `P[1]` with the
-/// same range (the axis pairs, e.g. `controller.smc.lambda`).
-pub fn param_paths() -> Vec<(String, Range, Vec<String>)> {
+/// Every path a [`Param`] accepts, with its field (range, unit, meaning) and the fields it
+/// sets: each field of [`Scenario::numeric_fields_mut`], plus `P` for each array of two `P[0]`,
+/// `P[1]` with the same range (the axis pairs, e.g. `controller.smc.lambda`).
+pub fn param_paths() -> Vec<(String, Field, Vec<String>)> {
     let fields = Scenario::default().numeric_fields();
     let mut out = Vec::with_capacity(fields.len() + 16);
     for (field, _) in &fields {
@@ -320,9 +322,13 @@ pub fn param_paths() -> Vec<(String, Range, Vec<String>)> {
                 .map(|(f, _)| f.range)
         };
         if has(1) == Some(field.range) && has(2).is_none() {
+            let pair = Field {
+                path: prefix.to_string(),
+                ..field.clone()
+            };
             out.push((
                 prefix.to_string(),
-                field.range,
+                pair,
                 vec![format!("{prefix}[0]"), format!("{prefix}[1]")],
             ));
         }
@@ -331,7 +337,7 @@ pub fn param_paths() -> Vec<(String, Range, Vec<String>)> {
         fields
             .into_iter()
             .filter(|(f, _)| !JOB_FIELDS.contains(&f.path.as_str()))
-            .map(|(f, _)| (f.path.clone(), f.range, vec![f.path])),
+            .map(|(f, _)| (f.path.clone(), f.clone(), vec![f.path])),
     );
     out
 }
@@ -498,6 +504,7 @@ pub struct SlicedRunner {
 }
 
 impl SlicedRunner {
+    /// A runner for `jobs`, none of them started yet.
     pub fn new(jobs: Vec<Scenario>) -> Self {
         let results = (0..jobs.len()).map(|_| None).collect();
         Self {
@@ -528,6 +535,7 @@ impl SlicedRunner {
         self.progress()
     }
 
+    /// How far the runner is, without taking a step.
     pub fn progress(&self) -> Progress {
         Progress {
             done: self.done,
@@ -542,6 +550,7 @@ impl SlicedRunner {
         &self.results
     }
 
+    /// The outcomes by job index, consuming the runner; `None` for jobs not finished.
     pub fn into_results(self) -> Vec<Option<RunOutcome>> {
         self.results
     }
@@ -673,6 +682,7 @@ pub trait BatchSpec: Serialize + DeserializeOwned {
         Ok(spec)
     }
 
+    /// The spec as pretty-printed JSON.
     fn to_json(&self) -> String {
         // Plain data: serialization cannot fail.
         serde_json::to_string_pretty(self).unwrap_or_default()

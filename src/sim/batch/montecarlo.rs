@@ -225,6 +225,7 @@ pub struct Bin {
 /// The outcome of a study.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MonteCarloResult {
+    /// The spec the study ran.
     pub spec: MonteCarloSpec,
     /// Every run, by index.
     pub runs: Vec<MonteCarloRun>,

@@ -127,6 +127,7 @@ pub struct TuneSpec {
     pub base: Scenario,
     /// The parameters and their ranges, 1–8 of them, none setting the same field.
     pub params: Vec<Bound>,
+    /// Weights of the cost the search minimizes.
     #[serde(default)]
     pub cost: CostWeights,
     /// Most Nelder–Mead iterations, 1–500 (each takes 1 to `params + 2` runs).
@@ -305,6 +306,7 @@ impl Tuner {
         }
     }
 
+    /// The search is over: `max_iterations` reached, or the simplex shrank to a point.
     pub fn is_finished(&self) -> bool {
         self.search.is_finished()
     }

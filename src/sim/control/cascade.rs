@@ -33,6 +33,8 @@ const TABLE_SAMPLES: usize = 256;
 /// Share of the capacity up to which `sat` is the identity.
 const LINEAR_SHARE: f64 = 0.8;
 
+/// Gains of the tilt cascade: the outer sliding-mode loop on the position and the inner one
+/// on the tilt.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CascadeGains {
@@ -139,6 +141,7 @@ fn soft_limit(v: f64, limit: f64) -> (f64, f64) {
     ((knee + room * t).copysign(v), 1.0 - t * t)
 }
 
+/// The tilt cascade controller (see the module documentation) on a nominal model.
 pub struct TiltCascade {
     gains: CascadeGains,
     model: Model,

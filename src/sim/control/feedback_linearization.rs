@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::safety::{SafetyConfig, invert_output_dynamics};
 use super::{ControlInput, ControlOutput, Controller};
 
+/// Gains of feedback linearization, `U = J⁻¹ (−D + G̈_d − K_d ė − K_p e)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FlGains {
@@ -26,6 +27,7 @@ impl Default for FlGains {
     }
 }
 
+/// The feedback-linearizing controller, with the enabled safety measures.
 pub struct FeedbackLinearization {
     kp: Vector2<f64>,
     kd: Vector2<f64>,
@@ -34,6 +36,8 @@ pub struct FeedbackLinearization {
 }
 
 impl FeedbackLinearization {
+    /// The controller with `gains` and `safety`; `j_at_rest` is the nominal `J` at the hanging
+    /// rest state, whose signs the J guard keeps.
     pub fn new(gains: FlGains, safety: SafetyConfig, j_at_rest: Vector2<f64>) -> Self {
         Self {
             kp: Vector2::from(gains.kp),

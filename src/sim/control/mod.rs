@@ -33,12 +33,14 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    /// Every kind, in declaration order (the order the menus list them).
     pub const ALL: [ControllerKind; 3] = [
         ControllerKind::Smc,
         ControllerKind::FeedbackLinearization,
         ControllerKind::TiltCascade,
     ];
 
+    /// Short name for the user interface.
     pub fn label(self) -> &'static str {
         match self {
             ControllerKind::Smc => "sliding mode (eq. 52)",
@@ -52,12 +54,18 @@ impl ControllerKind {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerConfig {
+    /// Which control law computes the torques.
     pub kind: ControllerKind,
+    /// Gains of the sliding mode controller (eqs. 46–52).
     pub smc: SmcGains,
+    /// Gains of feedback linearization.
     pub fl: FlGains,
+    /// Gains of the tilt cascade.
     pub cascade: CascadeGains,
     /// Saturation of each motor torque, N·m. Paper: 10.
     pub torque_limit_nm: f64,
+    /// Safety measures of the SMC and feedback linearization (the tilt cascade has its own
+    /// tilt limit).
     pub safety: SafetyConfig,
 }
 
@@ -114,11 +122,13 @@ pub struct ControlOutput {
     pub surface: Vector2<f64>,
     /// `V2 = ½ Sᵀ ζ S` (eq. 51); zero for controllers without a surface.
     pub lyapunov: f64,
+    /// Which safety measures acted on which axis.
     pub safety: SafetyActivity,
 }
 
 /// A control law sampled once per step.
 pub trait Controller {
+    /// The torques (before saturation) and diagnostics for one sampling instant.
     fn control(&mut self, input: &ControlInput) -> ControlOutput;
 }
 

@@ -5,6 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::model::{OutputDynamics, Torque};
 
+/// Which safety measures the SMC and feedback linearization apply when they invert `J`, and
+/// their limits.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SafetyConfig {
@@ -45,7 +47,9 @@ impl SafetyConfig {
 /// Which safety measure acted on which axis at one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct SafetyActivity {
+    /// The J guard replaced `J_ii`, per axis `[x, y]`.
     pub j_guard: [bool; 2],
+    /// The demanded acceleration was limited, per axis `[x, y]`.
     pub accel_clip: [bool; 2],
 }
 

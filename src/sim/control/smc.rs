@@ -30,12 +30,14 @@ pub enum ZetaChoice {
 }
 
 impl ZetaChoice {
+    /// Every choice, in declaration order (the order the menus list them).
     pub const ALL: [ZetaChoice; 3] = [
         ZetaChoice::Printed,
         ZetaChoice::Identity,
         ZetaChoice::Custom,
     ];
 
+    /// Short name for the user interface.
     pub fn label(self) -> &'static str {
         match self {
             ZetaChoice::Printed => "printed [[1, ½], [−1, ½]]",
@@ -45,9 +47,11 @@ impl ZetaChoice {
     }
 }
 
+/// The weighting matrix `ζ` of the sliding-mode law (eqs. 48–52) and of `V2` (eq. 51).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Zeta {
+    /// Which `ζ` is used.
     pub choice: ZetaChoice,
     /// `[a, b, c]` of the custom `[[a, b], [b, c]]`; must be positive definite.
     pub custom: [f64; 3],
@@ -63,6 +67,7 @@ impl Default for Zeta {
 }
 
 impl Zeta {
+    /// The 2×2 matrix `ζ` of the current choice.
     pub fn matrix(&self) -> Matrix2<f64> {
         match self.choice {
             ZetaChoice::Printed => Matrix2::new(1.0, 0.5, -1.0, 0.5),
@@ -86,6 +91,7 @@ pub enum Switching {
     Tanh,
 }
 
+/// Gains of the sliding mode controller, eqs. 46–52.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SmcGains {
@@ -95,7 +101,9 @@ pub struct SmcGains {
     pub gamma: [f64; 2],
     /// `k` per axis (eq. 50), m/s². Paper: 0.1, 0.1.
     pub k: [f64; 2],
+    /// `ζ` of the reaching terms (eq. 48) and of `V2` (eq. 51).
     pub zeta: Zeta,
+    /// Switching function `sw(S)` of the robust term (eq. 50).
     pub switching: Switching,
     /// Boundary-layer width `ε` of `tanh(S/ε)`, m/s. The paper gives none; 1 reproduces a
     /// plain `tanh(S)`.
@@ -115,6 +123,7 @@ impl Default for SmcGains {
     }
 }
 
+/// The sliding mode controller of eq. 52, with the enabled safety measures.
 pub struct SlidingMode {
     lambda: Vector2<f64>,
     gamma: Matrix2<f64>,

@@ -42,12 +42,14 @@ pub enum ObserverKind {
 }
 
 impl ObserverKind {
+    /// Every kind, in declaration order (the order the menus list them).
     pub const ALL: [ObserverKind; 3] = [
         ObserverKind::TrueState,
         ObserverKind::PaperLiteral,
         ObserverKind::ModelBased,
     ];
 
+    /// Short name for the user interface.
     pub fn label(self) -> &'static str {
         match self {
             ObserverKind::TrueState => "true state",
@@ -61,6 +63,7 @@ impl ObserverKind {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ObserverConfig {
+    /// Which observer estimates the state the controller sees.
     pub kind: ObserverKind,
     /// Poles of the model-based observer for the X and Y subsystems.
     pub poles: [AxisPoles; 2],
@@ -116,6 +119,7 @@ pub struct TrueStateObserver {
 }
 
 impl TrueStateObserver {
+    /// Starts at the plant's initial state `x0`.
     pub fn new(x0: State) -> Self {
         Self { x: x0 }
     }

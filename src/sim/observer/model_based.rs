@@ -16,6 +16,8 @@ use crate::sim::model::{Axis, Model, State, rk4_step};
 /// ±0.3 rad of tilt and ±1 rad/s of tilt rate.
 const RBF_SCALES: [f64; 2] = [0.3, 1.0];
 
+/// The model-based observer of the module documentation, on the nominal model, with an
+/// optional RBF residual per axis.
 pub struct ModelBasedObserver {
     model: Model,
     x_hat: State,

@@ -46,6 +46,7 @@ pub fn paper_error_eigenvalues() -> Vec<Complex<f64>> {
     eig
 }
 
+/// The observer of eq. 25 as printed, with the gain `K0` of eq. 62.
 pub struct PaperObserver {
     x_hat: State,
     k0: SMatrix<f64, 8, 4>,
@@ -53,6 +54,8 @@ pub struct PaperObserver {
 }
 
 impl PaperObserver {
+    /// Starts at `x_hat0`; with `rbf.enabled`, adds the RBF term of eqs. 31–33 on the full
+    /// estimate.
     pub fn new(x_hat0: State, rbf: &RbfConfig) -> Self {
         let mut network = rbf.enabled.then(|| RbfNetwork::new(*rbf, [1.0; 8]));
         if let Some(net) = network.as_mut() {

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RbfConfig {
+    /// Include the RBF network in the observer; off, the observer has no RBF term.
     pub enabled: bool,
     /// Number of Gaussian nodes (per axis for the model-based observer). Paper: 18.
     pub nodes: usize,

@@ -1,0 +1,129 @@
+//! What the app reports about itself: frame timing (`--frame-timing`) and the markers
+//! automated tests read (the web page's `document.body.dataset`).
+
+use web_time::Instant;
+
+use super::jobs::JobReport;
+use super::platform::Platform;
+
+/// Frame counts and, when timing, the CPU time and interval of every frame.
+#[derive(Debug, Default)]
+pub struct FrameStats {
+    /// Frames drawn so far.
+    pub frames: u64,
+    /// Keep the per-frame samples (and print them on closing).
+    pub timing: bool,
+    start: Option<Instant>,
+    cpu_ms: Vec<f64>,
+    /// Wall time between successive frames, ms.
+    interval_ms: Vec<f64>,
+}
+
+impl FrameStats {
+    /// Counting frames, and timing them when `timing`.
+    pub fn new(timing: bool) -> Self {
+        Self {
+            timing,
+            ..Self::default()
+        }
+    }
+
+    /// Starts a frame; returns the wall time since the last one started, s (0 for the first).
+    pub fn begin(&mut self) -> f64 {
+        let now = Instant::now();
+        let interval = self.start.map_or(0.0, |last| (now - last).as_secs_f64());
+        if self.timing && self.start.is_some() {
+            self.interval_ms.push(interval * 1e3);
+        }
+        self.start = Some(now);
+        interval
+    }
+
+    /// Ends a frame.
+    pub fn end(&mut self) {
+        self.frames += 1;
+        if let Some(start) = self.start.filter(|_| self.timing) {
+            self.cpu_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+
+    /// Prints the frame figures at `speed`× (on closing).
+    pub fn print(&mut self, speed: f64) {
+        print_timing(&format!("frame CPU time at {speed}×"), &mut self.cpu_ms);
+        print_timing("frame interval (wall)", &mut self.interval_ms);
+    }
+}
+
+/// Prints the median, 90th percentile and maximum of `samples`, ms.
+pub fn print_timing(what: &str, samples: &mut [f64]) {
+    if samples.is_empty() {
+        return;
+    }
+    // Skip the first frames (start-up, shader compilation).
+    let skip = (samples.len() / 10).min(30);
+    let s = &mut samples[skip..];
+    s.sort_by(f64::total_cmp);
+    let q = |p: f64| s[((s.len() - 1) as f64 * p).round() as usize];
+    println!(
+        "{what}: median {:.3} ms, p90 {:.3} ms, max {:.3} ms over {} frames",
+        q(0.5),
+        q(0.9),
+        q(1.0),
+        s.len()
+    );
+}
+
+/// The state automated tests read.
+pub struct Markers<'a> {
+    /// Frames drawn.
+    pub frames: u64,
+    /// Simulated time of the edited run, s.
+    pub sim_time_secs: f64,
+    /// Its preset ("" when edited).
+    pub preset: &'a str,
+    /// Its scenario's name.
+    pub scenario: &'a str,
+    /// Whether the clock runs.
+    pub playing: bool,
+    /// The run's divergence or the latest error notice ("" if none).
+    pub error: &'a str,
+    /// The running job's tool ("" if none).
+    pub job: &'a str,
+    /// How the last job went.
+    pub last_job: Option<JobReport>,
+    /// Where the 3D view is, in points.
+    pub view3d: egui::Rect,
+}
+
+impl Markers<'_> {
+    /// Publishes every marker.
+    pub fn publish(&self, p: &dyn Platform) {
+        p.set_marker("ready", "1");
+        p.set_marker("frames", &self.frames.to_string());
+        p.set_marker("simTime", &format!("{:.3}", self.sim_time_secs));
+        p.set_marker("preset", self.preset);
+        p.set_marker("scenario", self.scenario);
+        p.set_marker("playing", if self.playing { "1" } else { "0" });
+        p.set_marker("error", self.error);
+        p.set_marker("job", self.job);
+        if let Some(r) = self.last_job {
+            let busy = r.steps_per_busy_sec().unwrap_or(f64::NAN);
+            let rate = r.steps_per_sec();
+            p.set_marker(
+                "lastJob",
+                &format!("{},{:.3},{rate:.0},{busy:.0}", r.tool.label(), r.wall_secs),
+            );
+        }
+        let r = self.view3d;
+        p.set_marker(
+            "view3d",
+            &format!(
+                "{:.0},{:.0},{:.0},{:.0}",
+                r.min.x,
+                r.min.y,
+                r.width(),
+                r.height()
+            ),
+        );
+    }
+}

@@ -1,0 +1,88 @@
+//! Notices: what the app tells the user in the status bar (loaded, saved, rejected, diverged).
+
+/// How bad a notice is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Level {
+    /// Something done (saved, loaded).
+    Info,
+    /// Something the user should know (saved state discarded).
+    Warning,
+    /// Something that failed.
+    Error,
+}
+
+/// One line of the status bar.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Notice {
+    /// How bad it is.
+    pub level: Level,
+    /// What it says.
+    pub text: String,
+}
+
+/// Most notices shown at once; older ones go.
+const MAX_NOTICES: usize = 8;
+
+/// The notices shown, oldest first.
+#[derive(Debug, Default)]
+pub struct Notices {
+    list: Vec<Notice>,
+}
+
+impl Notices {
+    /// Adds a notice (dropping the oldest beyond [`MAX_NOTICES`]).
+    pub fn push(&mut self, level: Level, text: impl Into<String>) {
+        self.list.push(Notice {
+            level,
+            text: text.into(),
+        });
+        if self.list.len() > MAX_NOTICES {
+            self.list.remove(0);
+        }
+    }
+
+    /// An error, with its causes.
+    pub fn error(&mut self, context: &str, e: &anyhow::Error) {
+        self.push(Level::Error, format!("{context}{e:#}"));
+    }
+
+    /// Where a file went (`None`: the user cancelled, nothing to say), or why it did not.
+    pub fn saved(&mut self, result: anyhow::Result<Option<String>>) {
+        match result {
+            Ok(Some(where_)) => self.push(Level::Info, where_),
+            Ok(None) => {}
+            Err(e) => self.error("", &e),
+        }
+    }
+
+    /// The edited run's divergence, said once however often it is reported.
+    pub fn diverged(&mut self, e: &crate::sim::SimError) {
+        if !self.list.iter().any(|n| n.text.contains("diverged")) {
+            self.push(
+                Level::Error,
+                format!("{e}. The run is stopped; reset or change the settings."),
+            );
+        }
+    }
+
+    /// The notices, oldest first.
+    pub fn list(&self) -> &[Notice] {
+        &self.list
+    }
+
+    /// The latest error's text, if any.
+    pub fn latest_error(&self) -> Option<&str> {
+        self.list
+            .iter()
+            .rev()
+            .find(|n| n.level == Level::Error)
+            .map(|n| n.text.as_str())
+    }
+
+    /// Dismisses the notice at `index`.
+    pub fn remove(&mut self, index: usize) {
+        if index < self.list.len() {
+            self.list.remove(index);
+        }
+    }
+}

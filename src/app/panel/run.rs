@@ -1,0 +1,87 @@
+//! The top of the panel: the preset, play/step/reset, speed, duration and step.
+
+use egui::RichText;
+
+use super::Panel;
+use crate::app::clock;
+use crate::app::notices::Level;
+use crate::sim::presets::PRESETS;
+
+impl Panel<'_> {
+    pub(super) fn presets_ui(&mut self, ui: &mut egui::Ui) {
+        let current = self.session.preset_name().map(str::to_string);
+        let title = current
+            .as_deref()
+            .and_then(|name| PRESETS.iter().find(|p| p.name == name))
+            .map_or("custom scenario", |p| p.title);
+        let mut chosen = None;
+        egui::ComboBox::from_label("preset")
+            .selected_text(title)
+            .width(ui.available_width() - 60.0)
+            .height(600.0)
+            .show_ui(ui, |ui| {
+                for p in PRESETS {
+                    if ui
+                        .selectable_label(current.as_deref() == Some(p.name), p.title)
+                        .clicked()
+                    {
+                        chosen = Some(p.name);
+                    }
+                }
+            });
+        if let Some(name) = chosen
+            && let Err(e) = self.session.load_preset(name)
+        {
+            self.notify(Level::Error, e.to_string());
+        }
+        if !self.draft().description.is_empty() {
+            ui.label(RichText::new(&self.draft().description).small());
+        }
+    }
+
+    pub(super) fn simulation_ui(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        ui.horizontal_wrapped(|ui| {
+            let clock = &mut self.session.clock;
+            let label = if clock.playing { "Pause" } else { "Play" };
+            if ui.button(label).on_hover_text("Space").clicked() {
+                clock.playing = !clock.playing;
+            }
+            for (text, secs) in [("+1 ms", 0.001), ("+10 ms", 0.01), ("+100 ms", 0.1)] {
+                if ui
+                    .button(text)
+                    .on_hover_text("Step and pause (. steps 1 ms, , steps 100 ms)")
+                    .clicked()
+                    && let Some(e) = self.session.step_by(secs)
+                {
+                    self.actions.push(crate::app::Action::Diverged(e));
+                }
+            }
+            if ui
+                .button("Reset")
+                .on_hover_text("R: back to t = 0")
+                .clicked()
+            {
+                self.session.reset();
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.add(
+                egui::Slider::new(&mut self.session.clock.speed, clock::SPEED_RANGE)
+                    .logarithmic(true)
+                    .suffix("×")
+                    .text("speed"),
+            );
+            ui.checkbox(&mut self.session.looping, "loop");
+        });
+        let sim = self.session.simulation();
+        ui.label(format!(
+            "t = {:.3} s of {:.1} s",
+            sim.time(),
+            sim.scenario().duration_secs
+        ));
+        self.num_at(ui, "duration", "duration_secs");
+        self.num_at(ui, "step dt", "dt_secs");
+        ui.weak("Controller and metrics changes apply live; everything else restarts the run.");
+    }
+}

@@ -1,0 +1,441 @@
+//! The session: what the app is running — the edited run and, in compare mode, the other
+//! variants, all on one clock — and the edits that change it. Panel sections, tools and the
+//! status bar borrow it; the app shell owns it beside the platform, the windows and the
+//! frame statistics.
+
+use web_time::Instant;
+
+use super::clock::{self, Clock, MAX_STEPS_PER_FRAME};
+use crate::sim::presets::preset;
+use crate::sim::{Metrics, Scenario, SimError, Simulation};
+
+/// Most runs at once in compare mode, the edited one included.
+pub const MAX_VARIANTS: usize = 4;
+
+/// Metrics are recomputed (an O(history) pass) at most this often while playing, s.
+const METRICS_INTERVAL_SECS: f64 = 0.2;
+
+/// One simulated run, the scenario the panel edits for it, and its metrics.
+pub struct Run {
+    /// Its compare slot (A–D): its colour and letter everywhere.
+    pub slot: usize,
+    sim: Simulation,
+    /// The scenario as edited in the panel; always valid (rejected edits never land here).
+    draft: Scenario,
+    /// The preset it came from, if unchanged since.
+    preset: Option<String>,
+    /// Number of the run: every restart gets a new one, so views know when to start over.
+    id: u64,
+    metrics: Metrics,
+    /// Steps the metrics were computed over.
+    metrics_len: usize,
+}
+
+impl Run {
+    fn new(slot: usize, sim: Simulation, preset: Option<String>, id: u64) -> Self {
+        Self {
+            slot,
+            draft: sim.scenario().clone(),
+            metrics: sim.metrics(),
+            metrics_len: sim.records().len(),
+            sim,
+            preset,
+            id,
+        }
+    }
+
+    /// The simulation.
+    pub fn simulation(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The scenario as edited in the panel.
+    pub fn draft(&self) -> &Scenario {
+        &self.draft
+    }
+
+    /// The preset it came from, if unchanged since.
+    pub fn preset(&self) -> Option<&str> {
+        self.preset.as_deref()
+    }
+
+    /// Number of the run (a new one at every restart).
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+
+    /// The metrics, as last refreshed ([`Session::refresh_metrics`]).
+    pub fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+
+    /// Running, done or diverged.
+    pub fn status(&self) -> &'static str {
+        if self.sim.failure().is_some() {
+            "diverged"
+        } else if self.sim.is_done() {
+            "done"
+        } else {
+            "running"
+        }
+    }
+
+    fn running(&self) -> bool {
+        !self.sim.is_done() && self.sim.failure().is_none()
+    }
+
+    /// Steps towards `target_secs`, at most a frame's worth: a run with a much finer dt than
+    /// the edited one falls behind the clock rather than stalling the frame.
+    fn step_to(&mut self, target_secs: f64) -> Result<(), SimError> {
+        let dt = self.sim.scenario().dt_secs;
+        let mut taken = 0;
+        while taken < MAX_STEPS_PER_FRAME
+            && self.sim.time() + 0.5 * dt < target_secs
+            && self.sim.step()?
+        {
+            taken += 1;
+        }
+        Ok(())
+    }
+
+    fn refresh_metrics(&mut self) {
+        if self.metrics_len != self.sim.records().len() {
+            self.metrics = self.sim.metrics();
+            self.metrics_len = self.sim.records().len();
+        }
+    }
+}
+
+/// Why a compare variant could not be added.
+#[derive(Debug, thiserror::Error)]
+pub enum VariantError {
+    /// Every slot is taken.
+    #[error("at most {MAX_VARIANTS} variants")]
+    Full,
+    /// The scenario does not start.
+    #[error(transparent)]
+    Scenario(#[from] SimError),
+}
+
+/// What the app runs: the edited run, the compare variants, the clock and the last rejected
+/// edit.
+pub struct Session {
+    active: Run,
+    /// The other compare variants (kept when compare mode is off, shown only when on).
+    others: Vec<Run>,
+    /// Compare mode: the variants run and show beside the edited one.
+    pub comparing: bool,
+    /// The last rejected edit: field path and the core's message.
+    field_error: Option<(String, String)>,
+    /// Play, pause and speed.
+    pub clock: Clock,
+    /// Start over at the end instead of pausing.
+    pub looping: bool,
+    /// Runs started so far (every restart of any run gets a new number).
+    runs_started: u64,
+    /// When the metrics were last refreshed while playing.
+    metrics_at: Option<Instant>,
+}
+
+impl Session {
+    /// A session running `sim` (from `preset`, if one), playing or not.
+    pub fn new(sim: Simulation, preset: Option<String>, clock: Clock) -> Self {
+        Self {
+            active: Run::new(0, sim, preset, 0),
+            others: Vec::new(),
+            comparing: false,
+            field_error: None,
+            clock,
+            looping: false,
+            runs_started: 0,
+            metrics_at: None,
+        }
+    }
+
+    /// The edited run.
+    pub fn active(&self) -> &Run {
+        &self.active
+    }
+
+    /// The edited run's simulation.
+    pub fn simulation(&self) -> &Simulation {
+        &self.active.sim
+    }
+
+    /// The scenario as edited in the panel.
+    pub fn draft(&self) -> &Scenario {
+        &self.active.draft
+    }
+
+    /// The preset the edited run came from, if unchanged since.
+    pub fn preset_name(&self) -> Option<&str> {
+        self.active.preset.as_deref()
+    }
+
+    /// The last rejected edit (field path, message).
+    pub fn field_error(&self) -> Option<&(String, String)> {
+        self.field_error.as_ref()
+    }
+
+    /// Whether the clock runs.
+    pub fn is_playing(&self) -> bool {
+        self.clock.playing
+    }
+
+    /// Sets the playback speed (clamped to [`clock::SPEED_RANGE`]).
+    pub fn set_speed(&mut self, speed: f64) {
+        let (lo, hi) = (*clock::SPEED_RANGE.start(), *clock::SPEED_RANGE.end());
+        self.clock.speed = if speed.is_finite() {
+            speed.clamp(lo, hi)
+        } else {
+            1.0
+        };
+    }
+
+    /// Every shown run in slot order: the edited one, and the variants when comparing.
+    pub fn runs(&self) -> Vec<&Run> {
+        let mut all = vec![&self.active];
+        if self.comparing {
+            all.extend(&self.others);
+        }
+        all.sort_by_key(|r| r.slot);
+        all
+    }
+
+    /// Every shown run's slot and simulation, in slot order.
+    pub fn variants(&self) -> Vec<(usize, &Simulation)> {
+        self.runs().into_iter().map(|r| (r.slot, &r.sim)).collect()
+    }
+
+    /// The slots of all variants, shown or not, in order.
+    pub fn slots(&self) -> Vec<usize> {
+        let mut slots: Vec<usize> = self.others.iter().map(|v| v.slot).collect();
+        slots.push(self.active.slot);
+        slots.sort_unstable();
+        slots
+    }
+
+    /// The run in `slot`, if any.
+    pub fn run_in(&self, slot: usize) -> Option<&Run> {
+        std::iter::once(&self.active)
+            .chain(&self.others)
+            .find(|r| r.slot == slot)
+    }
+
+    fn free_slot(&self) -> Option<usize> {
+        (0..MAX_VARIANTS).find(|s| self.run_in(*s).is_none())
+    }
+
+    /// Whether another variant fits.
+    pub fn can_add_variant(&self) -> bool {
+        self.free_slot().is_some()
+    }
+
+    fn next_run_id(&mut self) -> u64 {
+        self.runs_started += 1;
+        self.runs_started
+    }
+
+    /// Loads the preset `name` into the edited run and restarts it.
+    pub fn load_preset(&mut self, name: &str) -> Result<(), SimError> {
+        let scenario = preset(name)?;
+        self.restart_with(scenario)?;
+        self.active.preset = Some(name.to_string());
+        Ok(())
+    }
+
+    /// Replaces the edited run's scenario (no longer a preset) and restarts at t = 0,
+    /// keeping play/pause.
+    pub fn load_scenario(&mut self, scenario: Scenario) -> Result<(), SimError> {
+        self.restart_with(scenario)?;
+        self.active.preset = None;
+        Ok(())
+    }
+
+    fn restart_with(&mut self, scenario: Scenario) -> Result<(), SimError> {
+        let sim = Simulation::new(scenario)?;
+        let id = self.next_run_id();
+        let preset = self.active.preset.take();
+        self.active = Run::new(self.active.slot, sim, preset, id);
+        self.field_error = None;
+        Ok(())
+    }
+
+    /// Restarts every run at t = 0.
+    pub fn reset(&mut self) {
+        for i in 0..=self.others.len() {
+            let id = self.next_run_id();
+            let run = if i == 0 {
+                &mut self.active
+            } else {
+                &mut self.others[i - 1]
+            };
+            // A scenario that ran once starts again.
+            if let Ok(sim) = Simulation::new(run.sim.scenario().clone()) {
+                *run = Run::new(run.slot, sim, run.preset.take(), id);
+            }
+        }
+        self.field_error = None;
+    }
+
+    /// Tries an edit of the draft. A valid result is applied — live when only the controller
+    /// or the metrics changed, by restarting otherwise; an invalid one is rejected with the
+    /// core's message (kept as the field error) and changes nothing.
+    pub fn try_edit(&mut self, path: &str, edit: impl FnOnce(&mut Scenario)) {
+        let mut candidate = self.active.draft.clone();
+        edit(&mut candidate);
+        if candidate == self.active.draft {
+            return;
+        }
+        if let Err(e) = candidate.validate() {
+            let field = e.field().unwrap_or(path).to_string();
+            self.field_error = Some((field, e.to_string()));
+            return;
+        }
+        self.field_error = None;
+        if restarts(self.active.sim.scenario(), &candidate) {
+            if let Err(e) = self.load_scenario(candidate) {
+                self.field_error = Some((path.to_string(), e.to_string()));
+            }
+            return;
+        }
+        let run = &mut self.active;
+        let applied = run
+            .sim
+            .set_controller(candidate.controller)
+            .and_then(|()| run.sim.set_metrics(candidate.metrics));
+        match applied {
+            Ok(()) => {
+                run.draft = candidate;
+                run.metrics_len = usize::MAX;
+            }
+            Err(e) => self.field_error = Some((path.to_string(), e.to_string())),
+        }
+    }
+
+    /// Advances by `steps` of the edited run's dt, every shown run to the same time. A run
+    /// that ends or diverges stops alone; the clock pauses (or loops) when none is left
+    /// running, and at once when the edited run diverges outside compare mode. Returns the
+    /// edited run's divergence when it happens now.
+    pub fn advance(&mut self, steps: u64) -> Option<SimError> {
+        if steps == 0 {
+            return None;
+        }
+        let comparing = self.comparing && !self.others.is_empty();
+        let latest = if comparing {
+            self.others
+                .iter()
+                .map(|v| v.sim.time())
+                .fold(self.active.sim.time(), f64::max)
+        } else {
+            self.active.sim.time()
+        };
+        let target = latest + steps as f64 * self.active.sim.scenario().dt_secs;
+        let diverged = self.active.step_to(target).err();
+        if comparing {
+            for v in &mut self.others {
+                // A variant's divergence shows in the compare table.
+                let _ = v.step_to(target);
+            }
+        }
+        let shown =
+            std::iter::once(&self.active).chain(if comparing { &self.others[..] } else { &[] });
+        if diverged.is_some() && !comparing {
+            self.clock.playing = false;
+        } else if !shown.into_iter().any(Run::running) {
+            if self.looping {
+                self.reset();
+            } else {
+                self.clock.playing = false;
+            }
+        }
+        diverged
+    }
+
+    /// Steps by `secs` of simulated time and pauses.
+    pub fn step_by(&mut self, secs: f64) -> Option<SimError> {
+        self.clock.playing = false;
+        let steps = (secs / self.active.sim.scenario().dt_secs).round().max(1.0) as u64;
+        self.advance(steps)
+    }
+
+    /// Recomputes the metrics of runs that moved: every frame when paused, at most five
+    /// times a second while playing.
+    pub fn refresh_metrics(&mut self) {
+        let stale = self
+            .metrics_at
+            .is_none_or(|at| at.elapsed().as_secs_f64() > METRICS_INTERVAL_SECS);
+        if self.clock.playing && !stale {
+            return;
+        }
+        self.active.refresh_metrics();
+        if self.comparing {
+            self.others.iter_mut().for_each(Run::refresh_metrics);
+        }
+        self.metrics_at = Some(Instant::now());
+    }
+
+    /// Adds a compare variant running `scenario` from t = 0 and turns compare mode on;
+    /// returns its slot.
+    pub fn add_variant(
+        &mut self,
+        scenario: Scenario,
+        preset: Option<String>,
+    ) -> Result<usize, VariantError> {
+        let slot = self.free_slot().ok_or(VariantError::Full)?;
+        let sim = Simulation::new(scenario)?;
+        let id = self.next_run_id();
+        self.others.push(Run::new(slot, sim, preset, id));
+        self.comparing = true;
+        Ok(slot)
+    }
+
+    /// Removes the variant in `slot` (not the edited one).
+    pub fn remove_variant(&mut self, slot: usize) {
+        self.others.retain(|v| v.slot != slot);
+    }
+
+    /// Replaces all variants by the presets of `names` (the first is edited), all from t = 0,
+    /// in compare mode. Says which could not be loaded.
+    pub fn load_set(&mut self, names: &[&str]) -> Vec<String> {
+        self.others.clear();
+        self.active.slot = 0;
+        let Some((first, rest)) = names.split_first() else {
+            return Vec::new();
+        };
+        let mut failed = Vec::new();
+        if let Err(e) = self.load_preset(first) {
+            failed.push(format!("{first}: {e}"));
+        }
+        for name in rest {
+            let added = preset(name)
+                .map_err(VariantError::from)
+                .and_then(|s| self.add_variant(s, Some((*name).to_string())));
+            if let Err(e) = added {
+                failed.push(format!("{name}: {e}"));
+            }
+        }
+        self.comparing = true;
+        self.reset();
+        failed
+    }
+
+    /// Makes the variant in `slot` the edited one.
+    pub fn edit_variant(&mut self, slot: usize) {
+        if let Some(v) = self.others.iter_mut().find(|v| v.slot == slot) {
+            std::mem::swap(&mut self.active, v);
+            self.field_error = None;
+        }
+    }
+}
+
+/// Whether going from `running` to `candidate` needs a restart (anything but the controller
+/// and the metrics changed).
+fn restarts(running: &Scenario, candidate: &Scenario) -> bool {
+    let mut same = candidate.clone();
+    same.controller = running.controller;
+    same.metrics = running.metrics;
+    same.name.clone_from(&running.name);
+    same.description.clone_from(&running.description);
+    &same != running
+}

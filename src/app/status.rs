@@ -1,0 +1,198 @@
+//! The status bar: notices, the run's events, why the printed design fails, live metrics.
+
+use egui::RichText;
+
+use super::notices::{Level, Notices};
+use super::session::Session;
+use crate::sim::control::ZetaChoice;
+use crate::sim::observer::ObserverKind;
+use crate::sim::record::EventKind;
+
+const WHY_PRINTED_FAILS: &str = "Why the printed design fails: the robot starts 0.5–2 m from the \
+    reference, so eq. 52 asks for far more than 10 N·m and both torques saturate. The pendulum is \
+    light (0.015 kg·m² about the shell centre), so 10 N·m throws it over the top within 0.1 s. With \
+    the pendulum upright J = 0 and eq. 52 divides by it; and ζ = [[1, ½], [−1, ½]] is not symmetric, \
+    so γζ⁻¹ drives one axis with the other's error — under saturation the wrong way. The Lyapunov \
+    argument (eqs. 51–57) needs sym(ζ)γζ⁻¹ positive definite; for the printed gains it is not. \
+    The printed observer (eq. 25) integrates the measured rates into the pendulum angles and \
+    cannot see them at all. Corrected presets use ζ = I, a model-based observer, a soft start, a \
+    J guard and an acceleration clip.";
+
+/// The status bar: notices, events, why the printed design fails, live metrics.
+pub fn status_ui(ui: &mut egui::Ui, session: &Session, notices: &mut Notices) {
+    egui::Panel::top("status").show(ui, |ui| {
+        let mut dismiss = None;
+        for (i, n) in notices.list().iter().enumerate() {
+            ui.horizontal(|ui| {
+                let color = match n.level {
+                    Level::Info => ui.visuals().text_color(),
+                    Level::Warning => ui.visuals().warn_fg_color,
+                    Level::Error => ui.visuals().error_fg_color,
+                };
+                if ui.small_button("×").clicked() {
+                    dismiss = Some(i);
+                }
+                ui.colored_label(color, &n.text);
+            });
+        }
+        if let Some(i) = dismiss {
+            notices.remove(i);
+        }
+        events_ui(ui, session);
+        metrics_ui(ui, session);
+    });
+}
+
+fn events_ui(ui: &mut egui::Ui, session: &Session) {
+    let monitor = session.simulation().monitor();
+    let serious = monitor.events.iter().filter(|e| {
+        matches!(
+            e.kind,
+            EventKind::OverTop { .. }
+                | EventKind::PastHorizontal { .. }
+                | EventKind::JNearZero { .. }
+                | EventKind::Diverged { .. }
+        )
+    });
+    let latest: Vec<String> = serious.clone().rev().take(3).map(|e| e.message()).collect();
+    let draft = session.draft();
+    let printed = draft.controller.smc.zeta.choice == ZetaChoice::Printed
+        || draft.observer.kind == ObserverKind::PaperLiteral;
+    if latest.is_empty() && !printed {
+        let safety = monitor.events.iter().rev().find(|e| {
+            matches!(
+                e.kind,
+                EventKind::AccelClip { .. } | EventKind::JGuard { .. }
+            )
+        });
+        if let Some(e) = safety {
+            ui.weak(format!("safety: {}", e.message()));
+        }
+        return;
+    }
+    ui.horizontal_wrapped(|ui| {
+        let total = monitor.events.len() + monitor.dropped;
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            format!("{total} events: {}", latest.join(" · ")),
+        );
+    });
+    if printed {
+        egui::CollapsingHeader::new(
+            RichText::new("This is the paper's design as printed — why it fails")
+                .color(ui.visuals().warn_fg_color),
+        )
+        .id_salt("why")
+        .show(ui, |ui| ui.label(WHY_PRINTED_FAILS));
+    }
+}
+
+fn metrics_ui(ui: &mut egui::Ui, session: &Session) {
+    let m = session.active().metrics();
+    let sim = session.simulation();
+    let settle = m
+        .settling_time_secs
+        .map_or("—".to_string(), |t| format!("{t:.2} s"));
+    let sci = |v: f64, unit: &str| {
+        if v.is_finite() {
+            format!("{v:.3e} {unit}")
+        } else {
+            format!("— (from {:.1} s)", m.window_secs[0])
+        }
+    };
+    ui.horizontal_wrapped(|ui| {
+        let item = |ui: &mut egui::Ui, name: &str, value: String, tip: &str| {
+            ui.label(RichText::new(name).weak()).on_hover_text(tip);
+            ui.label(RichText::new(value).monospace());
+            ui.separator();
+        };
+        item(
+            ui,
+            "RMS",
+            sci(m.rms_error_m, "m"),
+            &format!(
+                "RMS distance to the path over {:.1}–{:.1} s",
+                m.window_secs[0], m.window_secs[1]
+            ),
+        );
+        item(
+            ui,
+            "max",
+            sci(m.max_error_m, "m"),
+            "Largest distance to the path over the window",
+        );
+        if sim.governor().is_some() {
+            item(
+                ui,
+                "path RMS",
+                sci(m.path_rms_error_m, "m"),
+                "RMS distance to the path curve itself (its nearest point, not the governed \
+                 point), over the window",
+            );
+        }
+        item(
+            ui,
+            "settled",
+            settle,
+            "Time after which the error stays below the threshold",
+        );
+        item(
+            ui,
+            "peak τ",
+            format!("{:.3} N·m", m.peak_torque_nm),
+            "Largest applied torque",
+        );
+        item(
+            ui,
+            "sat.",
+            format!("{:.1} %", 100.0 * m.saturation_share),
+            "Share of steps with a torque at its limit",
+        );
+        item(
+            ui,
+            "∫τ²",
+            format!("{:.3}", m.torque_energy),
+            "∫(τx² + τy²) dt, N²m²s",
+        );
+        item(
+            ui,
+            "δ est. RMS",
+            sci(m.tilt_estimate_rms_rad, "rad"),
+            "RMS tilt estimation error over the window",
+        );
+        item(
+            ui,
+            "over top",
+            m.over_top_count.to_string(),
+            "Times a pendulum went over the top",
+        );
+        item(
+            ui,
+            "max |δ|",
+            format!("{:.2} rad", m.max_tilt_rad),
+            "Largest pendulum tilt so far",
+        );
+        if let Some(g) = sim.governor() {
+            item(
+                ui,
+                "governor",
+                format!(
+                    "{:.0} % speed, {:.2} s behind",
+                    100.0 * g.rate(),
+                    m.progress_lag_secs
+                ),
+                "The speed governor's rate and how far the desired point is behind the clock",
+            );
+        }
+        let f = sim.feasibility();
+        if f.feasible() {
+            // Nothing to say.
+        } else if sim.governor().is_some() {
+            ui.weak("governed: the clock asks too much")
+                .on_hover_text(f.summary());
+        } else {
+            ui.colored_label(ui.visuals().warn_fg_color, "not feasible on the clock")
+                .on_hover_text(f.summary());
+        }
+    });
+}

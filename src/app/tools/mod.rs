@@ -1,0 +1,349 @@
+//! The tools tabs: gain sweep (heatmap), auto-tune (cost per iteration, start vs best) and
+//! Monte Carlo (histogram). Each form builds a core spec from the scenario being edited;
+//! the core validates it and names the field of any mistake. One job runs at a time, in the
+//! background ([`super::jobs`]).
+
+mod heatmap;
+mod montecarlo;
+mod sweep;
+mod tune;
+
+use super::Action;
+use super::jobs::{Finished, Job, JobReport, JobSpec, Tool};
+use super::notices::{Level, Notices};
+use super::session::Session;
+use crate::sim::Scenario;
+use crate::sim::batch::montecarlo::{MonteCarloResult, MonteCarloSpec};
+use crate::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
+use crate::sim::batch::tune::{Bound, CostWeights, TuneResult, TuneSpec};
+use crate::sim::batch::{Metric, SPEC_VERSION, param_paths, set};
+
+/// The frame interval sliced work aims to keep (30 frames per second), s.
+const TARGET_FRAME_SECS: f64 = 1.0 / 30.0;
+
+/// Share of a slow frame's own time that sliced work may add to it.
+const SLOW_FRAME_SHARE: f64 = 0.75;
+
+/// Wall time to give sliced work (the web build) in a frame, s: what is left of the target
+/// interval after the rest of the last frame, at least 4 ms. When the rest alone is over
+/// the target (30 frames/s cannot be kept anyway), [`SLOW_FRAME_SHARE`] of it: the frame
+/// rate drops by about 40 %, not to a crawl, and the job still gets ~43 % of the time.
+pub fn slice_budget(last_interval_secs: f64, last_slice_secs: f64) -> f64 {
+    let rest = (last_interval_secs - last_slice_secs).max(0.0);
+    let budget = if rest < TARGET_FRAME_SECS - 0.004 {
+        TARGET_FRAME_SECS - rest
+    } else {
+        SLOW_FRAME_SHARE * rest
+    };
+    if budget.is_finite() {
+        budget.clamp(0.004, 0.1)
+    } else {
+        0.004
+    }
+}
+
+/// The forms and results of the tools.
+pub struct Tools {
+    /// Worker threads for jobs (0: sliced on the frame loop).
+    threads: usize,
+    /// The sweep form (its `base` is set from the draft when it runs).
+    pub sweep: SweepSpec,
+    /// The auto-tune form.
+    pub tune: TuneSpec,
+    /// The Monte Carlo form.
+    pub montecarlo: MonteCarloSpec,
+    /// Colour the heatmap by log₁₀ of the metric.
+    log_scale: bool,
+    histogram_bins: usize,
+    /// The running job, if any (one at a time).
+    pub job: Option<Job>,
+    /// The last rejected spec: which tool and the core's message.
+    pub error: Option<(Tool, String)>,
+    /// The last sweep's result.
+    pub sweep_result: Option<SweepResult>,
+    /// The last auto-tune's result.
+    pub tune_result: Option<TuneResult>,
+    /// The last Monte Carlo's result.
+    pub montecarlo_result: Option<MonteCarloResult>,
+    /// How the last finished job went.
+    pub last_run: Option<JobReport>,
+    /// Where the heatmap's cells were drawn (for tests).
+    pub heatmap_rect: egui::Rect,
+    /// Where each histogram bar's middle was drawn, with the run a click on it loads (for
+    /// tests).
+    pub histogram_bars: Vec<(egui::Pos2, Option<u32>)>,
+    /// Wall time of the last slice of sliced work, s.
+    last_slice_secs: f64,
+}
+
+impl Default for Tools {
+    fn default() -> Self {
+        let axis = |param: &str, min, max| Axis {
+            param: param.into(),
+            min,
+            max,
+            steps: 10,
+        };
+        Self {
+            threads: 0,
+            sweep: SweepSpec {
+                version: SPEC_VERSION,
+                base: Default::default(),
+                x: axis("controller.smc.lambda", 5.0, 80.0),
+                y: axis("controller.smc.gamma", 1.0, 60.0),
+                metric: Metric::RmsError,
+                duration_secs: 20.0,
+            },
+            tune: TuneSpec {
+                version: SPEC_VERSION,
+                base: Default::default(),
+                params: vec![
+                    Bound {
+                        param: "controller.smc.lambda".into(),
+                        min: 1.0,
+                        max: 100.0,
+                    },
+                    Bound {
+                        param: "controller.smc.gamma".into(),
+                        min: 0.5,
+                        max: 100.0,
+                    },
+                ],
+                cost: CostWeights::default(),
+                max_iterations: 60,
+                duration_secs: 20.0,
+            },
+            montecarlo: MonteCarloSpec {
+                version: SPEC_VERSION,
+                base: Default::default(),
+                runs: 100,
+                spread_percent: 10.0,
+                random_noise_seeds: false,
+                seed: 1,
+                metric: Metric::RmsError,
+                duration_secs: 20.0,
+            },
+            log_scale: true,
+            histogram_bins: 20,
+            job: None,
+            error: None,
+            sweep_result: None,
+            tune_result: None,
+            montecarlo_result: None,
+            last_run: None,
+            heatmap_rect: egui::Rect::NOTHING,
+            histogram_bars: Vec::new(),
+            last_slice_secs: 0.0,
+        }
+    }
+}
+
+/// Every parameter path a job can vary (field paths and axis pairs).
+fn param_choices() -> &'static [String] {
+    static CHOICES: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    CHOICES.get_or_init(|| param_paths().into_iter().map(|(p, _, _)| p).collect())
+}
+
+fn param_ui(ui: &mut egui::Ui, id: &str, label: &str, path: &mut String) {
+    egui::ComboBox::new(id, label)
+        .selected_text(path.as_str())
+        .width(230.0)
+        .height(400.0)
+        .show_ui(ui, |ui| {
+            for choice in param_choices() {
+                ui.selectable_value(path, choice.clone(), choice);
+            }
+        });
+}
+
+fn metric_ui(ui: &mut egui::Ui, id: &str, metric: &mut Metric) {
+    egui::ComboBox::new(id, "metric")
+        .selected_text(metric.label())
+        .show_ui(ui, |ui| {
+            for m in Metric::ALL {
+                ui.selectable_value(metric, m, m.label());
+            }
+        });
+}
+
+fn number(ui: &mut egui::Ui, label: &str, value: &mut f64) {
+    ui.add(
+        egui::DragValue::new(value)
+            .speed(0.1)
+            .max_decimals(4)
+            .prefix(format!("{label} ")),
+    );
+}
+
+fn count<T: egui::emath::Numeric>(ui: &mut egui::Ui, label: &str, value: &mut T) {
+    ui.add(
+        egui::DragValue::new(value)
+            .speed(0.2)
+            .prefix(format!("{label} ")),
+    );
+}
+
+impl Tools {
+    /// The tools' forms, with jobs on up to `threads` worker threads (0: sliced on the frame
+    /// loop, the web build).
+    pub fn new(threads: usize) -> Self {
+        Self {
+            threads,
+            ..Self::default()
+        }
+    }
+
+    /// The sweep of the performance figures: 20 × 20 runs of 20 s of `draft` with the RBF
+    /// off or on, λ (both axes) 5–80 by γ (both axes) 1–60.
+    pub fn start_benchmark_sweep(&mut self, draft: &Scenario, rbf: bool) {
+        let s = &mut self.sweep;
+        (s.x.steps, s.y.steps, s.duration_secs) = (20, 20, 20.0);
+        let mut spec = s.clone();
+        spec.base = draft.clone();
+        spec.base.observer.rbf.enabled = rbf;
+        self.start_job(JobSpec::Sweep(spec));
+    }
+
+    /// Runs the sweep form on `draft` (the "Run sweep" button).
+    pub fn run_sweep(&mut self, draft: &Scenario) {
+        let mut spec = self.sweep.clone();
+        spec.base = draft.clone();
+        self.start_job(JobSpec::Sweep(spec));
+    }
+
+    /// Starts `spec` as the background job (replacing none: one at a time).
+    fn start_job(&mut self, spec: JobSpec) {
+        if self.job.is_some() {
+            return;
+        }
+        let tool = spec.tool();
+        match Job::start(spec, self.threads) {
+            Ok(job) => {
+                self.error = None;
+                self.job = Some(job);
+            }
+            Err(e) => self.error = Some((tool, e.to_string())),
+        }
+    }
+
+    /// Advances sliced work and collects a finished job; called once per frame. Says why a
+    /// job failed.
+    pub fn poll_job(
+        &mut self,
+        ctx: &egui::Context,
+        last_interval_secs: f64,
+        notices: &mut Notices,
+    ) {
+        let Some(job) = &mut self.job else {
+            return;
+        };
+        let started = web_time::Instant::now();
+        job.advance(slice_budget(last_interval_secs, self.last_slice_secs));
+        self.last_slice_secs = started.elapsed().as_secs_f64();
+        ctx.request_repaint();
+        let Some(result) = job.take_finished() else {
+            return;
+        };
+        let tool = job.tool;
+        self.last_run = Some(job.report());
+        self.job = None;
+        match result {
+            Ok(Finished::Sweep(r)) => self.sweep_result = Some(r),
+            Ok(Finished::Tune(r)) => self.tune_result = Some(r),
+            Ok(Finished::MonteCarlo(r)) => self.montecarlo_result = Some(r),
+            Err(e) => notices.error(&format!("The {} failed: ", tool.label()), &e),
+        }
+    }
+
+    /// Progress bar, ETA and cancel of the running job (and how the last one went), and the
+    /// last rejected spec of `tool`.
+    fn job_ui(&mut self, ui: &mut egui::Ui, tool: Tool, actions: &mut Vec<Action>) {
+        if let Some(job) = &self.job {
+            let eta = job.eta_secs().map_or("estimating…".to_string(), |s| {
+                format!("about {s:.0} s left")
+            });
+            let text = format!(
+                "{} running: {:.0} % · {eta}",
+                job.tool.label(),
+                100.0 * job.fraction()
+            );
+            let mut cancel = false;
+            ui.horizontal(|ui| {
+                ui.add(
+                    egui::ProgressBar::new(job.fraction() as f32)
+                        .text(text)
+                        .desired_width(360.0),
+                );
+                cancel = ui.button("Cancel").clicked();
+            });
+            if cancel {
+                if let Some(mut job) = self.job.take() {
+                    job.cancel();
+                }
+                actions.push(Action::Notify(Level::Info, "Job cancelled.".into()));
+            }
+        } else if let Some(r) = self.last_run {
+            let busy = r.steps_per_busy_sec().map_or(String::new(), |b| {
+                format!(" ({:.2} M steps/s while simulating)", b / 1e6)
+            });
+            ui.weak(format!(
+                "last {}: {:.2} s, {:.2} M steps/s{busy}",
+                r.tool.label(),
+                r.wall_secs,
+                r.steps_per_sec() / 1e6
+            ));
+        }
+        if let Some((which, message)) = &self.error
+            && *which == tool
+        {
+            ui.colored_label(ui.visuals().error_fg_color, message);
+        }
+    }
+}
+
+/// A CSV file to offer.
+fn save_csv(name: &str, csv: String) -> Action {
+    Action::Save {
+        name: name.into(),
+        mime: "text/csv",
+        bytes: Ok(csv.into_bytes()),
+    }
+}
+
+/// Loads parameter values into the edited run (live for gains, restart otherwise).
+fn apply_params(session: &mut Session, actions: &mut Vec<Action>, values: &[(String, f64)]) {
+    let path = values.first().map_or(String::new(), |v| v.0.clone());
+    session.try_edit(&path, |s| {
+        for (p, v) in values {
+            // Values come from a validated job, so each is within its field's range.
+            let _ = set(s, p, *v);
+        }
+    });
+    if session.field_error().is_none() {
+        let text = values
+            .iter()
+            .map(|(p, v)| format!("{p} = {v:.4}"))
+            .collect::<Vec<_>>();
+        actions.push(Action::Notify(
+            Level::Info,
+            format!("Loaded {} into the simulation.", text.join(", ")),
+        ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slices_keep_thirty_frames_per_second_where_they_can() {
+        // A light frame (5 ms of UI): the job gets the rest of 33 ms.
+        assert!((slice_budget(0.033, 0.028) - (TARGET_FRAME_SECS - 0.005)).abs() < 1e-12);
+        // A heavy frame (100 ms of UI): three quarters as much again, not the whole frame.
+        assert!((slice_budget(0.150, 0.050) - 0.075).abs() < 1e-12);
+        for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0] {
+            let b = slice_budget(bad, 0.0);
+            assert!((0.004..=0.1).contains(&b), "{bad} gives {b}");
+        }
+    }
+}

@@ -1,0 +1,134 @@
+//! The Monte Carlo tab: runs of randomly perturbed plants, a histogram of the metric; a click
+//! on a bar loads a run from it.
+
+use egui::Color32;
+use egui_plot::{Bar, BarChart, Plot, PlotPoint};
+
+use super::{Tools, count, metric_ui, number, save_csv};
+use crate::app::Action;
+use crate::app::jobs::{JobSpec, Tool};
+use crate::app::notices::Level;
+use crate::app::session::Session;
+use crate::sim::batch::montecarlo::{Bin, MonteCarloResult};
+
+impl Tools {
+    /// The Monte Carlo form, its job and the histogram.
+    pub fn montecarlo_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &mut Session,
+        actions: &mut Vec<Action>,
+    ) {
+        ui.label("Runs of the scenario being edited with the plant's masses, radius and pendulum length each drawn within ±spread of nominal (the controller and observer keep the nominal model). Click a bar to load a run from it.");
+        let busy = self.job.is_some();
+        ui.horizontal_wrapped(|ui| {
+            let m = &mut self.montecarlo;
+            count(ui, "runs", &mut m.runs);
+            number(ui, "spread [%]", &mut m.spread_percent);
+            ui.checkbox(&mut m.random_noise_seeds, "random noise seeds");
+            count(ui, "seed", &mut m.seed);
+            metric_ui(ui, "mc-metric", &mut m.metric);
+            number(ui, "duration [s]", &mut m.duration_secs);
+            count(ui, "bins", &mut self.histogram_bins);
+            if ui
+                .add_enabled(!busy, egui::Button::new("Run Monte Carlo"))
+                .clicked()
+            {
+                let mut spec = self.montecarlo.clone();
+                spec.base = session.draft().clone();
+                self.start_job(JobSpec::MonteCarlo(spec));
+            }
+            if let Some(r) = &self.montecarlo_result
+                && ui.button("Export CSV").clicked()
+            {
+                actions.push(save_csv("sphere-lab-montecarlo.csv", r.to_csv()));
+            }
+        });
+        self.job_ui(ui, Tool::MonteCarlo, actions);
+        let Some(result) = &self.montecarlo_result else {
+            return;
+        };
+        ui.label(format!(
+            "{} runs: {:.1} % over the top, {:.1} % diverged",
+            result.runs.len(),
+            100.0 * result.share_over_top(),
+            100.0 * result.share_diverged()
+        ));
+        let (clicked, bars) = histogram_ui(ui, result, self.histogram_bins.clamp(1, 200));
+        self.histogram_bars = bars;
+        if let Some(i) = clicked {
+            let value = result.runs.get(i as usize).map_or(f64::NAN, |r| r.value);
+            let loaded = result
+                .scenario_of_run(i)
+                .and_then(|scenario| session.load_scenario(scenario));
+            actions.push(match loaded {
+                Ok(()) => Action::Notify(
+                    Level::Info,
+                    format!(
+                        "Loaded Monte Carlo run {i} ({} = {value:.4e}).",
+                        result.spec.metric.name()
+                    ),
+                ),
+                Err(e) => Action::Notify(Level::Error, e.to_string()),
+            });
+        }
+    }
+}
+
+/// (centre, drawn width) of a bin; a bin of equal values gets a visible width.
+fn bar_shape(b: &Bin) -> (f64, f64) {
+    let width = b.hi - b.lo;
+    let width = if width > 0.0 {
+        width
+    } else {
+        (0.1 * b.lo.abs()).max(1e-3)
+    };
+    (0.5 * (b.lo + b.hi), width)
+}
+
+/// The histogram of the metric in `bins` bins: the run a click loads, and where each bar's
+/// middle was drawn with the run it loads.
+fn histogram_ui(
+    ui: &mut egui::Ui,
+    result: &MonteCarloResult,
+    bins: usize,
+) -> (Option<u32>, Vec<(egui::Pos2, Option<u32>)>) {
+    let bins = result.histogram(bins);
+    let mut clicked = None;
+    let mut bar_centres = Vec::new();
+    Plot::new("mc-histogram")
+        .height(ui.available_height().max(120.0))
+        .x_axis_label(result.spec.metric.label())
+        .y_axis_label("runs")
+        .show(ui, |plot_ui| {
+            let bars: Vec<Bar> = bins
+                .iter()
+                .map(|b| {
+                    let (centre, width) = bar_shape(b);
+                    Bar::new(centre, f64::from(b.count)).width(0.95 * width)
+                })
+                .collect();
+            plot_ui.bar_chart(
+                BarChart::new("runs per bin", bars).color(Color32::from_rgb(70, 130, 230)),
+            );
+            bar_centres = bins
+                .iter()
+                .map(|b| {
+                    let middle = PlotPoint::new(bar_shape(b).0, 0.5 * f64::from(b.count));
+                    (plot_ui.screen_from_plot(middle), b.representative_run)
+                })
+                .collect();
+            if plot_ui.response().clicked()
+                && let Some(p) = plot_ui.pointer_coordinate()
+            {
+                clicked = bins
+                    .iter()
+                    .find(|b| {
+                        let (centre, width) = bar_shape(b);
+                        (p.x - centre).abs() <= 0.5 * width
+                    })
+                    .and_then(|b| b.representative_run);
+            }
+        });
+    (clicked, bar_centres)
+}
