@@ -479,7 +479,11 @@ fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()>
         "saturation          {:.2} %",
         100.0 * m.saturation_share
     )?;
-    writeln!(out, "∫τ² dt              {:.4} N²m²s", m.torque_energy)?;
+    writeln!(
+        out,
+        "∫τ² dt              {:.4} N²m²s",
+        m.torque_energy_n2m2s
+    )?;
     writeln!(
         out,
         "tilt estimate RMS   {} rad",

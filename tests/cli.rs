@@ -242,7 +242,7 @@ fn batch_commands_write_csv_and_json() {
     assert!(out.status.success());
     let run: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(path("run.json")).unwrap()).unwrap();
-    let single = run["metrics"]["torque_energy"].as_f64().unwrap();
+    let single = run["metrics"]["torque_energy_n2m2s"].as_f64().unwrap();
     assert_eq!(
         rows[4][2].parse::<f64>().unwrap().to_bits(),
         single.to_bits()

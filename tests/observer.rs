@@ -146,7 +146,10 @@ fn open_loop_tilt_recovery(theta_pole: f64, rate_pole: f64) -> Vec<(f64, f64)> {
             dt: s.dt_secs,
             plant_next: &next.x,
         });
-        out.push((next.t, (tilts(observer.estimate()) - tilts(&next.x)).amax()));
+        out.push((
+            next.t_secs,
+            (tilts(observer.estimate()) - tilts(&next.x)).amax(),
+        ));
     }
     out
 }
@@ -186,7 +189,7 @@ fn closed_loop_tilt_estimate_recovers_within_a_second() {
     let errors: Vec<(f64, f64)> = sim
         .records()
         .iter()
-        .map(|r| (r.t, (tilts(&r.x_hat) - tilts(&r.x)).amax()))
+        .map(|r| (r.t_secs, (tilts(&r.x_hat) - tilts(&r.x)).amax()))
         .collect();
     let worst = worst_after(&errors, 1.0);
     assert!(worst < 0.01, "{worst}");

@@ -35,7 +35,7 @@ fn first_over_top(sim: &Simulation) -> Option<f64> {
 fn max_error_after(sim: &Simulation, t_from: f64) -> f64 {
     sim.records()
         .iter()
-        .filter(|r| r.t >= t_from)
+        .filter(|r| r.t_secs >= t_from)
         .map(|r| r.path_error())
         .fold(0.0, f64::max)
 }

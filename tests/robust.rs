@@ -158,7 +158,7 @@ fn a_start_already_moving_has_its_swing_damped() {
     let m = sim.metrics();
     assert!(m.max_tilt_rad <= 0.8, "max tilt {}", m.max_tilt_rad);
     let mut swing: f64 = 0.0;
-    for r in sim.records().iter().filter(|r| r.t >= 10.0) {
+    for r in sim.records().iter().filter(|r| r.t_secs >= 10.0) {
         for axis in Axis::BOTH {
             let lean = quasi_static_lean(&model, axis, &r.x, &r.torque);
             swing = swing.max((r.tilt()[axis.index()].abs() - lean).abs());

@@ -753,11 +753,16 @@ fn feasibility_and_the_tilt_cascade_work_from_the_panel() {
     assert_eq!(field, "max_tilt_rad");
 }
 
-/// Every number the panel shows is named by a path of the core's field table: with every
-/// section open, for each control law and observer, no field is missing.
+/// One source for every field: each number and switch the panel shows is named by a path of
+/// the core's tables, and every numeric field of the core is reachable from the panel (the
+/// union over the configurations that show different fields), with the cascade's gains and
+/// the tilt limit among them.
 #[test]
-fn every_panel_field_is_in_the_cores_table() {
-    use sphere_lab::sim::control::ControllerKind;
+fn every_panel_field_is_in_the_cores_table_and_back() {
+    use sphere_lab::sim::control::{ControllerKind, Switching, ZetaChoice};
+    use sphere_lab::sim::observer::ObserverKind;
+    use sphere_lab::sim::reference::PathShape;
+    use std::collections::BTreeSet;
     let mut h = harness(AppOptions::default());
     h.run_steps(2);
     for section in [
@@ -766,21 +771,62 @@ fn every_panel_field_is_in_the_cores_table() {
         "Robot",
         "Observer",
         "Noise",
+        "Export and share",
     ] {
+        h.get_by_label(section).scroll_to_me();
+        h.run_steps(20);
         h.get_by_label(section).click();
         h.run_steps(2);
     }
-    for kind in ControllerKind::ALL {
+    let mut shown = BTreeSet::new();
+    let configurations: [fn(&mut sphere_lab::sim::Scenario); 4] = [
+        |d| {
+            d.controller.kind = ControllerKind::Smc;
+            d.controller.smc.zeta.choice = ZetaChoice::Custom;
+            d.controller.smc.switching = Switching::Tanh;
+            d.observer.kind = ObserverKind::ModelBased;
+            d.reference.governor.enabled = true;
+            d.reference.soft_start = true;
+        },
+        |d| {
+            d.controller.kind = ControllerKind::TiltCascade;
+            d.reference.shape = PathShape::Line;
+        },
+        |d| d.controller.kind = ControllerKind::FeedbackLinearization,
+        |d| d.noise.enabled = true,
+    ];
+    for configure in configurations {
         h.state_mut()
             .session_mut()
-            .try_edit("controller.kind", |d| {
-                d.controller.kind = kind;
-                d.reference.governor.enabled = true;
-                d.noise.enabled = true;
-            });
+            .try_edit("controller.kind", configure);
+        assert!(h.state().session().field_error().is_none());
         h.run_steps(3);
-        assert!(h.query_by_label_contains("no field").is_none(), "{kind:?}");
+        assert!(h.query_by_label_contains("no field").is_none());
+        assert!(h.query_by_label_contains("no switch").is_none());
+        shown.extend(h.state().panel_fields().iter().cloned());
     }
+    let mut draft = h.state().session().draft().clone();
+    let numbers: BTreeSet<String> = draft
+        .numeric_fields()
+        .into_iter()
+        .map(|(f, _)| f.path)
+        .collect();
+    let switches: BTreeSet<String> = draft
+        .switches_mut()
+        .into_iter()
+        .map(|(p, _, _)| p.to_string())
+        .collect();
+    for path in &shown {
+        assert!(
+            numbers.contains(path) || switches.contains(path),
+            "the panel shows {path}, which the core does not know"
+        );
+    }
+    let unreachable: Vec<_> = numbers
+        .union(&switches)
+        .filter(|p| !shown.contains(*p))
+        .collect();
+    assert!(unreachable.is_empty(), "not in the panel: {unreachable:?}");
 }
 
 /// A platform whose open dialog always answers with `answer`.

@@ -108,7 +108,7 @@ mod tests {
             }
             sim.records()
                 .iter()
-                .map(|r| (r.t.to_bits(), r.x, r.torque))
+                .map(|r| (r.t_secs.to_bits(), r.x, r.torque))
                 .collect::<Vec<_>>()
         };
         let steady = run(&|_| 1.0 / 60.0);

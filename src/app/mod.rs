@@ -99,6 +99,8 @@ pub struct SphereLabApp {
     show_help: bool,
     /// The paste box's text, while it is open.
     paste: Option<String>,
+    /// The field paths the panel showed in the last frame.
+    panel_fields: Vec<String>,
     view3d: view3d::View3d,
     /// The plots' columns of each compare slot (each follows its run by number).
     plot_data: [plots::PlotData; MAX_VARIANTS],
@@ -216,6 +218,7 @@ impl SphereLabApp {
             tab,
             show_help: false,
             paste: None,
+            panel_fields: Vec::new(),
             view3d: view3d::View3d::new(cc),
             plot_data: Default::default(),
             tools,
@@ -238,6 +241,12 @@ impl SphereLabApp {
     /// The 3D view (camera, rect, whether it has a GPU).
     pub fn view3d(&self) -> &view3d::View3d {
         &self.view3d
+    }
+
+    /// The paths of the scenario fields (numbers and switches) the panel showed in the last
+    /// frame, as named in the core's tables.
+    pub fn panel_fields(&self) -> &[String] {
+        &self.panel_fields
     }
 
     /// The notices shown.
@@ -534,7 +543,8 @@ impl eframe::App for SphereLabApp {
             .min_size(220.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    panel::panel_ui(ui, &mut self.session, &mut actions)
+                    let fields = &mut self.panel_fields;
+                    panel::panel_ui(ui, &mut self.session, &mut actions, fields);
                 });
             });
         egui::CentralPanel::default().show(ui, |ui| self.central_ui(ui, &mut actions));

@@ -103,7 +103,7 @@ impl PlotData {
                 .collect();
         }
         for r in &records[self.t.len()..] {
-            self.t.push(r.t);
+            self.t.push(r.t_secs);
             for (col, v) in self.cols.iter_mut().zip(columns_of(r)) {
                 col.push(v);
             }

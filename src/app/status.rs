@@ -151,7 +151,7 @@ fn metrics_ui(ui: &mut egui::Ui, session: &Session) {
         item(
             ui,
             "∫τ²",
-            format!("{:.3}", m.torque_energy),
+            format!("{:.3}", m.torque_energy_n2m2s),
             "∫(τx² + τy²) dt, N²m²s",
         );
         item(

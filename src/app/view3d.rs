@@ -343,12 +343,12 @@ impl View3d {
         let span = ((f64::from(self.trail_secs) / dt).ceil() as usize).min(records.len());
         let recent = &records[records.len() - span..];
         let stride = recent.len().div_ceil(TRAIL_POINTS).max(1);
-        let age = |t: f64| (last.t - t) as f32;
+        let age = |t: f64| (last.t_secs - t) as f32;
         self.trail.extend(
             recent
                 .iter()
                 .step_by(stride)
-                .map(|r| ([r.position.x, r.position.y], age(r.t))),
+                .map(|r| ([r.position.x, r.position.y], age(r.t_secs))),
         );
         self.trail.push(([last.position.x, last.position.y], 0.0));
     }

@@ -92,6 +92,19 @@ pub fn format_value(v: f64) -> String {
 }
 
 impl SimError {
+    /// [`SimError::InvalidParameter`]: `field` has `value`, which is not `allowed`.
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl ToString,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self::InvalidParameter {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
     /// The scenario field this error is about, if any.
     pub fn field(&self) -> Option<&str> {
         match self {

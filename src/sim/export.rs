@@ -64,7 +64,7 @@ pub fn write_csv(records: &[StepRecord], mut out: impl Write) -> io::Result<()> 
     for r in records {
         let (tilt, tilt_hat) = (r.tilt(), r.tilt_hat());
         let row = [
-            r.t,
+            r.t_secs,
             r.position.x,
             r.position.y,
             r.reference_pos.x,

@@ -36,12 +36,12 @@ pub struct Metrics {
     /// Share of steps with either torque saturated, 0–1.
     pub saturation_share: f64,
     /// `∫ (τx² + τy²) dt`, N²·m²·s.
-    pub torque_energy: f64,
+    pub torque_energy_n2m2s: f64,
     /// `∫ ‖G − G_d‖² dt` over the whole run, m²·s: the true position against the reference
     /// the controller tracks (soft start included), summed over the steps like
-    /// `torque_energy`. Unlike the windowed errors it does not count the soft start's own
+    /// `torque_energy_n2m2s`. Unlike the windowed errors it does not count the soft start's own
     /// distance to the path, so it measures the control, not the reference.
-    pub error_energy: f64,
+    pub error_energy_m2s: f64,
     /// RMS of the tilt estimation error `‖δ̂ − δ‖` over the window, rad.
     pub tilt_estimate_rms_rad: f64,
     /// Largest `|δ|` of either axis over the whole run, rad.
@@ -70,8 +70,8 @@ impl Metrics {
             settled: false,
             peak_torque_nm: f64::NAN,
             saturation_share: f64::NAN,
-            torque_energy: f64::NAN,
-            error_energy: f64::NAN,
+            torque_energy_n2m2s: f64::NAN,
+            error_energy_m2s: f64::NAN,
             tilt_estimate_rms_rad: f64::NAN,
             max_tilt_rad: f64::NAN,
             over_top_count: 0,
@@ -85,9 +85,10 @@ impl Metrics {
         let records = sim.records();
         let config = sim.scenario().metrics;
         let dt = sim.scenario().dt_secs;
-        let end = records.last().map_or(0.0, |r| r.t);
+        let end = records.last().map_or(0.0, |r| r.t_secs);
         let window = [config.window_start_secs, config.window_end_secs.min(end)];
-        let in_window = |r: &&StepRecord| r.t >= window[0] - 1e-9 && r.t <= window[1] + 1e-9;
+        let in_window =
+            |r: &&StepRecord| r.t_secs >= window[0] - 1e-9 && r.t_secs <= window[1] + 1e-9;
         let (mut sum_sq, mut max_err, mut tilt_sq, mut n) = (0.0, 0.0_f64, 0.0, 0usize);
         let (mut path_sq, mut path_max) = (0.0, 0.0_f64);
         for r in records.iter().filter(in_window) {
@@ -109,7 +110,7 @@ impl Metrics {
         let threshold = config.settle_threshold_m;
         let settling_time_secs = match records.iter().rposition(|r| r.path_error() >= threshold) {
             None => Some(0.0),
-            Some(last) if last + 1 < records.len() => Some(records[last + 1].t),
+            Some(last) if last + 1 < records.len() => Some(records[last + 1].t_secs),
             Some(_) => None,
         };
         let steps = records.len().saturating_sub(1).max(1);
@@ -122,7 +123,7 @@ impl Metrics {
             max_error_m: if n > 0 { max_err } else { f64::NAN },
             path_rms_error_m: rms(path_sq),
             path_max_error_m: if n > 0 { path_max } else { f64::NAN },
-            progress_lag_secs: records.last().map_or(0.0, |r| r.t - r.progress_secs),
+            progress_lag_secs: records.last().map_or(0.0, |r| r.t_secs - r.progress_secs),
             settling_time_secs,
             settled: settling_time_secs.is_some(),
             peak_torque_nm: applied.iter().map(|r| r.torque.amax()).fold(0.0, f64::max),
@@ -131,8 +132,8 @@ impl Metrics {
                 .filter(|r| r.flags.saturated.iter().any(|&s| s))
                 .count() as f64
                 / steps as f64,
-            torque_energy: applied.iter().map(|r| r.torque.norm_squared() * dt).sum(),
-            error_energy: applied
+            torque_energy_n2m2s: applied.iter().map(|r| r.torque.norm_squared() * dt).sum(),
+            error_energy_m2s: applied
                 .iter()
                 .map(|r| (r.position - r.reference_pos).norm_squared() * dt)
                 .sum(),

@@ -10,7 +10,7 @@ use super::model::{Axis, State, Torque, tilts};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepRecord {
     /// Time, s.
-    pub t: f64,
+    pub t_secs: f64,
     /// Plant state.
     pub x: State,
     /// Observer estimate.
@@ -188,15 +188,15 @@ impl EventMonitor {
                 let rose = |now: [bool; 2], before: [bool; 2]| now[i] && !before[i];
                 if rose(past, prev_past) {
                     self.past_horizontal_count[i] += 1;
-                    self.push(record.t, EventKind::PastHorizontal { axis: name });
+                    self.push(record.t_secs, EventKind::PastHorizontal { axis: name });
                 }
                 if sectors[i] != prev_sectors[i] {
                     self.over_top_count[i] += 1;
-                    self.push(record.t, EventKind::OverTop { axis: name });
+                    self.push(record.t_secs, EventKind::OverTop { axis: name });
                 }
                 if rose(flags.j_near_zero, prev.j_near_zero) {
                     self.push(
-                        record.t,
+                        record.t_secs,
                         EventKind::JNearZero {
                             axis: name,
                             j: record.j[i],
@@ -204,10 +204,10 @@ impl EventMonitor {
                     );
                 }
                 if rose(flags.j_guard, prev.j_guard) {
-                    self.push(record.t, EventKind::JGuard { axis: name });
+                    self.push(record.t_secs, EventKind::JGuard { axis: name });
                 }
                 if rose(flags.accel_clip, prev.accel_clip) {
-                    self.push(record.t, EventKind::AccelClip { axis: name });
+                    self.push(record.t_secs, EventKind::AccelClip { axis: name });
                 }
             }
         }

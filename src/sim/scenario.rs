@@ -216,15 +216,20 @@ pub struct Field {
     pub doc: &'static str,
 }
 
-fn invalid(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> SimError {
-    SimError::InvalidParameter {
-        field: field.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
-}
-
 use super::error::format_value;
+
+/// `text` (the field `field`) has at most `max` characters.
+fn check_length(field: &str, text: &str, max: usize) -> Result<(), SimError> {
+    let n = text.chars().count();
+    if n > max {
+        return Err(SimError::invalid(
+            field,
+            format!("{n} characters"),
+            format!("at most {max} characters"),
+        ));
+    }
+    Ok(())
+}
 
 const PI: f64 = std::f64::consts::PI;
 
@@ -798,32 +803,38 @@ impl Scenario {
                 supported: SCENARIO_VERSION,
             });
         }
-        if self.name.chars().count() > 80 {
-            return Err(invalid(
-                "name",
-                format!("{} characters", self.name.chars().count()),
-                "at most 80 characters",
-            ));
-        }
-        if self.description.chars().count() > 2000 {
-            return Err(invalid(
-                "description",
-                format!("{} characters", self.description.chars().count()),
-                "at most 2000 characters",
-            ));
-        }
+        check_length("name", &self.name, 80)?;
+        check_length("description", &self.description, 2000)?;
         for (field, value) in self.numeric_fields() {
             if !(value.is_finite() && field.range.contains(value)) {
-                return Err(invalid(
+                return Err(SimError::invalid(
                     field.path,
                     format_value(value),
                     field.range.to_string(),
                 ));
             }
         }
+        // The rules that tie fields together, in the order they are reported.
+        type Rule = fn(&Scenario) -> Result<(), SimError>;
+        let rules: [Rule; 9] = [
+            Self::check_pendulum_inside,
+            Self::check_nominal_pendulum_inside,
+            Self::check_rbf_nodes,
+            Self::check_observer_poles,
+            Self::check_zeta,
+            Self::check_step_count,
+            Self::check_noise_sample_time,
+            Self::check_held_tilt,
+            Self::check_metrics_window,
+        ];
+        rules.iter().try_for_each(|rule| rule(self))
+    }
+
+    /// The pendulum lies inside the shell: h < ρ.
+    fn check_pendulum_inside(&self) -> Result<(), SimError> {
         let p = &self.plant;
         if p.pendulum_length_m >= p.shell_radius_m {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "plant.pendulum_length_m",
                 p.pendulum_length_m,
                 format!(
@@ -832,25 +843,40 @@ impl Scenario {
                 ),
             ));
         }
-        let nominal = p.scaled(&self.nominal_mismatch);
+        Ok(())
+    }
+
+    /// So does the nominal model's.
+    fn check_nominal_pendulum_inside(&self) -> Result<(), SimError> {
+        let nominal = self.nominal_params();
         if nominal.pendulum_length_m >= nominal.shell_radius_m {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "nominal_mismatch.pendulum_length_pct",
                 self.nominal_mismatch.pendulum_length_pct,
                 "a mismatch that keeps the nominal pendulum inside the nominal shell",
             ));
         }
-        let rbf = &self.observer.rbf;
-        if !(1..=64).contains(&rbf.nodes) {
-            return Err(invalid(
+        Ok(())
+    }
+
+    /// 1–64 RBF nodes per axis.
+    fn check_rbf_nodes(&self) -> Result<(), SimError> {
+        let nodes = self.observer.rbf.nodes;
+        if !(1..=64).contains(&nodes) {
+            return Err(SimError::invalid(
                 "observer.rbf.nodes",
-                rbf.nodes,
+                nodes,
                 "an integer in [1, 64]",
             ));
         }
+        Ok(())
+    }
+
+    /// Complex observer poles come in conjugate pairs, and none is too fast for dt.
+    fn check_observer_poles(&self) -> Result<(), SimError> {
         for (a, poles) in self.observer.poles.iter().enumerate() {
             if let Some(problem) = poles.conjugate_problem() {
-                return Err(invalid(
+                return Err(SimError::invalid(
                     format!("observer.poles[{a}].rate"),
                     format!("{:?}", poles.rate),
                     problem,
@@ -862,7 +888,7 @@ impl Scenario {
                         0 => format!("observer.poles[{a}].theta"),
                         _ => format!("observer.poles[{a}].rate[{}]", k - 1),
                     };
-                    return Err(invalid(
+                    return Err(SimError::invalid(
                         path,
                         format!("{pole}"),
                         format!(
@@ -874,43 +900,65 @@ impl Scenario {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// A custom ζ is symmetric positive definite.
+    fn check_zeta(&self) -> Result<(), SimError> {
         let zeta = &self.controller.smc.zeta;
-        if zeta.choice == ZetaChoice::Custom {
-            let [a, b, c] = zeta.custom;
-            if !(a > 0.0 && a * c - b * b > 0.0) {
-                return Err(invalid(
-                    "controller.smc.zeta.custom",
-                    format!("{:?}", zeta.custom),
-                    "a positive definite [[a, b], [b, c]]: a > 0 and a·c − b² > 0",
-                ));
-            }
+        let [a, b, c] = zeta.custom;
+        if zeta.choice == ZetaChoice::Custom && !(a > 0.0 && a * c - b * b > 0.0) {
+            return Err(SimError::invalid(
+                "controller.smc.zeta.custom",
+                format!("{:?}", zeta.custom),
+                "a positive definite [[a, b], [b, c]]: a > 0 and a·c − b² > 0",
+            ));
         }
-        let steps = self.duration_secs / self.dt_secs;
-        if steps > MAX_STEPS {
-            return Err(invalid(
+        Ok(())
+    }
+
+    /// At most [`MAX_STEPS`] steps.
+    fn check_step_count(&self) -> Result<(), SimError> {
+        if self.duration_secs / self.dt_secs > MAX_STEPS {
+            return Err(SimError::invalid(
                 "duration_secs",
                 self.duration_secs,
                 format!("at most {MAX_STEPS} steps of dt = {} s", self.dt_secs),
             ));
         }
+        Ok(())
+    }
+
+    /// A noise sample lasts at least one step.
+    fn check_noise_sample_time(&self) -> Result<(), SimError> {
         if self.noise.sample_time_secs < self.dt_secs {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "noise.sample_time_secs",
                 self.noise.sample_time_secs,
                 format!("at least dt = {} s", self.dt_secs),
             ));
         }
+        Ok(())
+    }
+
+    /// The tilt cascade and the speed governor both invert the held acceleration up to the
+    /// tilt limit: it must grow all the way there.
+    fn check_held_tilt(&self) -> Result<(), SimError> {
         if self.controller.kind == ControllerKind::TiltCascade || self.reference.governor.enabled {
-            // Both invert the held acceleration up to the tilt limit.
             check_tilt_limit(
                 &Model::new(self.nominal_params(), self.input_map),
                 self.max_tilt_rad,
                 "nominal",
             )?;
         }
+        Ok(())
+    }
+
+    /// The metrics window is not empty.
+    fn check_metrics_window(&self) -> Result<(), SimError> {
         let me = &self.metrics;
         if me.window_start_secs >= me.window_end_secs {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "metrics.window_start_secs",
                 me.window_start_secs,
                 format!("less than metrics.window_end_secs = {}", me.window_end_secs),

@@ -327,7 +327,7 @@ impl Simulation {
         let torque = out.commanded.map(|u| u.clamp(-limit, limit));
         let j_min = self.scenario.controller.safety.j_min;
         let record = StepRecord {
-            t,
+            t_secs: t,
             x: self.x,
             x_hat,
             position,

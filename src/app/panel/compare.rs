@@ -148,7 +148,7 @@ fn table_ui(ui: &mut egui::Ui, runs: &[&Run]) {
         ("RMS [m]", |m| m.rms_error_m),
         ("max [m]", |m| m.max_error_m),
         ("peak τ [N·m]", |m| m.peak_torque_nm),
-        ("∫τ² dt", |m| m.torque_energy),
+        ("∫τ² dt", |m| m.torque_energy_n2m2s),
         ("δ est. RMS [rad]", |m| m.tilt_estimate_rms_rad),
         ("max |δ| [rad]", |m| m.max_tilt_rad),
     ];

@@ -11,6 +11,11 @@ impl Panel<'_> {
         self.pair_at(ui, "estimate error in δ", "initial.estimate_tilt_error_rad");
         self.pair_at(
             ui,
+            "estimate error in dδ/dt",
+            "initial.estimate_tilt_rate_error_radps",
+        );
+        self.pair_at(
+            ui,
             "estimate error Ĝ − G",
             "initial.estimate_position_error_m",
         );

@@ -23,15 +23,27 @@ fn drag_speed(v: f64) -> f64 {
     (v.abs() * 0.01).clamp(1e-4, 10.0)
 }
 
-/// A section's view of the app: the session it edits and the actions it asks for.
+/// A section's view of the app: the session it edits, the actions it asks for, and the
+/// field paths it showed.
 pub struct Panel<'a> {
     session: &'a mut Session,
     actions: &'a mut Vec<Action>,
+    shown: &'a mut Vec<String>,
 }
 
-/// The whole panel.
-pub fn panel_ui<'a>(ui: &mut egui::Ui, session: &'a mut Session, actions: &'a mut Vec<Action>) {
-    let mut panel = Panel { session, actions };
+/// The whole panel; the paths of the fields it shows go to `shown`.
+pub fn panel_ui<'a>(
+    ui: &mut egui::Ui,
+    session: &'a mut Session,
+    actions: &'a mut Vec<Action>,
+    shown: &'a mut Vec<String>,
+) {
+    shown.clear();
+    let mut panel = Panel {
+        session,
+        actions,
+        shown,
+    };
     ui.heading("Sphere Lab");
     panel.presets_ui(ui);
     panel.simulation_ui(ui);
@@ -66,6 +78,7 @@ impl Panel<'_> {
     /// value, unit, range, meaning and validation all come from there. A rejected value
     /// shows the core's message below it.
     fn num_at(&mut self, ui: &mut egui::Ui, label: &str, path: &str) {
+        self.shown.push(path.to_string());
         let field = self
             .draft()
             .numeric_fields()
@@ -110,6 +123,7 @@ impl Panel<'_> {
 
     /// A switch named by its path in the core's table ([`Scenario::switches_mut`]).
     fn switch_at(&mut self, ui: &mut egui::Ui, label: &str, path: &str) {
+        self.shown.push(path.to_string());
         let Some((doc, mut on)) = self.draft().switch(path) else {
             ui.colored_label(ui.visuals().error_fg_color, format!("no switch {path}"));
             return;

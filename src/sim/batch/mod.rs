@@ -169,7 +169,7 @@ impl Metric {
             .into_iter()
             .find(|m| m.name() == name)
             .ok_or_else(|| {
-                invalid(
+                SimError::invalid(
                     "metric",
                     name.chars().take(64).collect::<String>(),
                     format!("one of {}", Self::ALL.map(Metric::name).join(", ")),
@@ -197,8 +197,8 @@ impl Metric {
             Metric::MaxTilt => m.max_tilt_rad,
             Metric::SettlingTime => m.settling_time_secs.unwrap_or(f64::INFINITY),
             Metric::PeakTorque => m.peak_torque_nm,
-            Metric::TorqueEnergy => m.torque_energy,
-            Metric::ErrorEnergy => m.error_energy,
+            Metric::TorqueEnergy => m.torque_energy_n2m2s,
+            Metric::ErrorEnergy => m.error_energy_m2s,
             Metric::OverTopCount => f64::from(m.over_top_count),
             Metric::TiltEstimateRms => m.tilt_estimate_rms_rad,
         }
@@ -230,7 +230,7 @@ impl Param {
     pub fn parse(path: &str, spec_field: &str) -> Result<Self, SimError> {
         let table = param_paths();
         if JOB_FIELDS.contains(&path) {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 spec_field,
                 path,
                 "a scenario parameter other than dt_secs and duration_secs (the job sets \
@@ -239,7 +239,7 @@ impl Param {
         }
         let Some((_, Field { range, .. }, targets)) = table.into_iter().find(|(p, _, _)| p == path)
         else {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 spec_field,
                 path.chars().take(100).collect::<String>(),
                 "a numeric scenario field, e.g. controller.smc.lambda (both axes), \
@@ -279,7 +279,7 @@ impl Param {
     /// [`Scenario::validate`].
     pub fn set(&self, scenario: &mut Scenario, value: f64) -> Result<(), SimError> {
         if !(value.is_finite() && self.range.contains(value)) {
-            return Err(invalid(&self.path, value, self.range.to_string()));
+            return Err(SimError::invalid(&self.path, value, self.range.to_string()));
         }
         for (field, v) in scenario.numeric_fields_mut() {
             if self.targets.contains(&field.path) {
@@ -343,28 +343,45 @@ pub fn param_paths() -> Vec<(String, Field, Vec<String>)> {
 }
 
 /// What one run gave.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RunOutcome {
     /// The metrics of the run as far as it went ([`Metrics::not_run`] if the scenario was
     /// rejected).
     pub metrics: Metrics,
-    /// Why the run stopped early (its divergence) or did not start, if it did.
-    pub error: Option<String>,
+    /// Why the run stopped early ([`SimError::Diverged`]) or did not start, if it did.
+    pub error: Option<SimError>,
+}
+
+impl RunOutcome {
     /// The run stopped on a divergence (not a setup error).
-    pub diverged: bool,
+    pub fn diverged(&self) -> bool {
+        matches!(self.error, Some(SimError::Diverged { .. }))
+    }
+}
+
+/// In JSON: `metrics`, `error` (the message, or null) and `diverged`.
+impl Serialize for RunOutcome {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut out = serializer.serialize_struct("RunOutcome", 3)?;
+        out.serialize_field("metrics", &self.metrics)?;
+        out.serialize_field("error", &self.error.as_ref().map(ToString::to_string))?;
+        out.serialize_field("diverged", &self.diverged())?;
+        out.end()
+    }
 }
 
 /// One run, advanced in slices of steps. The same stepping serves [`run_one`], [`run_all`]
 /// and [`SlicedRunner`], so all three give identical metrics.
 pub struct JobRun {
-    sim: Result<Simulation, String>,
+    sim: Result<Simulation, SimError>,
 }
 
 impl JobRun {
     /// Sets the run up (validating the scenario).
     pub fn new(scenario: &Scenario) -> Self {
         Self {
-            sim: Simulation::new(scenario.clone()).map_err(|e| e.to_string()),
+            sim: Simulation::new(scenario.clone()),
         }
     }
 
@@ -389,13 +406,11 @@ impl JobRun {
         match &self.sim {
             Ok(sim) => RunOutcome {
                 metrics: sim.metrics(),
-                error: sim.failure().map(ToString::to_string),
-                diverged: sim.failure().is_some(),
+                error: sim.failure().cloned(),
             },
             Err(e) => RunOutcome {
                 metrics: Metrics::not_run(),
                 error: Some(e.clone()),
-                diverged: false,
             },
         }
     }
@@ -564,7 +579,7 @@ pub fn run_steps(scenario: &Scenario) -> u64 {
 /// An error unless `total_steps` is within [`MAX_BATCH_STEPS`].
 fn check_total_steps(field: &str, total_steps: u64, what: &str) -> Result<(), SimError> {
     if total_steps > MAX_BATCH_STEPS {
-        return Err(invalid(
+        return Err(SimError::invalid(
             field,
             format!("{what} = {total_steps} simulation steps"),
             format!(
@@ -579,7 +594,7 @@ fn check_total_steps(field: &str, total_steps: u64, what: &str) -> Result<(), Si
 fn with_duration(base: &Scenario, duration_secs: f64, field: &str) -> Result<Scenario, SimError> {
     let range = Range::above(0.0, 600.0);
     if !(duration_secs.is_finite() && range.contains(duration_secs)) {
-        return Err(invalid(field, duration_secs, range.to_string()));
+        return Err(SimError::invalid(field, duration_secs, range.to_string()));
     }
     let mut s = base.clone();
     s.set_duration(duration_secs);
@@ -590,7 +605,7 @@ fn with_duration(base: &Scenario, duration_secs: f64, field: &str) -> Result<Sce
 fn check_metric_window(scenario: &Scenario, metric: Metric, field: &str) -> Result<(), SimError> {
     let start = scenario.metrics.window_start_secs;
     if metric.is_windowed() && scenario.duration_secs <= start {
-        return Err(invalid(
+        return Err(SimError::invalid(
             field,
             scenario.duration_secs,
             format!(
@@ -650,7 +665,7 @@ fn check_interval(prefix: &str, param: &Param, min: f64, max: f64) -> Result<(),
     let range = param.range();
     for (name, v) in [("min", min), ("max", max)] {
         if !(v.is_finite() && range.contains(v)) {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 format!("{prefix}.{name}"),
                 v,
                 format!("{range} (the range of {})", param.path()),
@@ -658,7 +673,7 @@ fn check_interval(prefix: &str, param: &Param, min: f64, max: f64) -> Result<(),
         }
     }
     if min >= max {
-        return Err(invalid(
+        return Err(SimError::invalid(
             format!("{prefix}.max"),
             max,
             format!("greater than {prefix}.min = {min}"),
@@ -695,14 +710,6 @@ fn parse_json<T: DeserializeOwned>(text: &str, document: &'static str) -> Result
 
 fn spec_version() -> u32 {
     SPEC_VERSION
-}
-
-fn invalid(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> SimError {
-    SimError::InvalidParameter {
-        field: field.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
 }
 
 /// A float as CSV text: Rust's shortest round-trip form (`NaN`, `inf` as such).

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{
     BatchSpec, Metric, RunOutcome, check_job, check_metric_window, check_total_steps,
-    check_version, csv_float, invalid, run_all, run_steps, spec_version, with_duration,
+    check_version, csv_float, run_all, run_steps, spec_version, with_duration,
 };
 use crate::sim::error::SimError;
 use crate::sim::params::RobotParams;
@@ -74,7 +74,7 @@ impl MonteCarloSpec {
     pub fn validate(&self) -> Result<Scenario, SimError> {
         check_version(self.version)?;
         if !(1..=MAX_RUNS).contains(&self.runs) {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "montecarlo.runs",
                 self.runs,
                 format!("an integer in [1, {MAX_RUNS}]"),
@@ -83,7 +83,7 @@ impl MonteCarloSpec {
         if !(self.spread_percent.is_finite()
             && (0.0..=MAX_SPREAD_PERCENT).contains(&self.spread_percent))
         {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "montecarlo.spread_percent",
                 self.spread_percent,
                 format!("a finite number in [0, {MAX_SPREAD_PERCENT}]"),
@@ -107,7 +107,7 @@ impl MonteCarloSpec {
     pub fn scenario_of_run(&self, i: u32) -> Result<Scenario, SimError> {
         let base = self.validate()?;
         if i >= self.runs {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "montecarlo.run",
                 i,
                 format!("a run index in [0, {})", self.runs),
@@ -173,7 +173,7 @@ impl MonteCarloSpec {
                 return Ok(scenario);
             }
         }
-        Err(invalid(
+        Err(SimError::invalid(
             "montecarlo.spread_percent",
             self.spread_percent,
             format!(
@@ -246,10 +246,10 @@ impl MonteCarloResult {
                     noise_seed: job.noise.seed,
                     value: m.map_or(f64::NAN, |m| spec.metric.of(m)),
                     over_top_count: m.map_or(0, |m| m.over_top_count),
-                    diverged: outcome.as_ref().is_some_and(|o| o.diverged),
+                    diverged: outcome.as_ref().is_some_and(RunOutcome::diverged),
                     completed: m.is_some_and(|m| m.completed),
                     evaluated: outcome.is_some(),
-                    error: outcome.and_then(|o| o.error),
+                    error: outcome.and_then(|o| o.error).map(|e| e.to_string()),
                 }
             })
             .collect();

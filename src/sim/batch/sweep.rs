@@ -7,8 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{
     BatchSpec, Metric, Param, RunOutcome, check_interval, check_job, check_metric_window,
-    check_total_steps, check_version, csv_float, invalid, run_all, run_steps, spec_version,
-    with_duration,
+    check_total_steps, check_version, csv_float, run_all, run_steps, spec_version, with_duration,
 };
 use crate::sim::error::SimError;
 use crate::sim::scenario::Scenario;
@@ -52,7 +51,7 @@ impl Axis {
     fn check(&self, prefix: &str) -> Result<Param, SimError> {
         let param = Param::parse(&self.param, &format!("{prefix}.param"))?;
         if !(MIN_AXIS_STEPS..=MAX_AXIS_STEPS).contains(&self.steps) {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 format!("{prefix}.steps"),
                 self.steps,
                 format!("an integer in [{MIN_AXIS_STEPS}, {MAX_AXIS_STEPS}]"),
@@ -139,7 +138,7 @@ impl SweepSpec {
         let x = self.x.check("sweep.x")?;
         let y = self.y.check("sweep.y")?;
         if x.overlaps(&y) {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "sweep.y.param",
                 &self.y.param,
                 format!(
@@ -247,7 +246,7 @@ impl SweepResult {
             .find(|&(ix, iy, _)| ix == x_index && iy == y_index)
             .map(|(_, _, s)| s)
             .ok_or_else(|| {
-                invalid(
+                SimError::invalid(
                     "sweep.cell",
                     format!("({x_index}, {y_index})"),
                     format!(

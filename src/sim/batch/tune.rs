@@ -9,7 +9,7 @@
 //! (the desired path of eq. 43, blended in from the start when the soft start is on; the
 //! error of eq. 46 but from the true rather than the estimated position), `τ = [τx, τy]` the applied motor torques (eq. 52 after saturation), both
 //! integrals over the whole run (left Riemann sums at the step `dt`, as
-//! [`Metrics::torque_energy`](crate::sim::Metrics::torque_energy)), `N_top` the times a
+//! [`Metrics::torque_energy_n2m2s`](crate::sim::Metrics::torque_energy_n2m2s)), `N_top` the times a
 //! pendulum went over the top, and `d = 0` for a completed run, `d = 2 − t_end / T` for one
 //! that stopped at `t_end` of `T` (so an earlier divergence costs more, and any at least
 //! `p_div`).
@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 use super::nelder_mead::NelderMead;
 use super::{
     BatchSpec, Param, RunOutcome, check_interval, check_job, check_total_steps, check_version,
-    invalid, run_one, run_steps, spec_version, with_duration,
+    run_one, run_steps, spec_version, with_duration,
 };
 use crate::sim::error::SimError;
 use crate::sim::scenario::Scenario;
@@ -78,8 +78,8 @@ impl CostWeights {
     /// The cost `J` of a run of `duration_secs` (module docs); `+∞` if it is not a number.
     pub fn cost(&self, outcome: &RunOutcome, duration_secs: f64) -> f64 {
         let m = &outcome.metrics;
-        let mut j = self.error_weight * m.error_energy
-            + self.torque_weight * m.torque_energy
+        let mut j = self.error_weight * m.error_energy_m2s
+            + self.torque_weight * m.torque_energy_n2m2s
             + self.over_top_penalty * f64::from(m.over_top_count);
         if !m.completed {
             let reached = (m.simulated_secs / duration_secs).clamp(0.0, 1.0);
@@ -96,7 +96,7 @@ impl CostWeights {
             ("divergence_penalty", self.divergence_penalty),
         ] {
             if !(v.is_finite() && (0.0..=MAX_WEIGHT).contains(&v)) {
-                return Err(invalid(
+                return Err(SimError::invalid(
                     format!("tune.cost.{name}"),
                     v,
                     format!("a finite number in [0, {MAX_WEIGHT}]"),
@@ -104,7 +104,7 @@ impl CostWeights {
             }
         }
         if self.error_weight == 0.0 && self.torque_weight == 0.0 {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "tune.cost.error_weight",
                 0,
                 "error_weight or torque_weight greater than 0",
@@ -170,7 +170,7 @@ impl TuneSpec {
     fn prepare(&self) -> Result<(Scenario, Vec<Param>), SimError> {
         check_version(self.version)?;
         if !(1..=MAX_TUNE_PARAMS).contains(&self.params.len()) {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "tune.params",
                 format!("{} parameters", self.params.len()),
                 format!("1 to {MAX_TUNE_PARAMS} parameters"),
@@ -181,7 +181,7 @@ impl TuneSpec {
             let prefix = format!("tune.params[{i}]");
             let p = Param::parse(&b.param, &format!("{prefix}.param"))?;
             if let Some(j) = params.iter().position(|q| q.overlaps(&p)) {
-                return Err(invalid(
+                return Err(SimError::invalid(
                     format!("{prefix}.param"),
                     &b.param,
                     format!(
@@ -194,7 +194,7 @@ impl TuneSpec {
             params.push(p);
         }
         if !(1..=MAX_TUNE_ITERATIONS).contains(&self.max_iterations) {
-            return Err(invalid(
+            return Err(SimError::invalid(
                 "tune.max_iterations",
                 self.max_iterations,
                 format!("an integer in [1, {MAX_TUNE_ITERATIONS}]"),
