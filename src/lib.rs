@@ -27,7 +27,10 @@
 //! - [`sim`]: the core (model, references, noise, observers, controllers, scenarios, presets,
 //!   metrics, export, batch sweeps, tuning and Monte Carlo). It never touches the screen and
 //!   builds without the `app` feature.
-//! - [`app`] (feature `app`): the eframe application, natively and in the browser.
+//! - [`app`] (feature `app`): the eframe application, natively and in the browser. Its shell
+//!   ([`app::SphereLabApp`]) owns a [`app::session::Session`] (the runs, the draft, the clock)
+//!   and hands it each frame to the panel sections, the tools and the views, which ask for
+//!   anything outside it (files, dialogs, notices) by [`app::Action`].
 //! - [`files`] (native): writing outputs atomically without clobbering what is not ours,
 //!   bounded reads, printable echoes — for the command line and the desktop app.
 //! - [`render`] (feature `app`): the 3D view: geometry, meshes, orbit camera, the per-frame

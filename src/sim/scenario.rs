@@ -218,6 +218,430 @@ pub struct Field {
 
 use super::error::format_value;
 
+/// The rows of the field table, added section by section.
+struct Table<'a>(Vec<(Field, &'a mut f64)>);
+
+impl<'a> Table<'a> {
+    /// One field.
+    fn field(
+        &mut self,
+        path: impl Into<String>,
+        range: Range,
+        unit: &'static str,
+        doc: &'static str,
+        v: &'a mut f64,
+    ) {
+        let path = path.into();
+        self.0.push((
+            Field {
+                path,
+                range,
+                unit,
+                doc,
+            },
+            v,
+        ));
+    }
+
+    /// The fields `path[0]` and `path[1]` of an axis pair.
+    fn pair(
+        &mut self,
+        path: &str,
+        range: Range,
+        unit: &'static str,
+        doc: &'static str,
+        [x, y]: &'a mut [f64; 2],
+    ) {
+        self.field(format!("{path}[0]"), range, unit, doc, x);
+        self.field(format!("{path}[1]"), range, unit, doc, y);
+    }
+
+    /// The plant and the nominal model's mismatch.
+    fn plant_fields(&mut self, p: &'a mut RobotParams, m: &'a mut ParamMismatch) {
+        self.field(
+            "plant.shell_mass_kg",
+            Range::above(0.0, 1000.0),
+            "kg",
+            "Shell mass M_s (section 6: 3 kg)",
+            &mut p.shell_mass_kg,
+        );
+        self.field(
+            "plant.pendulum_mass_kg",
+            Range::above(0.0, 1000.0),
+            "kg",
+            "Pendulum mass M_p (section 6: 2 kg)",
+            &mut p.pendulum_mass_kg,
+        );
+        self.field(
+            "plant.shell_radius_m",
+            Range::above(0.0, 10.0),
+            "m",
+            "Shell radius ρ (section 6: 0.2 m)",
+            &mut p.shell_radius_m,
+        );
+        self.field(
+            "plant.pendulum_length_m",
+            Range::above(0.0, 10.0),
+            "m",
+            "Distance h from the shell centre to the pendulum's centre of mass, the l of section 6 (0.075 m); shorter than ρ",
+            &mut p.pendulum_length_m
+        );
+        self.field(
+            "plant.gravity_mps2",
+            Range::above(0.0, 100.0),
+            "m/s²",
+            "Gravitational acceleration g (9.81 m/s²)",
+            &mut p.gravity_mps2,
+        );
+
+        let pct = Range::closed(-90.0, 200.0);
+        self.field(
+            "nominal_mismatch.shell_mass_pct",
+            pct,
+            "%",
+            "Nominal shell mass (what the observer and controller assume) relative to the plant",
+            &mut m.shell_mass_pct,
+        );
+        self.field(
+            "nominal_mismatch.pendulum_mass_pct",
+            pct,
+            "%",
+            "Nominal pendulum mass relative to the plant",
+            &mut m.pendulum_mass_pct,
+        );
+        self.field(
+            "nominal_mismatch.shell_radius_pct",
+            pct,
+            "%",
+            "Nominal shell radius relative to the plant",
+            &mut m.shell_radius_pct,
+        );
+        self.field(
+            "nominal_mismatch.pendulum_length_pct",
+            pct,
+            "%",
+            "Nominal pendulum length relative to the plant",
+            &mut m.pendulum_length_pct,
+        );
+    }
+
+    /// The reference path and the speed governor.
+    fn reference_fields(&mut self, r: &'a mut ReferenceConfig) {
+        self.field(
+            "reference.size_m",
+            Range::above(0.0, 100.0),
+            "m",
+            "Radius / half-width of the path (eq. 61: A = 1)",
+            &mut r.size_m,
+        );
+        self.field(
+            "reference.angular_rate_radps",
+            Range::above(0.0, 10.0),
+            "rad/s",
+            "Angular rate along the path (eq. 61: ω = 1)",
+            &mut r.angular_rate_radps,
+        );
+        self.field(
+            "reference.line_speed_mps",
+            Range::closed(0.0, 10.0),
+            "m/s",
+            "Speed along the line",
+            &mut r.line_speed_mps,
+        );
+        self.field(
+            "reference.line_heading_rad",
+            Range::closed(-2.0 * PI, 2.0 * PI),
+            "rad",
+            "Direction of the line from +X towards +Y",
+            &mut r.line_heading_rad,
+        );
+        self.field(
+            "reference.soft_start_secs",
+            Range::closed(0.1, 60.0),
+            "s",
+            "Duration of the soft start",
+            &mut r.soft_start_secs,
+        );
+        self.field(
+            "reference.governor.accel_share",
+            Range::above(0.0, 1.0),
+            "",
+            "Share of the capacity at the tilt limit the path may ask for; the rest is left to the feedback",
+            &mut r.governor.accel_share
+        );
+        self.field(
+            "reference.governor.lag_m",
+            Range::above(0.0, 100.0),
+            "m",
+            "Distance between robot and desired point at which the governor halves the speed",
+            &mut r.governor.lag_m,
+        );
+        self.field(
+            "reference.governor.bandwidth_radps",
+            Range::above(0.0, 100.0),
+            "rad/s",
+            "Bandwidth of the third-order filter that smooths the speed",
+            &mut r.governor.bandwidth_radps,
+        );
+    }
+
+    /// The initial state of the plant and of the estimate.
+    fn initial_fields(&mut self, i: &'a mut InitialConditions) {
+        self.pair(
+            "initial.position_m",
+            Range::closed(-100.0, 100.0),
+            "m",
+            "Initial shell centre G(0) (eq. 61: (0.5, 0))",
+            &mut i.position_m,
+        );
+        self.pair(
+            "initial.velocity_mps",
+            Range::closed(-10.0, 10.0),
+            "m/s",
+            "Initial velocity Ġ(0)",
+            &mut i.velocity_mps,
+        );
+        self.pair(
+            "initial.tilt_rad",
+            Range::open(-PI, PI),
+            "rad",
+            "Initial pendulum tilt δ(0): δx = α − θ, δy = β − φ; 0 hangs down",
+            &mut i.tilt_rad,
+        );
+        self.pair(
+            "initial.tilt_rate_radps",
+            Range::closed(-50.0, 50.0),
+            "rad/s",
+            "Initial tilt rate dδ/dt(0)",
+            &mut i.tilt_rate_radps,
+        );
+        self.pair(
+            "initial.estimate_tilt_error_rad",
+            Range::closed(-PI, PI),
+            "rad",
+            "The observer's initial error in the tilts",
+            &mut i.estimate_tilt_error_rad,
+        );
+        self.pair(
+            "initial.estimate_tilt_rate_error_radps",
+            Range::closed(-50.0, 50.0),
+            "rad/s",
+            "The observer's initial error in the tilt rates",
+            &mut i.estimate_tilt_rate_error_radps,
+        );
+        self.pair(
+            "initial.estimate_position_error_m",
+            Range::closed(-10.0, 10.0),
+            "m",
+            "The observer's initial error in the position, Ĝ − G",
+            &mut i.estimate_position_error_m,
+        );
+    }
+
+    /// The observer poles and the RBF network.
+    fn observer_fields(&mut self, o: &'a mut ObserverConfig) {
+        for (a, poles) in o.poles.iter_mut().enumerate() {
+            self.field(
+                format!("observer.poles[{a}].theta"),
+                Range::below(-500.0, 0.0),
+                "1/s",
+                "Observer pole of the shell-angle correction (real; slow filters position noise)",
+                &mut poles.theta,
+            );
+            for (j, [re, im]) in poles.rate.iter_mut().map(|p| p.each_mut()).enumerate() {
+                self.field(
+                    format!("observer.poles[{a}].rate[{j}][0]"),
+                    Range::below(-500.0, 0.0),
+                    "1/s",
+                    "Real part of an observer pole on the shell rate for (shell rate, δ, dδ/dt)",
+                    re,
+                );
+                self.field(
+                    format!("observer.poles[{a}].rate[{j}][1]"),
+                    Range::closed(-500.0, 500.0),
+                    "1/s",
+                    "Imaginary part; complex poles come as a conjugate pair",
+                    im,
+                );
+            }
+        }
+        self.field(
+            "observer.rbf.width",
+            Range::above(0.0, 10.0),
+            "",
+            "Gaussian width η of the RBF network, in normalized inputs",
+            &mut o.rbf.width,
+        );
+        self.field(
+            "observer.rbf.learning_rate",
+            Range::closed(0.0, 1e4),
+            "",
+            "Adaptation gain γ of the RBF weights (eq. 33)",
+            &mut o.rbf.learning_rate,
+        );
+        self.field(
+            "observer.rbf.sigma",
+            Range::closed(0.0, 100.0),
+            "",
+            "σ-modification: leakage that keeps the RBF weights bounded (0 = as printed)",
+            &mut o.rbf.sigma,
+        );
+        self.field(
+            "observer.rbf.filter_pole_radps",
+            Range::above(0.0, 100.0),
+            "rad/s",
+            "Pole p of the observer's input filter (eq. 64: 2)",
+            &mut o.rbf.filter_pole_radps,
+        );
+    }
+
+    /// The control laws' gains, the torque limit and the safety layer.
+    fn controller_fields(&mut self, c: &'a mut ControllerConfig) {
+        self.pair(
+            "controller.smc.lambda",
+            Range::above(0.0, 1000.0),
+            "1/s",
+            "Sliding surface slope λ, S = ė + λe (eq. 46; paper: 50)",
+            &mut c.smc.lambda,
+        );
+        self.pair(
+            "controller.smc.gamma",
+            Range::closed(0.0, 1000.0),
+            "1/s",
+            "Reaching gain γ (eq. 48; paper: 40, 4)",
+            &mut c.smc.gamma,
+        );
+        self.pair(
+            "controller.smc.k",
+            Range::closed(0.0, 100.0),
+            "m/s²",
+            "Switching gain k (eq. 50; paper: 0.1)",
+            &mut c.smc.k,
+        );
+        let [za, zb, zc] = &mut c.smc.zeta.custom;
+        self.field(
+            "controller.smc.zeta.custom[0]",
+            Range::closed(-100.0, 100.0),
+            "",
+            "ζ = [[a, b], [b, c]], positive definite: a",
+            za,
+        );
+        self.field(
+            "controller.smc.zeta.custom[1]",
+            Range::closed(-100.0, 100.0),
+            "",
+            "ζ = [[a, b], [b, c]], positive definite: b",
+            zb,
+        );
+        self.field(
+            "controller.smc.zeta.custom[2]",
+            Range::closed(-100.0, 100.0),
+            "",
+            "ζ = [[a, b], [b, c]], positive definite: c",
+            zc,
+        );
+        self.field(
+            "controller.smc.boundary_layer",
+            Range::above(0.0, 100.0),
+            "m/s",
+            "Boundary layer ε of tanh(S/ε), replacing sgn(S) of eq. 50; the paper gives none (1 = plain tanh)",
+            &mut c.smc.boundary_layer
+        );
+        let cascade = &mut c.cascade;
+        self.pair(
+            "controller.cascade.lambda",
+            Range::above(0.0, 1000.0),
+            "1/s",
+            "Outer sliding surface slope λ, S = ė + λe (eq. 46)",
+            &mut cascade.lambda,
+        );
+        self.pair(
+            "controller.cascade.gamma",
+            Range::closed(0.0, 1000.0),
+            "1/s",
+            "Outer reaching gain γ (eq. 48)",
+            &mut cascade.gamma,
+        );
+        self.pair(
+            "controller.cascade.k",
+            Range::closed(0.0, 100.0),
+            "m/s²",
+            "Outer switching gain k (eq. 50)",
+            &mut cascade.k,
+        );
+        self.field(
+            "controller.cascade.boundary_layer",
+            Range::above(0.0, 100.0),
+            "m/s",
+            "Boundary layer ε of the outer tanh(S/ε)",
+            &mut cascade.boundary_layer,
+        );
+        self.field(
+            "controller.cascade.tilt_lambda",
+            Range::above(0.0, 1000.0),
+            "1/s",
+            "Tilt sliding surface slope λ_δ",
+            &mut cascade.tilt_lambda,
+        );
+        self.field(
+            "controller.cascade.tilt_gamma",
+            Range::closed(0.0, 1000.0),
+            "1/s",
+            "Tilt reaching gain γ_δ",
+            &mut cascade.tilt_gamma,
+        );
+        self.field(
+            "controller.cascade.tilt_k",
+            Range::closed(0.0, 1000.0),
+            "rad/s²",
+            "Tilt switching gain k_δ",
+            &mut cascade.tilt_k,
+        );
+        self.field(
+            "controller.cascade.tilt_boundary_layer",
+            Range::above(0.0, 100.0),
+            "rad/s",
+            "Boundary layer ε_δ of the tilt switching term",
+            &mut cascade.tilt_boundary_layer,
+        );
+        self.pair(
+            "controller.fl.kp",
+            Range::closed(0.0, 1e4),
+            "1/s²",
+            "Position gain K_p of the feedback linearization (the paper gives none)",
+            &mut c.fl.kp,
+        );
+        self.pair(
+            "controller.fl.kd",
+            Range::closed(0.0, 1e3),
+            "1/s",
+            "Velocity gain K_d of the feedback linearization (the paper gives none)",
+            &mut c.fl.kd,
+        );
+        self.field(
+            "controller.torque_limit_nm",
+            Range::above(0.0, 1000.0),
+            "N·m",
+            "Saturation of each torque (section 6: 10 N·m)",
+            &mut c.torque_limit_nm,
+        );
+        self.field(
+            "controller.safety.j_min",
+            Range::above(0.0, 100.0),
+            "m/s²/N·m",
+            "J guard threshold (also the 'J near zero' event)",
+            &mut c.safety.j_min,
+        );
+        self.field(
+            "controller.safety.accel_max_mps2",
+            Range::above(0.0, 100.0),
+            "m/s²",
+            "Largest demanded acceleration per axis (acceleration clip)",
+            &mut c.safety.accel_max_mps2,
+        );
+    }
+}
+
 /// `text` (the field `field`) has at most `max` characters.
 fn check_length(field: &str, text: &str, max: usize) -> Result<(), SimError> {
     let n = text.chars().count();
@@ -237,36 +661,13 @@ impl Scenario {
     /// Every numeric field with its path and range. The same table drives validation, the
     /// panel's ranges and parameter sweeps.
     pub fn numeric_fields_mut(&mut self) -> Vec<(Field, &mut f64)> {
-        let mut out = Vec::with_capacity(96);
-
-        macro_rules! field {
-            ($path:expr, $range:expr, $unit:expr, $doc:expr, $v:expr) => {
-                out.push((
-                    Field {
-                        path: $path.to_string(),
-                        range: $range,
-                        unit: $unit,
-                        doc: $doc,
-                    },
-                    $v,
-                ))
-            };
-        }
-        macro_rules! pair {
-            ($path:expr, $range:expr, $unit:expr, $doc:expr, $v:expr) => {{
-                let [a, b] = $v;
-                field!(format!("{}[0]", $path), $range, $unit, $doc, a);
-                field!(format!("{}[1]", $path), $range, $unit, $doc, b);
-            }};
-        }
-
         let Scenario {
-            plant: p,
-            nominal_mismatch: m,
-            reference: r,
-            initial: i,
-            observer: o,
-            controller: c,
+            plant,
+            nominal_mismatch,
+            reference,
+            initial,
+            observer,
+            controller,
             noise: n,
             metrics: me,
             dt_secs,
@@ -274,442 +675,77 @@ impl Scenario {
             max_tilt_rad,
             ..
         } = self;
-
-        field!(
-            "plant.shell_mass_kg",
-            Range::above(0.0, 1000.0),
-            "kg",
-            "Shell mass M_s (section 6: 3 kg)",
-            &mut p.shell_mass_kg
-        );
-        field!(
-            "plant.pendulum_mass_kg",
-            Range::above(0.0, 1000.0),
-            "kg",
-            "Pendulum mass M_p (section 6: 2 kg)",
-            &mut p.pendulum_mass_kg
-        );
-        field!(
-            "plant.shell_radius_m",
-            Range::above(0.0, 10.0),
-            "m",
-            "Shell radius ρ (section 6: 0.2 m)",
-            &mut p.shell_radius_m
-        );
-        field!(
-            "plant.pendulum_length_m",
-            Range::above(0.0, 10.0),
-            "m",
-            "Distance h from the shell centre to the pendulum's centre of mass, the l of section 6 (0.075 m); shorter than ρ",
-            &mut p.pendulum_length_m
-        );
-        field!(
-            "plant.gravity_mps2",
-            Range::above(0.0, 100.0),
-            "m/s²",
-            "Gravitational acceleration g (9.81 m/s²)",
-            &mut p.gravity_mps2
-        );
-
-        let pct = Range::closed(-90.0, 200.0);
-        field!(
-            "nominal_mismatch.shell_mass_pct",
-            pct,
-            "%",
-            "Nominal shell mass (what the observer and controller assume) relative to the plant",
-            &mut m.shell_mass_pct
-        );
-        field!(
-            "nominal_mismatch.pendulum_mass_pct",
-            pct,
-            "%",
-            "Nominal pendulum mass relative to the plant",
-            &mut m.pendulum_mass_pct
-        );
-        field!(
-            "nominal_mismatch.shell_radius_pct",
-            pct,
-            "%",
-            "Nominal shell radius relative to the plant",
-            &mut m.shell_radius_pct
-        );
-        field!(
-            "nominal_mismatch.pendulum_length_pct",
-            pct,
-            "%",
-            "Nominal pendulum length relative to the plant",
-            &mut m.pendulum_length_pct
-        );
-
-        field!(
-            "reference.size_m",
-            Range::above(0.0, 100.0),
-            "m",
-            "Radius / half-width of the path (eq. 61: A = 1)",
-            &mut r.size_m
-        );
-        field!(
-            "reference.angular_rate_radps",
-            Range::above(0.0, 10.0),
-            "rad/s",
-            "Angular rate along the path (eq. 61: ω = 1)",
-            &mut r.angular_rate_radps
-        );
-        field!(
-            "reference.line_speed_mps",
-            Range::closed(0.0, 10.0),
-            "m/s",
-            "Speed along the line",
-            &mut r.line_speed_mps
-        );
-        field!(
-            "reference.line_heading_rad",
-            Range::closed(-2.0 * PI, 2.0 * PI),
-            "rad",
-            "Direction of the line from +X towards +Y",
-            &mut r.line_heading_rad
-        );
-        field!(
-            "reference.soft_start_secs",
-            Range::closed(0.1, 60.0),
-            "s",
-            "Duration of the soft start",
-            &mut r.soft_start_secs
-        );
-        field!(
-            "reference.governor.accel_share",
-            Range::above(0.0, 1.0),
-            "",
-            "Share of the capacity at the tilt limit the path may ask for; the rest is left to the feedback",
-            &mut r.governor.accel_share
-        );
-        field!(
-            "reference.governor.lag_m",
-            Range::above(0.0, 100.0),
-            "m",
-            "Distance between robot and desired point at which the governor halves the speed",
-            &mut r.governor.lag_m
-        );
-        field!(
-            "reference.governor.bandwidth_radps",
-            Range::above(0.0, 100.0),
-            "rad/s",
-            "Bandwidth of the third-order filter that smooths the speed",
-            &mut r.governor.bandwidth_radps
-        );
-
-        pair!(
-            "initial.position_m",
-            Range::closed(-100.0, 100.0),
-            "m",
-            "Initial shell centre G(0) (eq. 61: (0.5, 0))",
-            &mut i.position_m
-        );
-        pair!(
-            "initial.velocity_mps",
-            Range::closed(-10.0, 10.0),
-            "m/s",
-            "Initial velocity Ġ(0)",
-            &mut i.velocity_mps
-        );
-        pair!(
-            "initial.tilt_rad",
-            Range::open(-PI, PI),
-            "rad",
-            "Initial pendulum tilt δ(0): δx = α − θ, δy = β − φ; 0 hangs down",
-            &mut i.tilt_rad
-        );
-        pair!(
-            "initial.tilt_rate_radps",
-            Range::closed(-50.0, 50.0),
-            "rad/s",
-            "Initial tilt rate dδ/dt(0)",
-            &mut i.tilt_rate_radps
-        );
-        pair!(
-            "initial.estimate_tilt_error_rad",
-            Range::closed(-PI, PI),
-            "rad",
-            "The observer's initial error in the tilts",
-            &mut i.estimate_tilt_error_rad
-        );
-        pair!(
-            "initial.estimate_tilt_rate_error_radps",
-            Range::closed(-50.0, 50.0),
-            "rad/s",
-            "The observer's initial error in the tilt rates",
-            &mut i.estimate_tilt_rate_error_radps
-        );
-        pair!(
-            "initial.estimate_position_error_m",
-            Range::closed(-10.0, 10.0),
-            "m",
-            "The observer's initial error in the position, Ĝ − G",
-            &mut i.estimate_position_error_m
-        );
-
-        for (a, poles) in o.poles.iter_mut().enumerate() {
-            field!(
-                format!("observer.poles[{a}].theta"),
-                Range::below(-500.0, 0.0),
-                "1/s",
-                "Observer pole of the shell-angle correction (real; slow filters position noise)",
-                &mut poles.theta
-            );
-            for (j, [re, im]) in poles.rate.iter_mut().map(|p| p.each_mut()).enumerate() {
-                field!(
-                    format!("observer.poles[{a}].rate[{j}][0]"),
-                    Range::below(-500.0, 0.0),
-                    "1/s",
-                    "Real part of an observer pole on the shell rate for (shell rate, δ, dδ/dt)",
-                    re
-                );
-                field!(
-                    format!("observer.poles[{a}].rate[{j}][1]"),
-                    Range::closed(-500.0, 500.0),
-                    "1/s",
-                    "Imaginary part; complex poles come as a conjugate pair",
-                    im
-                );
-            }
-        }
-        field!(
-            "observer.rbf.width",
-            Range::above(0.0, 10.0),
-            "",
-            "Gaussian width η of the RBF network, in normalized inputs",
-            &mut o.rbf.width
-        );
-        field!(
-            "observer.rbf.learning_rate",
-            Range::closed(0.0, 1e4),
-            "",
-            "Adaptation gain γ of the RBF weights (eq. 33)",
-            &mut o.rbf.learning_rate
-        );
-        field!(
-            "observer.rbf.sigma",
-            Range::closed(0.0, 100.0),
-            "",
-            "σ-modification: leakage that keeps the RBF weights bounded (0 = as printed)",
-            &mut o.rbf.sigma
-        );
-        field!(
-            "observer.rbf.filter_pole_radps",
-            Range::above(0.0, 100.0),
-            "rad/s",
-            "Pole p of the observer's input filter (eq. 64: 2)",
-            &mut o.rbf.filter_pole_radps
-        );
-
-        pair!(
-            "controller.smc.lambda",
-            Range::above(0.0, 1000.0),
-            "1/s",
-            "Sliding surface slope λ, S = ė + λe (eq. 46; paper: 50)",
-            &mut c.smc.lambda
-        );
-        pair!(
-            "controller.smc.gamma",
-            Range::closed(0.0, 1000.0),
-            "1/s",
-            "Reaching gain γ (eq. 48; paper: 40, 4)",
-            &mut c.smc.gamma
-        );
-        pair!(
-            "controller.smc.k",
-            Range::closed(0.0, 100.0),
-            "m/s²",
-            "Switching gain k (eq. 50; paper: 0.1)",
-            &mut c.smc.k
-        );
-        let [za, zb, zc] = &mut c.smc.zeta.custom;
-        field!(
-            "controller.smc.zeta.custom[0]",
-            Range::closed(-100.0, 100.0),
-            "",
-            "ζ = [[a, b], [b, c]], positive definite: a",
-            za
-        );
-        field!(
-            "controller.smc.zeta.custom[1]",
-            Range::closed(-100.0, 100.0),
-            "",
-            "ζ = [[a, b], [b, c]], positive definite: b",
-            zb
-        );
-        field!(
-            "controller.smc.zeta.custom[2]",
-            Range::closed(-100.0, 100.0),
-            "",
-            "ζ = [[a, b], [b, c]], positive definite: c",
-            zc
-        );
-        field!(
-            "controller.smc.boundary_layer",
-            Range::above(0.0, 100.0),
-            "m/s",
-            "Boundary layer ε of tanh(S/ε), replacing sgn(S) of eq. 50; the paper gives none (1 = plain tanh)",
-            &mut c.smc.boundary_layer
-        );
-        let cascade = &mut c.cascade;
-        pair!(
-            "controller.cascade.lambda",
-            Range::above(0.0, 1000.0),
-            "1/s",
-            "Outer sliding surface slope λ, S = ė + λe (eq. 46)",
-            &mut cascade.lambda
-        );
-        pair!(
-            "controller.cascade.gamma",
-            Range::closed(0.0, 1000.0),
-            "1/s",
-            "Outer reaching gain γ (eq. 48)",
-            &mut cascade.gamma
-        );
-        pair!(
-            "controller.cascade.k",
-            Range::closed(0.0, 100.0),
-            "m/s²",
-            "Outer switching gain k (eq. 50)",
-            &mut cascade.k
-        );
-        field!(
-            "controller.cascade.boundary_layer",
-            Range::above(0.0, 100.0),
-            "m/s",
-            "Boundary layer ε of the outer tanh(S/ε)",
-            &mut cascade.boundary_layer
-        );
-        field!(
-            "controller.cascade.tilt_lambda",
-            Range::above(0.0, 1000.0),
-            "1/s",
-            "Tilt sliding surface slope λ_δ",
-            &mut cascade.tilt_lambda
-        );
-        field!(
-            "controller.cascade.tilt_gamma",
-            Range::closed(0.0, 1000.0),
-            "1/s",
-            "Tilt reaching gain γ_δ",
-            &mut cascade.tilt_gamma
-        );
-        field!(
-            "controller.cascade.tilt_k",
-            Range::closed(0.0, 1000.0),
-            "rad/s²",
-            "Tilt switching gain k_δ",
-            &mut cascade.tilt_k
-        );
-        field!(
-            "controller.cascade.tilt_boundary_layer",
-            Range::above(0.0, 100.0),
-            "rad/s",
-            "Boundary layer ε_δ of the tilt switching term",
-            &mut cascade.tilt_boundary_layer
-        );
-        pair!(
-            "controller.fl.kp",
-            Range::closed(0.0, 1e4),
-            "1/s²",
-            "Position gain K_p of the feedback linearization (the paper gives none)",
-            &mut c.fl.kp
-        );
-        pair!(
-            "controller.fl.kd",
-            Range::closed(0.0, 1e3),
-            "1/s",
-            "Velocity gain K_d of the feedback linearization (the paper gives none)",
-            &mut c.fl.kd
-        );
-        field!(
-            "controller.torque_limit_nm",
-            Range::above(0.0, 1000.0),
-            "N·m",
-            "Saturation of each torque (section 6: 10 N·m)",
-            &mut c.torque_limit_nm
-        );
-        field!(
-            "controller.safety.j_min",
-            Range::above(0.0, 100.0),
-            "m/s²/N·m",
-            "J guard threshold (also the 'J near zero' event)",
-            &mut c.safety.j_min
-        );
-        field!(
-            "controller.safety.accel_max_mps2",
-            Range::above(0.0, 100.0),
-            "m/s²",
-            "Largest demanded acceleration per axis (acceleration clip)",
-            &mut c.safety.accel_max_mps2
-        );
-
-        field!(
+        let mut t = Table(Vec::with_capacity(96));
+        t.plant_fields(plant, nominal_mismatch);
+        t.reference_fields(reference);
+        t.initial_fields(initial);
+        t.observer_fields(observer);
+        t.controller_fields(controller);
+        t.field(
             "noise.power",
             Range::closed(0.0, 10.0),
             "rad²·s",
             "Power of the measurement noise (paper: 0.01)",
-            &mut n.power
+            &mut n.power,
         );
-        field!(
+        t.field(
             "noise.sample_time_secs",
             Range::above(0.0, 10.0),
             "s",
             "Hold time of each noise sample (paper: 0.1)",
-            &mut n.sample_time_secs
+            &mut n.sample_time_secs,
         );
-        field!(
+        t.field(
             "noise.filter_time_constant_secs",
             Range::above(0.0, 100.0),
             "s",
             "Time constant τ of the noise filter 1/(τs + 1) (paper: 2)",
-            &mut n.filter_time_constant_secs
+            &mut n.filter_time_constant_secs,
         );
 
-        field!(
+        t.field(
             "dt_secs",
             Range::closed(1e-5, 0.01),
             "s",
             "Integration and sampling step; the paper samples at 1 ms (restarts the run)",
-            dt_secs
+            dt_secs,
         );
-        field!(
+        t.field(
             "duration_secs",
             Range::above(0.0, 600.0),
             "s",
             "Simulated time (restarts the run)",
-            duration_secs
+            duration_secs,
         );
-        field!(
+        t.field(
             "max_tilt_rad",
             Range::open(0.0, PI / 2.0),
             "rad",
             "Largest pendulum tilt δ_max the robot may use: the feasibility check, the speed governor and the tilt cascade keep within it",
             max_tilt_rad
         );
-        field!(
+        t.field(
             "metrics.window_start_secs",
             Range::closed(0.0, 600.0),
             "s",
             "Start of the RMS / max window",
-            &mut me.window_start_secs
+            &mut me.window_start_secs,
         );
-        field!(
+        t.field(
             "metrics.window_end_secs",
             Range::above(0.0, 600.0),
             "s",
             "End of the RMS / max window",
-            &mut me.window_end_secs
+            &mut me.window_end_secs,
         );
-        field!(
+        t.field(
             "metrics.settle_threshold_m",
             Range::above(0.0, 10.0),
             "m",
             "Settling threshold on the path error",
-            &mut me.settle_threshold_m
+            &mut me.settle_threshold_m,
         );
-        out
+        t.0
     }
 
     /// Every on/off switch with its path and meaning: the panel's checkboxes read them here.
