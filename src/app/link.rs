@@ -2,6 +2,7 @@
 //! storage, and is validated like any other input. A bad or hostile link says what is wrong
 //! and loads the defaults; its size is bounded before anything is decoded.
 
+use anyhow::{Context, anyhow, bail};
 use base64::Engine;
 use base64::engine::general_purpose::URL_SAFE_NO_PAD;
 use serde::{Deserialize, Serialize};
@@ -28,12 +29,12 @@ pub struct LinkRequest {
 
 /// Parses `#preset=NAME&play=1` or `#scenario=BASE64URL(JSON)&play=1`. `Ok(None)` for an
 /// empty fragment.
-pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
+pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
     if fragment.len() > MAX_FRAGMENT_CHARS {
-        return Err(format!(
+        bail!(
             "the link is {} characters long, more than the {MAX_FRAGMENT_CHARS} a scenario needs",
             fragment.len()
-        ));
+        );
     }
     let fragment = fragment.trim_start_matches('#').trim();
     if fragment.is_empty() {
@@ -44,25 +45,25 @@ pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
         let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
         match key {
             "preset" => {
-                scenario = Some(preset(value).map_err(|e| e.to_string())?);
+                scenario = Some(preset(value)?);
                 name = Some(value.to_string());
             }
             "scenario" => {
                 let bytes = URL_SAFE_NO_PAD
                     .decode(value)
-                    .map_err(|e| format!("the link's scenario is not valid base64: {e}"))?;
+                    .context("the link's scenario is not valid base64")?;
                 let text = String::from_utf8(bytes)
-                    .map_err(|_| "the link's scenario is not UTF-8 text".to_string())?;
-                scenario = Some(Scenario::from_json(&text).map_err(|e| e.to_string())?);
+                    .map_err(|_| anyhow!("the link's scenario is not UTF-8 text"))?;
+                scenario = Some(Scenario::from_json(&text)?);
             }
             "play" => play = matches!(value, "1" | "true" | ""),
             "sweep" if value == "bench" => start_sweep = Some(BenchmarkSweep::RbfOff),
             "sweep" if value == "bench-rbf" => start_sweep = Some(BenchmarkSweep::RbfOn),
             other => {
                 let shown: String = other.chars().take(32).collect();
-                return Err(format!(
+                bail!(
                     "the link has an unknown part `{shown}` (expected preset, scenario, play or sweep=bench / bench-rbf)"
-                ));
+                );
             }
         }
     }
@@ -73,7 +74,7 @@ pub fn parse_fragment(fragment: &str) -> Result<Option<LinkRequest>, String> {
             play,
             start_sweep,
         })),
-        None => Err("the link names neither a preset nor a scenario".into()),
+        None => Err(anyhow!("the link names neither a preset nor a scenario")),
     }
 }
 
@@ -105,20 +106,20 @@ impl SavedState {
     }
 
     /// The stored scenario, or why it was discarded.
-    pub fn parse(text: &str) -> Result<(Scenario, Option<String>, f64), String> {
+    pub fn parse(text: &str) -> anyhow::Result<(Scenario, Option<String>, f64)> {
         if text.len() > MAX_FRAGMENT_CHARS {
-            return Err("the saved state is too large".into());
+            bail!("the saved state is too large");
         }
-        let saved: SavedState = serde_json::from_str(text)
-            .map_err(|e| format!("the saved state is unreadable: {e}"))?;
+        let saved: SavedState =
+            serde_json::from_str(text).context("the saved state is unreadable")?;
         if saved.version != SAVED_STATE_VERSION {
-            return Err(format!(
+            bail!(
                 "the saved state has version {}, this build reads {SAVED_STATE_VERSION}",
                 saved.version
-            ));
+            );
         }
-        let scenario = Scenario::from_json(&saved.scenario_json)
-            .map_err(|e| format!("the saved scenario is invalid: {e}"))?;
+        let scenario =
+            Scenario::from_json(&saved.scenario_json).context("the saved scenario is invalid")?;
         let speed = if crate::app::clock::SPEED_RANGE.contains(&saved.speed) {
             saved.speed
         } else {
@@ -174,7 +175,7 @@ mod tests {
             (&too_long as &str, "characters long"),
         ];
         for (fragment, expected) in cases {
-            let err = parse_fragment(fragment).unwrap_err();
+            let err = format!("{:#}", parse_fragment(fragment).unwrap_err());
             assert!(err.contains(expected), "{fragment:.40}: {err}");
         }
     }
@@ -194,27 +195,21 @@ mod tests {
             (s, Some("on-reference"), 2.0)
         );
         assert!(
-            SavedState::parse("{not json")
-                .unwrap_err()
-                .contains("unreadable")
+            SavedState::parse("{not json").is_err_and(|e| format!("{e:#}").contains("unreadable"))
         );
         let old = SavedState {
             version: 0,
             ..saved.clone()
         };
         assert!(
-            SavedState::parse(&old.to_json())
-                .unwrap_err()
-                .contains("version")
+            SavedState::parse(&old.to_json()).is_err_and(|e| format!("{e:#}").contains("version"))
         );
         let bad = SavedState {
             scenario_json: "{\"version\": 1, \"dt_secs\": 5}".into(),
             ..saved
         };
         assert!(
-            SavedState::parse(&bad.to_json())
-                .unwrap_err()
-                .contains("dt_secs")
+            SavedState::parse(&bad.to_json()).is_err_and(|e| format!("{e:#}").contains("dt_secs"))
         );
     }
 }
