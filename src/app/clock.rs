@@ -40,12 +40,16 @@ impl Clock {
 
     /// How many steps of `dt_secs` to take for a frame that lasted `frame_secs`.
     pub fn steps_for_frame(&mut self, frame_secs: f64, dt_secs: f64) -> u64 {
+        self.steps_for_frame_at(frame_secs, dt_secs, self.speed)
+    }
+
+    /// The same at `speed` instead of the clock's own (slowed down near events).
+    pub fn steps_for_frame_at(&mut self, frame_secs: f64, dt_secs: f64, speed: f64) -> u64 {
         if !(self.playing && frame_secs.is_finite() && dt_secs > 0.0) {
             self.backlog_secs = 0.0;
             return 0;
         }
-        let speed = self.speed.clamp(*SPEED_RANGE.start(), *SPEED_RANGE.end());
-        self.backlog_secs += frame_secs.clamp(0.0, MAX_FRAME_SECS) * speed;
+        self.backlog_secs += self.secs_for_frame(frame_secs, speed);
         let owed = (self.backlog_secs / dt_secs).floor();
         if owed > MAX_STEPS_PER_FRAME as f64 {
             // Too slow to keep up: drop the rest rather than accumulate it.
@@ -55,6 +59,17 @@ impl Clock {
             self.backlog_secs -= owed * dt_secs;
             owed as u64
         }
+    }
+
+    /// Simulated (or replayed) time for a frame that lasted `frame_secs` at `speed`, s: 0
+    /// when paused or for a bad frame time.
+    pub fn secs_for_frame(&self, frame_secs: f64, speed: f64) -> f64 {
+        if !(self.playing && frame_secs.is_finite() && speed.is_finite()) {
+            return 0.0;
+        }
+        let (lo, hi) = (*SPEED_RANGE.start(), *SPEED_RANGE.end());
+        // Slowed down near events, the speed may go a decade below the slider's range.
+        frame_secs.clamp(0.0, MAX_FRAME_SECS) * speed.clamp(lo / 10.0, hi)
     }
 }
 

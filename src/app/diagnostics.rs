@@ -79,6 +79,8 @@ pub struct Markers<'a> {
     pub frames: u64,
     /// Simulated time of the edited run, s.
     pub sim_time_secs: f64,
+    /// The instant shown, s.
+    pub view_time_secs: f64,
     /// Its preset ("" when edited).
     pub preset: &'a str,
     /// Its scenario's name.
@@ -101,6 +103,7 @@ impl Markers<'_> {
         p.set_marker("ready", "1");
         p.set_marker("frames", &self.frames.to_string());
         p.set_marker("simTime", &format!("{:.3}", self.sim_time_secs));
+        p.set_marker("viewTime", &format!("{:.3}", self.view_time_secs));
         p.set_marker("preset", self.preset);
         p.set_marker("scenario", self.scenario);
         p.set_marker("playing", if self.playing { "1" } else { "0" });

@@ -25,6 +25,8 @@ pub struct LinkRequest {
     pub play: bool,
     /// Start the benchmark sweep at once (`sweep=bench`, or `sweep=bench-rbf` with the RBF on).
     pub start_sweep: Option<BenchmarkSweep>,
+    /// Show this instant (`t=SECONDS`): the run is simulated that far, s.
+    pub view_secs: Option<f64>,
 }
 
 /// Parses `#preset=NAME&play=1` or `#scenario=BASE64URL(JSON)&play=1`. `Ok(None)` for an
@@ -41,6 +43,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
         return Ok(None);
     }
     let (mut scenario, mut name, mut play, mut start_sweep) = (None, None, false, None);
+    let mut view_secs: Option<f64> = None;
     for pair in fragment.split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
         match key {
@@ -57,6 +60,16 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                 scenario = Some(Scenario::from_json(&text)?);
             }
             "play" => play = matches!(value, "1" | "true" | ""),
+            "t" => {
+                let t = value
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|t| t.is_finite() && *t >= 0.0);
+                let shown: String = value.chars().take(32).collect();
+                view_secs = Some(t.ok_or_else(|| {
+                    anyhow!("the link's t = `{shown}` is not allowed: a time in seconds, 0 or more")
+                })?);
+            }
             "sweep" if value == "bench" => start_sweep = Some(BenchmarkSweep::RbfOff),
             "sweep" if value == "bench-rbf" => start_sweep = Some(BenchmarkSweep::RbfOn),
             other => {
@@ -68,20 +81,32 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
         }
     }
     match scenario {
-        Some(scenario) => Ok(Some(LinkRequest {
-            scenario,
-            preset: name,
-            play,
-            start_sweep,
-        })),
+        Some(scenario) => {
+            let duration = scenario.duration_secs;
+            if let Some(t) = view_secs.filter(|t| *t > duration) {
+                bail!(
+                    "the link's t = {t} is not allowed: a time in [0, {duration}] s (the scenario's duration)"
+                );
+            }
+            Ok(Some(LinkRequest {
+                scenario,
+                preset: name,
+                play,
+                start_sweep,
+                view_secs,
+            }))
+        }
         None => Err(anyhow!("the link names neither a preset nor a scenario")),
     }
 }
 
-/// The fragment that reproduces `scenario` (without the leading `#`).
-pub fn scenario_fragment(scenario: &Scenario, play: bool) -> String {
+/// The fragment that reproduces `scenario` (without the leading `#`), shown at `view_secs`
+/// when given.
+pub fn scenario_fragment(scenario: &Scenario, play: bool, view_secs: Option<f64>) -> String {
     let encoded = URL_SAFE_NO_PAD.encode(scenario.to_json());
-    format!("scenario={encoded}{}", if play { "&play=1" } else { "" })
+    let play = if play { "&play=1" } else { "" };
+    let view = view_secs.map_or(String::new(), |t| format!("&t={t}"));
+    format!("scenario={encoded}{play}{view}")
 }
 
 /// Key of the saved state in eframe's storage.
@@ -142,12 +167,17 @@ mod tests {
         assert_eq!(r.preset.as_deref(), Some("fig4-7-corrected"));
         let mut s = preset("fig8-9-corrected").unwrap();
         s.controller.smc.lambda = [12.5, 7.0];
-        let back = parse_fragment(&scenario_fragment(&s, false))
+        let back = parse_fragment(&scenario_fragment(&s, false, None))
             .unwrap()
             .unwrap();
         assert_eq!(back.scenario, s);
         assert!(!back.play);
         assert_eq!(back.start_sweep, None);
+        assert_eq!(back.view_secs, None);
+        let at = parse_fragment(&scenario_fragment(&s, true, Some(0.087)))
+            .unwrap()
+            .unwrap();
+        assert_eq!((at.play, at.view_secs), (true, Some(0.087)));
         assert_eq!(parse_fragment("").unwrap(), None);
         let bench = parse_fragment("#preset=fig4-7-corrected&sweep=bench-rbf")
             .unwrap()
@@ -172,6 +202,12 @@ mod tests {
                 "unknown part `sweep`",
             ),
             ("#play=1", "neither"),
+            ("#preset=fig4-7-corrected&t=-1", "t = `-1` is not allowed"),
+            ("#preset=fig4-7-corrected&t=NaN", "t = `NaN` is not allowed"),
+            (
+                "#preset=fig4-7-corrected&t=1e9",
+                "(the scenario's duration)",
+            ),
             (&too_long as &str, "characters long"),
         ];
         for (fragment, expected) in cases {

@@ -19,6 +19,7 @@ pub mod platform;
 mod plots;
 pub mod session;
 mod status;
+mod timeline;
 pub mod tools;
 pub mod view3d;
 #[cfg(target_arch = "wasm32")]
@@ -31,7 +32,7 @@ use crate::sim::presets::preset;
 use crate::sim::{Scenario, SimError, Simulation};
 use clock::Clock;
 use diagnostics::{FrameStats, Markers};
-use link::{LinkRequest, STORAGE_KEY, SavedState};
+use link::{STORAGE_KEY, SavedState};
 use notices::{Level, Notice, Notices};
 use platform::Platform;
 use session::{MAX_VARIANTS, Session};
@@ -126,59 +127,60 @@ pub enum Tab {
     MonteCarlo,
 }
 
-/// The scenario to start with: the link's, else the saved state's, else the default
-/// preset; with the speed, whether to play, the benchmark sweep asked for, and what went
-/// wrong on the way.
-fn starting_point(
-    options: &AppOptions,
-    saved: Option<String>,
-) -> (
-    Scenario,
-    Option<String>,
-    f64,
-    bool,
-    Option<BenchmarkSweep>,
-    Notices,
-) {
-    let mut notices = Notices::default();
-    let mut start: Option<(Scenario, Option<String>)> = None;
-    let mut speed = 1.0;
-    let mut play = options.play;
-    let mut sweep = options.start_sweep;
-    if let Some(fragment) = options.link.as_deref() {
-        match link::parse_fragment(fragment) {
-            Ok(Some(LinkRequest {
-                scenario,
-                preset,
-                play: p,
-                start_sweep,
-            })) => {
-                play |= p;
-                sweep = sweep.or(start_sweep);
-                start = Some((scenario, preset));
+/// How the app starts: the link's scenario, else the saved state's, else the default
+/// preset; with the speed, whether to play, the instant to show, the benchmark sweep asked
+/// for, and what went wrong on the way.
+struct Start {
+    scenario: Scenario,
+    preset: Option<String>,
+    speed: f64,
+    play: bool,
+    view_secs: f64,
+    sweep: Option<BenchmarkSweep>,
+    notices: Notices,
+}
+
+impl Start {
+    fn new(options: &AppOptions, saved: Option<String>) -> Self {
+        let mut start = Self {
+            scenario: default_scenario(),
+            preset: Some(DEFAULT_PRESET.to_string()),
+            speed: 1.0,
+            play: options.play,
+            view_secs: options.warm_start_secs,
+            sweep: options.start_sweep,
+            notices: Notices::default(),
+        };
+        let mut chosen = false;
+        if let Some(fragment) = options.link.as_deref() {
+            match link::parse_fragment(fragment) {
+                Ok(Some(request)) => {
+                    start.play |= request.play;
+                    start.sweep = start.sweep.or(request.start_sweep);
+                    start.view_secs = start.view_secs.max(request.view_secs.unwrap_or(0.0));
+                    (start.scenario, start.preset) = (request.scenario, request.preset);
+                    chosen = true;
+                }
+                Ok(None) => {}
+                Err(e) => start.notices.push(
+                    Level::Error,
+                    format!("Link not loaded: {e:#}. Defaults loaded."),
+                ),
             }
-            Ok(None) => {}
-            Err(e) => notices.push(
-                Level::Error,
-                format!("Link not loaded: {e:#}. Defaults loaded."),
-            ),
         }
-    }
-    if let Some(text) = saved.filter(|_| start.is_none() && !options.fresh) {
-        match SavedState::parse(&text) {
-            Ok((scenario, name, saved_speed)) => {
-                speed = saved_speed;
-                start = Some((scenario, name));
+        if let Some(text) = saved.filter(|_| !chosen && !options.fresh) {
+            match SavedState::parse(&text) {
+                Ok((scenario, name, speed)) => {
+                    (start.scenario, start.preset, start.speed) = (scenario, name, speed);
+                }
+                Err(e) => start.notices.push(
+                    Level::Warning,
+                    format!("Saved state discarded: {e:#}. Defaults loaded."),
+                ),
             }
-            Err(e) => notices.push(
-                Level::Warning,
-                format!("Saved state discarded: {e:#}. Defaults loaded."),
-            ),
         }
+        start
     }
-    let (scenario, preset) =
-        start.unwrap_or_else(|| (default_scenario(), Some(DEFAULT_PRESET.to_string())));
-    (scenario, preset, speed, play, sweep, notices)
 }
 
 impl SphereLabApp {
@@ -190,7 +192,15 @@ impl SphereLabApp {
     ) -> Self {
         install_math_font(&cc.egui_ctx);
         let saved = cc.storage.and_then(|s| s.get_string(STORAGE_KEY));
-        let (scenario, preset, speed, play, sweep, mut notices) = starting_point(&options, saved);
+        let Start {
+            scenario,
+            preset,
+            speed,
+            play,
+            view_secs,
+            sweep,
+            mut notices,
+        } = Start::new(&options, saved);
         let (sim, preset) = match Simulation::new(scenario) {
             Ok(sim) => (sim, preset),
             Err(e) => {
@@ -204,7 +214,7 @@ impl SphereLabApp {
             }
         };
         let mut session = Session::new(sim, preset, Clock::new(play, speed));
-        warm_start(&mut session, options.warm_start_secs);
+        warm_start(&mut session, view_secs);
         let mut tools = tools::Tools::new(platform.worker_threads());
         let mut tab = Tab::Live;
         if let Some(which) = sweep {
@@ -331,7 +341,11 @@ impl SphereLabApp {
                 Action::Paste => self.paste = Some(String::new()),
                 Action::Screenshot => self.request_screenshot(ctx),
                 Action::CopyLink => {
-                    let fragment = link::scenario_fragment(self.session.draft(), false);
+                    // The instant shown travels with the link when it is not moving.
+                    let session = &self.session;
+                    let still = !session.is_playing() || !session.is_live();
+                    let view = (still && session.view_time() > 0.0).then(|| session.view_time());
+                    let fragment = link::scenario_fragment(session.draft(), false, view);
                     ctx.copy_text(format!("{}#{fragment}", self.platform.link_base()));
                     self.notices
                         .push(Level::Info, "Link copied to the clipboard.");
@@ -370,6 +384,25 @@ impl SphereLabApp {
         if pressed(Key::R) {
             session.reset();
         }
+        // The timeline: a frame of 10 ms (100 ms with shift) back or on, the start, the end.
+        let step = if ctx.input(|i| i.modifiers.shift) {
+            0.1
+        } else {
+            0.01
+        };
+        for (key, delta) in [(Key::ArrowLeft, -step), (Key::ArrowRight, step)] {
+            if pressed(key) {
+                session.clock.playing = false;
+                session.seek(session.view_time() + delta);
+            }
+        }
+        if pressed(Key::Home) {
+            session.clock.playing = false;
+            session.seek(0.0);
+        }
+        if pressed(Key::End) {
+            session.go_live();
+        }
         if pressed(Key::O) {
             self.platform.open_file(ctx);
         }
@@ -388,6 +421,7 @@ impl SphereLabApp {
         Markers {
             frames: self.stats.frames,
             sim_time_secs: sim.time(),
+            view_time_secs: self.session.view_time(),
             preset: self.session.preset_name().unwrap_or(""),
             scenario: &sim.scenario().name,
             playing: self.session.is_playing(),
@@ -412,13 +446,15 @@ impl SphereLabApp {
         }
     }
 
-    /// The live tabs: 3D view and time plots, or phase portraits, of every shown run.
+    /// The live tabs: 3D view and time plots, or phase portraits, of every shown run, at
+    /// the view time.
     fn runs_ui(&mut self, ui: &mut egui::Ui) {
-        let runs = self.session.runs();
+        let session = &self.session;
+        let runs = session.runs();
         for run in &runs {
             self.plot_data[run.slot].sync(run.simulation().records(), run.id());
         }
-        let active = self.session.active().slot;
+        let active = session.active().slot;
         let traces: Vec<plots::Trace<'_>> = runs
             .iter()
             .map(|run| plots::Trace {
@@ -426,29 +462,40 @@ impl SphereLabApp {
                 label: panel::slot_name(run.slot),
                 colour: panel::COLOURS[run.slot],
                 primary: run.slot == active,
+                at: session.shown_index(run),
             })
             .collect();
-        let sim = self.session.simulation();
+        let sim = session.simulation();
         if self.tab == Tab::Phase {
             plots::phase_ui(ui, sim, &traces);
             return;
         }
-        fn shown(run: &session::Run) -> view3d::Shown<'_> {
+        let marks = plots::Marks {
+            cursor_secs: (!session.is_live()).then(|| session.view_time()),
+            cursor_colour: ui.visuals().strong_text_color(),
+            events: session
+                .events()
+                .iter()
+                .map(|e| (e.t_secs, timeline::event_colour(&e.kind)))
+                .collect(),
+        };
+        fn shown<'a>(session: &Session, run: &'a session::Run) -> view3d::Shown<'a> {
             view3d::Shown {
                 sim: run.simulation(),
                 run: run.id(),
                 slot: run.slot,
+                at: session.shown_index(run),
             }
         }
-        let main = shown(self.session.active());
+        let main = shown(session, session.active());
         let others: Vec<view3d::Shown<'_>> = runs
             .iter()
             .filter(|r| r.slot != active)
-            .map(|r| shown(r))
+            .map(|r| shown(session, r))
             .collect();
         let timing = self.options.frame_timing;
         let view3d = &mut self.view3d;
-        plots::plots_ui(ui, sim, &traces, |ui| {
+        plots::plots_ui(ui, sim, (&traces, &marks), |ui| {
             view3d.view3d_ui(ui, main, &others, timing);
         });
     }
@@ -526,9 +573,7 @@ impl eframe::App for SphereLabApp {
         self.keyboard(ctx);
         self.poll_opened(ctx);
         let frame_secs = f64::from(ctx.input(|i| i.unstable_dt));
-        let dt = self.session.simulation().scenario().dt_secs;
-        let steps = self.session.clock.steps_for_frame(frame_secs, dt);
-        if let Some(e) = self.session.advance(steps) {
+        if let Some(e) = self.session.tick(frame_secs) {
             self.notices.diverged(&e);
         }
         self.session.refresh_metrics();
@@ -536,7 +581,7 @@ impl eframe::App for SphereLabApp {
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let mut actions = Vec::new();
-        status::status_ui(ui, &self.session, &mut self.notices);
+        status::status_ui(ui, &mut self.session, &mut self.notices);
         egui::Panel::left("panel")
             .resizable(true)
             .default_size(330.0)
@@ -547,6 +592,11 @@ impl eframe::App for SphereLabApp {
                     panel::panel_ui(ui, &mut self.session, &mut actions, fields);
                 });
             });
+        if matches!(self.tab, Tab::Live | Tab::Phase) {
+            egui::Panel::bottom("timeline").show(ui, |ui| {
+                timeline::timeline_ui(ui, &mut self.session, &mut actions);
+            });
+        }
         egui::CentralPanel::default().show(ui, |ui| self.central_ui(ui, &mut actions));
         let ctx = ui.ctx().clone();
         windows::help_ui(&ctx, &mut self.show_help);

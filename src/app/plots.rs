@@ -6,7 +6,10 @@
 //! records.
 
 use egui::{Color32, Id};
-use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints, PlotUi, Points};
+use egui_plot::{
+    AxisHints, GridInput, GridMark, HLine, Legend, Line, LineStyle, Plot, PlotPoints, PlotUi,
+    Points, VLine,
+};
 
 use super::decimate;
 use crate::sim::Simulation;
@@ -18,6 +21,59 @@ const ORANGE: Color32 = Color32::from_rgb(240, 150, 40);
 const GREEN: Color32 = Color32::from_rgb(60, 180, 90);
 const RED: Color32 = Color32::from_rgb(220, 70, 70);
 const GREY: Color32 = Color32::from_rgb(150, 150, 150);
+
+/// Least spacing of labelled y ticks, points (a line of the tick font and a little air).
+const Y_LABEL_SPACING: f32 = 16.0;
+/// Least spacing of labelled time ticks, points (a number's width and a little air).
+const T_LABEL_SPACING: f32 = 40.0;
+
+/// Grid marks that stay readable in a small plot: labelled ticks at the finest 1–2–5 step
+/// that keeps them `label_spacing` points apart (at most eight over the range), with
+/// unlabelled marks at a fifth of it. egui_plot's default (powers of ten) can leave a single
+/// "0" on a short axis.
+fn readable_grid(input: GridInput, label_spacing: f32) -> Vec<GridMark> {
+    let (lo, hi) = input.bounds;
+    let span = hi - lo;
+    // `base_step_size` is the value of the grid's 8-point minimum spacing.
+    let per_point = input.base_step_size / 8.0;
+    let least = (span / 8.0).max(per_point * f64::from(label_spacing));
+    if !(least.is_finite() && least > 0.0 && span.is_finite()) {
+        return Vec::new();
+    }
+    let magnitude = 10f64.powf(least.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * magnitude)
+        .find(|s| *s >= least)
+        .unwrap_or(10.0 * magnitude);
+    let minor = step / 5.0;
+    let (first, last) = ((lo / minor).ceil() as i64, (hi / minor).floor() as i64);
+    (first..=last.min(first + 100))
+        .map(|k| GridMark {
+            value: k as f64 * minor,
+            step_size: if k % 5 == 0 { step } else { minor },
+        })
+        .collect()
+}
+
+/// A y tick's label with the decimals its step needs (0.5 → "0.5", not egui_plot's "-0"),
+/// in scientific form for steps under 10⁻⁴.
+fn tick_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let step = mark.step_size.abs();
+    let v = if mark.value.abs() < step * 1e-6 {
+        0.0
+    } else {
+        mark.value
+    };
+    if !(step > 0.0 && step.is_finite()) {
+        return format!("{v}");
+    }
+    if step < 1e-4 {
+        return format!("{v:.1e}");
+    }
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    format!("{v:.decimals$}")
+}
 
 /// Most points of each XY line.
 const XY_POINTS: usize = 1000;
@@ -128,6 +184,37 @@ pub struct Trace<'a> {
     /// The run being edited: the only one whose dashed series (estimates, V₂) are drawn
     /// when runs are compared.
     pub primary: bool,
+    /// The index of the step shown (the view time's).
+    pub at: usize,
+}
+
+/// What the time plots mark: the view time when it is in the past, and the events.
+pub struct Marks {
+    /// The view time, s, when the past is shown.
+    pub cursor_secs: Option<f64>,
+    /// The cursor's colour.
+    pub cursor_colour: Color32,
+    /// Each event's time and colour.
+    pub events: Vec<(f64, Color32)>,
+}
+
+impl Marks {
+    fn draw(&self, plot_ui: &mut PlotUi<'_>) {
+        for &(t, colour) in &self.events {
+            plot_ui.vline(
+                VLine::new("", t)
+                    .color(colour.gamma_multiply(0.7))
+                    .width(1.0),
+            );
+        }
+        if let Some(t) = self.cursor_secs {
+            plot_ui.vline(
+                VLine::new("view time", t)
+                    .color(self.cursor_colour)
+                    .width(1.5),
+            );
+        }
+    }
 }
 
 impl Trace<'_> {
@@ -148,7 +235,7 @@ fn time_plot(
     ui: &mut egui::Ui,
     id: &str,
     y_label: &str,
-    traces: &[Trace<'_>],
+    (traces, marks): (&[Trace<'_>], &Marks),
     series: &[Series],
     extra: impl FnOnce(&mut PlotUi<'_>),
 ) {
@@ -157,9 +244,20 @@ fn time_plot(
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .link_axis(Id::unique("time-axis"), [true, false])
         .link_cursor(Id::unique("time-axis"), [true, false])
-        .x_axis_label("t [s]")
-        .y_axis_label(y_label)
-        .y_axis_min_width(36.0)
+        .custom_x_axes(vec![
+            AxisHints::new_x()
+                .label("t [s]")
+                .label_spacing(T_LABEL_SPACING..=T_LABEL_SPACING + 20.0),
+        ])
+        .x_grid_spacer(|input| readable_grid(input, T_LABEL_SPACING))
+        .custom_y_axes(vec![
+            AxisHints::new_y()
+                .label(y_label)
+                .min_thickness(36.0)
+                .label_spacing(Y_LABEL_SPACING..=Y_LABEL_SPACING + 8.0)
+                .formatter(tick_label),
+        ])
+        .y_grid_spacer(|input| readable_grid(input, Y_LABEL_SPACING))
         .show(ui, |plot_ui| {
             let width = (plot_ui.response().rect.width() / PIXELS_PER_COLUMN).max(16.0) as usize;
             for trace in traces {
@@ -189,6 +287,7 @@ fn time_plot(
                     );
                 }
             }
+            marks.draw(plot_ui);
             extra(plot_ui);
         });
 }
@@ -243,8 +342,8 @@ fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
                         .style(LineStyle::dashed_dense()),
                     );
                 }
-                if let Some(last) = data.t.len().checked_sub(1) {
-                    let now = [data.col(Col::PosX)[last], data.col(Col::PosY)[last]];
+                if trace.at < data.t.len() {
+                    let now = [data.col(Col::PosX)[trace.at], data.col(Col::PosY)[trace.at]];
                     let name = if compared {
                         format!("{} now", trace.label)
                     } else {
@@ -260,7 +359,7 @@ fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
 pub fn plots_ui(
     ui: &mut egui::Ui,
     sim: &Simulation,
-    traces: &[Trace<'_>],
+    (traces, marks): (&[Trace<'_>], &Marks),
     top_left: impl FnOnce(&mut egui::Ui),
 ) {
     let limit = sim.scenario().controller.torque_limit_nm;
@@ -284,25 +383,39 @@ pub fn plots_ui(
                 ("e_x = X − X_d", BLUE, solid, Col::ErrX),
                 ("e_y = Y − Y_d", ORANGE, solid, Col::ErrY),
             ];
-            time_plot(ui, "error", "path error [m]", traces, &series, |_| {});
+            time_plot(
+                ui,
+                "error",
+                "path error [m]",
+                (traces, marks),
+                &series,
+                |_| {},
+            );
         });
         ui.allocate_ui(cell, |ui| {
             let series = [
                 ("τ_x", BLUE, solid, Col::TauX),
                 ("τ_y", ORANGE, solid, Col::TauY),
             ];
-            time_plot(ui, "torque", "torque [N·m]", traces, &series, |plot_ui| {
-                plot_ui.hline(
-                    HLine::new("+limit", limit)
-                        .color(RED)
-                        .style(LineStyle::dashed_loose()),
-                );
-                plot_ui.hline(
-                    HLine::new("−limit", -limit)
-                        .color(RED)
-                        .style(LineStyle::dashed_loose()),
-                );
-            });
+            time_plot(
+                ui,
+                "torque",
+                "torque [N·m]",
+                (traces, marks),
+                &series,
+                |plot_ui| {
+                    plot_ui.hline(
+                        HLine::new("+limit", limit)
+                            .color(RED)
+                            .style(LineStyle::dashed_loose()),
+                    );
+                    plot_ui.hline(
+                        HLine::new("−limit", -limit)
+                            .color(RED)
+                            .style(LineStyle::dashed_loose()),
+                    );
+                },
+            );
         });
     });
     ui.horizontal(|ui| {
@@ -313,7 +426,7 @@ pub fn plots_ui(
                 ("δ_y", ORANGE, solid, Col::TiltY),
                 ("δ_y estimate", ORANGE, dashed, Col::TiltHatY),
             ];
-            time_plot(ui, "tilt", "tilt [rad]", traces, &series, |_| {});
+            time_plot(ui, "tilt", "tilt [rad]", (traces, marks), &series, |_| {});
         });
         ui.allocate_ui(cell, |ui| {
             let series = [
@@ -321,7 +434,14 @@ pub fn plots_ui(
                 ("S_y", ORANGE, solid, Col::SurfY),
                 ("V₂ = ½ SᵀζS", GREEN, dashed, Col::Lyapunov),
             ];
-            time_plot(ui, "surface", "S [m/s], V₂", traces, &series, |_| {});
+            time_plot(
+                ui,
+                "surface",
+                "S [m/s], V₂",
+                (traces, marks),
+                &series,
+                |_| {},
+            );
         });
     });
 }
@@ -407,6 +527,7 @@ fn portrait(
             ];
             for trace in traces {
                 let (xs, ys) = (trace.data.col(x), trace.data.col(y));
+                let now = (trace.at < xs.len()).then(|| [xs[trace.at], ys[trace.at]]);
                 let points: Vec<[f64; 2]> = decimate::stride(0..xs.len(), XY_POINTS)
                     .map(|i| [xs[i], ys[i]])
                     .filter(|p| p[0].is_finite() && p[1].is_finite())
@@ -420,7 +541,7 @@ fn portrait(
                     ];
                 }
                 let (name, colour) = trace.style(compared, "trajectory", BLUE);
-                if let Some(&now) = points.last() {
+                if let Some(now) = now.filter(|p| p[0].is_finite() && p[1].is_finite()) {
                     plot_ui.points(
                         Points::new(format!("{name} now"), vec![now])
                             .radius(4.0)
@@ -431,4 +552,40 @@ fn portrait(
             }
             extra(plot_ui, span);
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn y_ticks_are_labelled_at_least_three_times_and_with_their_decimals() {
+        // A 100-point-high plot of ±0.6: at least 16 points between labels, 3 or more of them.
+        for (lo, hi) in [(-0.6, 0.6), (-1.0e-6, 3.0e-6), (0.0, 10.0), (-11.0, 11.0)] {
+            let per_point = (hi - lo) / 100.0;
+            let marks = readable_grid(
+                GridInput {
+                    bounds: (lo, hi),
+                    base_step_size: per_point * 8.0,
+                },
+                Y_LABEL_SPACING,
+            );
+            let labelled: Vec<_> = marks
+                .iter()
+                .filter(|m| m.step_size / per_point >= f64::from(Y_LABEL_SPACING))
+                .filter(|m| (lo..=hi).contains(&m.value))
+                .collect();
+            assert!(labelled.len() >= 3, "{lo}..{hi}: {labelled:?}");
+        }
+        let mark = |value, step_size| GridMark { value, step_size };
+        assert_eq!(tick_label(mark(-0.5, 0.5), &(0.0..=1.0)), "-0.5");
+        assert_eq!(tick_label(mark(-1e-17, 0.2), &(0.0..=1.0)), "0.0");
+        assert_eq!(tick_label(mark(10.0, 5.0), &(0.0..=1.0)), "10");
+        assert_eq!(tick_label(mark(2e-6, 1e-6), &(0.0..=1.0)), "2.0e-6");
+        let nan = GridInput {
+            bounds: (0.0, f64::NAN),
+            base_step_size: 1.0,
+        };
+        assert!(readable_grid(nan, Y_LABEL_SPACING).is_empty());
+    }
 }

@@ -6,8 +6,15 @@
 use web_time::Instant;
 
 use super::clock::{self, Clock, MAX_STEPS_PER_FRAME};
+use crate::sim::control::ControllerConfig;
 use crate::sim::presets::preset;
+use crate::sim::record::Event;
+use crate::sim::scenario::MetricsConfig;
 use crate::sim::{Metrics, Scenario, SimError, Simulation};
+
+/// Around an event, playback slowed down near events runs slow for this long either side,
+/// s of simulated time.
+pub const SLOW_WINDOW_SECS: f64 = 0.05;
 
 /// Most runs at once in compare mode, the edited one included.
 pub const MAX_VARIANTS: usize = 4;
@@ -29,12 +36,18 @@ pub struct Run {
     metrics: Metrics,
     /// Steps the metrics were computed over.
     metrics_len: usize,
+    /// The scenario it started with, and the live edits since (at the step count where each
+    /// applied): enough to replay its history exactly.
+    started_with: Scenario,
+    edits: Vec<(usize, ControllerConfig, MetricsConfig)>,
 }
 
 impl Run {
     fn new(slot: usize, sim: Simulation, preset: Option<String>, id: u64) -> Self {
         Self {
             slot,
+            started_with: sim.scenario().clone(),
+            edits: Vec::new(),
             draft: sim.scenario().clone(),
             metrics: sim.metrics(),
             metrics_len: sim.records().len(),
@@ -98,6 +111,32 @@ impl Run {
         Ok(())
     }
 
+    /// The index of the record shown at `t_secs`: the last one at or before it.
+    pub fn index_at(&self, t_secs: f64) -> usize {
+        let records = self.sim.records();
+        records
+            .partition_point(|r| r.t_secs <= t_secs + 1e-9)
+            .saturating_sub(1)
+            .min(records.len().saturating_sub(1))
+    }
+
+    /// A new simulation that replays this run's first `steps` steps exactly (the same
+    /// scenario, the same live edits at the same steps).
+    fn replay(&self, steps: usize) -> Result<Simulation, SimError> {
+        let mut sim = Simulation::new(self.started_with.clone())?;
+        let mut edits = self.edits.iter().peekable();
+        for step in 0..steps {
+            while let Some((_, controller, metrics)) = edits.next_if(|e| e.0 == step) {
+                sim.set_controller(*controller)?;
+                sim.set_metrics(*metrics)?;
+            }
+            if !sim.step()? {
+                break;
+            }
+        }
+        Ok(sim)
+    }
+
     fn refresh_metrics(&mut self) {
         if self.metrics_len != self.sim.records().len() {
             self.metrics = self.sim.metrics();
@@ -135,6 +174,13 @@ pub struct Session {
     runs_started: u64,
     /// When the metrics were last refreshed while playing.
     metrics_at: Option<Instant>,
+    /// The instant shown, when it is in the past of the edited run's history, s; `None`
+    /// shows the latest (live).
+    view_secs: Option<f64>,
+    /// Play at [`Session::slow_speed`] within [`SLOW_WINDOW_SECS`] of an event.
+    pub slow_near_events: bool,
+    /// The speed near events, × real time.
+    pub slow_speed: f64,
 }
 
 impl Session {
@@ -149,6 +195,9 @@ impl Session {
             looping: false,
             runs_started: 0,
             metrics_at: None,
+            view_secs: None,
+            slow_near_events: false,
+            slow_speed: 0.1,
         }
     }
 
@@ -258,6 +307,7 @@ impl Session {
         let preset = self.active.preset.take();
         self.active = Run::new(self.active.slot, sim, preset, id);
         self.field_error = None;
+        self.view_secs = None;
         Ok(())
     }
 
@@ -276,6 +326,7 @@ impl Session {
             }
         }
         self.field_error = None;
+        self.view_secs = None;
     }
 
     /// Tries an edit of the draft. A valid result is applied — live when only the controller
@@ -306,6 +357,9 @@ impl Session {
             .and_then(|()| run.sim.set_metrics(candidate.metrics));
         match applied {
             Ok(()) => {
+                let step = run.sim.records().len().saturating_sub(1);
+                run.edits
+                    .push((step, candidate.controller, candidate.metrics));
                 run.draft = candidate;
                 run.metrics_len = usize::MAX;
             }
@@ -355,8 +409,123 @@ impl Session {
     /// Steps by `secs` of simulated time and pauses.
     pub fn step_by(&mut self, secs: f64) -> Option<SimError> {
         self.clock.playing = false;
+        if let Some(t) = self.view_secs {
+            self.seek(t + secs);
+            return None;
+        }
         let steps = (secs / self.active.sim.scenario().dt_secs).round().max(1.0) as u64;
         self.advance(steps)
+    }
+
+    /// Advances the clock by a frame of `frame_secs`: replays the history while the view is
+    /// in the past (going live at its end), simulates otherwise; slower near events when
+    /// asked. Returns the edited run's divergence when it happens now.
+    pub fn tick(&mut self, frame_secs: f64) -> Option<SimError> {
+        let speed = if self.slow_near_events && self.near_event(self.view_time()) {
+            self.slow_speed.min(self.clock.speed)
+        } else {
+            self.clock.speed
+        };
+        if let Some(t) = self.view_secs {
+            let secs = self.clock.secs_for_frame(frame_secs, speed);
+            self.seek(t + secs);
+            return None;
+        }
+        let dt = self.active.sim.scenario().dt_secs;
+        let steps = self.clock.steps_for_frame_at(frame_secs, dt, speed);
+        self.advance(steps)
+    }
+
+    /// The instant shown, s: the view time in the past, or the latest.
+    pub fn view_time(&self) -> f64 {
+        self.view_secs.unwrap_or_else(|| self.latest_time())
+    }
+
+    /// The latest simulated time of the edited run, s.
+    pub fn latest_time(&self) -> f64 {
+        self.active.sim.time()
+    }
+
+    /// Whether the latest instant is shown (the simulation runs on when playing).
+    pub fn is_live(&self) -> bool {
+        self.view_secs.is_none()
+    }
+
+    /// Shows the instant `t_secs` of the history (clamped to it); its end is live.
+    pub fn seek(&mut self, t_secs: f64) {
+        let latest = self.latest_time();
+        let dt = self.active.sim.scenario().dt_secs;
+        self.view_secs = if t_secs.is_nan() || t_secs >= latest - 0.5 * dt {
+            None
+        } else {
+            Some(t_secs.max(0.0))
+        };
+    }
+
+    /// Shows the latest instant.
+    pub fn go_live(&mut self) {
+        self.view_secs = None;
+    }
+
+    /// The index of `run`'s record shown now.
+    pub fn shown_index(&self, run: &Run) -> usize {
+        match self.view_secs {
+            Some(t) => run.index_at(t),
+            None => run.sim.records().len().saturating_sub(1),
+        }
+    }
+
+    /// The edited run's events.
+    pub fn events(&self) -> &[Event] {
+        &self.active.sim.monitor().events
+    }
+
+    /// Whether an event of the edited run lies within [`SLOW_WINDOW_SECS`] of `t_secs`.
+    fn near_event(&self, t_secs: f64) -> bool {
+        let events = self.events();
+        let first_after = events.partition_point(|e| e.t_secs < t_secs - SLOW_WINDOW_SECS);
+        events
+            .get(first_after)
+            .is_some_and(|e| e.t_secs <= t_secs + SLOW_WINDOW_SECS)
+    }
+
+    /// Continues from the instant shown: every shown run is replayed up to it exactly, the
+    /// rest of their histories is dropped, and the edited run goes on with the draft's
+    /// controller and metrics. Returns the simulated time dropped, s.
+    pub fn branch_here(&mut self) -> Result<f64, SimError> {
+        let Some(t) = self.view_secs else {
+            return Ok(0.0);
+        };
+        let dropped = self.latest_time() - t;
+        let comparing = self.comparing;
+        for i in 0..=self.others.len() {
+            if i > 0 && !comparing {
+                break;
+            }
+            let id = self.next_run_id();
+            let run = if i == 0 {
+                &mut self.active
+            } else {
+                &mut self.others[i - 1]
+            };
+            let steps = run.index_at(t);
+            let mut sim = run.replay(steps)?;
+            let mut edits: Vec<_> = run.edits.iter().filter(|e| e.0 < steps).copied().collect();
+            if i == 0 {
+                sim.set_controller(run.draft.controller)?;
+                sim.set_metrics(run.draft.metrics)?;
+                edits.push((steps, run.draft.controller, run.draft.metrics));
+            }
+            let started_with = run.started_with.clone();
+            let draft = run.draft.clone();
+            *run = Run::new(run.slot, sim, run.preset.take(), id);
+            run.started_with = started_with;
+            run.edits = edits;
+            run.draft = draft;
+        }
+        self.view_secs = None;
+        self.clock.playing = false;
+        Ok(dropped)
     }
 
     /// Recomputes the metrics of runs that moved: every frame when paused, at most five

@@ -19,7 +19,7 @@ const WHY_PRINTED_FAILS: &str = "Why the printed design fails: the robot starts 
     J guard and an acceleration clip.";
 
 /// The status bar: notices, events, why the printed design fails, live metrics.
-pub fn status_ui(ui: &mut egui::Ui, session: &Session, notices: &mut Notices) {
+pub fn status_ui(ui: &mut egui::Ui, session: &mut Session, notices: &mut Notices) {
     egui::Panel::top("status").show(ui, |ui| {
         let mut dismiss = None;
         for (i, n) in notices.list().iter().enumerate() {
@@ -38,12 +38,17 @@ pub fn status_ui(ui: &mut egui::Ui, session: &Session, notices: &mut Notices) {
         if let Some(i) = dismiss {
             notices.remove(i);
         }
-        events_ui(ui, session);
+        if let Some(t) = events_ui(ui, session) {
+            session.clock.playing = false;
+            session.seek(t);
+        }
         metrics_ui(ui, session);
     });
 }
 
-fn events_ui(ui: &mut egui::Ui, session: &Session) {
+/// The latest serious events (a click jumps to one: its time is returned), or the latest
+/// safety measure; why the printed design fails.
+fn events_ui(ui: &mut egui::Ui, session: &Session) -> Option<f64> {
     let monitor = session.simulation().monitor();
     let serious = monitor.events.iter().filter(|e| {
         matches!(
@@ -54,7 +59,7 @@ fn events_ui(ui: &mut egui::Ui, session: &Session) {
                 | EventKind::Diverged { .. }
         )
     });
-    let latest: Vec<String> = serious.clone().rev().take(3).map(|e| e.message()).collect();
+    let latest: Vec<_> = serious.clone().rev().take(3).collect();
     let draft = session.draft();
     let printed = draft.controller.smc.zeta.choice == ZetaChoice::Printed
         || draft.observer.kind == ObserverKind::PaperLiteral;
@@ -65,17 +70,27 @@ fn events_ui(ui: &mut egui::Ui, session: &Session) {
                 EventKind::AccelClip { .. } | EventKind::JGuard { .. }
             )
         });
-        if let Some(e) = safety {
-            ui.weak(format!("safety: {}", e.message()));
-        }
-        return;
+        let e = safety?;
+        let clicked = ui
+            .link(RichText::new(format!("safety: {}", e.message())).weak())
+            .on_hover_text("Show this instant (paused)")
+            .clicked();
+        return clicked.then_some(e.t_secs);
     }
+    let mut jump = None;
     ui.horizontal_wrapped(|ui| {
         let total = monitor.events.len() + monitor.dropped;
-        ui.colored_label(
-            ui.visuals().warn_fg_color,
-            format!("{total} events: {}", latest.join(" · ")),
-        );
+        ui.colored_label(ui.visuals().warn_fg_color, format!("{total} events:"));
+        for e in latest {
+            let text = RichText::new(e.message()).color(ui.visuals().warn_fg_color);
+            if ui
+                .link(text)
+                .on_hover_text("Show this instant (paused)")
+                .clicked()
+            {
+                jump = Some(e.t_secs);
+            }
+        }
     });
     if printed {
         egui::CollapsingHeader::new(
@@ -85,6 +100,7 @@ fn events_ui(ui: &mut egui::Ui, session: &Session) {
         .id_salt("why")
         .show(ui, |ui| ui.label(WHY_PRINTED_FAILS));
     }
+    jump
 }
 
 fn metrics_ui(ui: &mut egui::Ui, session: &Session) {

@@ -38,45 +38,68 @@ pub struct View3d {
     trail: Vec<([f64; 2], f32)>,
     /// The view's rect in points (for the browser test's marker).
     pub rect: egui::Rect,
+    /// The time and position of the edited run's robot as last drawn, s and m.
+    pub shown: Option<(f64, [f64; 2])>,
     /// CPU time of building each frame's scene, ms (kept when timing frames).
     pub build_ms: Vec<f64>,
 }
 
-/// A run to show: its simulation, run number and variant slot.
+/// A run to show: its simulation, run number, variant slot, and the step shown.
 #[derive(Clone, Copy)]
 pub struct Shown<'a> {
+    /// The simulation.
     pub sim: &'a Simulation,
+    /// Its run number (a new one at every restart).
     pub run: u64,
+    /// Its compare slot.
     pub slot: usize,
+    /// The index of the record shown (the view time's).
+    pub at: usize,
 }
 
-/// The shell's orientation, integrated over the records of one run.
+/// Steps between the stored orientations of a [`ShellTracker`].
+const CHECKPOINT_STEPS: usize = 64;
+
+/// The shell's orientation over the records of one run: stored every
+/// [`CHECKPOINT_STEPS`] steps, so the orientation at any step costs at most that many
+/// integration steps.
 #[derive(Default)]
 struct ShellTracker {
     run: u64,
-    records_seen: usize,
-    shell: RollingShell,
+    /// The orientation at steps 0, `CHECKPOINT_STEPS`, 2 × `CHECKPOINT_STEPS`, …
+    checkpoints: Vec<RollingShell>,
 }
 
 impl ShellTracker {
-    fn update(&mut self, sim: &Simulation, run: u64) -> RollingShell {
+    /// The orientation at record `at` of `sim` (run number `run`).
+    fn at(&mut self, sim: &Simulation, run: u64, at: usize) -> RollingShell {
         let records = sim.records();
-        if run != self.run || records.len() < self.records_seen {
+        let stored = self.checkpoints.len().saturating_sub(1) * CHECKPOINT_STEPS;
+        if run != self.run || self.checkpoints.is_empty() || records.len() <= stored {
             *self = Self {
                 run,
-                ..Self::default()
+                checkpoints: vec![RollingShell::default()],
             };
         }
+        let at = at.min(records.len().saturating_sub(1));
         let rho = sim.scenario().plant.shell_radius_m;
         let dt = sim.scenario().dt_secs;
         // Each recorded step rolls at its start velocity for one step.
-        let end = records.len().saturating_sub(1);
-        for r in records.get(self.records_seen..end).unwrap_or_default() {
-            let v = velocity(&r.x, rho);
-            self.shell.advance([v.x, v.y], rho, dt);
+        let roll = |mut shell: RollingShell, from: usize, to: usize| {
+            for r in &records[from..to] {
+                let v = velocity(&r.x, rho);
+                shell.advance([v.x, v.y], rho, dt);
+            }
+            shell
+        };
+        while self.checkpoints.len() * CHECKPOINT_STEPS <= at {
+            let from = (self.checkpoints.len() - 1) * CHECKPOINT_STEPS;
+            let last = self.checkpoints[self.checkpoints.len() - 1];
+            self.checkpoints
+                .push(roll(last, from, from + CHECKPOINT_STEPS));
         }
-        self.records_seen = self.records_seen.max(end);
-        self.shell
+        let base = at / CHECKPOINT_STEPS;
+        roll(self.checkpoints[base], base * CHECKPOINT_STEPS, at)
     }
 }
 
@@ -108,6 +131,7 @@ impl View3d {
             trail_secs: 20.0,
             trail: Vec::with_capacity(TRAIL_POINTS + 1),
             rect: egui::Rect::NOTHING,
+            shown: None,
             build_ms: Vec::new(),
         }
     }
@@ -142,12 +166,13 @@ impl View3d {
         let size = ui.available_size().max(Vec2::ZERO);
         let (rect, response) = ui.allocate_exact_size(size, Sense::click_and_drag());
         self.rect = rect;
-        let Some(record) = sim.records().last() else {
+        let Some(record) = sim.records().get(main.at) else {
             return;
         };
+        self.shown = Some((record.t_secs, [record.position.x, record.position.y]));
         let robot_xy = [record.position.x, record.position.y];
         if let Err(why) = &self.gpu {
-            sketch(ui, rect, sim);
+            sketch(ui, rect, sim, main.at);
             let mut note = ui.new_child(egui::UiBuilder::new().max_rect(rect.shrink(8.0)));
             note.colored_label(
                 ui.visuals().warn_fg_color,
@@ -168,7 +193,7 @@ impl View3d {
         }
 
         let started = Instant::now();
-        self.collect_trail(sim);
+        self.collect_trail(sim, main.at);
         self.robots.clear();
         let compared = !others.is_empty();
         for (shown, ghost) in
@@ -180,8 +205,8 @@ impl View3d {
             } else {
                 scene::BLUE
             };
-            let shell = self.shells[shown.slot % MAX_VARIANTS].update(shown.sim, shown.run);
-            if let Some(pose) = self.pose(shown.sim, shell, tint, ghost) {
+            let shell = self.shells[shown.slot % MAX_VARIANTS].at(shown.sim, shown.run, shown.at);
+            if let Some(pose) = self.pose(shown, shell, tint, ghost) {
                 self.robots.push(pose);
             }
         }
@@ -219,15 +244,16 @@ impl View3d {
         self.overlay_ui(ui, rect, robot_xy);
     }
 
-    /// How `sim`'s robot is drawn now; `None` before its first step.
+    /// How `shown`'s robot is drawn at its step; `None` before its first step.
     fn pose(
         &self,
-        sim: &Simulation,
+        shown: &Shown<'_>,
         shell: RollingShell,
         tint: [f32; 3],
         ghost: bool,
     ) -> Option<RobotPose> {
-        let record = sim.records().last()?;
+        let sim = shown.sim;
+        let record = sim.records().get(shown.at)?;
         let plant = &sim.scenario().plant;
         let limit = sim.scenario().controller.torque_limit_nm;
         let j = sim.j_at_rest();
@@ -333,11 +359,11 @@ impl View3d {
         );
     }
 
-    /// The robot's last `trail_secs` of positions with their ages, subsampled to
-    /// [`TRAIL_POINTS`].
-    fn collect_trail(&mut self, sim: &Simulation) {
+    /// The robot's `trail_secs` of positions up to record `at` with their ages, subsampled
+    /// to [`TRAIL_POINTS`].
+    fn collect_trail(&mut self, sim: &Simulation, at: usize) {
         self.trail.clear();
-        let records = sim.records();
+        let records = &sim.records()[..sim.records().len().min(at + 1)];
         let Some(last) = records.last() else { return };
         let dt = sim.scenario().dt_secs;
         let span = ((f64::from(self.trail_secs) / dt).ceil() as usize).min(records.len());
@@ -356,7 +382,7 @@ impl View3d {
 
 /// Top-down sketch for when there is no GPU: the robot at the centre, its pendulum and the
 /// desired position.
-fn sketch(ui: &egui::Ui, rect: egui::Rect, sim: &Simulation) {
+fn sketch(ui: &egui::Ui, rect: egui::Rect, sim: &Simulation, at: usize) {
     let painter = ui.painter_at(rect);
     painter.rect_stroke(
         rect,
@@ -364,7 +390,7 @@ fn sketch(ui: &egui::Ui, rect: egui::Rect, sim: &Simulation) {
         ui.visuals().widgets.noninteractive.bg_stroke,
         StrokeKind::Inside,
     );
-    let Some(record) = sim.records().last() else {
+    let Some(record) = sim.records().get(at) else {
         return;
     };
     let scale = 0.25 * rect.width().min(rect.height()).max(1.0);

@@ -3,10 +3,13 @@
 use egui::RichText;
 
 /// Every key the app answers to, with what it does.
-pub const KEYS: [(&str, &str); 8] = [
+pub const KEYS: [(&str, &str); 11] = [
     ("Space", "play / pause"),
     (".", "step 1 ms"),
     (",", "step 100 ms"),
+    ("← / →", "timeline: 10 ms back / on (shift: 100 ms)"),
+    ("Home", "timeline: the start"),
+    ("End", "timeline: the latest instant (live)"),
     ("R", "reset to t = 0"),
     ("L", "loop on / off"),
     ("+ / −", "speed × 2 / ÷ 2"),

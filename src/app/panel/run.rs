@@ -74,12 +74,16 @@ impl Panel<'_> {
             );
             ui.checkbox(&mut self.session.looping, "loop");
         });
-        let sim = self.session.simulation();
-        ui.label(format!(
-            "t = {:.3} s of {:.1} s",
-            sim.time(),
-            sim.scenario().duration_secs
-        ));
+        let duration = self.session.simulation().scenario().duration_secs;
+        let now = self.session.view_time();
+        if self.session.is_live() {
+            ui.label(format!("t = {now:.3} s of {duration:.1} s"));
+        } else {
+            ui.label(format!(
+                "t = {now:.3} s of {duration:.1} s (the recorded past; latest {:.3} s)",
+                self.session.latest_time()
+            ));
+        }
         self.num_at(ui, "duration", "duration_secs");
         self.num_at(ui, "step dt", "dt_secs");
         ui.weak("Controller and metrics changes apply live; everything else restarts the run.");
