@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Measures the native app's CPU time per frame (logic + UI + plots + simulation + the 3D
 # view's scene building; the 3D upload and encoding separately; not the GPU) at 1280×800 under
-# Xvfb, with a full 20 s history in every plot and a 20 s trail, at 1× and 10× speed; then the
-# frame interval while the benchmark sweep (20 × 20 runs of 20 s, RBF off) runs on worker
+# Xvfb, with a full 20 s history in every plot and a 20 s trail, at 1× and 10× speed, and while
+# scrubbing the timeline over that history; then the frame interval while the benchmark sweep (20 × 20 runs of 20 s, RBF off) runs on worker
 # threads.
 # Usage: scripts/frame-timing.sh   (builds the release binary first)
 set -euo pipefail
@@ -22,6 +22,9 @@ for speed in 1 10; do
   DISPLAY=:98 XDG_RUNTIME_DIR=$(mktemp -d) "$bin" --fresh --link "$fragment" --play --warm-start 20 \
     --speed "$speed" --quit-after-frames 300 --frame-timing
 done
+echo "while scrubbing the timeline over the 20 s history (a new instant every frame):"
+DISPLAY=:98 XDG_RUNTIME_DIR=$(mktemp -d) "$bin" --fresh --link "$fragment" --warm-start 20 \
+  --scrub --quit-after-frames 300 --frame-timing
 echo "while the benchmark sweep runs (Gain sweep tab):"
 DISPLAY=:98 XDG_RUNTIME_DIR=$(mktemp -d) "$bin" --fresh --preset fig4-7-corrected --start-sweep rbf-off \
   --quit-after-frames 150 --frame-timing

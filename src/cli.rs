@@ -80,6 +80,10 @@ struct WindowArgs {
     /// Ignore the saved state.
     #[arg(long)]
     fresh: bool,
+    /// Sweep the timeline back and forth over the history every frame, as a drag would (for
+    /// --frame-timing).
+    #[arg(long)]
+    scrub: bool,
     /// Start the benchmark sweep (20 × 20 runs of 20 s) in the Gain sweep tab.
     #[cfg(feature = "app")]
     #[arg(long, value_enum)]
@@ -328,6 +332,7 @@ fn open_window(args: WindowArgs) -> Result<()> {
         warm_start_secs: args.warm_start,
         quit_after_frames: args.quit_after_frames,
         frame_timing: args.frame_timing,
+        scrub: args.scrub,
         fresh: args.fresh,
         start_sweep: args.start_sweep,
     };

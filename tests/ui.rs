@@ -1205,3 +1205,96 @@ fn events_on_the_timeline_jump_to_their_step() {
     assert!((session.view_time() - over_top.t_secs).abs() < 1e-9);
     assert!(!session.is_playing());
 }
+
+/// Files saved: name and bytes.
+type SavedFiles = std::sync::Arc<std::sync::Mutex<Vec<(String, Vec<u8>)>>>;
+
+/// A platform that keeps what the app saves.
+#[derive(Default)]
+struct Saves(SavedFiles);
+
+impl sphere_lab::app::platform::Platform for Saves {
+    fn save_file(&self, name: &str, _: &str, bytes: &[u8]) -> anyhow::Result<Option<String>> {
+        self.0.lock().unwrap().push((name.into(), bytes.to_vec()));
+        Ok(Some(format!("saved {name}")))
+    }
+    fn open_file(&self, _: &egui::Context) {}
+    fn open_dropped(&self, _: &egui::DroppedFileHandle, _: &egui::Context) {}
+    fn take_opened(&self) -> Option<anyhow::Result<sphere_lab::app::platform::OpenedFile>> {
+        None
+    }
+    fn link_base(&self) -> String {
+        String::new()
+    }
+}
+
+/// Records a 2 s clip of the 3D view at 30 frames/s from the history; returns the file.
+fn record_clip() -> Vec<u8> {
+    use sphere_lab::app::recording::{ClipSpec, Framing};
+    let saves = Saves::default();
+    let files = std::sync::Arc::clone(&saves.0);
+    let options = AppOptions {
+        fresh: true,
+        link: Some("preset=fig4-7-corrected".into()),
+        warm_start_secs: 3.0,
+        ..AppOptions::default()
+    };
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .wgpu()
+        .build_eframe(move |cc| SphereLabApp::new(cc, Box::new(saves), options));
+    h.run_steps(2);
+    let spec = ClipSpec {
+        from_secs: 0.5,
+        to_secs: 2.5,
+        fps: 30,
+        framing: Framing::View3d,
+    };
+    h.state_mut().start_recording(spec).unwrap();
+    let mut times = Vec::new();
+    for _ in 0..400 {
+        h.run_steps(1);
+        if h.state().recording().is_none() {
+            break;
+        }
+        times.push(h.state().session().view_time());
+    }
+    assert!(h.state().recording().is_none(), "the clip finished");
+    assert_eq!(
+        h.state().session().latest_time(),
+        3.0,
+        "recording never simulates"
+    );
+    let files = files.lock().unwrap();
+    let notices = notice_texts(&h);
+    let (name, bytes) = files
+        .last()
+        .unwrap_or_else(|| panic!("not saved: {notices:?}"));
+    assert_eq!(name, "sphere-lab-fig4-7-corrected-clip.png");
+    bytes.clone()
+}
+
+/// A clip is rendered frame by frame from the history: 60 frames of the 3D view's size that a
+/// standard decoder reads, showing motion, the same file every time.
+#[test]
+fn a_clip_of_the_history_is_frame_accurate() {
+    use image::AnimationDecoder;
+    let file = record_clip();
+    let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&file)).unwrap();
+    let frames: Vec<_> = decoder
+        .apng()
+        .unwrap()
+        .into_frames()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(frames.len(), 60);
+    let (w, h) = frames[0].buffer().dimensions();
+    assert!(w > 300 && h > 200, "{w}×{h}: the 3D view");
+    assert!(frames.iter().all(|f| f.buffer().dimensions() == (w, h)));
+    assert_ne!(frames[0].buffer(), frames[59].buffer(), "the robot moves");
+    assert_eq!(
+        record_clip(),
+        file,
+        "frame-accurate: the same clip every time"
+    );
+}

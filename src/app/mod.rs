@@ -17,6 +17,7 @@ pub mod notices;
 mod panel;
 pub mod platform;
 mod plots;
+pub mod recording;
 pub mod session;
 mod status;
 mod timeline;
@@ -57,6 +58,9 @@ pub struct AppOptions {
     pub fresh: bool,
     /// Start the benchmark sweep (20 × 20 runs of 20 s) at once.
     pub start_sweep: Option<BenchmarkSweep>,
+    /// Move the timeline to a new instant every frame, back and forth over the history, as
+    /// a drag would (frame timing while scrubbing).
+    pub scrub: bool,
 }
 
 /// The sweep of the performance figures (see [`SphereLabApp::start_benchmark_sweep`]).
@@ -110,6 +114,10 @@ pub struct SphereLabApp {
     options: AppOptions,
     /// Where a requested screenshot arrives (filled by eframe after the frame is drawn).
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+    /// The clip form, the clip being recorded, and where its frames arrive.
+    clip_form: recording::ClipForm,
+    recording: Option<recording::Recording>,
+    clip_frame: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
 }
 
 /// What the central area shows.
@@ -235,6 +243,9 @@ impl SphereLabApp {
             stats: FrameStats::new(options.frame_timing),
             options,
             screenshot: Arc::default(),
+            clip_form: recording::ClipForm::default(),
+            recording: None,
+            clip_frame: Arc::default(),
         }
     }
 
@@ -281,12 +292,64 @@ impl SphereLabApp {
 
     /// Asks for a PNG of the window; it is saved when it arrives (a frame or two later).
     pub fn request_screenshot(&self, ctx: &egui::Context) {
-        let slot = Arc::clone(&self.screenshot);
-        ctx.request_screenshot(move |image| {
-            if let Ok(mut slot) = slot.lock() {
-                *slot = Some(image);
+        capture_into(ctx, &self.screenshot);
+    }
+
+    /// The clip being recorded, if any.
+    pub fn recording(&self) -> Option<&recording::Recording> {
+        self.recording.as_ref()
+    }
+
+    /// Starts recording `spec` (checked against the history).
+    pub fn start_recording(&mut self, spec: recording::ClipSpec) -> anyhow::Result<()> {
+        self.recording = Some(recording::Recording::start(
+            spec,
+            self.session.latest_time(),
+        )?);
+        Ok(())
+    }
+
+    /// Before the frame is drawn: takes a captured clip frame, saves the finished clip, and
+    /// shows the instant of the next frame due.
+    fn poll_recording(&mut self, ctx: &egui::Context) {
+        let Some(clip) = &mut self.recording else {
+            return;
+        };
+        ctx.request_repaint();
+        let image = self.clip_frame.lock().ok().and_then(|mut s| s.take());
+        if let Some(image) = image {
+            let ppp = ctx.pixels_per_point();
+            let crop = (clip.spec().framing == recording::Framing::View3d).then(|| {
+                let r = self.view3d.rect;
+                egui::Rect::from_min_max(
+                    (r.min.to_vec2() * ppp).to_pos2(),
+                    (r.max.to_vec2() * ppp).to_pos2(),
+                )
+            });
+            match clip.add(&image, crop) {
+                Ok(None) => {}
+                Ok(Some(file)) => {
+                    self.recording = None;
+                    let name = self.session.preset_name().unwrap_or("scenario");
+                    let saved = self.platform.save_file(
+                        &format!("sphere-lab-{name}-clip.png"),
+                        "image/apng",
+                        &file,
+                    );
+                    self.notices.saved(saved);
+                    return;
+                }
+                Err(e) => {
+                    self.recording = None;
+                    self.notices.error("The clip stopped: ", &e);
+                    return;
+                }
             }
-        });
+        }
+        if let Some(t) = clip.due() {
+            self.session.clock.playing = false;
+            self.session.seek(t);
+        }
     }
 
     fn save_screenshot(&mut self) {
@@ -412,6 +475,14 @@ impl SphereLabApp {
     }
 
     fn finish_frame(&mut self, ctx: &egui::Context) {
+        // The frame due was drawn at its instant: capture it.
+        if self
+            .recording
+            .as_mut()
+            .is_some_and(recording::Recording::drawn)
+        {
+            capture_into(ctx, &self.clip_frame);
+        }
         self.stats.end();
         let sim = self.session.simulation();
         let error = sim
@@ -524,6 +595,16 @@ impl SphereLabApp {
     }
 }
 
+/// Asks for a capture of the window as drawn this frame, into `slot`.
+fn capture_into(ctx: &egui::Context, slot: &Arc<Mutex<Option<Arc<egui::ColorImage>>>>) {
+    let slot = Arc::clone(slot);
+    ctx.request_screenshot(move |image| {
+        if let Ok(mut slot) = slot.lock() {
+            *slot = Some(image);
+        }
+    });
+}
+
 /// Simulates `session` this far before the first frame, s.
 fn warm_start(session: &mut Session, secs: f64) {
     let target = secs.clamp(0.0, session.simulation().scenario().duration_secs);
@@ -569,9 +650,16 @@ impl eframe::App for SphereLabApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         let interval = self.stats.begin();
         self.save_screenshot();
+        self.poll_recording(ctx);
         self.tools.poll_job(ctx, interval, &mut self.notices);
         self.keyboard(ctx);
         self.poll_opened(ctx);
+        if self.options.scrub {
+            // A triangle wave over the history, 1.5 % of it per frame.
+            let phase = (self.stats.frames as f64 * 0.015) % 2.0;
+            let t = self.session.latest_time() * (1.0 - (phase - 1.0).abs());
+            self.session.seek(t);
+        }
         let frame_secs = f64::from(ctx.input(|i| i.unstable_dt));
         if let Some(e) = self.session.tick(frame_secs) {
             self.notices.diverged(&e);
@@ -594,7 +682,12 @@ impl eframe::App for SphereLabApp {
             });
         if matches!(self.tab, Tab::Live | Tab::Phase) {
             egui::Panel::bottom("timeline").show(ui, |ui| {
-                timeline::timeline_ui(ui, &mut self.session, &mut actions);
+                let clip_open = &mut self.clip_form.open;
+                timeline::timeline_ui(ui, &mut self.session, clip_open, &mut actions);
+                let latest = self.session.latest_time();
+                if let Some(clip) = self.clip_form.ui(ui, latest, &mut self.recording) {
+                    self.recording = Some(clip);
+                }
             });
         }
         egui::CentralPanel::default().show(ui, |ui| self.central_ui(ui, &mut actions));

@@ -26,9 +26,14 @@ pub fn event_colour(kind: &EventKind) -> Color32 {
     }
 }
 
-/// The timeline bar: the time shown, the track with its events, the latest time, and what
-/// viewing the past offers.
-pub fn timeline_ui(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>) {
+/// The timeline bar: the time shown, the track with its events, the latest time, the
+/// readout with the clip form's toggle (`clip_open`), and what viewing the past offers.
+pub fn timeline_ui(
+    ui: &mut egui::Ui,
+    session: &mut Session,
+    clip_open: &mut bool,
+    actions: &mut Vec<Action>,
+) {
     let duration = session.simulation().scenario().duration_secs;
     ui.horizontal(|ui| {
         let (now, latest) = (session.view_time(), session.latest_time());
@@ -60,7 +65,11 @@ pub fn timeline_ui(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<A
                 .suffix("×"),
         );
     });
-    readout_ui(ui, session);
+    ui.horizontal(|ui| {
+        ui.toggle_value(clip_open, "Record clip…")
+            .on_hover_text("An animated PNG of the 3D view or the window between two instants");
+        readout_ui(ui, session);
+    });
     if !session.is_live() {
         branch_ui(ui, session, actions);
     }

@@ -1,0 +1,396 @@
+//! Clips of the recorded run: the 3D view or the whole window between two instants of the
+//! timeline at a fixed frame rate, as an animated PNG (APNG). Frame-accurate: each frame is
+//! the window drawn at its own instant of the history (the view time is set, the frame
+//! drawn and captured, then the next), so a slow machine gives the same clip, only later.
+
+use std::io::Write;
+use std::sync::{Arc, Mutex};
+
+use anyhow::{Context, bail};
+
+/// Most frames in a clip.
+pub const MAX_FRAMES: u32 = 1800;
+/// Allowed frame rates, frames per second.
+pub const FPS_RANGE: std::ops::RangeInclusive<u32> = 1..=60;
+
+/// What a clip shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Framing {
+    /// The 3D view only.
+    View3d,
+    /// The whole window.
+    Window,
+}
+
+/// The clip asked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClipSpec {
+    /// First instant, s.
+    pub from_secs: f64,
+    /// Last instant (excluded), s.
+    pub to_secs: f64,
+    /// Frames per second.
+    pub fps: u32,
+    /// The 3D view or the whole window.
+    pub framing: Framing,
+}
+
+impl Default for ClipSpec {
+    fn default() -> Self {
+        Self {
+            from_secs: 0.0,
+            to_secs: 2.0,
+            fps: 30,
+            framing: Framing::View3d,
+        }
+    }
+}
+
+impl ClipSpec {
+    /// Frames in the clip.
+    pub fn frames(&self) -> u32 {
+        ((self.to_secs - self.from_secs) * f64::from(self.fps)).round() as u32
+    }
+
+    /// Checks the spec against a history that ends at `latest_secs`.
+    pub fn check(&self, latest_secs: f64) -> anyhow::Result<()> {
+        let (from, to) = (self.from_secs, self.to_secs);
+        if !(from.is_finite() && from >= 0.0) {
+            bail!("clip from = {from} s is not allowed: a time of the recorded run, 0 or more");
+        }
+        if !(to.is_finite() && to > from && to <= latest_secs + 1e-9) {
+            bail!(
+                "clip to = {to} s is not allowed: after from = {from} s and at most the latest recorded time {latest_secs:.3} s"
+            );
+        }
+        if !FPS_RANGE.contains(&self.fps) {
+            bail!(
+                "clip frame rate = {} is not allowed: {}–{} frames per second",
+                self.fps,
+                FPS_RANGE.start(),
+                FPS_RANGE.end()
+            );
+        }
+        let frames = self.frames();
+        if !(1..=MAX_FRAMES).contains(&frames) {
+            bail!(
+                "a clip of {frames} frames is not allowed: 1–{MAX_FRAMES} (shorten it or lower the frame rate)"
+            );
+        }
+        Ok(())
+    }
+}
+
+/// The encoded bytes, shared with the PNG writer while it writes.
+#[derive(Clone, Default)]
+struct Bytes(Arc<Mutex<Vec<u8>>>);
+
+impl Write for Bytes {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        self.0
+            .lock()
+            .map_err(|_| std::io::Error::other("clip buffer poisoned"))?
+            .extend_from_slice(data);
+        Ok(data.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// A clip being recorded: one frame per drawn frame of the app.
+pub struct Recording {
+    spec: ClipSpec,
+    frames: u32,
+    /// Frames captured so far.
+    done: u32,
+    /// A capture of frame `done` was asked for and has not arrived.
+    waiting: bool,
+    bytes: Bytes,
+    writer: Option<png::Writer<Bytes>>,
+    /// Size of every frame, pixels (the first frame's).
+    size: Option<[usize; 2]>,
+    /// Frames still to draw before the first capture, so the layout has settled (the
+    /// progress bar appears, the view moves to the past).
+    settling: u8,
+}
+
+impl Recording {
+    /// Starts recording `spec` from a history that ends at `latest_secs`.
+    pub fn start(spec: ClipSpec, latest_secs: f64) -> anyhow::Result<Self> {
+        spec.check(latest_secs)?;
+        Ok(Self {
+            frames: spec.frames(),
+            spec,
+            done: 0,
+            waiting: false,
+            bytes: Bytes::default(),
+            writer: None,
+            size: None,
+            settling: 2,
+        })
+    }
+
+    /// The clip's spec.
+    pub fn spec(&self) -> &ClipSpec {
+        &self.spec
+    }
+
+    /// Share of the frames captured, 0–1.
+    pub fn fraction(&self) -> f64 {
+        f64::from(self.done) / f64::from(self.frames.max(1))
+    }
+
+    /// The instant of the frame to draw now, when one is due (none while a capture is on
+    /// its way).
+    pub fn due(&self) -> Option<f64> {
+        (!self.waiting && self.done < self.frames)
+            .then(|| self.spec.from_secs + f64::from(self.done) / f64::from(self.spec.fps))
+    }
+
+    /// Notes that the frame due was drawn; says whether to capture it (and then waits for
+    /// the capture).
+    pub fn drawn(&mut self) -> bool {
+        if self.due().is_none() {
+            return false;
+        }
+        if self.settling > 0 {
+            self.settling -= 1;
+            return false;
+        }
+        self.waiting = true;
+        true
+    }
+
+    /// Adds the captured window `image`, cropped to `crop` (pixels) for the 3D view. Returns
+    /// the finished file after the last frame.
+    pub fn add(
+        &mut self,
+        image: &egui::ColorImage,
+        crop: Option<egui::Rect>,
+    ) -> anyhow::Result<Option<Vec<u8>>> {
+        self.waiting = false;
+        let (pixels, size) = cropped(image, crop)?;
+        match self.size {
+            None => {
+                self.size = Some(size);
+                self.writer = Some(self.header(size)?);
+            }
+            Some(first) if first != size => bail!(
+                "the window changed size during the recording ({}×{} to {}×{} pixels): record again",
+                first[0],
+                first[1],
+                size[0],
+                size[1]
+            ),
+            Some(_) => {}
+        }
+        let writer = self.writer.as_mut().context("the clip has no writer")?;
+        writer
+            .write_image_data(&pixels)
+            .context("cannot encode the clip's frame")?;
+        self.done += 1;
+        if self.done < self.frames {
+            return Ok(None);
+        }
+        if let Some(writer) = self.writer.take() {
+            writer.finish().context("cannot finish the clip")?;
+        }
+        let bytes = self
+            .bytes
+            .0
+            .lock()
+            .map(|mut b| std::mem::take(&mut *b))
+            .map_err(|_| anyhow::anyhow!("clip buffer poisoned"))?;
+        Ok(Some(bytes))
+    }
+
+    fn header(&self, [w, h]: [usize; 2]) -> anyhow::Result<png::Writer<Bytes>> {
+        let mut encoder = png::Encoder::new(self.bytes.clone(), w as u32, h as u32);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_animated(self.frames, 0)?;
+        let fps = u16::try_from(self.spec.fps).unwrap_or(30);
+        encoder.set_frame_delay(1, fps)?;
+        Ok(encoder.write_header()?)
+    }
+}
+
+/// The RGBA bytes of `image` inside `crop` (all of it without), and their size.
+fn cropped(
+    image: &egui::ColorImage,
+    crop: Option<egui::Rect>,
+) -> anyhow::Result<(Vec<u8>, [usize; 2])> {
+    let [w, h] = image.size;
+    let full = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(w as f32, h as f32));
+    let rect = crop.map_or(full, |c| c.intersect(full));
+    let (x0, y0) = (rect.min.x.round() as usize, rect.min.y.round() as usize);
+    let (x1, y1) = (
+        (rect.max.x.round() as usize).min(w),
+        (rect.max.y.round() as usize).min(h),
+    );
+    if x1 <= x0 || y1 <= y0 {
+        bail!("the 3D view is not on screen: nothing to record");
+    }
+    let mut pixels = Vec::with_capacity((x1 - x0) * (y1 - y0) * 4);
+    for y in y0..y1 {
+        for c in &image.pixels[y * w + x0..y * w + x1] {
+            pixels.extend_from_slice(&c.to_array());
+        }
+    }
+    Ok((pixels, [x1 - x0, y1 - y0]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_are_checked_against_the_history() {
+        let ok = ClipSpec::default();
+        assert!(ok.check(3.0).is_ok());
+        assert_eq!(ok.frames(), 60);
+        let bad = |spec: ClipSpec, says: &str| {
+            let e = format!("{:#}", spec.check(3.0).unwrap_err());
+            assert!(e.contains(says), "{e}");
+        };
+        bad(
+            ClipSpec { to_secs: 4.0, ..ok },
+            "latest recorded time 3.000 s",
+        );
+        bad(
+            ClipSpec {
+                from_secs: f64::NAN,
+                ..ok
+            },
+            "clip from = NaN",
+        );
+        bad(ClipSpec { to_secs: 0.0, ..ok }, "after from");
+        bad(ClipSpec { fps: 0, ..ok }, "frame rate = 0");
+        bad(ClipSpec { to_secs: 1e9, ..ok }, "latest");
+    }
+
+    #[test]
+    fn frames_encode_into_an_apng_a_decoder_reads() {
+        use image::AnimationDecoder;
+        let spec = ClipSpec {
+            from_secs: 0.0,
+            to_secs: 0.1,
+            fps: 30,
+            framing: Framing::Window,
+        };
+        let mut clip = Recording::start(spec, 1.0).unwrap();
+        let mut file = None;
+        assert!(!clip.drawn() && !clip.drawn(), "two frames to settle");
+        for i in 0..3u8 {
+            assert!(clip.due().is_some());
+            assert!(clip.drawn());
+            assert!(clip.due().is_none(), "waits for its capture");
+            let image = egui::ColorImage::new([8, 6], vec![egui::Color32::from_gray(i * 80); 48]);
+            file = clip
+                .add(
+                    &image,
+                    Some(egui::Rect::from_min_size(
+                        egui::pos2(2.0, 1.0),
+                        egui::vec2(4.0, 3.0),
+                    )),
+                )
+                .unwrap();
+        }
+        let file = file.expect("finished after the last frame");
+        let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(file)).unwrap();
+        let frames: Vec<_> = decoder
+            .apng()
+            .unwrap()
+            .into_frames()
+            .collect::<Result<_, _>>()
+            .unwrap();
+        assert_eq!(frames.len(), 3);
+        assert_eq!(frames[2].buffer().dimensions(), (4, 3));
+        assert_eq!(frames[2].buffer().get_pixel(0, 0).0, [160, 160, 160, 255]);
+    }
+}
+
+/// The clip form under the timeline: the span, the frame rate and the framing, and the
+/// recording's progress.
+#[derive(Default)]
+pub struct ClipForm {
+    /// Shown.
+    pub open: bool,
+    /// The clip asked for.
+    pub spec: ClipSpec,
+    /// Why the last start was refused.
+    pub error: Option<String>,
+}
+
+impl ClipForm {
+    /// The form, or the running recording's progress and Cancel. Returns a recording to
+    /// start.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        latest_secs: f64,
+        recording: &mut Option<Recording>,
+    ) -> Option<Recording> {
+        if let Some(clip) = recording {
+            let mut cancel = false;
+            ui.horizontal(|ui| {
+                ui.add(
+                    egui::ProgressBar::new(clip.fraction() as f32)
+                        .text(format!("recording: frame {} of {}", clip.done, clip.frames))
+                        .desired_width(300.0),
+                );
+                cancel = ui.button("Cancel").clicked();
+            });
+            if cancel {
+                *recording = None;
+            }
+            return None;
+        }
+        if !self.open {
+            return None;
+        }
+        let mut start = None;
+        ui.horizontal_wrapped(|ui| {
+            let spec = &mut self.spec;
+            ui.label("clip from");
+            ui.add(
+                egui::DragValue::new(&mut spec.from_secs)
+                    .speed(0.01)
+                    .suffix(" s"),
+            );
+            ui.label("to");
+            ui.add(
+                egui::DragValue::new(&mut spec.to_secs)
+                    .speed(0.01)
+                    .suffix(" s"),
+            );
+            ui.add(
+                egui::DragValue::new(&mut spec.fps)
+                    .range(FPS_RANGE)
+                    .suffix(" fps"),
+            );
+            ui.selectable_value(&mut spec.framing, Framing::View3d, "3D view");
+            ui.selectable_value(&mut spec.framing, Framing::Window, "window");
+            ui.weak(format!("{} frames, animated PNG", spec.frames()));
+            if ui
+                .button("Record")
+                .on_hover_text("Each frame drawn at its own instant of the history, then saved")
+                .clicked()
+            {
+                match Recording::start(*spec, latest_secs) {
+                    Ok(clip) => {
+                        self.error = None;
+                        start = Some(clip);
+                    }
+                    Err(e) => self.error = Some(format!("{e:#}")),
+                }
+            }
+        });
+        if let Some(e) = &self.error {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+        }
+        start
+    }
+}
