@@ -1298,3 +1298,33 @@ fn a_clip_of_the_history_is_frame_accurate() {
         "frame-accurate: the same clip every time"
     );
 }
+
+/// Embed mode is chromeless (no panel, no tabs) with the views asked for, a link to the full
+/// app, and play/pause; it works down to 320 × 240; the host's commands are obeyed.
+#[test]
+fn embed_mode_shows_the_chosen_views_at_any_size() {
+    for size in [[320.0, 240.0], [800.0, 450.0]] {
+        let mut h = app(
+            AppOptions {
+                link: Some(
+                    "embed=1&preset=fig4-7-printed&show=3d,xy,error,torque,tilt,surface".into(),
+                ),
+                ..AppOptions::default()
+            },
+            size,
+            true,
+        );
+        h.run_steps(3);
+        h.render().unwrap();
+        assert!(h.query_by_label("preset").is_none(), "no panel");
+        assert!(h.query_by_label("Gain sweep").is_none(), "no tabs");
+        assert!(h.query_by_label_contains("open in Sphere Lab").is_some());
+        h.get_by_label("Play").click();
+        h.run_steps(5);
+        assert!(h.state().session().latest_time() > 0.0);
+        assert!(
+            h.state().view3d().rect.width() > 20.0,
+            "the 3D view is laid out"
+        );
+    }
+}

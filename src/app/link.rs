@@ -8,6 +8,7 @@ use base64::engine::general_purpose::URL_SAFE_NO_PAD;
 use serde::{Deserialize, Serialize};
 
 use super::BenchmarkSweep;
+use super::embed::{DEFAULT_VIEWS, View, parse_views};
 use crate::sim::Scenario;
 use crate::sim::presets::preset;
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
@@ -27,6 +28,8 @@ pub struct LinkRequest {
     pub start_sweep: Option<BenchmarkSweep>,
     /// Show this instant (`t=SECONDS`): the run is simulated that far, s.
     pub view_secs: Option<f64>,
+    /// Embed mode (`embed=1`) with the views of `show=` (default 3D and XY).
+    pub embed: Option<Vec<View>>,
 }
 
 /// Parses `#preset=NAME&play=1` or `#scenario=BASE64URL(JSON)&play=1`. `Ok(None)` for an
@@ -44,6 +47,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
     }
     let (mut scenario, mut name, mut play, mut start_sweep) = (None, None, false, None);
     let mut view_secs: Option<f64> = None;
+    let (mut embed, mut views) = (false, None);
     for pair in fragment.split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
         match key {
@@ -60,6 +64,8 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                 scenario = Some(Scenario::from_json(&text)?);
             }
             "play" => play = matches!(value, "1" | "true" | ""),
+            "embed" => embed = matches!(value, "1" | "true" | ""),
+            "show" => views = Some(parse_views(value)?),
             "t" => {
                 let t = value
                     .parse::<f64>()
@@ -75,7 +81,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
             other => {
                 let shown: String = other.chars().take(32).collect();
                 bail!(
-                    "the link has an unknown part `{shown}` (expected preset, scenario, play or sweep=bench / bench-rbf)"
+                    "the link has an unknown part `{shown}` (expected preset, scenario, play, t, embed, show or sweep=bench / bench-rbf)"
                 );
             }
         }
@@ -83,6 +89,9 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
     match scenario {
         Some(scenario) => {
             let duration = scenario.duration_secs;
+            if views.is_some() && !embed {
+                bail!("the link's show = … only applies to an embed: add embed=1");
+            }
             if let Some(t) = view_secs.filter(|t| *t > duration) {
                 bail!(
                     "the link's t = {t} is not allowed: a time in [0, {duration}] s (the scenario's duration)"
@@ -94,6 +103,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                 play,
                 start_sweep,
                 view_secs,
+                embed: embed.then(|| views.unwrap_or_else(|| DEFAULT_VIEWS.to_vec())),
             }))
         }
         None => Err(anyhow!("the link names neither a preset nor a scenario")),
@@ -178,6 +188,16 @@ mod tests {
             .unwrap()
             .unwrap();
         assert_eq!((at.play, at.view_secs), (true, Some(0.087)));
+        let embed = parse_fragment("#embed=1&preset=fig4-7-printed&show=3d,tilt")
+            .unwrap()
+            .unwrap();
+        assert_eq!(
+            embed.embed,
+            Some(vec![
+                View::View3d,
+                View::Time(crate::app::plots::TimePlot::Tilt)
+            ])
+        );
         assert_eq!(parse_fragment("").unwrap(), None);
         let bench = parse_fragment("#preset=fig4-7-corrected&sweep=bench-rbf")
             .unwrap()
@@ -200,6 +220,11 @@ mod tests {
             (
                 "#preset=fig4-7-corrected&sweep=huge",
                 "unknown part `sweep`",
+            ),
+            ("#preset=fig4-7-corrected&show=3d", "add embed=1"),
+            (
+                "#preset=fig4-7-corrected&embed=1&show=pie",
+                "`pie` is not a view",
             ),
             ("#play=1", "neither"),
             ("#preset=fig4-7-corrected&t=-1", "t = `-1` is not allowed"),

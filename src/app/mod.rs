@@ -10,13 +10,14 @@
 pub mod clock;
 pub mod decimate;
 mod diagnostics;
+pub mod embed;
 mod export;
 pub mod jobs;
 pub mod link;
 pub mod notices;
 mod panel;
 pub mod platform;
-mod plots;
+pub mod plots;
 pub mod recording;
 pub mod session;
 mod status;
@@ -114,6 +115,9 @@ pub struct SphereLabApp {
     options: AppOptions,
     /// Where a requested screenshot arrives (filled by eframe after the frame is drawn).
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+    /// Embed mode's views (`None`: the full app), and what the host page was told.
+    embed: Option<Vec<embed::View>>,
+    host: embed::HostLink,
     /// The clip form, the clip being recorded, and where its frames arrive.
     clip_form: recording::ClipForm,
     recording: Option<recording::Recording>,
@@ -145,6 +149,7 @@ struct Start {
     play: bool,
     view_secs: f64,
     sweep: Option<BenchmarkSweep>,
+    embed: Option<Vec<embed::View>>,
     notices: Notices,
 }
 
@@ -157,6 +162,7 @@ impl Start {
             play: options.play,
             view_secs: options.warm_start_secs,
             sweep: options.start_sweep,
+            embed: None,
             notices: Notices::default(),
         };
         let mut chosen = false;
@@ -166,6 +172,7 @@ impl Start {
                     start.play |= request.play;
                     start.sweep = start.sweep.or(request.start_sweep);
                     start.view_secs = start.view_secs.max(request.view_secs.unwrap_or(0.0));
+                    start.embed = request.embed;
                     (start.scenario, start.preset) = (request.scenario, request.preset);
                     chosen = true;
                 }
@@ -207,6 +214,7 @@ impl SphereLabApp {
             play,
             view_secs,
             sweep,
+            embed,
             mut notices,
         } = Start::new(&options, saved);
         let (sim, preset) = match Simulation::new(scenario) {
@@ -243,6 +251,8 @@ impl SphereLabApp {
             stats: FrameStats::new(options.frame_timing),
             options,
             screenshot: Arc::default(),
+            embed,
+            host: embed::HostLink::default(),
             clip_form: recording::ClipForm::default(),
             recording: None,
             clip_frame: Arc::default(),
@@ -390,6 +400,41 @@ impl SphereLabApp {
         }
     }
 
+    /// Carries out what the embedding page asks for (load a link, play, pause).
+    fn host_commands(&mut self) {
+        for command in self.platform.take_host_commands() {
+            match command {
+                embed::HostCommand::Play => self.session.clock.playing = true,
+                embed::HostCommand::Pause => self.session.clock.playing = false,
+                embed::HostCommand::Load(fragment) => self.load_link(&fragment),
+            }
+        }
+    }
+
+    /// Loads a link fragment as the address would (scenario, play, instant, the embed's
+    /// views); a bad one is reported and changes nothing.
+    fn load_link(&mut self, fragment: &str) {
+        let request = match link::parse_fragment(fragment) {
+            Ok(Some(request)) => request,
+            Ok(None) => return,
+            Err(e) => return self.notices.error("Link not loaded: ", &e),
+        };
+        let loaded = match &request.preset {
+            Some(name) => self.session.load_preset(name),
+            None => self.session.load_scenario(request.scenario),
+        };
+        if let Err(e) = loaded {
+            return self
+                .notices
+                .push(Level::Error, format!("Link not loaded: {e}"));
+        }
+        if let Some(views) = request.embed {
+            self.embed = Some(views);
+        }
+        warm_start(&mut self.session, request.view_secs.unwrap_or(0.0));
+        self.session.clock.playing = request.play;
+    }
+
     /// Carries out what the panel and the tools asked for.
     fn perform(&mut self, ctx: &egui::Context, actions: Vec<Action>) {
         for action in actions {
@@ -404,11 +449,8 @@ impl SphereLabApp {
                 Action::Paste => self.paste = Some(String::new()),
                 Action::Screenshot => self.request_screenshot(ctx),
                 Action::CopyLink => {
-                    // The instant shown travels with the link when it is not moving.
-                    let session = &self.session;
-                    let still = !session.is_playing() || !session.is_live();
-                    let view = (still && session.view_time() > 0.0).then(|| session.view_time());
-                    let fragment = link::scenario_fragment(session.draft(), false, view);
+                    let view = self.link_view_secs();
+                    let fragment = link::scenario_fragment(self.session.draft(), false, view);
                     ctx.copy_text(format!("{}#{fragment}", self.platform.link_base()));
                     self.notices
                         .push(Level::Info, "Link copied to the clipboard.");
@@ -520,6 +562,12 @@ impl SphereLabApp {
     /// The live tabs: 3D view and time plots, or phase portraits, of every shown run, at
     /// the view time.
     fn runs_ui(&mut self, ui: &mut egui::Ui) {
+        self.views_ui(ui, None);
+    }
+
+    /// The runs' views at the view time: the full layout (`None`), or the embed's `views`
+    /// in a grid.
+    fn views_ui(&mut self, ui: &mut egui::Ui, views: Option<&[embed::View]>) {
         let session = &self.session;
         let runs = session.runs();
         for run in &runs {
@@ -566,9 +614,110 @@ impl SphereLabApp {
             .collect();
         let timing = self.options.frame_timing;
         let view3d = &mut self.view3d;
-        plots::plots_ui(ui, sim, (&traces, &marks), |ui| {
-            view3d.view3d_ui(ui, main, &others, timing);
+        let Some(views) = views else {
+            plots::plots_ui(ui, sim, (&traces, &marks), |ui| {
+                view3d.view3d_ui(ui, main, &others, timing);
+            });
+            return;
+        };
+        // As many columns as keep the cells about as wide as they are high.
+        let n = views.len().max(1);
+        let full = ui.available_size();
+        let columns = ((n as f32 * full.x / full.y.max(1.0)).sqrt().round() as usize).clamp(1, n);
+        let rows = n.div_ceil(columns);
+        let cell = egui::vec2(
+            (full.x / columns as f32 - 4.0).max(40.0),
+            (full.y / rows as f32 - 4.0).max(40.0),
+        );
+        for row in views.chunks(columns) {
+            ui.horizontal(|ui| {
+                for view in row {
+                    ui.allocate_ui(cell, |ui| match view {
+                        embed::View::View3d => view3d.view3d_ui(ui, main, &others, timing),
+                        embed::View::Xy => plots::xy_plot(ui, &traces),
+                        embed::View::Time(plot) => {
+                            plots::time_plot_ui(ui, *plot, sim, (&traces, &marks));
+                        }
+                    });
+                }
+            });
+        }
+    }
+
+    /// Embed mode: the preset's title and a link to the full app on top, the chosen views,
+    /// play/pause/reset and the timeline below.
+    fn embed_ui(&mut self, ui: &mut egui::Ui, views: &[embed::View]) {
+        egui::Panel::top("embed-title").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                let title = self
+                    .session
+                    .preset_name()
+                    .and_then(|name| crate::sim::presets::PRESETS.iter().find(|p| p.name == name))
+                    .map_or(self.session.draft().name.clone(), |p| p.title.to_string());
+                ui.add(egui::Label::new(egui::RichText::new(title).strong()).truncate());
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    let url = format!("{}#{}", self.platform.link_base(), self.full_app_fragment());
+                    ui.add(
+                        egui::Hyperlink::from_label_and_url("open in Sphere Lab ↗", url)
+                            .open_in_new_tab(true),
+                    );
+                });
+            });
         });
+        egui::Panel::bottom("embed-timeline").show(ui, |ui| {
+            timeline::compact_ui(ui, &mut self.session);
+        });
+        egui::CentralPanel::default().show(ui, |ui| self.views_ui(ui, Some(views)));
+    }
+
+    /// Sends the embedding page what it is owed this frame ([`embed`]).
+    fn tell_host(&mut self, ctx: &egui::Context) {
+        let session = &self.session;
+        let error = session
+            .simulation()
+            .failure()
+            .map(ToString::to_string)
+            .or_else(|| self.notices.latest_error().map(str::to_string));
+        let size = ctx.content_rect().size();
+        let report = embed::Report {
+            run: session.active().id(),
+            preset: session.preset_name(),
+            scenario: &session.draft().name,
+            size: [size.x, size.y],
+            error: error.as_deref(),
+            time: (
+                session.view_time(),
+                session.latest_time(),
+                session.is_playing(),
+            ),
+        };
+        for message in self.host.messages(&report) {
+            self.platform.post_to_host(&message);
+        }
+    }
+
+    /// The instant a link carries: the one shown, when it is not moving.
+    fn link_view_secs(&self) -> Option<f64> {
+        let session = &self.session;
+        let still = !session.is_playing() || !session.is_live();
+        (still && session.view_time() > 0.0).then(|| session.view_time())
+    }
+
+    /// The fragment that opens what the embed shows in the full app: its preset when the
+    /// draft is still that preset, else the whole scenario.
+    fn full_app_fragment(&self) -> String {
+        let session = &self.session;
+        let view = self.link_view_secs();
+        let unchanged = session
+            .preset_name()
+            .filter(|name| preset(name).is_ok_and(|p| &p == session.draft()));
+        match unchanged {
+            Some(name) => {
+                let t = view.map_or(String::new(), |t| format!("&t={t}"));
+                format!("preset={name}{t}")
+            }
+            None => link::scenario_fragment(session.draft(), false, view),
+        }
     }
 
     /// The central area's tabs and the chosen one.
@@ -654,6 +803,7 @@ impl eframe::App for SphereLabApp {
         self.tools.poll_job(ctx, interval, &mut self.notices);
         self.keyboard(ctx);
         self.poll_opened(ctx);
+        self.host_commands();
         if self.options.scrub {
             // A triangle wave over the history, 1.5 % of it per frame.
             let phase = (self.stats.frames as f64 * 0.015) % 2.0;
@@ -669,6 +819,13 @@ impl eframe::App for SphereLabApp {
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let mut actions = Vec::new();
+        if let Some(views) = self.embed.clone() {
+            self.embed_ui(ui, &views);
+            let ctx = ui.ctx().clone();
+            self.tell_host(&ctx);
+            self.finish_frame(&ctx);
+            return;
+        }
         status::status_ui(ui, &mut self.session, &mut self.notices);
         egui::Panel::left("panel")
             .resizable(true)

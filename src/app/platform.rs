@@ -27,6 +27,13 @@ pub trait Platform {
     fn worker_threads(&self) -> usize {
         0
     }
+    /// Sends a message to the page that embeds the app ([`super::embed`]); nothing embeds
+    /// the desktop app.
+    fn post_to_host(&self, _message: &serde_json::Value) {}
+    /// The host page's commands since the last call.
+    fn take_host_commands(&self) -> Vec<super::embed::HostCommand> {
+        Vec::new()
+    }
 }
 
 #[cfg(not(target_arch = "wasm32"))]

@@ -292,7 +292,8 @@ fn time_plot(
         });
 }
 
-fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
+/// The XY plot: path, reference, robot and estimate, the robot at the view time.
+pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
     let compared = traces.len() > 1;
     let pairs = |data: &PlotData, x: Col, y: Col| -> Vec<[f64; 2]> {
         let (xs, ys) = (data.col(x), data.col(y));
@@ -355,6 +356,73 @@ fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
         });
 }
 
+/// The time plots.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimePlot {
+    /// The path error per axis.
+    Error,
+    /// The applied torques and their limit.
+    Torque,
+    /// True and estimated tilts.
+    Tilt,
+    /// The sliding surfaces and V₂.
+    Surface,
+}
+
+/// Draws one time plot.
+pub fn time_plot_ui(
+    ui: &mut egui::Ui,
+    plot: TimePlot,
+    sim: &Simulation,
+    (traces, marks): (&[Trace<'_>], &Marks),
+) {
+    let solid = LineStyle::Solid;
+    let dashed = LineStyle::dashed_dense();
+    let both = (traces, marks);
+    match plot {
+        TimePlot::Error => {
+            let series = [
+                ("e_x = X − X_d", BLUE, solid, Col::ErrX),
+                ("e_y = Y − Y_d", ORANGE, solid, Col::ErrY),
+            ];
+            time_plot(ui, "error", "path error [m]", both, &series, |_| {});
+        }
+        TimePlot::Torque => {
+            let limit = sim.scenario().controller.torque_limit_nm;
+            let series = [
+                ("τ_x", BLUE, solid, Col::TauX),
+                ("τ_y", ORANGE, solid, Col::TauY),
+            ];
+            time_plot(ui, "torque", "torque [N·m]", both, &series, |plot_ui| {
+                for (name, y) in [("+limit", limit), ("−limit", -limit)] {
+                    plot_ui.hline(
+                        HLine::new(name, y)
+                            .color(RED)
+                            .style(LineStyle::dashed_loose()),
+                    );
+                }
+            });
+        }
+        TimePlot::Tilt => {
+            let series = [
+                ("δ_x", BLUE, solid, Col::TiltX),
+                ("δ_x estimate", BLUE, dashed, Col::TiltHatX),
+                ("δ_y", ORANGE, solid, Col::TiltY),
+                ("δ_y estimate", ORANGE, dashed, Col::TiltHatY),
+            ];
+            time_plot(ui, "tilt", "tilt [rad]", both, &series, |_| {});
+        }
+        TimePlot::Surface => {
+            let series = [
+                ("S_x", BLUE, solid, Col::SurfX),
+                ("S_y", ORANGE, solid, Col::SurfY),
+                ("V₂ = ½ SᵀζS", GREEN, dashed, Col::Lyapunov),
+            ];
+            time_plot(ui, "surface", "S [m/s], V₂", both, &series, |_| {});
+        }
+    }
+}
+
 /// The plot area: XY path beside the 3D view on top, four time plots below.
 pub fn plots_ui(
     ui: &mut egui::Ui,
@@ -362,7 +430,6 @@ pub fn plots_ui(
     (traces, marks): (&[Trace<'_>], &Marks),
     top_left: impl FnOnce(&mut egui::Ui),
 ) {
-    let limit = sim.scenario().controller.torque_limit_nm;
     let full = ui.available_size();
     let top_height = (full.y * 0.46).max(120.0);
     let row_height = ((full.y - top_height) / 2.0 - 8.0).max(80.0);
@@ -375,75 +442,16 @@ pub fn plots_ui(
         ui.allocate_ui(egui::vec2(narrow, top_height), |ui| xy_plot(ui, traces));
     });
     let cell = egui::vec2(half, row_height);
-    let solid = LineStyle::Solid;
-    let dashed = LineStyle::dashed_dense();
-    ui.horizontal(|ui| {
-        ui.allocate_ui(cell, |ui| {
-            let series = [
-                ("e_x = X − X_d", BLUE, solid, Col::ErrX),
-                ("e_y = Y − Y_d", ORANGE, solid, Col::ErrY),
-            ];
-            time_plot(
-                ui,
-                "error",
-                "path error [m]",
-                (traces, marks),
-                &series,
-                |_| {},
-            );
+    for row in [
+        [TimePlot::Error, TimePlot::Torque],
+        [TimePlot::Tilt, TimePlot::Surface],
+    ] {
+        ui.horizontal(|ui| {
+            for plot in row {
+                ui.allocate_ui(cell, |ui| time_plot_ui(ui, plot, sim, (traces, marks)));
+            }
         });
-        ui.allocate_ui(cell, |ui| {
-            let series = [
-                ("τ_x", BLUE, solid, Col::TauX),
-                ("τ_y", ORANGE, solid, Col::TauY),
-            ];
-            time_plot(
-                ui,
-                "torque",
-                "torque [N·m]",
-                (traces, marks),
-                &series,
-                |plot_ui| {
-                    plot_ui.hline(
-                        HLine::new("+limit", limit)
-                            .color(RED)
-                            .style(LineStyle::dashed_loose()),
-                    );
-                    plot_ui.hline(
-                        HLine::new("−limit", -limit)
-                            .color(RED)
-                            .style(LineStyle::dashed_loose()),
-                    );
-                },
-            );
-        });
-    });
-    ui.horizontal(|ui| {
-        ui.allocate_ui(cell, |ui| {
-            let series = [
-                ("δ_x", BLUE, solid, Col::TiltX),
-                ("δ_x estimate", BLUE, dashed, Col::TiltHatX),
-                ("δ_y", ORANGE, solid, Col::TiltY),
-                ("δ_y estimate", ORANGE, dashed, Col::TiltHatY),
-            ];
-            time_plot(ui, "tilt", "tilt [rad]", (traces, marks), &series, |_| {});
-        });
-        ui.allocate_ui(cell, |ui| {
-            let series = [
-                ("S_x", BLUE, solid, Col::SurfX),
-                ("S_y", ORANGE, solid, Col::SurfY),
-                ("V₂ = ½ SᵀζS", GREEN, dashed, Col::Lyapunov),
-            ];
-            time_plot(
-                ui,
-                "surface",
-                "S [m/s], V₂",
-                (traces, marks),
-                &series,
-                |_| {},
-            );
-        });
-    });
+    }
 }
 
 /// Phase portraits of the running scenario: `e` against `ė` per axis with the edited run's

@@ -75,6 +75,34 @@ pub fn timeline_ui(
     }
 }
 
+/// The embed's bar: play/pause, reset, the time shown and the track.
+pub fn compact_ui(ui: &mut egui::Ui, session: &mut Session) {
+    ui.horizontal(|ui| {
+        let label = if session.is_playing() {
+            "Pause"
+        } else {
+            "Play"
+        };
+        if ui
+            .button(label)
+            .on_hover_text("Play / pause (Space)")
+            .clicked()
+        {
+            session.clock.playing = !session.clock.playing;
+        }
+        if ui.button("↺").on_hover_text("Reset to t = 0 (R)").clicked() {
+            session.reset();
+        }
+        let (now, latest) = (session.view_time(), session.latest_time());
+        ui.monospace(format!("{now:.2} s"));
+        let width = (ui.available_width() - 8.0).max(40.0);
+        if let Some(t) = track_ui(ui, width, session.events(), now, latest) {
+            session.clock.playing = false;
+            session.seek(t);
+        }
+    });
+}
+
 /// The track over the recorded run (0 to the latest time), its events and the handle at the
 /// time shown. Returns the time a click or drag asks for (an event's own time when one is
 /// clicked).

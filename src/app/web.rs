@@ -6,15 +6,46 @@ use wasm_bindgen::prelude::*;
 use std::cell::RefCell;
 use std::rc::Rc;
 
+use super::embed::HostCommand;
 use super::platform::{OpenedFile, Platform};
 use super::{AppOptions, SphereLabApp};
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
 
-/// The page: `document.body.dataset` markers, downloads and the file picker.
+/// The page: `document.body.dataset` markers, downloads, the file picker, and the messages
+/// of an embedding page.
 #[derive(Default)]
 pub struct Browser {
     /// Filled when the file picker's choice has been read.
     opened: Rc<RefCell<Option<anyhow::Result<OpenedFile>>>>,
+    /// Commands from the embedding page, in arrival order.
+    host_commands: Rc<RefCell<Vec<HostCommand>>>,
+}
+
+impl Browser {
+    /// Listens to the embedding page's messages (`sphere-lab:load`, `play`, `pause`),
+    /// repainting `ctx` when one arrives.
+    fn listen_to_host(&self, ctx: egui::Context) {
+        let Some(window) = web_sys::window() else {
+            return;
+        };
+        let queue = Rc::clone(&self.host_commands);
+        let on_message = Closure::<dyn FnMut(web_sys::MessageEvent)>::new(
+            move |event: web_sys::MessageEvent| {
+                let data = js_sys::JSON::stringify(&event.data())
+                    .ok()
+                    .and_then(|s| s.as_string())
+                    .unwrap_or_default();
+                if let Some(command) = HostCommand::parse(&data) {
+                    queue.borrow_mut().push(command);
+                    ctx.request_repaint();
+                }
+            },
+        );
+        let _ =
+            window.add_event_listener_with_callback("message", on_message.as_ref().unchecked_ref());
+        // The page lives as long as the app: the listener stays.
+        on_message.forget();
+    }
 }
 
 fn document() -> Option<web_sys::Document> {
@@ -70,6 +101,25 @@ impl Platform for Browser {
                 Some(format!("{}{}", l.origin().ok()?, l.pathname().ok()?))
             })
             .unwrap_or_default()
+    }
+
+    fn post_to_host(&self, message: &serde_json::Value) {
+        let Some(window) = web_sys::window() else {
+            return;
+        };
+        let (Ok(Some(parent)), Ok(value)) =
+            (window.parent(), js_sys::JSON::parse(&message.to_string()))
+        else {
+            return;
+        };
+        // Not embedded: the page is its own parent, and nobody listens.
+        if parent != window {
+            let _ = parent.post_message(&value, "*");
+        }
+    }
+
+    fn take_host_commands(&self) -> Vec<HostCommand> {
+        std::mem::take(&mut *self.host_commands.borrow_mut())
     }
 
     fn set_marker(&self, key: &str, value: &str) {
@@ -169,11 +219,9 @@ pub fn start() {
                 canvas,
                 eframe::WebOptions::default(),
                 Box::new(move |cc| {
-                    Ok(Box::new(SphereLabApp::new(
-                        cc,
-                        Box::new(Browser::default()),
-                        options,
-                    )))
+                    let browser = Browser::default();
+                    browser.listen_to_host(cc.egui_ctx.clone());
+                    Ok(Box::new(SphereLabApp::new(cc, Box::new(browser), options)))
                 }),
             )
             .await;

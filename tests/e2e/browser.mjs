@@ -4,13 +4,18 @@
 // done by run.sh, of the whole page and of the 3D view (whose place the app publishes in
 // `data-view3d` as "x,y,width,height" in CSS pixels). A scenario file (SCENARIO, named
 // "robust circle") loads through the file picker (the O key) and by dropping it on the canvas;
-// one too large is refused with a message. Usage: node browser.mjs URL OUT_DIR SCENARIO
+// one too large is refused with a message. Then, from a copy of the build under a
+// sub-directory (SUB_URL, the directory's address), the embed example: both iframes say
+// `sphere-lab:ready` and `sphere-lab:time`, one loads another preset when the host asks and
+// says ready again naming it, and an embed of the 3D view alone is drawn at 320×240 and
+// 800×450 (screenshots for run.sh's pixel check).
+// Usage: node browser.mjs URL OUT_DIR SCENARIO SUB_URL
 import { chromium } from "playwright-core";
 import { mkdtempSync, readFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 
-const [url, outDir, scenarioPath] = process.argv.slice(2);
+const [url, outDir, scenarioPath, subPathUrl] = process.argv.slice(2);
 const fail = (msg) => { console.error(`browser test FAILED: ${msg}`); process.exit(1); };
 
 const userDataDir = mkdtempSync(join(tmpdir(), "sphere-lab-chromium-"));
@@ -26,6 +31,7 @@ try {
   const page = browser.pages()[0] ?? await browser.newPage();
   page.on("pageerror", (e) => errors.push(`pageerror: ${e.message}`));
   page.on("console", (m) => { if (m.type() === "error") errors.push(`console: ${m.text()}`); });
+  page.on("response", (r) => { if (r.status() >= 400) errors.push(`HTTP ${r.status()}: ${r.url()}`); });
   const started = Date.now();
   await page.goto(url);
   await page.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null, { timeout: 90_000 });
@@ -88,6 +94,41 @@ try {
     if (errors.length) fail(errors.join("\n"));
     console.log(`web sweep (20×20 × 20 s, ${label}): ${jobSecs} s, ${(Number(rate) / 1e6).toFixed(2)} M steps/s (${(Number(busyRate) / 1e6).toFixed(2)} M steps/s while simulating), ${(sweepFrames / wallSecs).toFixed(1)} frames/s meanwhile`);
   }
+  // The embed example, from the build served under a sub-directory.
+  await page.goto(`${subPathUrl}embed-example.html`);
+  const messages = (id, type) => page.evaluate(([id, type]) =>
+    window.sphereLabMessages[id].filter((m) => m.type === type), [id, type]);
+  const waitFor = async (what, test) => {
+    for (let i = 0; i < 900; i++) {
+      if (await test()) return;
+      await page.waitForTimeout(100);
+    }
+    fail(`embed: ${what}`);
+  };
+  for (const id of ["printed", "corrected"]) {
+    await waitFor(`no sphere-lab:ready from ${id}`, async () => (await messages(id, "sphere-lab:ready")).length > 0);
+    await waitFor(`no sphere-lab:time from ${id}`, async () => (await messages(id, "sphere-lab:time")).length > 1);
+  }
+  const ready = await messages("printed", "sphere-lab:ready");
+  if (ready[0].preset !== "fig4-7-printed") fail(`embed: ready names ${JSON.stringify(ready[0])}`);
+  await page.evaluate(() => send("printed", { type: "sphere-lab:load", fragment: "preset=fig10-11-smc-corrected&play=1" }));
+  await waitFor("no new ready after sphere-lab:load", async () =>
+    (await messages("printed", "sphere-lab:ready")).some((m) => m.preset === "fig10-11-smc-corrected"));
+  await page.evaluate(() => send("corrected", { type: "sphere-lab:load", fragment: "embed=1&preset=fig4-7-corrected&show=3d&play=1" }));
+  await waitFor("the 3D-only embed did not load", async () =>
+    (await messages("corrected", "sphere-lab:ready")).length > 1);
+  for (const [w, h] of [[320, 240], [800, 450]]) {
+    await page.evaluate(([w, h]) => {
+      const f = document.getElementById("corrected");
+      f.style.width = `${w}px`; f.style.height = `${h}px`;
+    }, [w, h]);
+    await waitFor(`no sphere-lab:size ${w}×${h}`, async () =>
+      (await messages("corrected", "sphere-lab:size")).some((m) => Math.round(m.width) === w && Math.round(m.height) === h));
+    await page.waitForTimeout(1500);
+    await page.locator("#corrected").screenshot({ path: join(outDir, `embed-${w}.png`) });
+  }
+  if (errors.length) fail(errors.join("\n"));
+  console.log(`embed example passed: ready, time, load and size messages; ${(await messages("printed", "sphere-lab:time")).length} time messages from one frame`);
   console.log(`browser test passed: first frame after ${firstFrameMs} ms, frames ${frames[0]} → ${frames[1]}, simTime ${simTime[0]} → ${simTime[1]} s, 3D view ${width}×${height} at (${x}, ${y})`);
 } finally {
   await browser.close();

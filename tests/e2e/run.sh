@@ -7,7 +7,7 @@ cd "$(dirname "$0")"
 root=$(cd ../.. && pwd)
 target_dir=${CARGO_TARGET_DIR:-$root/target}
 out=$(mktemp -d)
-trap 'kill ${server:-} ${xvfb:-} 2>/dev/null || true' EXIT
+trap 'kill ${server:-} ${subserver:-} ${xvfb:-} 2>/dev/null || true' EXIT
 
 # Pixel check: the standard deviation of a region (0 for a blank one), via ImageMagick.
 spread() { convert "$1" -crop "$2" +repage -colorspace Gray -format '%[fx:standard_deviation]' info:; }
@@ -23,14 +23,25 @@ port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0
 /usr/bin/python3 -m http.server "$port" --bind 127.0.0.1 --directory "$root/dist" > "$out/server.log" 2>&1 &
 server=$!
 for _ in $(seq 50); do curl -sf "http://127.0.0.1:$port/" > /dev/null && break; sleep 0.1; done
+# The same build served from a sub-directory of another host (relative asset paths).
+mkdir -p "$out/site/course/sphere-lab"
+cp -r "$root/dist/." "$out/site/course/sphere-lab/"
+subport=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+/usr/bin/python3 -m http.server "$subport" --bind 127.0.0.1 --directory "$out/site" > "$out/subserver.log" 2>&1 &
+subserver=$!
+for _ in $(seq 50); do curl -sf "http://127.0.0.1:$subport/course/sphere-lab/" > /dev/null && break; sleep 0.1; done
 "$target_dir/debug/sphere-lab" preset robust-circle > "$out/scenario.json"
-node browser.mjs "http://127.0.0.1:$port/#preset=fig4-7-corrected&play=1" "$out" "$out/scenario.json"
+node browser.mjs "http://127.0.0.1:$port/#preset=fig4-7-corrected&play=1" "$out" "$out/scenario.json" \
+  "http://127.0.0.1:$subport/course/sphere-lab/"
 # The plot area (right half, below the status bar) must show something.
 not_blank "$out/web-2.png" 600x300+660+120
 cmp -s "$out/web-1.png" "$out/web-2.png" && { echo "the page did not change while playing"; exit 1; }
 # The 3D view (WebGL2 through SwiftShader) must be drawn and must move while playing.
 not_blank "$out/web3d-2.png" "$(identify -format '%wx%h+0+0' "$out/web3d-2.png")"
 cmp -s "$out/web3d-1.png" "$out/web3d-2.png" && { echo "the 3D view did not change while playing"; exit 1; }
+# The 3D-only embed is drawn at both sizes (below its title bar, above its timeline).
+not_blank "$out/embed-320.png" 300x150+10+30
+not_blank "$out/embed-800.png" 760x340+20+40
 wasm=$(ls "$root"/dist/*.wasm | head -1)
 echo "web build: $(stat -c %s "$wasm") bytes raw, $(brotli -c -q 11 "$wasm" 2>/dev/null | wc -c || echo '?') bytes brotli"
 

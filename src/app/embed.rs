@@ -1,0 +1,213 @@
+//! Embed mode: a chromeless Sphere Lab for an iframe (`#embed=1&preset=…&show=3d,xy`), and
+//! its postMessage protocol with the host page.
+//!
+//! To the host: `sphere-lab:ready` (`preset`, `scenario`) once a scenario runs, again after
+//! each load; `sphere-lab:size` (`width`, `height` in CSS pixels) when the frame's size
+//! changes; `sphere-lab:error` (`message`) for each new error; `sphere-lab:time` (`t`,
+//! `latest`, `playing`) at most four times a second while the time shown moves. From the
+//! host: `sphere-lab:load` (`fragment`, a link fragment such as `preset=fig4-7-corrected`),
+//! `sphere-lab:play`, `sphere-lab:pause`.
+
+use anyhow::bail;
+use serde_json::json;
+use web_time::Instant;
+
+use super::plots::TimePlot;
+
+/// A view an embed can show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// The 3D view.
+    View3d,
+    /// The XY plot.
+    Xy,
+    /// One of the time plots.
+    Time(TimePlot),
+}
+
+/// Each view's name in `show=`.
+pub const VIEWS: [(&str, View); 6] = [
+    ("3d", View::View3d),
+    ("xy", View::Xy),
+    ("error", View::Time(TimePlot::Error)),
+    ("torque", View::Time(TimePlot::Torque)),
+    ("tilt", View::Time(TimePlot::Tilt)),
+    ("surface", View::Time(TimePlot::Surface)),
+];
+
+/// The views shown when `show=` is not given.
+pub const DEFAULT_VIEWS: [View; 2] = [View::View3d, View::Xy];
+
+/// The views of a `show=` list, in its order (each once).
+pub fn parse_views(list: &str) -> anyhow::Result<Vec<View>> {
+    let mut views = Vec::new();
+    for name in list.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        let Some((_, view)) = VIEWS.iter().find(|(n, _)| *n == name) else {
+            let shown: String = name.chars().take(32).collect();
+            let names: Vec<&str> = VIEWS.iter().map(|(n, _)| *n).collect();
+            bail!(
+                "the link's show = `{shown}` is not a view: one or more of {}",
+                names.join(", ")
+            );
+        };
+        if !views.contains(view) {
+            views.push(*view);
+        }
+    }
+    if views.is_empty() {
+        bail!("the link's show is empty: name one or more views");
+    }
+    Ok(views)
+}
+
+/// What the host page asks for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum HostCommand {
+    /// Load a link fragment.
+    Load(String),
+    /// Start playing.
+    Play,
+    /// Pause.
+    Pause,
+}
+
+impl HostCommand {
+    /// The command in a message from the host (its `data`, as JSON text), if it is one.
+    pub fn parse(data: &str) -> Option<Self> {
+        let value: serde_json::Value = serde_json::from_str(data).ok()?;
+        match value.get("type")?.as_str()? {
+            "sphere-lab:load" => Some(Self::Load(value.get("fragment")?.as_str()?.to_string())),
+            "sphere-lab:play" => Some(Self::Play),
+            "sphere-lab:pause" => Some(Self::Pause),
+            _ => None,
+        }
+    }
+}
+
+/// Most `sphere-lab:time` messages per second.
+const TIME_MESSAGES_PER_SEC: f64 = 4.0;
+
+/// What was last told to the host, so that each message goes once.
+#[derive(Default)]
+pub struct HostLink {
+    ready_for: Option<u64>,
+    size: Option<[f32; 2]>,
+    error: Option<String>,
+    time: Option<(Instant, f64)>,
+}
+
+/// The state a frame reports.
+pub struct Report<'a> {
+    /// The edited run's number (a new one after each load).
+    pub run: u64,
+    /// Its preset, if one.
+    pub preset: Option<&'a str>,
+    /// Its scenario's name.
+    pub scenario: &'a str,
+    /// The frame's size, CSS pixels.
+    pub size: [f32; 2],
+    /// The latest error, if any.
+    pub error: Option<&'a str>,
+    /// The time shown and the latest, s; whether playing.
+    pub time: (f64, f64, bool),
+}
+
+impl HostLink {
+    /// The messages this frame owes the host, as JSON values.
+    pub fn messages(&mut self, r: &Report<'_>) -> Vec<serde_json::Value> {
+        let mut out = Vec::new();
+        if self.ready_for != Some(r.run) {
+            self.ready_for = Some(r.run);
+            out.push(
+                json!({"type": "sphere-lab:ready", "preset": r.preset, "scenario": r.scenario}),
+            );
+        }
+        if self.size != Some(r.size) {
+            self.size = Some(r.size);
+            out.push(json!({"type": "sphere-lab:size", "width": r.size[0], "height": r.size[1]}));
+        }
+        if r.error.is_some() && r.error != self.error.as_deref() {
+            self.error = r.error.map(str::to_string);
+            out.push(json!({"type": "sphere-lab:error", "message": r.error}));
+        }
+        let (t, latest, playing) = r.time;
+        let due = self.time.is_none_or(|(at, last)| {
+            last != t && at.elapsed().as_secs_f64() >= 1.0 / TIME_MESSAGES_PER_SEC
+        });
+        if due {
+            self.time = Some((Instant::now(), t));
+            out.push(
+                json!({"type": "sphere-lab:time", "t": t, "latest": latest, "playing": playing}),
+            );
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn views_and_commands_parse_and_bad_ones_are_named() {
+        assert_eq!(
+            parse_views("3d,error, xy,3d").unwrap(),
+            [View::View3d, View::Time(TimePlot::Error), View::Xy]
+        );
+        let e = parse_views("3d,chart").unwrap_err().to_string();
+        assert!(e.contains("`chart`") && e.contains("3d, xy, error"), "{e}");
+        assert!(parse_views("").is_err());
+        assert_eq!(
+            HostCommand::parse(r#"{"type":"sphere-lab:load","fragment":"preset=fig4-7-printed"}"#),
+            Some(HostCommand::Load("preset=fig4-7-printed".into()))
+        );
+        assert_eq!(
+            HostCommand::parse(r#"{"type":"sphere-lab:play"}"#),
+            Some(HostCommand::Play)
+        );
+        for junk in [
+            "",
+            "null",
+            "[1]",
+            r#"{"type":"other"}"#,
+            r#"{"type":"sphere-lab:load"}"#,
+        ] {
+            assert_eq!(HostCommand::parse(junk), None, "{junk}");
+        }
+    }
+
+    #[test]
+    fn each_message_goes_once() {
+        let mut link = HostLink::default();
+        let report = |run, error, t| Report {
+            run,
+            preset: Some("fig4-7-corrected"),
+            scenario: "x",
+            size: [320.0, 240.0],
+            error,
+            time: (t, t, true),
+        };
+        let kinds = |m: Vec<serde_json::Value>| -> Vec<String> {
+            m.iter()
+                .map(|v| v["type"].as_str().unwrap().to_string())
+                .collect()
+        };
+        assert_eq!(
+            kinds(link.messages(&report(1, None, 0.0))),
+            ["sphere-lab:ready", "sphere-lab:size", "sphere-lab:time"]
+        );
+        assert!(
+            link.messages(&report(1, None, 0.01)).is_empty(),
+            "time at most 4/s"
+        );
+        assert_eq!(
+            kinds(link.messages(&report(1, Some("bad"), 0.0))),
+            ["sphere-lab:error"]
+        );
+        assert!(link.messages(&report(1, Some("bad"), 0.0)).is_empty());
+        assert_eq!(
+            kinds(link.messages(&report(2, Some("bad"), 0.0))),
+            ["sphere-lab:ready"]
+        );
+    }
+}
