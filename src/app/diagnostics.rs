@@ -95,6 +95,8 @@ pub struct Markers<'a> {
     pub last_job: Option<JobReport>,
     /// Where the 3D view is, in points.
     pub view3d: egui::Rect,
+    /// Buttons a test clicks, by marker name: their centres ("" when not shown).
+    pub buttons: [(&'static str, egui::Rect); 2],
 }
 
 impl Markers<'_> {
@@ -116,6 +118,14 @@ impl Markers<'_> {
                 "lastJob",
                 &format!("{},{:.3},{rate:.0},{busy:.0}", r.tool.label(), r.wall_secs),
             );
+        }
+        for (name, rect) in self.buttons {
+            let centre = if rect.is_positive() {
+                format!("{:.0},{:.0}", rect.center().x, rect.center().y)
+            } else {
+                String::new()
+            };
+            p.set_marker(name, &centre);
         }
         let r = self.view3d;
         p.set_marker(

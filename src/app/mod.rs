@@ -24,6 +24,7 @@ mod status;
 mod timeline;
 pub mod tools;
 pub mod view3d;
+mod views;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 mod windows;
@@ -542,6 +543,10 @@ impl SphereLabApp {
             job: self.tools.job.as_ref().map_or("", |j| j.tool.label()),
             last_job: self.tools.last_run,
             view3d: self.view3d.rect,
+            buttons: [
+                ("clipToggle", self.clip_form.toggle_rect),
+                ("clipRecord", self.clip_form.record_rect),
+            ],
         }
         .publish(self.platform.as_ref());
         let frames = self.stats.frames;
@@ -559,89 +564,11 @@ impl SphereLabApp {
         }
     }
 
-    /// The live tabs: 3D view and time plots, or phase portraits, of every shown run, at
-    /// the view time.
-    fn runs_ui(&mut self, ui: &mut egui::Ui) {
-        self.views_ui(ui, None);
-    }
-
-    /// The runs' views at the view time: the full layout (`None`), or the embed's `views`
-    /// in a grid.
-    fn views_ui(&mut self, ui: &mut egui::Ui, views: Option<&[embed::View]>) {
-        let session = &self.session;
-        let runs = session.runs();
-        for run in &runs {
-            self.plot_data[run.slot].sync(run.simulation().records(), run.id());
-        }
-        let active = session.active().slot;
-        let traces: Vec<plots::Trace<'_>> = runs
-            .iter()
-            .map(|run| plots::Trace {
-                data: &self.plot_data[run.slot],
-                label: panel::slot_name(run.slot),
-                colour: panel::COLOURS[run.slot],
-                primary: run.slot == active,
-                at: session.shown_index(run),
-            })
-            .collect();
-        let sim = session.simulation();
-        if self.tab == Tab::Phase {
-            plots::phase_ui(ui, sim, &traces);
-            return;
-        }
-        let marks = plots::Marks {
-            cursor_secs: (!session.is_live()).then(|| session.view_time()),
-            cursor_colour: ui.visuals().strong_text_color(),
-            events: session
-                .events()
-                .iter()
-                .map(|e| (e.t_secs, timeline::event_colour(&e.kind)))
-                .collect(),
-        };
-        fn shown<'a>(session: &Session, run: &'a session::Run) -> view3d::Shown<'a> {
-            view3d::Shown {
-                sim: run.simulation(),
-                run: run.id(),
-                slot: run.slot,
-                at: session.shown_index(run),
-            }
-        }
-        let main = shown(session, session.active());
-        let others: Vec<view3d::Shown<'_>> = runs
-            .iter()
-            .filter(|r| r.slot != active)
-            .map(|r| shown(session, r))
-            .collect();
+    /// The live tabs (3D view and time plots, or phase portraits) or the embed's views.
+    fn runs_ui(&mut self, ui: &mut egui::Ui, layout: views::Layout<'_>) {
         let timing = self.options.frame_timing;
-        let view3d = &mut self.view3d;
-        let Some(views) = views else {
-            plots::plots_ui(ui, sim, (&traces, &marks), |ui| {
-                view3d.view3d_ui(ui, main, &others, timing);
-            });
-            return;
-        };
-        // As many columns as keep the cells about as wide as they are high.
-        let n = views.len().max(1);
-        let full = ui.available_size();
-        let columns = ((n as f32 * full.x / full.y.max(1.0)).sqrt().round() as usize).clamp(1, n);
-        let rows = n.div_ceil(columns);
-        let cell = egui::vec2(
-            (full.x / columns as f32 - 4.0).max(40.0),
-            (full.y / rows as f32 - 4.0).max(40.0),
-        );
-        for row in views.chunks(columns) {
-            ui.horizontal(|ui| {
-                for view in row {
-                    ui.allocate_ui(cell, |ui| match view {
-                        embed::View::View3d => view3d.view3d_ui(ui, main, &others, timing),
-                        embed::View::Xy => plots::xy_plot(ui, &traces),
-                        embed::View::Time(plot) => {
-                            plots::time_plot_ui(ui, *plot, sim, (&traces, &marks));
-                        }
-                    });
-                }
-            });
-        }
+        let (plots, view3d) = (&mut self.plot_data, &mut self.view3d);
+        views::runs_ui(ui, &self.session, plots, view3d, layout, timing);
     }
 
     /// Embed mode: the preset's title and a link to the full app on top, the chosen views,
@@ -667,7 +594,7 @@ impl SphereLabApp {
         egui::Panel::bottom("embed-timeline").show(ui, |ui| {
             timeline::compact_ui(ui, &mut self.session);
         });
-        egui::CentralPanel::default().show(ui, |ui| self.views_ui(ui, Some(views)));
+        egui::CentralPanel::default().show(ui, |ui| self.runs_ui(ui, views::Layout::Embed(views)));
     }
 
     /// Sends the embedding page what it is owed this frame ([`embed`]).
@@ -736,7 +663,8 @@ impl SphereLabApp {
         });
         let (tools, session) = (&mut self.tools, &mut self.session);
         match self.tab {
-            Tab::Live | Tab::Phase => self.runs_ui(ui),
+            Tab::Live => self.runs_ui(ui, views::Layout::Full),
+            Tab::Phase => self.runs_ui(ui, views::Layout::Phase),
             Tab::Sweep => tools.sweep_ui(ui, session, actions),
             Tab::Tune => tools.tune_ui(ui, session, actions),
             Tab::MonteCarlo => tools.montecarlo_ui(ui, session, actions),
@@ -839,8 +767,7 @@ impl eframe::App for SphereLabApp {
             });
         if matches!(self.tab, Tab::Live | Tab::Phase) {
             egui::Panel::bottom("timeline").show(ui, |ui| {
-                let clip_open = &mut self.clip_form.open;
-                timeline::timeline_ui(ui, &mut self.session, clip_open, &mut actions);
+                timeline::timeline_ui(ui, &mut self.session, &mut self.clip_form, &mut actions);
                 let latest = self.session.latest_time();
                 if let Some(clip) = self.clip_form.ui(ui, latest, &mut self.recording) {
                     self.recording = Some(clip);

@@ -242,6 +242,105 @@ fn cropped(
     Ok((pixels, [x1 - x0, y1 - y0]))
 }
 
+/// The clip form under the timeline: the span, the frame rate and the framing, and the
+/// recording's progress.
+pub struct ClipForm {
+    /// Shown.
+    pub open: bool,
+    /// The clip asked for.
+    pub spec: ClipSpec,
+    /// Why the last start was refused.
+    pub error: Option<String>,
+    /// Where the toggle and the Record button were drawn (for the browser test's markers;
+    /// nothing when hidden).
+    pub toggle_rect: egui::Rect,
+    pub record_rect: egui::Rect,
+}
+
+impl Default for ClipForm {
+    fn default() -> Self {
+        Self {
+            open: false,
+            spec: ClipSpec::default(),
+            error: None,
+            toggle_rect: egui::Rect::NOTHING,
+            record_rect: egui::Rect::NOTHING,
+        }
+    }
+}
+
+impl ClipForm {
+    /// The form, or the running recording's progress and Cancel. Returns a recording to
+    /// start.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        latest_secs: f64,
+        recording: &mut Option<Recording>,
+    ) -> Option<Recording> {
+        self.record_rect = egui::Rect::NOTHING;
+        if let Some(clip) = recording {
+            let mut cancel = false;
+            ui.horizontal(|ui| {
+                ui.add(
+                    egui::ProgressBar::new(clip.fraction() as f32)
+                        .text(format!("recording: frame {} of {}", clip.done, clip.frames))
+                        .desired_width(300.0),
+                );
+                cancel = ui.button("Cancel").clicked();
+            });
+            if cancel {
+                *recording = None;
+            }
+            return None;
+        }
+        if !self.open {
+            return None;
+        }
+        let mut start = None;
+        ui.horizontal_wrapped(|ui| {
+            let spec = &mut self.spec;
+            ui.label("clip from");
+            ui.add(
+                egui::DragValue::new(&mut spec.from_secs)
+                    .speed(0.01)
+                    .suffix(" s"),
+            );
+            ui.label("to");
+            ui.add(
+                egui::DragValue::new(&mut spec.to_secs)
+                    .speed(0.01)
+                    .suffix(" s"),
+            );
+            ui.add(
+                egui::DragValue::new(&mut spec.fps)
+                    .range(FPS_RANGE)
+                    .suffix(" fps"),
+            );
+            ui.selectable_value(&mut spec.framing, Framing::View3d, "3D view");
+            ui.selectable_value(&mut spec.framing, Framing::Window, "window");
+            ui.weak(format!("{} frames, animated PNG", spec.frames()));
+            let record = ui
+                .button("Record")
+                .on_hover_text("Each frame drawn at its own instant of the history, then saved");
+            self.record_rect = record.rect;
+            if record.clicked() {
+                match Recording::start(*spec, latest_secs) {
+                    Ok(clip) => {
+                        self.error = None;
+                        start = Some(clip);
+                    }
+                    Err(e) => self.error = Some(format!("{e:#}")),
+                }
+            }
+        });
+        if let Some(e) = &self.error {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+        }
+        start
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -309,88 +408,5 @@ mod tests {
         assert_eq!(frames.len(), 3);
         assert_eq!(frames[2].buffer().dimensions(), (4, 3));
         assert_eq!(frames[2].buffer().get_pixel(0, 0).0, [160, 160, 160, 255]);
-    }
-}
-
-/// The clip form under the timeline: the span, the frame rate and the framing, and the
-/// recording's progress.
-#[derive(Default)]
-pub struct ClipForm {
-    /// Shown.
-    pub open: bool,
-    /// The clip asked for.
-    pub spec: ClipSpec,
-    /// Why the last start was refused.
-    pub error: Option<String>,
-}
-
-impl ClipForm {
-    /// The form, or the running recording's progress and Cancel. Returns a recording to
-    /// start.
-    pub fn ui(
-        &mut self,
-        ui: &mut egui::Ui,
-        latest_secs: f64,
-        recording: &mut Option<Recording>,
-    ) -> Option<Recording> {
-        if let Some(clip) = recording {
-            let mut cancel = false;
-            ui.horizontal(|ui| {
-                ui.add(
-                    egui::ProgressBar::new(clip.fraction() as f32)
-                        .text(format!("recording: frame {} of {}", clip.done, clip.frames))
-                        .desired_width(300.0),
-                );
-                cancel = ui.button("Cancel").clicked();
-            });
-            if cancel {
-                *recording = None;
-            }
-            return None;
-        }
-        if !self.open {
-            return None;
-        }
-        let mut start = None;
-        ui.horizontal_wrapped(|ui| {
-            let spec = &mut self.spec;
-            ui.label("clip from");
-            ui.add(
-                egui::DragValue::new(&mut spec.from_secs)
-                    .speed(0.01)
-                    .suffix(" s"),
-            );
-            ui.label("to");
-            ui.add(
-                egui::DragValue::new(&mut spec.to_secs)
-                    .speed(0.01)
-                    .suffix(" s"),
-            );
-            ui.add(
-                egui::DragValue::new(&mut spec.fps)
-                    .range(FPS_RANGE)
-                    .suffix(" fps"),
-            );
-            ui.selectable_value(&mut spec.framing, Framing::View3d, "3D view");
-            ui.selectable_value(&mut spec.framing, Framing::Window, "window");
-            ui.weak(format!("{} frames, animated PNG", spec.frames()));
-            if ui
-                .button("Record")
-                .on_hover_text("Each frame drawn at its own instant of the history, then saved")
-                .clicked()
-            {
-                match Recording::start(*spec, latest_secs) {
-                    Ok(clip) => {
-                        self.error = None;
-                        start = Some(clip);
-                    }
-                    Err(e) => self.error = Some(format!("{e:#}")),
-                }
-            }
-        });
-        if let Some(e) = &self.error {
-            ui.colored_label(ui.visuals().error_fg_color, e);
-        }
-        start
     }
 }

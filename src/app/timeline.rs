@@ -6,6 +6,7 @@ use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 
 use super::Action;
 use super::notices::Level;
+use super::recording::ClipForm;
 use super::session::Session;
 use crate::sim::record::{Event, EventKind};
 
@@ -27,11 +28,11 @@ pub fn event_colour(kind: &EventKind) -> Color32 {
 }
 
 /// The timeline bar: the time shown, the track with its events, the latest time, the
-/// readout with the clip form's toggle (`clip_open`), and what viewing the past offers.
+/// readout with the clip form's toggle, and what viewing the past offers.
 pub fn timeline_ui(
     ui: &mut egui::Ui,
     session: &mut Session,
-    clip_open: &mut bool,
+    clip: &mut ClipForm,
     actions: &mut Vec<Action>,
 ) {
     let duration = session.simulation().scenario().duration_secs;
@@ -66,8 +67,10 @@ pub fn timeline_ui(
         );
     });
     ui.horizontal(|ui| {
-        ui.toggle_value(clip_open, "Record clip…")
-            .on_hover_text("An animated PNG of the 3D view or the window between two instants");
+        clip.toggle_rect = ui
+            .toggle_value(&mut clip.open, "Record clip…")
+            .on_hover_text("An animated PNG of the 3D view or the window between two instants")
+            .rect;
         readout_ui(ui, session);
     });
     if !session.is_live() {

@@ -77,6 +77,33 @@ try {
   await page.waitForFunction(() => document.body.dataset.scenario === "dropped in the browser", null, { timeout: 10_000 })
     .catch(() => fail("the scenario dropped on the canvas did not load"));
   if (errors.length) fail(errors.join("\n"));
+  // A 2 s clip of the 3D view at 30 frames/s (the form's defaults), recorded from the history
+  // frame by frame and downloaded: an animated PNG of 60 frames of the 3D view's size.
+  await page.waitForFunction(() => Number(document.body.dataset.simTime) > 2.2, null, { timeout: 60_000 });
+  const centre = async (name) => (await read())[name].split(",").map(Number);
+  const [tx, ty] = await centre("clipToggle");
+  await page.mouse.click(tx, ty);
+  await page.waitForFunction(() => document.body.dataset.clipRecord, null, { timeout: 10_000 });
+  const [rx, ry] = await centre("clipRecord");
+  const download = page.waitForEvent("download", { timeout: 180_000 });
+  await page.mouse.click(rx, ry);
+  const clipPath = join(outDir, "clip.png");
+  const clip = await download;
+  await clip.saveAs(clipPath);
+  const bytes = readFileSync(clipPath);
+  const signature = bytes.subarray(0, 8).toString("hex");
+  if (signature !== "89504e470d0a1a0a") fail(`the clip is not a PNG (${signature})`);
+  let clipFrames = 0, clipWidth = 0, clipHeight = 0;
+  for (let at = 8; at + 8 <= bytes.length; ) {
+    const length = bytes.readUInt32BE(at), type = bytes.subarray(at + 4, at + 8).toString("latin1");
+    if (type === "IHDR") { clipWidth = bytes.readUInt32BE(at + 8); clipHeight = bytes.readUInt32BE(at + 12); }
+    if (type === "acTL") clipFrames = bytes.readUInt32BE(at + 8);
+    at += 12 + length;
+  }
+  if (clipFrames !== 60) fail(`the clip has ${clipFrames} frames, not 60`);
+  if (!(clipWidth > 200 && clipHeight > 150)) fail(`the clip is ${clipWidth}×${clipHeight}`);
+  console.log(`browser clip: ${clip.suggestedFilename()}, ${bytes.length} bytes, ${clipFrames} frames of ${clipWidth}×${clipHeight}`);
+  if (errors.length) fail(errors.join("\n"));
   // The benchmark sweeps (20 × 20 runs of 20 s, RBF off and on), sliced across frames: each
   // must finish with the page drawing meanwhile; time and frame rate are reported, not asserted.
   for (const [which, label] of [["bench", "RBF off"], ["bench-rbf", "RBF on"]]) {

@@ -1,0 +1,102 @@
+//! The runs' views at the view time: the full layout (3D view, XY plot, four time plots),
+//! the phase portraits, or an embed's chosen views in a grid.
+
+use super::embed::{self, View};
+use super::panel;
+use super::plots::{self, PlotData};
+use super::session::{self, MAX_VARIANTS, Session};
+use super::timeline;
+use super::view3d::{self, View3d};
+
+/// How the views are laid out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Layout<'a> {
+    /// The Live tab: 3D view and XY plot above four time plots.
+    Full,
+    /// The phase portraits.
+    Phase,
+    /// An embed's views, in a grid.
+    Embed(&'a [View]),
+}
+
+/// Every shown run's views at the view time, laid out as `layout` says.
+pub fn runs_ui(
+    ui: &mut egui::Ui,
+    session: &Session,
+    plot_data: &mut [PlotData; MAX_VARIANTS],
+    view3d: &mut View3d,
+    layout: Layout<'_>,
+    timing: bool,
+) {
+    let runs = session.runs();
+    for run in &runs {
+        plot_data[run.slot].sync(run.simulation().records(), run.id());
+    }
+    let active = session.active().slot;
+    let traces: Vec<plots::Trace<'_>> = runs
+        .iter()
+        .map(|run| plots::Trace {
+            data: &plot_data[run.slot],
+            label: panel::slot_name(run.slot),
+            colour: panel::COLOURS[run.slot],
+            primary: run.slot == active,
+            at: session.shown_index(run),
+        })
+        .collect();
+    let sim = session.simulation();
+    if layout == Layout::Phase {
+        plots::phase_ui(ui, sim, &traces);
+        return;
+    }
+    let marks = plots::Marks {
+        cursor_secs: (!session.is_live()).then(|| session.view_time()),
+        cursor_colour: ui.visuals().strong_text_color(),
+        events: session
+            .events()
+            .iter()
+            .map(|e| (e.t_secs, timeline::event_colour(&e.kind)))
+            .collect(),
+    };
+    fn shown<'a>(session: &Session, run: &'a session::Run) -> view3d::Shown<'a> {
+        view3d::Shown {
+            sim: run.simulation(),
+            run: run.id(),
+            slot: run.slot,
+            at: session.shown_index(run),
+        }
+    }
+    let main = shown(session, session.active());
+    let others: Vec<view3d::Shown<'_>> = runs
+        .iter()
+        .filter(|r| r.slot != active)
+        .map(|r| shown(session, r))
+        .collect();
+    let Layout::Embed(views) = layout else {
+        plots::plots_ui(ui, sim, (&traces, &marks), |ui| {
+            view3d.view3d_ui(ui, main, &others, timing);
+        });
+        return;
+    };
+    // As many columns as keep the cells about as wide as they are high.
+    let n = views.len().max(1);
+    let full = ui.available_size();
+    let columns = ((n as f32 * full.x / full.y.max(1.0)).sqrt().round() as usize).clamp(1, n);
+    let rows = n.div_ceil(columns);
+    let cell = egui::vec2(
+        (full.x / columns as f32 - 4.0).max(40.0),
+        (full.y / rows as f32 - 4.0).max(40.0),
+    );
+    for row in views.chunks(columns) {
+        ui.horizontal(|ui| {
+            for view in row {
+                ui.allocate_ui(cell, |ui| match view {
+                    embed::View::View3d => view3d.view3d_ui(ui, main, &others, timing),
+                    embed::View::Xy => plots::xy_plot(ui, &traces),
+                    embed::View::Time(plot) => {
+                        plots::time_plot_ui(ui, *plot, sim, (&traces, &marks));
+                    }
+                });
+            }
+        });
+    }
+}
