@@ -27,6 +27,27 @@ pub fn event_colour(kind: &EventKind) -> Color32 {
     }
 }
 
+/// The events worth a line on the time plots: the pendulum past horizontal or over the top,
+/// and divergence (the safety measures and J near zero can fire every few steps and would
+/// hide the curves), at most one per 0.5 % of the run.
+pub fn plot_marks(events: &[Event], latest_secs: f64) -> Vec<(f64, Color32)> {
+    let gap = 0.005 * latest_secs;
+    let mut marks: Vec<(f64, Color32)> = Vec::new();
+    for e in events.iter().filter(|e| {
+        matches!(
+            e.kind,
+            EventKind::OverTop { .. }
+                | EventKind::PastHorizontal { .. }
+                | EventKind::Diverged { .. }
+        )
+    }) {
+        if marks.last().is_none_or(|(t, _)| e.t_secs - t >= gap) {
+            marks.push((e.t_secs, event_colour(&e.kind)));
+        }
+    }
+    marks
+}
+
 /// The timeline bar: the time shown, the track with its events, the latest time, the
 /// readout with the clip form's toggle, and what viewing the past offers.
 pub fn timeline_ui(
@@ -125,8 +146,14 @@ fn track_ui(ui: &mut egui::Ui, width: f32, events: &[Event], now: f64, latest: f
     painter.rect_filled(bar, 3.0, visuals.extreme_bg_color);
     let past = Rect::from_min_max(bar.min, Pos2::new(x_of(now), bar.max.y));
     painter.rect_filled(past, 3.0, visuals.selection.bg_fill.gamma_multiply(0.6));
+    // One mark per two points: events that fire every few steps would paint the track over.
+    let mut last_x = f32::NEG_INFINITY;
     for e in events {
         let x = x_of(e.t_secs);
+        if x - last_x < 2.0 {
+            continue;
+        }
+        last_x = x;
         painter.line_segment(
             [Pos2::new(x, rect.top()), Pos2::new(x, rect.bottom())],
             Stroke::new(2.0, event_colour(&e.kind)),
@@ -202,4 +229,24 @@ fn branch_ui(ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>
             actions.push(Action::Notify(text.0, text.1));
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plots_mark_the_pendulum_events_thinned_not_every_safety_measure() {
+        let event = |t_secs, kind| Event { t_secs, kind };
+        let events = [
+            event(0.10, EventKind::JGuard { axis: "x" }),
+            event(0.20, EventKind::PastHorizontal { axis: "x" }),
+            event(0.201, EventKind::PastHorizontal { axis: "y" }),
+            event(0.30, EventKind::OverTop { axis: "x" }),
+            event(0.31, EventKind::AccelClip { axis: "y" }),
+        ];
+        let marks = plot_marks(&events, 2.0);
+        let times: Vec<f64> = marks.iter().map(|m| m.0).collect();
+        assert_eq!(times, [0.20, 0.30]);
+    }
 }

@@ -51,11 +51,7 @@ pub fn runs_ui(
     let marks = plots::Marks {
         cursor_secs: (!session.is_live()).then(|| session.view_time()),
         cursor_colour: ui.visuals().strong_text_color(),
-        events: session
-            .events()
-            .iter()
-            .map(|e| (e.t_secs, timeline::event_colour(&e.kind)))
-            .collect(),
+        events: timeline::plot_marks(session.events(), session.latest_time()),
     };
     fn shown<'a>(session: &Session, run: &'a session::Run) -> view3d::Shown<'a> {
         view3d::Shown {
