@@ -10,8 +10,8 @@
 
 use nalgebra::{Complex, Matrix4};
 use sphere_lab::sim::model::{Model, State, Torque, tilts};
-use sphere_lab::sim::observer::paper::paper_error_eigenvalues;
-use sphere_lab::sim::observer::poles::{AxisGain, AxisPoles, sort_complex};
+use sphere_lab::sim::observer::paper::{self, paper_error_eigenvalues};
+use sphere_lab::sim::observer::poles::{self, AxisGain, AxisPoles, sort_complex};
 use sphere_lab::sim::observer::rbf::RbfConfig;
 use sphere_lab::sim::observer::{
     ModelBasedObserver, Observer, ObserverKind, ObserverStep, measure,
@@ -114,6 +114,22 @@ fn printed_observer_keeps_four_eigenvalues_at_zero() {
     // A repeated zero eigenvalue splits by about √ε numerically.
     let zeros = eig.iter().filter(|e| e.norm() < 1e-6).count();
     assert_eq!(zeros, 4, "{eig:?}");
+}
+
+#[test]
+fn observability_ranks_are_four_of_eight_printed_and_full_from_the_model() {
+    // Every zero eigenvalue of A − K0Cᵀ is a direction the outputs cannot correct.
+    let zeros = paper_error_eigenvalues()
+        .iter()
+        .filter(|e| e.norm() < 1e-6)
+        .count();
+    assert_eq!(paper::observability_rank(), 8 - zeros);
+    assert_eq!(paper::observability_rank(), 4);
+    let lin = Model::new(RobotParams::default(), InputMap::Paper).linearize_at_rest();
+    assert_eq!(poles::observability_rank(&lin), 4);
+    // Without gravity's pull on the shell (a = 0) the tilt is invisible again.
+    let blind = sphere_lab::sim::model::AxisLinearization { a: 0.0, ..lin };
+    assert_eq!(poles::observability_rank(&blind), 2);
 }
 
 /// The observer alone, nominal = plant, fed the measurements and torques of a recorded

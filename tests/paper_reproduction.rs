@@ -190,3 +190,24 @@ fn identity_zeta_alone_keeps_the_printed_law_bounded() {
     assert!(m.completed, "{m:?}");
     assert!(m.rms_error_m < 0.1, "RMS {}", m.rms_error_m);
 }
+
+#[test]
+fn printed_zeta_leaves_the_lyapunov_derivative_indefinite() {
+    let printed = preset("fig4-7-printed").unwrap().controller.smc;
+    // γζ⁻¹ = [[20, −20], [4, 4]] (NOTES §3): Y's surface drives X's torque.
+    let coupling = printed.reaching_coupling().unwrap();
+    let expected = [[20.0, -20.0], [4.0, 4.0]];
+    for (i, row) in expected.iter().enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            assert!((coupling[(i, j)] - v).abs() < 1e-12, "{coupling}");
+        }
+    }
+    // sym(sym(ζ)γζ⁻¹) = [[19, −12], [−12, 7]]: eigenvalues 13 ∓ √180.
+    let [lo, hi] = printed.lyapunov_eigenvalues().unwrap();
+    assert!((lo - (13.0 - 180f64.sqrt())).abs() < 1e-9, "{lo}");
+    assert!((hi - (13.0 + 180f64.sqrt())).abs() < 1e-9, "{hi}");
+    assert!(lo < 0.0);
+    // With ζ = I the matrix is γ itself: positive definite.
+    let corrected = preset("fig4-7-corrected").unwrap().controller.smc;
+    assert_eq!(corrected.lyapunov_eigenvalues(), Some([4.0, 40.0]));
+}

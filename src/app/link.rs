@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::BenchmarkSweep;
 use super::embed::{DEFAULT_VIEWS, View, parse_views};
+use super::lesson;
 use crate::sim::Scenario;
 use crate::sim::presets::preset;
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
@@ -30,6 +31,9 @@ pub struct LinkRequest {
     pub view_secs: Option<f64>,
     /// Embed mode (`embed=1`) with the views of `show=` (default 3D and XY).
     pub embed: Option<Vec<View>>,
+    /// A lesson and its step (from 0) to open (`lesson=ID&step=N`, N from 1); the scenario
+    /// is then the step's.
+    pub lesson: Option<(&'static str, usize)>,
 }
 
 /// Parses `#preset=NAME&play=1` or `#scenario=BASE64URL(JSON)&play=1`. `Ok(None)` for an
@@ -48,6 +52,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
     let (mut scenario, mut name, mut play, mut start_sweep) = (None, None, false, None);
     let mut view_secs: Option<f64> = None;
     let (mut embed, mut views) = (false, None);
+    let (mut lesson, mut step) = (None, None);
     for pair in fragment.split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
         match key {
@@ -76,16 +81,32 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                     anyhow!("the link's t = `{shown}` is not allowed: a time in seconds, 0 or more")
                 })?);
             }
+            "lesson" => lesson = Some(lesson::lesson(value)?),
+            "step" => step = Some(value.to_string()),
             "sweep" if value == "bench" => start_sweep = Some(BenchmarkSweep::RbfOff),
             "sweep" if value == "bench-rbf" => start_sweep = Some(BenchmarkSweep::RbfOn),
             other => {
                 let shown: String = other.chars().take(32).collect();
                 bail!(
-                    "the link has an unknown part `{shown}` (expected preset, scenario, play, t, embed, show or sweep=bench / bench-rbf)"
+                    "the link has an unknown part `{shown}` (expected preset, scenario, lesson, step, play, t, embed, show or sweep=bench / bench-rbf)"
                 );
             }
         }
     }
+    let lesson = match (lesson, step) {
+        (Some(lesson), step) => {
+            if scenario.is_some() {
+                bail!("a lesson link loads its own scenarios: drop the preset or scenario part");
+            }
+            let step = step.map_or(Ok(0), |v| lesson::parse_step(lesson, &v))?;
+            let first = &lesson.steps[step];
+            scenario = Some(first.scenario()?);
+            name = first.edit.is_none().then(|| first.preset.to_string());
+            Some((lesson.id, step))
+        }
+        (None, Some(_)) => bail!("the link's step = … only applies to a lesson: add lesson=…"),
+        (None, None) => None,
+    };
     match scenario {
         Some(scenario) => {
             let duration = scenario.duration_secs;
@@ -104,6 +125,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                 start_sweep,
                 view_secs,
                 embed: embed.then(|| views.unwrap_or_else(|| DEFAULT_VIEWS.to_vec())),
+                lesson,
             }))
         }
         None => Err(anyhow!("the link names neither a preset nor a scenario")),

@@ -13,6 +13,7 @@ mod diagnostics;
 pub mod embed;
 mod export;
 pub mod jobs;
+pub mod lesson;
 pub mod link;
 pub mod notices;
 mod panel;
@@ -123,6 +124,8 @@ pub struct SphereLabApp {
     clip_form: recording::ClipForm,
     recording: Option<recording::Recording>,
     clip_frame: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+    /// The lesson open, if one.
+    guide: Option<lesson::Guide>,
 }
 
 /// What the central area shows.
@@ -151,6 +154,7 @@ struct Start {
     view_secs: f64,
     sweep: Option<BenchmarkSweep>,
     embed: Option<Vec<embed::View>>,
+    lesson: Option<(&'static str, usize)>,
     notices: Notices,
 }
 
@@ -164,6 +168,7 @@ impl Start {
             view_secs: options.warm_start_secs,
             sweep: options.start_sweep,
             embed: None,
+            lesson: None,
             notices: Notices::default(),
         };
         let mut chosen = false;
@@ -174,6 +179,7 @@ impl Start {
                     start.sweep = start.sweep.or(request.start_sweep);
                     start.view_secs = start.view_secs.max(request.view_secs.unwrap_or(0.0));
                     start.embed = request.embed;
+                    start.lesson = request.lesson;
                     (start.scenario, start.preset) = (request.scenario, request.preset);
                     chosen = true;
                 }
@@ -216,6 +222,7 @@ impl SphereLabApp {
             view_secs,
             sweep,
             embed,
+            lesson,
             mut notices,
         } = Start::new(&options, saved);
         let (sim, preset) = match Simulation::new(scenario) {
@@ -232,6 +239,9 @@ impl SphereLabApp {
         };
         let mut session = Session::new(sim, preset, Clock::new(play, speed));
         warm_start(&mut session, view_secs);
+        let mut view3d = view3d::View3d::new(cc);
+        let guide = lesson
+            .and_then(|(id, step)| open_lesson(id, step, &mut session, &mut view3d, &mut notices));
         let mut tools = tools::Tools::new(platform.worker_threads());
         let mut tab = Tab::Live;
         if let Some(which) = sweep {
@@ -246,7 +256,7 @@ impl SphereLabApp {
             show_help: false,
             paste: None,
             panel_fields: Vec::new(),
-            view3d: view3d::View3d::new(cc),
+            view3d,
             plot_data: Default::default(),
             tools,
             stats: FrameStats::new(options.frame_timing),
@@ -257,6 +267,7 @@ impl SphereLabApp {
             clip_form: recording::ClipForm::default(),
             recording: None,
             clip_frame: Arc::default(),
+            guide,
         }
     }
 
@@ -420,6 +431,20 @@ impl SphereLabApp {
             Ok(None) => return,
             Err(e) => return self.notices.error("Link not loaded: ", &e),
         };
+        if let Some(views) = request.embed.clone() {
+            self.embed = Some(views);
+        }
+        if let Some((id, step)) = request.lesson {
+            self.guide = open_lesson(
+                id,
+                step,
+                &mut self.session,
+                &mut self.view3d,
+                &mut self.notices,
+            );
+            return;
+        }
+        self.guide = None;
         let loaded = match &request.preset {
             Some(name) => self.session.load_preset(name),
             None => self.session.load_scenario(request.scenario),
@@ -428,9 +453,6 @@ impl SphereLabApp {
             return self
                 .notices
                 .push(Level::Error, format!("Link not loaded: {e}"));
-        }
-        if let Some(views) = request.embed {
-            self.embed = Some(views);
         }
         warm_start(&mut self.session, request.view_secs.unwrap_or(0.0));
         self.session.clock.playing = request.play;
@@ -512,6 +534,13 @@ impl SphereLabApp {
         if pressed(Key::O) {
             self.platform.open_file(ctx);
         }
+        if self.guide.is_some() {
+            if pressed(Key::N) || pressed(Key::PageDown) {
+                self.navigate(lesson::Nav::Next);
+            } else if pressed(Key::B) || pressed(Key::PageUp) {
+                self.navigate(lesson::Nav::Back);
+            }
+        }
         if pressed(Key::H) || pressed(Key::Questionmark) || pressed(Key::F1) {
             self.show_help = !self.show_help;
         }
@@ -564,6 +593,48 @@ impl SphereLabApp {
         }
     }
 
+    /// The lesson open, if one.
+    pub fn guide(&self) -> Option<&lesson::Guide> {
+        self.guide.as_ref()
+    }
+
+    /// Carries out a lesson's navigation.
+    fn navigate(&mut self, nav: lesson::Nav) {
+        let Some(guide) = &self.guide else {
+            return;
+        };
+        let (id, step) = (guide.lesson.id, guide.step);
+        let target = match nav {
+            lesson::Nav::Back => step.saturating_sub(1),
+            lesson::Nav::Next => step + 1,
+            lesson::Nav::Replay => step,
+            lesson::Nav::End => {
+                self.guide = None;
+                return;
+            }
+        };
+        let (session, view3d) = (&mut self.session, &mut self.view3d);
+        self.guide = open_lesson(id, target, session, view3d, &mut self.notices);
+    }
+
+    /// The lesson's card above its step's views; `full` adds the way out of the lesson.
+    fn lesson_ui(&mut self, ui: &mut egui::Ui, full: bool) {
+        let Some(guide) = &self.guide else {
+            return;
+        };
+        let views = guide.current().views;
+        let mut nav = None;
+        egui::Panel::top("lesson-card").show(ui, |ui| {
+            nav = guide.card_ui(ui, &self.session, full);
+        });
+        egui::CentralPanel::default().show(ui, |ui| {
+            self.runs_ui(ui, views::Layout::Grid(views));
+        });
+        if let Some(nav) = nav {
+            self.navigate(nav);
+        }
+    }
+
     /// The live tabs (3D view and time plots, or phase portraits) or the embed's views.
     fn runs_ui(&mut self, ui: &mut egui::Ui, layout: views::Layout<'_>) {
         let timing = self.options.frame_timing;
@@ -576,11 +647,15 @@ impl SphereLabApp {
     fn embed_ui(&mut self, ui: &mut egui::Ui, views: &[embed::View]) {
         egui::Panel::top("embed-title").show(ui, |ui| {
             ui.horizontal(|ui| {
-                let title = self
+                let preset_title = self
                     .session
                     .preset_name()
                     .and_then(|name| crate::sim::presets::PRESETS.iter().find(|p| p.name == name))
                     .map_or(self.session.draft().name.clone(), |p| p.title.to_string());
+                let title = match &self.guide {
+                    Some(guide) => guide.lesson.title.to_string(),
+                    None => preset_title,
+                };
                 ui.add(egui::Label::new(egui::RichText::new(title).strong()).truncate());
                 ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                     let url = format!("{}#{}", self.platform.link_base(), self.full_app_fragment());
@@ -594,7 +669,12 @@ impl SphereLabApp {
         egui::Panel::bottom("embed-timeline").show(ui, |ui| {
             timeline::compact_ui(ui, &mut self.session);
         });
-        egui::CentralPanel::default().show(ui, |ui| self.runs_ui(ui, views::Layout::Embed(views)));
+        if self.guide.is_some() {
+            egui::CentralPanel::default().show(ui, |ui| self.lesson_ui(ui, false));
+        } else {
+            egui::CentralPanel::default()
+                .show(ui, |ui| self.runs_ui(ui, views::Layout::Grid(views)));
+        }
     }
 
     /// Sends the embedding page what it is owed this frame ([`embed`]).
@@ -633,6 +713,9 @@ impl SphereLabApp {
     /// The fragment that opens what the embed shows in the full app: its preset when the
     /// draft is still that preset, else the whole scenario.
     fn full_app_fragment(&self) -> String {
+        if let Some(guide) = &self.guide {
+            return guide.fragment();
+        }
         let session = &self.session;
         let view = self.link_view_secs();
         let unchanged = session
@@ -660,9 +743,21 @@ impl SphereLabApp {
             for (tab, title) in tabs {
                 ui.selectable_value(&mut self.tab, tab, title);
             }
+            if self.guide.is_none() {
+                let first = &lesson::LESSONS[0];
+                let open = ui
+                    .button("▶ Lesson")
+                    .on_hover_text(format!("Guided lesson: {}", first.title));
+                if open.clicked() {
+                    self.tab = Tab::Live;
+                    let (session, view3d) = (&mut self.session, &mut self.view3d);
+                    self.guide = open_lesson(first.id, 0, session, view3d, &mut self.notices);
+                }
+            }
         });
         let (tools, session) = (&mut self.tools, &mut self.session);
         match self.tab {
+            Tab::Live if self.guide.is_some() => self.lesson_ui(ui, true),
             Tab::Live => self.runs_ui(ui, views::Layout::Full),
             Tab::Phase => self.runs_ui(ui, views::Layout::Phase),
             Tab::Sweep => tools.sweep_ui(ui, session, actions),
@@ -680,6 +775,38 @@ fn capture_into(ctx: &egui::Context, slot: &Arc<Mutex<Option<Arc<egui::ColorImag
             *slot = Some(image);
         }
     });
+}
+
+/// Opens the lesson `id` at `step` (from 0) in `session`, framing `view3d`; what goes wrong
+/// is told in `notices`.
+fn open_lesson(
+    id: &str,
+    step: usize,
+    session: &mut Session,
+    view3d: &mut view3d::View3d,
+    notices: &mut Notices,
+) -> Option<lesson::Guide> {
+    let lesson = match lesson::lesson(id) {
+        Ok(lesson) => lesson,
+        Err(e) => {
+            notices.error("Lesson not opened: ", &e);
+            return None;
+        }
+    };
+    match lesson::Guide::open(lesson, step, session) {
+        Ok((guide, diverged)) => {
+            if let Some(e) = diverged {
+                notices.diverged(&e);
+            }
+            let step = guide.current();
+            view3d.frame(step.camera(), step.shot == lesson::Shot::Follow);
+            Some(guide)
+        }
+        Err(e) => {
+            notices.push(Level::Error, format!("Lesson not opened: {e}"));
+            None
+        }
+    }
 }
 
 /// Simulates `session` this far before the first frame, s.

@@ -181,6 +181,8 @@ pub struct Session {
     pub slow_near_events: bool,
     /// The speed near events, × real time.
     pub slow_speed: f64,
+    /// Pause when the view reaches this instant, s (a lesson's stop).
+    pause_at: Option<f64>,
 }
 
 impl Session {
@@ -198,6 +200,7 @@ impl Session {
             view_secs: None,
             slow_near_events: false,
             slow_speed: 0.1,
+            pause_at: None,
         }
     }
 
@@ -308,6 +311,7 @@ impl Session {
         self.active = Run::new(self.active.slot, sim, preset, id);
         self.field_error = None;
         self.view_secs = None;
+        self.pause_at = None;
         Ok(())
     }
 
@@ -327,6 +331,7 @@ impl Session {
         }
         self.field_error = None;
         self.view_secs = None;
+        self.pause_at = None;
     }
 
     /// Tries an edit of the draft. A valid result is applied — live when only the controller
@@ -427,13 +432,43 @@ impl Session {
             self.clock.speed
         };
         if let Some(t) = self.view_secs {
-            let secs = self.clock.secs_for_frame(frame_secs, speed);
-            self.seek(t + secs);
+            let next = t + self.clock.secs_for_frame(frame_secs, speed);
+            match self.pause_at {
+                Some(stop) if next >= stop => {
+                    self.seek(stop);
+                    self.clock.playing = false;
+                    self.pause_at = None;
+                }
+                _ => self.seek(next),
+            }
             return None;
         }
         let dt = self.active.sim.scenario().dt_secs;
         let steps = self.clock.steps_for_frame_at(frame_secs, dt, speed);
         self.advance(steps)
+    }
+
+    /// Simulates the edited run alone until `stop` holds, it ends or it diverges, and shows
+    /// its latest instant. Returns the divergence, if it happens.
+    pub fn run_until(&mut self, mut stop: impl FnMut(&Simulation) -> bool) -> Option<SimError> {
+        self.view_secs = None;
+        let sim = &mut self.active.sim;
+        while !stop(sim) {
+            match sim.step() {
+                Ok(true) => {}
+                Ok(false) => break,
+                Err(e) => return Some(e),
+            }
+        }
+        None
+    }
+
+    /// Plays the history from the start at `speed` and pauses at its latest instant.
+    pub fn replay_to_latest(&mut self, speed: f64) {
+        self.set_speed(speed);
+        self.seek(0.0);
+        self.clock.playing = !self.is_live();
+        self.pause_at = self.clock.playing.then(|| self.latest_time());
     }
 
     /// The instant shown, s: the view time in the past, or the latest.
@@ -465,6 +500,7 @@ impl Session {
     /// Shows the latest instant.
     pub fn go_live(&mut self) {
         self.view_secs = None;
+        self.pause_at = None;
     }
 
     /// The index of `run`'s record shown now.

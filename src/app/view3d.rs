@@ -140,6 +140,12 @@ impl View3d {
         &self.camera
     }
 
+    /// Frames the view with `camera`, the estimate's ghost pendulum shown or not.
+    pub fn frame(&mut self, camera: OrbitCamera, show_estimate: bool) {
+        self.camera = camera;
+        self.show_estimate = show_estimate;
+    }
+
     /// The renderer's statistics; `None` without a wgpu render state.
     pub fn render_stats(&self) -> Option<&RenderStats> {
         self.gpu.as_deref().ok()

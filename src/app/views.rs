@@ -1,5 +1,5 @@
 //! The runs' views at the view time: the full layout (3D view, XY plot, four time plots),
-//! the phase portraits, or an embed's chosen views in a grid.
+//! the phase portraits, or chosen views (an embed's, a lesson step's) in a grid.
 
 use super::embed::{self, View};
 use super::panel;
@@ -15,8 +15,8 @@ pub enum Layout<'a> {
     Full,
     /// The phase portraits.
     Phase,
-    /// An embed's views, in a grid.
-    Embed(&'a [View]),
+    /// Chosen views in a grid (an embed's, a lesson step's).
+    Grid(&'a [View]),
 }
 
 /// Every shown run's views at the view time, laid out as `layout` says.
@@ -67,7 +67,7 @@ pub fn runs_ui(
         .filter(|r| r.slot != active)
         .map(|r| shown(session, r))
         .collect();
-    let Layout::Embed(views) = layout else {
+    let Layout::Grid(views) = layout else {
         plots::plots_ui(ui, sim, (&traces, &marks), |ui| {
             view3d.view3d_ui(ui, main, &others, timing);
         });

@@ -3,7 +3,7 @@
 use egui::RichText;
 
 /// Every key the app answers to, with what it does.
-pub const KEYS: [(&str, &str); 11] = [
+pub const KEYS: [(&str, &str); 12] = [
     ("Space", "play / pause"),
     (".", "step 1 ms"),
     (",", "step 100 ms"),
@@ -14,6 +14,10 @@ pub const KEYS: [(&str, &str); 11] = [
     ("L", "loop on / off"),
     ("+ / −", "speed × 2 / ÷ 2"),
     ("O", "open a scenario file (or drop one on the window)"),
+    (
+        "N / B",
+        "lesson: next / back step (also Page Down / Page Up)",
+    ),
     ("H, ?, F1", "this help"),
 ];
 

@@ -123,6 +123,25 @@ impl Default for SmcGains {
     }
 }
 
+impl SmcGains {
+    /// `γζ⁻¹`, the gain from the sliding surfaces to each axis' reaching term (eq. 52): off
+    /// the diagonal it drives one axis with the other's surface. `None` for a singular `ζ`.
+    pub fn reaching_coupling(&self) -> Option<Matrix2<f64>> {
+        let gamma = Matrix2::from_diagonal(&Vector2::from(self.gamma));
+        Some(gamma * self.zeta.matrix().try_inverse()?)
+    }
+
+    /// Eigenvalues, ascending, of the symmetric part of `sym(ζ) γ ζ⁻¹`, the matrix that
+    /// `V̇2` of eqs. 51–55 needs positive definite: one negative eigenvalue leaves `V̇2`
+    /// indefinite and the Lyapunov argument without force. `None` for a singular `ζ`.
+    pub fn lyapunov_eigenvalues(&self) -> Option<[f64; 2]> {
+        let zeta = self.zeta.matrix();
+        let m = 0.5 * (zeta + zeta.transpose()) * self.reaching_coupling()?;
+        let eig = (0.5 * (m + m.transpose())).symmetric_eigenvalues();
+        Some([eig.min(), eig.max()])
+    }
+}
+
 /// The sliding mode controller of eq. 52, with the enabled safety measures.
 pub struct SlidingMode {
     lambda: Vector2<f64>,

@@ -9,7 +9,7 @@ pub mod rbf;
 pub use model_based::ModelBasedObserver;
 pub use paper::PaperObserver;
 
-use nalgebra::{SVector, Vector2};
+use nalgebra::{DMatrix, SMatrix, SVector, Vector2};
 use serde::{Deserialize, Serialize};
 
 use super::model::State;
@@ -24,6 +24,22 @@ pub type Output = SVector<f64, 4>;
 pub fn measure(x: &State) -> Output {
     use super::model::{DPHI, DTHETA, PHI, THETA};
     Output::new(x[THETA], x[DTHETA], x[PHI], x[DPHI])
+}
+
+/// Rank of the observability matrix `[C; CA; …; CA^(N−1)]` of the pair `(A, C)`: how many
+/// directions of the state the outputs `y = C x` reveal (`N` for an observable pair).
+pub fn observability_rank<const N: usize, const M: usize>(
+    a: &SMatrix<f64, N, N>,
+    c: &SMatrix<f64, M, N>,
+) -> usize {
+    let mut obs = DMatrix::<f64>::zeros(M * N, N);
+    let mut block = *c;
+    for k in 0..N {
+        obs.view_mut((k * M, 0), (M, N)).copy_from(&block);
+        block *= a;
+    }
+    let scale = obs.amax().max(1.0);
+    obs.rank(1e-9 * scale)
 }
 
 /// Which observer estimates the state the controller sees.

@@ -46,6 +46,13 @@ pub fn paper_error_eigenvalues() -> Vec<Complex<f64>> {
     eig
 }
 
+/// Observability rank of eq. 25's `(A, C)`: 4 of 8 — the outputs reveal the shell angles and
+/// rates, never the pendulum's.
+pub fn observability_rank() -> usize {
+    let (a, c) = paper_matrices();
+    super::observability_rank(&a, &c)
+}
+
 /// The observer of eq. 25 as printed, with the gain `K0` of eq. 62.
 pub struct PaperObserver {
     x_hat: State,

@@ -146,6 +146,13 @@ pub fn linear_axis_matrix(lin: &AxisLinearization) -> Matrix4<f64> {
     )
 }
 
+/// Observability rank of one axis' linearization `z = [s, ṡ, δ, δ̇]` with the measurements
+/// `s` and `ṡ`: 4 of 4 when gravity couples the tilt into the shell (`a ≠ 0`).
+pub fn observability_rank(lin: &AxisLinearization) -> usize {
+    let c = nalgebra::Matrix2x4::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0);
+    super::observability_rank(&linear_axis_matrix(lin), &c)
+}
+
 /// `A3` of `(ṡ, δ, δ̇)`.
 fn rate_subsystem(lin: &AxisLinearization) -> Matrix3<f64> {
     Matrix3::new(
