@@ -88,6 +88,15 @@ struct WindowArgs {
     #[cfg(feature = "app")]
     #[arg(long, value_enum)]
     start_sweep: Option<sphere_lab::app::BenchmarkSweep>,
+    /// Full or lean drawing; auto draws lean on a software renderer.
+    #[cfg(feature = "app")]
+    #[arg(long, value_enum, default_value = "auto")]
+    rendering: sphere_lab::app::rendering::Rendering,
+    /// Draw only one label every frame: what eframe and wgpu alone reach (for
+    /// --frame-timing).
+    #[cfg(feature = "app")]
+    #[arg(long)]
+    render_floor: bool,
 }
 
 #[derive(Subcommand)]
@@ -335,6 +344,8 @@ fn open_window(args: WindowArgs) -> Result<()> {
         scrub: args.scrub,
         fresh: args.fresh,
         start_sweep: args.start_sweep,
+        rendering: args.rendering,
+        render_floor: args.render_floor,
     };
     let speed = args.speed;
     let native = eframe::NativeOptions {

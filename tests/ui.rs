@@ -9,6 +9,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use sphere_lab::app::lesson::{self, Class, Quantity};
 use sphere_lab::app::platform::Desktop;
+use sphere_lab::app::rendering::Rendering;
 use sphere_lab::app::{AppOptions, SphereLabApp};
 use sphere_lab::sim::Simulation;
 use sphere_lab::sim::feasibility::Feasibility;
@@ -19,13 +20,20 @@ use sphere_lab::sim::presets::PRESETS;
 use sphere_lab::sim::record::{EventKind, StepRecord};
 
 /// The app in a window of `size`, ignoring saved state; with a wgpu render state (lavapipe)
-/// when `wgpu`.
+/// when `wgpu`. Drawn full, as on a GPU, unless `options` name a look (lavapipe is a software
+/// renderer, on which `auto` draws lean).
 fn app(options: AppOptions, size: [f32; 2], wgpu: bool) -> Harness<'static, SphereLabApp> {
+    let rendering = match options.rendering {
+        Rendering::Auto => Rendering::Full,
+        named => named,
+    };
     let options = AppOptions {
         fresh: true,
+        rendering,
         ..options
     };
-    let builder = Harness::builder().with_size(size);
+    // Frames of 0.1 s of simulated play each (kittest steps 0.25 s by default).
+    let builder = Harness::builder().with_size(size).with_step_dt(0.1);
     let builder = if wgpu { builder.wgpu() } else { builder };
     builder.build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop::default()), options))
 }
@@ -1601,4 +1609,55 @@ fn a_lesson_works_in_embed_mode() {
         ObserverKind::PaperLiteral,
         "step 4 runs the eq. 25 observer"
     );
+}
+
+/// On lavapipe, a software renderer, `auto` draws lean: the panels and plot areas are left
+/// to the clear colour (the panel colour), the 3D view is not multisampled; the snapshot
+/// shows that look. Without a render state `auto` draws full.
+#[test]
+fn a_software_renderer_gets_the_lean_look() {
+    let on = |wgpu: bool| {
+        let options = AppOptions {
+            fresh: true,
+            warm_start_secs: 6.0,
+            ..AppOptions::default()
+        };
+        assert_eq!(options.rendering, Rendering::Auto);
+        let builder = Harness::builder()
+            .with_size([1280.0, 800.0])
+            .with_step_dt(0.1);
+        let builder = if wgpu { builder.wgpu() } else { builder };
+        builder.build_eframe(move |cc| SphereLabApp::new(cc, Box::new(Desktop::default()), options))
+    };
+    let mut h = on(true);
+    h.run_steps(4);
+    assert!(h.state().is_lean(), "lavapipe is a software renderer");
+    h.snapshot("default_layout_lean");
+    let mut plain = on(false);
+    plain.run_steps(2);
+    assert!(!plain.state().is_lean());
+}
+
+/// At 1× the shown time keeps real time (frames of 0.1 s here); when one frame may not take
+/// the steps the speed asks for (10× at dt = 10 µs needs 100 000 steps per frame, the cap is
+/// 10 000), the panel says how fast it really plays.
+#[test]
+fn the_panel_says_when_the_simulation_cannot_keep_up() {
+    let mut h = linked("preset=fig4-7-corrected&play=1");
+    h.run_steps(15);
+    let pace = h.state().session().pace().expect("a second and more played");
+    assert!((pace - 1.0).abs() < 0.01, "{pace}");
+    assert!(h.query_by_label_contains("instead of").is_none());
+    let session = h.state_mut().session_mut();
+    session.try_edit("dt_secs", |s| {
+        s.dt_secs = 1e-5;
+        s.duration_secs = 5.0;
+    });
+    assert_eq!(session.field_error(), None);
+    session.set_speed(10.0);
+    session.clock.playing = true;
+    h.run_steps(15);
+    let pace = h.state().session().pace().unwrap();
+    assert!((pace - 1.0).abs() < 0.01, "10 000 steps of 10 µs per 0.1 s frame: {pace}");
+    assert!(h.query_by_label_contains("Playing at 1.00× instead of 10×").is_some());
 }

@@ -5,8 +5,9 @@
 
 /// Most simulation steps one frame may take (≈ 5 ms of work natively).
 pub const MAX_STEPS_PER_FRAME: u64 = 10_000;
-/// Longest frame counted, s: a tab that was hidden for a minute does not jump ahead.
-pub const MAX_FRAME_SECS: f64 = 0.1;
+/// Longest frame counted, s: a page drawn at 4 frames/s (a software renderer) still keeps
+/// real time, and a tab that was hidden for a minute does not jump ahead.
+pub const MAX_FRAME_SECS: f64 = 0.25;
 /// Allowed playback speeds, × real time.
 pub const SPEED_RANGE: std::ops::RangeInclusive<f64> = 0.1..=10.0;
 
@@ -95,8 +96,8 @@ mod tests {
         assert_eq!(clock.steps_for_frame(-1.0, 1e-3), 0);
         assert_eq!(
             clock.steps_for_frame(60.0, 1e-3),
-            100,
-            "a long pause counts as 0.1 s"
+            250,
+            "a long pause counts as 0.25 s"
         );
     }
 
@@ -136,7 +137,7 @@ mod tests {
     #[test]
     fn a_slow_machine_is_capped_not_frozen() {
         let mut clock = Clock::new(true, 10.0);
-        assert_eq!(clock.steps_for_frame(0.1, 1e-5), MAX_STEPS_PER_FRAME);
+        assert_eq!(clock.steps_for_frame(0.2, 1e-5), MAX_STEPS_PER_FRAME);
         assert_eq!(clock.steps_for_frame(0.0, 1e-5), 0, "the excess is dropped");
     }
 }

@@ -17,7 +17,12 @@ pub struct FrameStats {
     cpu_ms: Vec<f64>,
     /// Wall time between successive frames, ms.
     interval_ms: Vec<f64>,
+    /// When the pace measurement began (after start-up) and the time shown then, s.
+    pace_from: Option<(Instant, f64)>,
 }
+
+/// Frames skipped before the pace is measured (start-up, shader compilation).
+const PACE_SKIP_FRAMES: u64 = 10;
 
 impl FrameStats {
     /// Counting frames, and timing them when `timing`.
@@ -39,18 +44,30 @@ impl FrameStats {
         interval
     }
 
-    /// Ends a frame.
-    pub fn end(&mut self) {
+    /// Ends a frame that showed the instant `view_secs`.
+    pub fn end(&mut self, view_secs: f64) {
         self.frames += 1;
+        if self.timing && self.frames == PACE_SKIP_FRAMES {
+            self.pace_from = Some((Instant::now(), view_secs));
+        }
         if let Some(start) = self.start.filter(|_| self.timing) {
             self.cpu_ms.push(start.elapsed().as_secs_f64() * 1e3);
         }
     }
 
-    /// Prints the frame figures at `speed`× (on closing).
-    pub fn print(&mut self, speed: f64) {
+    /// Prints the frame figures at `speed`× (on closing), the time shown now being
+    /// `view_secs`.
+    pub fn print(&mut self, speed: f64, view_secs: f64) {
         print_timing(&format!("frame CPU time at {speed}×"), &mut self.cpu_ms);
         print_timing("frame interval (wall)", &mut self.interval_ms);
+        if let Some((from, shown)) = self.pace_from {
+            let wall = from.elapsed().as_secs_f64();
+            let advanced = view_secs - shown;
+            println!(
+                "shown time: {advanced:.3} s in {wall:.3} s of frames, {:.3}× real time at {speed}×",
+                advanced / wall
+            );
+        }
     }
 }
 
@@ -95,6 +112,8 @@ pub struct Markers<'a> {
     pub last_job: Option<JobReport>,
     /// Where the 3D view is, in points.
     pub view3d: egui::Rect,
+    /// Whether the app is drawn lean.
+    pub lean: bool,
     /// Buttons a test clicks, by marker name: their centres ("" when not shown).
     pub buttons: [(&'static str, egui::Rect); 2],
 }
@@ -111,6 +130,7 @@ impl Markers<'_> {
         p.set_marker("playing", if self.playing { "1" } else { "0" });
         p.set_marker("error", self.error);
         p.set_marker("job", self.job);
+        p.set_marker("lean", if self.lean { "1" } else { "0" });
         if let Some(r) = self.last_job {
             let busy = r.steps_per_busy_sec().unwrap_or(f64::NAN);
             let rate = r.steps_per_sec();

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::BenchmarkSweep;
 use super::embed::{DEFAULT_VIEWS, View, parse_views};
 use super::lesson;
+use super::rendering::Rendering;
 use crate::sim::Scenario;
 use crate::sim::presets::preset;
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
@@ -34,6 +35,10 @@ pub struct LinkRequest {
     /// A lesson and its step (from 0) to open (`lesson=ID&step=N`, N from 1); the scenario
     /// is then the step's.
     pub lesson: Option<(&'static str, usize)>,
+    /// How to draw (`rendering=auto|full|lean`).
+    pub rendering: Option<Rendering>,
+    /// Draw only one label (`floor=1`): the frame rate of eframe and wgpu alone.
+    pub render_floor: bool,
 }
 
 /// Parses `#preset=NAME&play=1` or `#scenario=BASE64URL(JSON)&play=1`. `Ok(None)` for an
@@ -52,7 +57,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
     let (mut scenario, mut name, mut play, mut start_sweep) = (None, None, false, None);
     let mut view_secs: Option<f64> = None;
     let (mut embed, mut views) = (false, None);
-    let (mut lesson, mut step) = (None, None);
+    let (mut lesson, mut step, mut rendering, mut render_floor) = (None, None, None, false);
     for pair in fragment.split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
         match key {
@@ -83,12 +88,20 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
             }
             "lesson" => lesson = Some(lesson::lesson(value)?),
             "step" => step = Some(value.to_string()),
+            "floor" => render_floor = matches!(value, "1" | "true" | ""),
+            "rendering" => {
+                let known = Rendering::NAMES.iter().find(|(name, _)| *name == value);
+                let shown: String = value.chars().take(32).collect();
+                rendering = Some(known.map(|(_, r)| *r).ok_or_else(|| {
+                    anyhow!("the link's rendering = `{shown}` is not allowed: auto, full or lean")
+                })?);
+            }
             "sweep" if value == "bench" => start_sweep = Some(BenchmarkSweep::RbfOff),
             "sweep" if value == "bench-rbf" => start_sweep = Some(BenchmarkSweep::RbfOn),
             other => {
                 let shown: String = other.chars().take(32).collect();
                 bail!(
-                    "the link has an unknown part `{shown}` (expected preset, scenario, lesson, step, play, t, embed, show or sweep=bench / bench-rbf)"
+                    "the link has an unknown part `{shown}` (expected preset, scenario, lesson, step, play, t, embed, show, rendering, floor or sweep=bench / bench-rbf)"
                 );
             }
         }
@@ -126,6 +139,8 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                 view_secs,
                 embed: embed.then(|| views.unwrap_or_else(|| DEFAULT_VIEWS.to_vec())),
                 lesson,
+                rendering,
+                render_floor,
             }))
         }
         None => Err(anyhow!("the link names neither a preset nor a scenario")),

@@ -20,6 +20,7 @@ mod panel;
 pub mod platform;
 pub mod plots;
 pub mod recording;
+pub mod rendering;
 pub mod session;
 mod status;
 mod timeline;
@@ -64,6 +65,11 @@ pub struct AppOptions {
     /// Move the timeline to a new instant every frame, back and forth over the history, as
     /// a drag would (frame timing while scrubbing).
     pub scrub: bool,
+    /// Full or lean drawing, or lean on a software renderer only (a link may say).
+    pub rendering: rendering::Rendering,
+    /// Draw only one label, every frame: the frame rate of eframe and wgpu alone on this
+    /// machine, the floor that Sphere Lab's own is measured against (a link may say).
+    pub render_floor: bool,
 }
 
 /// The sweep of the performance figures (see [`SphereLabApp::start_benchmark_sweep`]).
@@ -126,6 +132,11 @@ pub struct SphereLabApp {
     clip_frame: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
     /// The lesson open, if one.
     guide: Option<lesson::Guide>,
+    /// Drawn lean ([`rendering`]), and the 3D view's resolution then.
+    lean: bool,
+    resolution: rendering::Resolution,
+    /// Draw only the floor's label ([`AppOptions::render_floor`]).
+    render_floor: bool,
 }
 
 /// What the central area shows.
@@ -155,6 +166,8 @@ struct Start {
     sweep: Option<BenchmarkSweep>,
     embed: Option<Vec<embed::View>>,
     lesson: Option<(&'static str, usize)>,
+    rendering: rendering::Rendering,
+    render_floor: bool,
     notices: Notices,
 }
 
@@ -169,6 +182,8 @@ impl Start {
             sweep: options.start_sweep,
             embed: None,
             lesson: None,
+            rendering: options.rendering,
+            render_floor: options.render_floor,
             notices: Notices::default(),
         };
         let mut chosen = false;
@@ -180,6 +195,8 @@ impl Start {
                     start.view_secs = start.view_secs.max(request.view_secs.unwrap_or(0.0));
                     start.embed = request.embed;
                     start.lesson = request.lesson;
+                    start.rendering = request.rendering.unwrap_or(start.rendering);
+                    start.render_floor |= request.render_floor;
                     (start.scenario, start.preset) = (request.scenario, request.preset);
                     chosen = true;
                 }
@@ -223,8 +240,14 @@ impl SphereLabApp {
             sweep,
             embed,
             lesson,
+            rendering,
+            render_floor,
             mut notices,
         } = Start::new(&options, saved);
+        let lean = rendering.is_lean(rendering::software_adapter(cc));
+        if lean {
+            rendering::make_lean(&cc.egui_ctx);
+        }
         let (sim, preset) = match Simulation::new(scenario) {
             Ok(sim) => (sim, preset),
             Err(e) => {
@@ -239,7 +262,7 @@ impl SphereLabApp {
         };
         let mut session = Session::new(sim, preset, Clock::new(play, speed));
         warm_start(&mut session, view_secs);
-        let mut view3d = view3d::View3d::new(cc);
+        let mut view3d = view3d::View3d::new(cc, !lean);
         let guide = lesson
             .and_then(|(id, step)| open_lesson(id, step, &mut session, &mut view3d, &mut notices));
         let mut tools = tools::Tools::new(platform.worker_threads());
@@ -268,6 +291,9 @@ impl SphereLabApp {
             recording: None,
             clip_frame: Arc::default(),
             guide,
+            lean,
+            resolution: rendering::Resolution::default(),
+            render_floor,
         }
     }
 
@@ -555,7 +581,7 @@ impl SphereLabApp {
         {
             capture_into(ctx, &self.clip_frame);
         }
-        self.stats.end();
+        self.stats.end(self.session.view_time());
         let sim = self.session.simulation();
         let error = sim
             .failure()
@@ -572,6 +598,7 @@ impl SphereLabApp {
             job: self.tools.job.as_ref().map_or("", |j| j.tool.label()),
             last_job: self.tools.last_run,
             view3d: self.view3d.rect,
+            lean: self.lean,
             buttons: [
                 ("clipToggle", self.clip_form.toggle_rect),
                 ("clipRecord", self.clip_form.record_rect),
@@ -582,7 +609,8 @@ impl SphereLabApp {
         let budget = self.options.quit_after_frames;
         if budget == Some(frames) {
             if self.options.frame_timing {
-                self.stats.print(self.session.clock.speed);
+                self.stats
+                    .print(self.session.clock.speed, self.session.view_time());
                 self.view3d.print_timing();
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
@@ -591,6 +619,11 @@ impl SphereLabApp {
         if self.session.is_playing() || budget.is_some_and(|n| frames < n) {
             ctx.request_repaint();
         }
+    }
+
+    /// Whether the app is drawn lean ([`rendering`]).
+    pub fn is_lean(&self) -> bool {
+        self.lean
     }
 
     /// The lesson open, if one.
@@ -851,8 +884,15 @@ fn unreachable_default() -> Simulation {
 }
 
 impl eframe::App for SphereLabApp {
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        rendering::clear_colour(visuals, self.lean)
+    }
+
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         let interval = self.stats.begin();
+        if self.lean {
+            self.view3d.scale = self.resolution.update(interval);
+        }
         self.save_screenshot();
         self.poll_recording(ctx);
         self.tools.poll_job(ctx, interval, &mut self.notices);
@@ -873,6 +913,15 @@ impl eframe::App for SphereLabApp {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        if self.render_floor {
+            egui::CentralPanel::default().show(ui, |ui| {
+                ui.label(format!("eframe + wgpu alone: frame {}", self.stats.frames));
+            });
+            let ctx = ui.ctx().clone();
+            ctx.request_repaint();
+            self.finish_frame(&ctx);
+            return;
+        }
         let mut actions = Vec::new();
         if let Some(views) = self.embed.clone() {
             self.embed_ui(ui, &views);

@@ -11,7 +11,7 @@ use egui_plot::{
     Points, VLine,
 };
 
-use super::decimate;
+use super::{decimate, rendering};
 use crate::sim::Simulation;
 use crate::sim::control::ControllerKind;
 use crate::sim::record::StepRecord;
@@ -241,6 +241,7 @@ fn time_plot(
 ) {
     let compared = traces.len() > 1;
     Plot::new(id)
+        .show_background(!rendering::is_lean(ui.ctx()))
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .link_axis(Id::unique("time-axis"), [true, false])
         .link_cursor(Id::unique("time-axis"), [true, false])
@@ -302,6 +303,7 @@ pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
             .collect()
     };
     Plot::new("xy")
+        .show_background(!rendering::is_lean(ui.ctx()))
         .data_aspect(1.0)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .x_axis_label("X [m]")
@@ -522,6 +524,7 @@ fn portrait(
 ) {
     let compared = traces.len() > 1;
     Plot::new(id)
+        .show_background(!rendering::is_lean(ui.ctx()))
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .x_axis_label(labels.0)
         .y_axis_label(labels.1)

@@ -183,7 +183,13 @@ pub struct Session {
     pub slow_speed: f64,
     /// Pause when the view reaches this instant, s (a lesson's stop).
     pause_at: Option<f64>,
+    /// Wall time and simulated (or replayed) time of the recent frames played, s: a moving
+    /// window of about [`PACE_WINDOW_SECS`].
+    pace: [f64; 2],
 }
+
+/// Wall time over which the pace is measured, s.
+const PACE_WINDOW_SECS: f64 = 2.0;
 
 impl Session {
     /// A session running `sim` (from `preset`, if one), playing or not.
@@ -201,6 +207,7 @@ impl Session {
             slow_near_events: false,
             slow_speed: 0.1,
             pause_at: None,
+            pace: [0.0; 2],
         }
     }
 
@@ -426,6 +433,27 @@ impl Session {
     /// in the past (going live at its end), simulates otherwise; slower near events when
     /// asked. Returns the edited run's divergence when it happens now.
     pub fn tick(&mut self, frame_secs: f64) -> Option<SimError> {
+        let before = self.view_time();
+        let diverged = self.tick_clock(frame_secs);
+        if self.clock.playing && frame_secs.is_finite() && frame_secs > 0.0 {
+            if self.pace[0] > PACE_WINDOW_SECS {
+                self.pace = self.pace.map(|v| 0.5 * v);
+            }
+            self.pace[0] += frame_secs;
+            self.pace[1] += self.view_time() - before;
+        } else {
+            self.pace = [0.0; 2];
+        }
+        diverged
+    }
+
+    /// How fast the shown time moved over the recent frames played, × real time; `None`
+    /// until a second has been played.
+    pub fn pace(&self) -> Option<f64> {
+        (self.pace[0] >= 1.0).then(|| self.pace[1] / self.pace[0])
+    }
+
+    fn tick_clock(&mut self, frame_secs: f64) -> Option<SimError> {
         let speed = if self.slow_near_events && self.near_event(self.view_time()) {
             self.slow_speed.min(self.clock.speed)
         } else {

@@ -38,6 +38,11 @@ pub struct View3d {
     trail: Vec<([f64; 2], f32)>,
     /// The view's rect in points (for the browser test's marker).
     pub rect: egui::Rect,
+    /// The target's resolution as a share of the view's pixels per axis (lean drawing
+    /// lowers it when frames are slow).
+    pub scale: f32,
+    /// Drawn lean ([`super::rendering`]): said in the legend.
+    pub lean: bool,
     /// The time and position of the edited run's robot as last drawn, s and m.
     pub shown: Option<(f64, [f64; 2])>,
     /// CPU time of building each frame's scene, ms (kept when timing frames).
@@ -104,8 +109,9 @@ impl ShellTracker {
 }
 
 impl View3d {
-    /// Installs the renderer when eframe runs on wgpu.
-    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+    /// Installs the renderer when eframe runs on wgpu, multisampled when `msaa` and the
+    /// adapter allows.
+    pub fn new(cc: &eframe::CreationContext<'_>, msaa: bool) -> Self {
         let gpu = match &cc.wgpu_render_state {
             Some(state) => {
                 let stats = Arc::<RenderStats>::default();
@@ -113,6 +119,7 @@ impl View3d {
                     &state.device,
                     &state.adapter,
                     state.target_format,
+                    msaa,
                     Arc::clone(&stats),
                 );
                 state.renderer.write().callback_resources.insert(renderer);
@@ -131,6 +138,8 @@ impl View3d {
             trail_secs: 20.0,
             trail: Vec::with_capacity(TRAIL_POINTS + 1),
             rect: egui::Rect::NOTHING,
+            scale: 1.0,
+            lean: !msaa,
             shown: None,
             build_ms: Vec::new(),
         }
@@ -244,6 +253,7 @@ impl View3d {
             SceneCallback {
                 frame: Arc::clone(&self.frame),
                 rect,
+                scale: self.scale,
             },
         ));
         self.labels_ui(ui, rect);
@@ -356,10 +366,17 @@ impl View3d {
             let target = Vec3::new(robot_xy[0] as f32, robot_xy[1] as f32, 0.1);
             self.camera.reset(target);
         }
+        let drawing = match (self.lean, self.scale < 1.0) {
+            (false, _) => "",
+            (true, false) => " · lean drawing (software renderer)",
+            (true, true) => " · lean drawing, ½ resolution (software renderer)",
+        };
         ui.painter().text(
             rect.left_bottom() + Vec2::new(8.0, -6.0),
             Align2::LEFT_BOTTOM,
-            "pendulum (orange) · estimate (cyan) · desired G_d (red) · trail (blue)",
+            format!(
+                "pendulum (orange) · estimate (cyan) · desired G_d (red) · trail (blue){drawing}"
+            ),
             FontId::proportional(11.0),
             ui.visuals().weak_text_color(),
         );

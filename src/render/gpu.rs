@@ -71,14 +71,20 @@ struct Target {
 }
 
 impl Renderer {
-    /// Builds everything once. `target_format` is egui's framebuffer format.
+    /// Builds everything once. `target_format` is egui's framebuffer format; `msaa` asks for
+    /// multisampling where the adapter allows it.
     pub fn new(
         device: &wgpu::Device,
         adapter: &wgpu::Adapter,
         target_format: wgpu::TextureFormat,
+        msaa: bool,
         stats: Arc<RenderStats>,
     ) -> Self {
-        let sample_count = supported_sample_count(adapter);
+        let sample_count = if msaa {
+            supported_sample_count(adapter)
+        } else {
+            1
+        };
         let (globals, globals_layout, globals_group) = globals_bindings(device);
         let (composite_layout, sampler) = composite_bindings(device);
         let scene_layout = pipeline_layout(device, "sphere_lab scene", &globals_layout);
@@ -612,6 +618,9 @@ pub struct SceneCallback {
     pub frame: Arc<SceneFrame>,
     /// The view, in points: the callback's rect, within the screen.
     pub rect: egui::Rect,
+    /// The target's resolution as a share of the view's pixels (0.5 draws a quarter of the
+    /// pixels, scaled up by the composite).
+    pub scale: f32,
 }
 
 impl egui_wgpu::CallbackTrait for SceneCallback {
@@ -630,10 +639,11 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
         // onto it pixel for pixel.
         let max = device.limits().max_texture_dimension_2d.max(1);
         let ppp = screen.pixels_per_point;
+        let scale = self.scale.clamp(0.25, 1.0);
         let px = |lo: f32, hi: f32| {
-            let v = (hi * ppp).round() - (lo * ppp).round();
+            let v = ((hi * ppp).round() - (lo * ppp).round()) * scale;
             if v.is_finite() {
-                (v as u32).clamp(1, max)
+                (v.round() as u32).clamp(1, max)
             } else {
                 1
             }

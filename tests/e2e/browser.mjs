@@ -121,6 +121,31 @@ try {
     if (errors.length) fail(errors.join("\n"));
     console.log(`web sweep (20×20 × 20 s, ${label}): ${jobSecs} s, ${(Number(rate) / 1e6).toFixed(2)} M steps/s (${(Number(busyRate) / 1e6).toFixed(2)} M steps/s while simulating), ${(sweepFrames / wallSecs).toFixed(1)} frames/s meanwhile`);
   }
+  // Frame rate and pace while playing at 1280×800 (SwiftShader here): Sphere Lab as it starts
+  // (lean on a software renderer), drawn full, and eframe + wgpu alone drawing one label
+  // (`floor=1`) in either look. Reported, not asserted.
+  const rate = async (fragment) => {
+    await page.goto(url.replace(/#.*$/, `#${fragment}`));
+    await page.reload();
+    await page.waitForFunction(() => document.body.dataset.ready === "1", null, { timeout: 60_000 });
+    await page.waitForTimeout(1500);
+    const sample = () => page.evaluate(() => ({ now: performance.now(), ...document.body.dataset }));
+    const [p, q] = [await sample(), await page.waitForTimeout(4000).then(sample)];
+    const secs = (q.now - p.now) / 1000;
+    return { fps: (q.frames - p.frames) / secs, pace: (q.simTime - p.simTime) / secs, lean: q.lean === "1" };
+  };
+  const rates = [];
+  for (const [label, fragment] of [
+    ["Sphere Lab as it starts", "preset=fig4-7-corrected&play=1"],
+    ["Sphere Lab", "preset=fig4-7-corrected&play=1&rendering=full"],
+    ["floor (eframe + wgpu, one label)", "preset=fig4-7-corrected&floor=1&rendering=lean"],
+    ["floor", "preset=fig4-7-corrected&floor=1&rendering=full"],
+  ]) {
+    const r = await rate(fragment);
+    rates.push(`${label} (${r.lean ? "lean" : "full"}): ${r.fps.toFixed(1)} frames/s${fragment.includes("play=1") ? `, ${r.pace.toFixed(2)}× real time` : ""}`);
+  }
+  if (errors.length) fail(errors.join("\n"));
+  console.log(`frame rates at 1280×800 while playing: ${rates.join("; ")}`);
   // The embed example, from the build served under a sub-directory.
   await page.goto(`${subPathUrl}embed-example.html`);
   const messages = (id, type) => page.evaluate(([id, type]) =>

@@ -74,6 +74,18 @@ impl Panel<'_> {
             );
             ui.checkbox(&mut self.session.looping, "loop");
         });
+        let speed = self.session.clock.speed;
+        if let Some(pace) = self.session.pace().filter(|p| *p < 0.95 * speed) {
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!(
+                    "Playing at {pace:.2}× instead of {speed}×: the frames are too slow (each \
+                     counts for at most {:.2} s, and the simulation for at most {} steps).",
+                    clock::MAX_FRAME_SECS,
+                    clock::MAX_STEPS_PER_FRAME
+                ),
+            );
+        }
         let duration = self.session.simulation().scenario().duration_secs;
         let now = self.session.view_time();
         if self.session.is_live() {

@@ -1,0 +1,120 @@
+//! Lean rendering for software renderers (SwiftShader in a browser without a usable GPU,
+//! llvmpipe or lavapipe on Linux). There every shaded pixel costs: egui's shader samples the
+//! font atlas and dithers each fragment, so painting a 1280 × 800 window's panels once takes
+//! about 40 ms on two cores. The lean look paints each pixel about once — the panels and the
+//! plot areas are left to the clear colour, which is the panel colour — and draws the 3D view
+//! without multisampling. A GPU keeps the full look.
+
+use egui::{Color32, Visuals};
+
+/// How the app is drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Rendering {
+    /// Lean on a software renderer, full on a GPU.
+    #[default]
+    Auto,
+    /// Panels and plot backgrounds painted, the 3D view multisampled.
+    Full,
+    /// The clear colour as the panels' and plots' background, no multisampling.
+    Lean,
+}
+
+impl Rendering {
+    /// Every choice with its name in links and on the command line.
+    pub const NAMES: [(&'static str, Rendering); 3] = [
+        ("auto", Rendering::Auto),
+        ("full", Rendering::Full),
+        ("lean", Rendering::Lean),
+    ];
+
+    /// Whether to draw lean, on an adapter that `software` says is a software renderer
+    /// (`None`: no wgpu adapter at all).
+    pub fn is_lean(self, software: Option<bool>) -> bool {
+        match self {
+            Rendering::Auto => software.unwrap_or(false),
+            Rendering::Full => false,
+            Rendering::Lean => true,
+        }
+    }
+}
+
+/// Whether `cc`'s wgpu adapter renders in software (`None` without wgpu).
+pub fn software_adapter(cc: &eframe::CreationContext<'_>) -> Option<bool> {
+    let state = cc.wgpu_render_state.as_ref()?;
+    Some(state.adapter.get_info().device_type == eframe::wgpu::DeviceType::Cpu)
+}
+
+/// The panel colour of `visuals`' theme as drawn by the full look.
+fn panel_colour(visuals: &Visuals) -> Color32 {
+    if visuals.dark_mode {
+        Visuals::dark().panel_fill
+    } else {
+        Visuals::light().panel_fill
+    }
+}
+
+/// Leaves the panels unpainted in both themes (the clear colour shows through) and draws
+/// shapes without feathering (a software rasterizer pays for every thin anti-aliasing strip
+/// along the plots' lines; text is unchanged).
+pub fn make_lean(ctx: &egui::Context) {
+    ctx.all_styles_mut(|style| style.visuals.panel_fill = Color32::TRANSPARENT);
+    ctx.tessellation_options_mut(|o| o.feathering = false);
+    ctx.data_mut(|d| d.insert_temp(lean_id(), true));
+}
+
+/// The frame's clear colour: the panel colour when lean, else eframe's default.
+pub fn clear_colour(visuals: &Visuals, lean: bool) -> [f32; 4] {
+    if lean {
+        panel_colour(visuals).to_normalized_gamma_f32()
+    } else {
+        Color32::from_rgba_unmultiplied(12, 12, 12, 180).to_normalized_gamma_f32()
+    }
+}
+
+/// Whether the plots should leave their background unpainted.
+pub fn is_lean(ctx: &egui::Context) -> bool {
+    ctx.data(|d| d.get_temp(lean_id()).unwrap_or(false))
+}
+
+/// Frame time above which the lean 3D view drops to half resolution, s (20 frames/s).
+const FRAME_BUDGET_SECS: f64 = 0.05;
+/// Frame time below which it goes back to full resolution, s.
+const FRAME_ROOM_SECS: f64 = 0.03;
+
+/// The lean 3D view's resolution: half when the frames miss the budget, full again when
+/// there is room. Frames longer than a quarter second (a paused app waking up) do not count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Resolution {
+    /// Smoothed frame interval, s.
+    interval_secs: f64,
+    /// The 3D target's share of the view's pixels per axis.
+    pub scale: f32,
+}
+
+impl Default for Resolution {
+    fn default() -> Self {
+        Self {
+            interval_secs: 0.0,
+            scale: 1.0,
+        }
+    }
+}
+
+impl Resolution {
+    /// Takes a frame of `frame_secs` into account; returns the scale to draw at.
+    pub fn update(&mut self, frame_secs: f64) -> f32 {
+        if frame_secs.is_finite() && frame_secs > 0.0 && frame_secs < 0.25 {
+            self.interval_secs = 0.9 * self.interval_secs + 0.1 * frame_secs;
+            if self.interval_secs > FRAME_BUDGET_SECS {
+                self.scale = 0.5;
+            } else if self.interval_secs < FRAME_ROOM_SECS {
+                self.scale = 1.0;
+            }
+        }
+        self.scale
+    }
+}
+
+fn lean_id() -> egui::Id {
+    egui::Id::unique("sphere-lab-lean-rendering")
+}
