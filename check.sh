@@ -11,6 +11,7 @@ step() { printf '\n==> %s\n' "$*"; }
 step "tools"
 install_rust_tools
 install_system_packages
+install_wasm_opt
 
 step "format"
 cargo fmt --check

@@ -5,4 +5,6 @@ set -euo pipefail
 cd "$(dirname "$0")"
 source ./tools.sh
 install_rust_tools
+command -v npm > /dev/null || install_system_packages
+install_wasm_opt
 exec trunk serve --release

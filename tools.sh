@@ -3,6 +3,9 @@
 
 TRUNK_VERSION=0.21.14
 WASM_BINDGEN_VERSION=0.2.130
+# wasm-opt from binaryen's npm package (binaryen compiled to WebAssembly, run by node): the
+# registry serves it, and Debian's binaryen 108 miscompiles the module. Trunk.toml names it.
+BINARYEN_VERSION=132.0.0
 
 install_rust_tools() {
   for component in rustfmt clippy; do
@@ -16,6 +19,16 @@ install_rust_tools() {
     # Without --locked: its lock file pins a crate the registry no longer serves.
     cargo install "wasm-bindgen-cli@$WASM_BINDGEN_VERSION"
   fi
+}
+
+# Installs binaryen's wasm-opt under .tools/ when missing and puts it first on PATH, where
+# trunk finds it (needs node and npm: install_system_packages).
+install_wasm_opt() {
+  local dir="$PWD/.tools/binaryen"
+  if ! "$dir/node_modules/.bin/wasm-opt" --version 2>/dev/null | grep -q "version ${BINARYEN_VERSION%%.*}"; then
+    npm install --prefix "$dir" --no-audit --no-fund --silent "binaryen@$BINARYEN_VERSION"
+  fi
+  export PATH="$dir/node_modules/.bin:$PATH"
 }
 
 install_system_packages() {

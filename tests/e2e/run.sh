@@ -43,7 +43,11 @@ cmp -s "$out/web3d-1.png" "$out/web3d-2.png" && { echo "the 3D view did not chan
 not_blank "$out/embed-320.png" 300x150+10+30
 not_blank "$out/embed-800.png" 760x340+20+40
 wasm=$(ls "$root"/dist/*.wasm | head -1)
-echo "web build: $(stat -c %s "$wasm") bytes raw, $(brotli -c -q 11 "$wasm" 2>/dev/null | wc -c || echo '?') bytes brotli"
+# The module's brotli size against the budget in web/wasm-budget.txt (bytes).
+raw=$(stat -c %s "$wasm"); br=$(brotli -c -q 11 "$wasm" | wc -c); gz=$(gzip -c -9 "$wasm" | wc -c)
+budget=$(tr -d '[:space:]' < "$root/web/wasm-budget.txt")
+echo "web build: $raw bytes raw, $gz bytes gzip, $br bytes brotli (budget $budget)"
+[ "$br" -le "$budget" ] || { echo "the module is $br bytes brotli, over the budget of $budget in web/wasm-budget.txt"; exit 1; }
 
 # --- native window ---
 Xvfb :99 -screen 0 1280x800x24 -nolisten tcp > "$out/xvfb.log" 2>&1 &
