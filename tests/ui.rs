@@ -1645,7 +1645,11 @@ fn a_software_renderer_gets_the_lean_look() {
 fn the_panel_says_when_the_simulation_cannot_keep_up() {
     let mut h = linked("preset=fig4-7-corrected&play=1");
     h.run_steps(15);
-    let pace = h.state().session().pace().expect("a second and more played");
+    let pace = h
+        .state()
+        .session()
+        .pace()
+        .expect("a second and more played");
     assert!((pace - 1.0).abs() < 0.01, "{pace}");
     assert!(h.query_by_label_contains("instead of").is_none());
     let session = h.state_mut().session_mut();
@@ -1658,6 +1662,52 @@ fn the_panel_says_when_the_simulation_cannot_keep_up() {
     session.clock.playing = true;
     h.run_steps(15);
     let pace = h.state().session().pace().unwrap();
-    assert!((pace - 1.0).abs() < 0.01, "10 000 steps of 10 µs per 0.1 s frame: {pace}");
-    assert!(h.query_by_label_contains("Playing at 1.00× instead of 10×").is_some());
+    assert!(
+        (pace - 1.0).abs() < 0.01,
+        "10 000 steps of 10 µs per 0.1 s frame: {pace}"
+    );
+    assert!(
+        h.query_by_label_contains("Playing at 1.00× instead of 10×")
+            .is_some()
+    );
+}
+
+/// On a phone (390 × 844 points) the panel is a drawer: the views take the width (3D view
+/// above the tracking error), "Panel ▶" opens the panel over them, a gain typed there is
+/// used, "◀ Views" closes it; buttons are finger-sized. A tablet (768 × 1024) keeps the side
+/// panel.
+#[test]
+fn a_phone_gets_the_panel_as_a_drawer() {
+    let mut h = app(
+        AppOptions {
+            link: Some("preset=fig4-7-corrected".into()),
+            ..AppOptions::default()
+        },
+        [390.0, 844.0],
+        true,
+    );
+    h.run_steps(3);
+    assert_eq!(h.state().narrow_layout(), (true, false));
+    assert!(h.query_by_label("preset").is_none(), "the panel is closed");
+    let view = h.state().view3d().rect;
+    assert!(view.width() > 300.0 && view.height() > 200.0, "{view:?}");
+    h.snapshot("phone_views");
+    let open = h.get_by_label("Panel ▶");
+    assert!(open.rect().height() >= 32.0, "{:?}", open.rect());
+    open.click();
+    h.run_steps(2);
+    assert_eq!(h.state().narrow_layout(), (true, true));
+    h.get_by_label("λ x").scroll_to_me();
+    h.run_steps(10);
+    type_into(&mut h, "λ x", "12");
+    assert_eq!(h.state().session().draft().controller.smc.lambda[0], 12.0);
+    h.snapshot("phone_drawer");
+    h.get_by_label("◀ Views").click();
+    h.run_steps(2);
+    assert_eq!(h.state().narrow_layout(), (true, false));
+
+    let mut tablet = app(AppOptions::default(), [768.0, 1024.0], false);
+    tablet.run_steps(3);
+    assert_eq!(tablet.state().narrow_layout().0, false);
+    assert!(tablet.query_by_label("preset").is_some(), "the side panel");
 }

@@ -115,7 +115,9 @@ pub struct Markers<'a> {
     /// Whether the app is drawn lean.
     pub lean: bool,
     /// Buttons a test clicks, by marker name: their centres ("" when not shown).
-    pub buttons: [(&'static str, egui::Rect); 2],
+    pub buttons: [(&'static str, egui::Rect); 3],
+    /// The narrow layout's drawer: "open", "closed", or "" in the wide layout.
+    pub drawer: &'a str,
 }
 
 impl Markers<'_> {
@@ -130,6 +132,7 @@ impl Markers<'_> {
         p.set_marker("playing", if self.playing { "1" } else { "0" });
         p.set_marker("error", self.error);
         p.set_marker("job", self.job);
+        p.set_marker("drawer", self.drawer);
         p.set_marker("lean", if self.lean { "1" } else { "0" });
         if let Some(r) = self.last_job {
             let busy = r.steps_per_busy_sec().unwrap_or(f64::NAN);

@@ -42,6 +42,16 @@ use notices::{Level, Notice, Notices};
 use platform::Platform;
 use session::{MAX_VARIANTS, Session};
 
+/// Below this width, points, the panel becomes a drawer over the views (phones).
+pub const NARROW_WIDTH: f32 = 700.0;
+/// Height of buttons and fields in the narrow layout, points (a finger's size).
+const TOUCH_TARGET: f32 = 32.0;
+/// The narrow layout's views: the 3D view above the tracking error.
+const NARROW_VIEWS: [embed::View; 2] = [
+    embed::View::View3d,
+    embed::View::Time(plots::TimePlot::Error),
+];
+
 /// Preset loaded when nothing else is asked for.
 pub const DEFAULT_PRESET: &str = "fig4-7-corrected";
 
@@ -137,6 +147,11 @@ pub struct SphereLabApp {
     resolution: rendering::Resolution,
     /// Draw only the floor's label ([`AppOptions::render_floor`]).
     render_floor: bool,
+    /// The narrow layout's style is applied, and its drawer (the panel) is open.
+    narrow: bool,
+    drawer_open: bool,
+    /// Where the drawer's button was drawn (for the browser test's marker).
+    drawer_rect: egui::Rect,
 }
 
 /// What the central area shows.
@@ -294,6 +309,9 @@ impl SphereLabApp {
             lean,
             resolution: rendering::Resolution::default(),
             render_floor,
+            narrow: false,
+            drawer_open: false,
+            drawer_rect: egui::Rect::NOTHING,
         }
     }
 
@@ -602,7 +620,13 @@ impl SphereLabApp {
             buttons: [
                 ("clipToggle", self.clip_form.toggle_rect),
                 ("clipRecord", self.clip_form.record_rect),
+                ("drawerToggle", self.drawer_rect),
             ],
+            drawer: match (self.narrow, self.drawer_open) {
+                (false, _) => "",
+                (true, false) => "closed",
+                (true, true) => "open",
+            },
         }
         .publish(self.platform.as_ref());
         let frames = self.stats.frames;
@@ -624,6 +648,33 @@ impl SphereLabApp {
     /// Whether the app is drawn lean ([`rendering`]).
     pub fn is_lean(&self) -> bool {
         self.lean
+    }
+
+    /// Switches between the wide layout and the narrow one (the panel as a drawer, the 3D
+    /// view above one plot, finger-sized controls) when the window's width crosses
+    /// [`NARROW_WIDTH`].
+    fn fit_width(&mut self, ctx: &egui::Context) {
+        let narrow = ctx.content_rect().width() < NARROW_WIDTH;
+        if narrow == self.narrow {
+            return;
+        }
+        self.narrow = narrow;
+        ctx.all_styles_mut(|style| {
+            let spacing = &mut style.spacing;
+            let defaults = egui::style::Spacing::default();
+            if narrow {
+                spacing.interact_size.y = TOUCH_TARGET;
+                spacing.button_padding = egui::vec2(10.0, 8.0);
+            } else {
+                spacing.interact_size.y = defaults.interact_size.y;
+                spacing.button_padding = defaults.button_padding;
+            }
+        });
+    }
+
+    /// Whether the narrow layout (phones) is on, and its drawer open.
+    pub fn narrow_layout(&self) -> (bool, bool) {
+        (self.narrow, self.drawer_open)
     }
 
     /// The lesson open, if one.
@@ -765,7 +816,7 @@ impl SphereLabApp {
 
     /// The central area's tabs and the chosen one.
     fn central_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             let tabs = [
                 (Tab::Live, "Live"),
                 (Tab::Phase, "Phase portraits"),
@@ -791,6 +842,7 @@ impl SphereLabApp {
         let (tools, session) = (&mut self.tools, &mut self.session);
         match self.tab {
             Tab::Live if self.guide.is_some() => self.lesson_ui(ui, true),
+            Tab::Live if self.narrow => self.runs_ui(ui, views::Layout::Grid(&NARROW_VIEWS)),
             Tab::Live => self.runs_ui(ui, views::Layout::Full),
             Tab::Phase => self.runs_ui(ui, views::Layout::Phase),
             Tab::Sweep => tools.sweep_ui(ui, session, actions),
@@ -930,18 +982,39 @@ impl eframe::App for SphereLabApp {
             self.finish_frame(&ctx);
             return;
         }
+        self.fit_width(ui.ctx());
+        if !self.narrow {
+            self.drawer_rect = egui::Rect::NOTHING;
+        }
         status::status_ui(ui, &mut self.session, &mut self.notices);
-        egui::Panel::left("panel")
-            .resizable(true)
-            .default_size(330.0)
-            .min_size(220.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    let fields = &mut self.panel_fields;
-                    panel::panel_ui(ui, &mut self.session, &mut actions, fields);
-                });
+        if self.narrow {
+            egui::Panel::top("drawer-bar").show(ui, |ui| {
+                let label = if self.drawer_open {
+                    "◀ Views"
+                } else {
+                    "Panel ▶"
+                };
+                let button = ui.button(label);
+                self.drawer_rect = button.rect;
+                if button.clicked() {
+                    self.drawer_open = !self.drawer_open;
+                }
             });
-        if matches!(self.tab, Tab::Live | Tab::Phase) {
+        }
+        let drawer = self.narrow && self.drawer_open;
+        if !self.narrow {
+            egui::Panel::left("panel")
+                .resizable(true)
+                .default_size(330.0)
+                .min_size(220.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        let fields = &mut self.panel_fields;
+                        panel::panel_ui(ui, &mut self.session, &mut actions, fields);
+                    });
+                });
+        }
+        if matches!(self.tab, Tab::Live | Tab::Phase) && !drawer {
             egui::Panel::bottom("timeline").show(ui, |ui| {
                 timeline::timeline_ui(ui, &mut self.session, &mut self.clip_form, &mut actions);
                 let latest = self.session.latest_time();
@@ -950,7 +1023,17 @@ impl eframe::App for SphereLabApp {
                 }
             });
         }
-        egui::CentralPanel::default().show(ui, |ui| self.central_ui(ui, &mut actions));
+        egui::CentralPanel::default().show(ui, |ui| {
+            if drawer {
+                // The drawer: the panel over the whole width.
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    let fields = &mut self.panel_fields;
+                    panel::panel_ui(ui, &mut self.session, &mut actions, fields);
+                });
+            } else {
+                self.central_ui(ui, &mut actions);
+            }
+        });
         let ctx = ui.ctx().clone();
         windows::help_ui(&ctx, &mut self.show_help);
         if let Some(text) = windows::paste_ui(&ctx, &mut self.paste)

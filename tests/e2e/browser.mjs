@@ -146,6 +146,37 @@ try {
   }
   if (errors.length) fail(errors.join("\n"));
   console.log(`frame rates at 1280×800 while playing: ${rates.join("; ")}`);
+  // A phone (390×844, touch) and a tablet (768×1024): the 3D view is drawn (run.sh checks the
+  // screenshots); on the phone the panel is a drawer that a tap opens.
+  const touch = await chromium.launch({ executablePath: "/usr/bin/chromium", headless: true,
+    args: ["--no-sandbox", "--disable-gpu", "--no-first-run"] });
+  try {
+    for (const [w, h, name] of [[390, 844, "phone"], [768, 1024, "tablet"]]) {
+      const context = await touch.newContext({ viewport: { width: w, height: h }, hasTouch: true, isMobile: true });
+      const small = await context.newPage();
+      small.on("pageerror", (e) => errors.push(`${name} pageerror: ${e.message}`));
+      await small.goto(url.replace(/#.*$/, "#preset=fig4-7-corrected&play=1"));
+      await small.waitForFunction(() => document.body.dataset.ready === "1", null, { timeout: 60_000 });
+      await small.waitForTimeout(2000);
+      const d = await small.evaluate(() => ({ ...document.body.dataset }));
+      const [vx, vy, vw, vh] = (d.view3d ?? "").split(",").map(Number);
+      if (!(vw >= 100 && vh >= 100)) fail(`${name}: no 3D view: data-view3d = "${d.view3d}"`);
+      await small.screenshot({ path: join(outDir, `${name}-3d.png`), clip: { x: vx, y: vy, width: vw, height: vh } });
+      if (name === "phone") {
+        if (d.drawer !== "closed") fail(`phone: the drawer is "${d.drawer}", not closed`);
+        const [bx, by] = d.drawerToggle.split(",").map(Number);
+        await small.touchscreen.tap(bx, by);
+        await small.waitForFunction(() => document.body.dataset.drawer === "open", null, { timeout: 10_000 })
+          .catch(() => fail("phone: tapping the drawer button did not open the panel"));
+        await small.screenshot({ path: join(outDir, "phone-drawer.png") });
+      } else if (d.drawer !== "") fail(`tablet: the drawer is "${d.drawer}", not the side panel`);
+      console.log(`${name} ${w}×${h}: 3D view ${vw}×${vh}${name === "phone" ? ", the drawer opens on a tap" : ", side panel"}`);
+      await context.close();
+    }
+  } finally {
+    await touch.close();
+  }
+  if (errors.length) fail(errors.join("\n"));
   // The embed example, from the build served under a sub-directory.
   await page.goto(`${subPathUrl}embed-example.html`);
   const messages = (id, type) => page.evaluate(([id, type]) =>

@@ -40,6 +40,9 @@ cmp -s "$out/web-1.png" "$out/web-2.png" && { echo "the page did not change whil
 not_blank "$out/web3d-2.png" "$(identify -format '%wx%h+0+0' "$out/web3d-2.png")"
 cmp -s "$out/web3d-1.png" "$out/web3d-2.png" && { echo "the 3D view did not change while playing"; exit 1; }
 # The 3D-only embed is drawn at both sizes (below its title bar, above its timeline).
+not_blank "$out/phone-3d.png" "$(identify -format '%wx%h+0+0' "$out/phone-3d.png")"
+not_blank "$out/tablet-3d.png" "$(identify -format '%wx%h+0+0' "$out/tablet-3d.png")"
+not_blank "$out/phone-drawer.png" 370x400+10+200
 not_blank "$out/embed-320.png" 300x150+10+30
 not_blank "$out/embed-800.png" 760x340+20+40
 wasm=$(ls "$root"/dist/*.wasm | head -1)
