@@ -380,12 +380,6 @@ impl Guide {
         &self.lesson.steps[self.step]
     }
 
-    /// Goes to step `step` (from 0, clamped) and loads it.
-    pub fn go(&mut self, step: usize, session: &mut Session) -> Result<Option<SimError>, SimError> {
-        self.step = step.min(self.lesson.steps.len() - 1);
-        self.enter(session)
-    }
-
     /// Loads the step: its scenario, simulated to the stop (the paragraph is computed
     /// there), then played from the start to it. Returns the run's divergence, if any.
     fn enter(&mut self, session: &mut Session) -> Result<Option<SimError>, SimError> {

@@ -1,9 +1,10 @@
 //! Lean rendering for software renderers (SwiftShader in a browser without a usable GPU,
-//! llvmpipe or lavapipe on Linux). There every shaded pixel costs: egui's shader samples the
-//! font atlas and dithers each fragment, so painting a 1280 × 800 window's panels once takes
-//! about 40 ms on two cores. The lean look paints each pixel about once — the panels and the
-//! plot areas are left to the clear colour, which is the panel colour — and draws the 3D view
-//! without multisampling. A GPU keeps the full look.
+//! llvmpipe or lavapipe on Linux). There every shaded pixel costs: on two cores an eframe app
+//! that draws one label takes 36 ms a frame on lavapipe at 1280 × 800 with its panel painted,
+//! 3.5 ms without; the thin anti-aliasing strips along every line cost too. The lean look
+//! leaves the panels and the plot areas to the clear colour (the panel colour), draws shapes
+//! without feathering and the 3D view without multisampling, at half resolution while frames
+//! miss 50 ms. A GPU keeps the full look.
 
 use egui::{Color32, Visuals};
 
