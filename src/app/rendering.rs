@@ -81,13 +81,16 @@ pub fn is_lean(ctx: &egui::Context) -> bool {
 const FRAME_BUDGET_SECS: f64 = 0.05;
 /// Frame time below which it goes back to full resolution, s.
 const FRAME_ROOM_SECS: f64 = 0.03;
+/// Frames measured before the resolution may change (start-up frames are slow anyway).
+const SETTLE_FRAMES: u32 = 30;
 
 /// The lean 3D view's resolution: half when the frames miss the budget, full again when
 /// there is room. Frames longer than a quarter second (a paused app waking up) do not count.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Resolution {
-    /// Smoothed frame interval, s.
+    /// Smoothed frame interval, s, and the frames it has seen.
     interval_secs: f64,
+    frames: u32,
     /// The 3D target's share of the view's pixels per axis.
     pub scale: f32,
 }
@@ -96,6 +99,7 @@ impl Default for Resolution {
     fn default() -> Self {
         Self {
             interval_secs: 0.0,
+            frames: 0,
             scale: 1.0,
         }
     }
@@ -106,6 +110,10 @@ impl Resolution {
     pub fn update(&mut self, frame_secs: f64) -> f32 {
         if frame_secs.is_finite() && frame_secs > 0.0 && frame_secs < 0.25 {
             self.interval_secs = 0.9 * self.interval_secs + 0.1 * frame_secs;
+            self.frames = self.frames.saturating_add(1);
+            if self.frames < SETTLE_FRAMES {
+                return self.scale;
+            }
             if self.interval_secs > FRAME_BUDGET_SECS {
                 self.scale = 0.5;
             } else if self.interval_secs < FRAME_ROOM_SECS {
@@ -118,4 +126,33 @@ impl Resolution {
 
 fn lean_id() -> egui::Id {
     egui::Id::unique("sphere-lab-lean-rendering")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slow_frames_halve_the_resolution_and_fast_ones_restore_it() {
+        let mut r = Resolution::default();
+        for _ in 0..SETTLE_FRAMES - 1 {
+            assert_eq!(r.update(0.2), 1.0, "start-up frames do not count");
+        }
+        assert_eq!(r.update(0.2), 0.5);
+        for _ in 0..10 {
+            assert_eq!(r.update(1.0), 0.5, "a paused app waking up is not a frame");
+        }
+        let restored = (0..100).map(|_| r.update(0.016)).last();
+        assert_eq!(restored, Some(1.0));
+        assert_eq!(r.update(0.04), 1.0, "one slower frame does not halve it");
+    }
+
+    #[test]
+    fn auto_is_lean_only_on_a_software_renderer() {
+        assert!(Rendering::Auto.is_lean(Some(true)));
+        assert!(!Rendering::Auto.is_lean(Some(false)));
+        assert!(!Rendering::Auto.is_lean(None));
+        assert!(Rendering::Lean.is_lean(Some(false)));
+        assert!(!Rendering::Full.is_lean(Some(true)));
+    }
 }
