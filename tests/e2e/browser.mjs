@@ -38,6 +38,10 @@ try {
   const firstFrameMs = Date.now() - started;
   const read = () => page.evaluate(() => ({ ...document.body.dataset }));
   const a = await read();
+  if (!a.wasmDownloadMs || !a.wasmInstantiatedMs || !a.firstFrameMs) {
+    fail(`start-up phases not reported: ${JSON.stringify([a.wasmDownloadMs, a.wasmInstantiatedMs, a.firstFrameMs])}`);
+  }
+  console.log(`start-up (ms since navigation): module downloaded ${a.wasmDownloadMs}, compiled and instantiated ${a.wasmInstantiatedMs} (streaming: compiled while it downloads), first frame ${a.firstFrameMs}`);
   if (a.error) fail(`the app reports an error: ${a.error}`);
   if (a.preset !== "fig4-7-corrected") fail(`preset from the URL not loaded: ${a.preset}`);
   const [x, y, width, height] = (a.view3d ?? "").split(",").map(Number);
