@@ -114,6 +114,8 @@ pub struct Markers<'a> {
     pub view3d: egui::Rect,
     /// Whether the app is drawn lean.
     pub lean: bool,
+    /// The graphics backend and adapter.
+    pub adapter: &'a str,
     /// Buttons a test clicks, by marker name: their centres ("" when not shown).
     pub buttons: [(&'static str, egui::Rect); 3],
     /// The narrow layout's drawer: "open", "closed", or "" in the wide layout.
@@ -134,6 +136,7 @@ impl Markers<'_> {
         p.set_marker("job", self.job);
         p.set_marker("drawer", self.drawer);
         p.set_marker("lean", if self.lean { "1" } else { "0" });
+        p.set_marker("adapter", self.adapter);
         if let Some(r) = self.last_job {
             let busy = r.steps_per_busy_sec().unwrap_or(f64::NAN);
             let rate = r.steps_per_sec();

@@ -142,8 +142,9 @@ pub struct SphereLabApp {
     clip_frame: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
     /// The lesson open, if one.
     guide: Option<lesson::Guide>,
-    /// Drawn lean ([`rendering`]), and the 3D view's resolution then.
+    /// Drawn lean ([`rendering`]), and the 3D view's resolution then; the backend and adapter.
     lean: bool,
+    adapter: String,
     resolution: rendering::Resolution,
     /// Draw only the floor's label ([`AppOptions::render_floor`]).
     render_floor: bool,
@@ -307,6 +308,7 @@ impl SphereLabApp {
             clip_frame: Arc::default(),
             guide,
             lean,
+            adapter: rendering::adapter_summary(cc),
             resolution: rendering::Resolution::default(),
             render_floor,
             narrow: false,
@@ -617,6 +619,7 @@ impl SphereLabApp {
             last_job: self.tools.last_run,
             view3d: self.view3d.rect,
             lean: self.lean,
+            adapter: &self.adapter,
             buttons: [
                 ("clipToggle", self.clip_form.toggle_rect),
                 ("clipRecord", self.clip_form.record_rect),

@@ -39,10 +39,21 @@ impl Rendering {
     }
 }
 
-/// Whether `cc`'s wgpu adapter renders in software (`None` without wgpu).
+/// Whether `cc`'s wgpu adapter renders in software (`None` without wgpu): a CPU device (wgpu
+/// says so for llvmpipe, lavapipe and SwiftShader under WebGL, and for a browser's fallback
+/// WebGPU adapter).
 pub fn software_adapter(cc: &eframe::CreationContext<'_>) -> Option<bool> {
     let state = cc.wgpu_render_state.as_ref()?;
     Some(state.adapter.get_info().device_type == eframe::wgpu::DeviceType::Cpu)
+}
+
+/// The graphics backend and adapter of `cc`, e.g. "Gl: ANGLE (…SwiftShader…)" or
+/// "BrowserWebGpu: …" ("none" without wgpu).
+pub fn adapter_summary(cc: &eframe::CreationContext<'_>) -> String {
+    cc.wgpu_render_state.as_ref().map_or("none".into(), |state| {
+        let info = state.adapter.get_info();
+        format!("{:?}: {} ({:?})", info.backend, info.name, info.device_type)
+    })
 }
 
 /// The panel colour of `visuals`' theme as drawn by the full look.

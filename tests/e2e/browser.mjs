@@ -18,6 +18,33 @@ import { join } from "node:path";
 const [url, outDir, scenarioPath, subPathUrl] = process.argv.slice(2);
 const fail = (msg) => { console.error(`browser test FAILED: ${msg}`); process.exit(1); };
 
+// Records the form's default clip (2 s of the 3D view at 30 frames/s, drawn from the history
+// frame by frame) through the page's buttons, saves it to `path`, and reads its PNG header:
+// { bytes, frames, width, height, name }.
+const recordClip = async (page, path) => {
+  await page.waitForFunction(() => Number(document.body.dataset.simTime) > 2.2, null, { timeout: 60_000 });
+  const centre = async (name) => (await page.evaluate((n) => document.body.dataset[n], name)).split(",").map(Number);
+  const [tx, ty] = await centre("clipToggle");
+  await page.mouse.click(tx, ty);
+  await page.waitForFunction(() => document.body.dataset.clipRecord, null, { timeout: 10_000 });
+  const [rx, ry] = await centre("clipRecord");
+  const download = page.waitForEvent("download", { timeout: 180_000 });
+  await page.mouse.click(rx, ry);
+  const clip = await download;
+  await clip.saveAs(path);
+  const bytes = readFileSync(path);
+  const signature = bytes.subarray(0, 8).toString("hex");
+  if (signature !== "89504e470d0a1a0a") fail(`the clip is not a PNG (${signature})`);
+  let frames = 0, width = 0, height = 0;
+  for (let at = 8; at + 8 <= bytes.length; ) {
+    const length = bytes.readUInt32BE(at), type = bytes.subarray(at + 4, at + 8).toString("latin1");
+    if (type === "IHDR") { width = bytes.readUInt32BE(at + 8); height = bytes.readUInt32BE(at + 12); }
+    if (type === "acTL") frames = bytes.readUInt32BE(at + 8);
+    at += 12 + length;
+  }
+  return { bytes: bytes.length, frames, width, height, name: clip.suggestedFilename() };
+};
+
 const userDataDir = mkdtempSync(join(tmpdir(), "sphere-lab-chromium-"));
 const browser = await chromium.launchPersistentContext(userDataDir, {
   executablePath: "/usr/bin/chromium",
@@ -44,6 +71,7 @@ try {
   console.log(`start-up (ms since navigation): module downloaded ${a.wasmDownloadMs}, compiled and instantiated ${a.wasmInstantiatedMs} (streaming: compiled while it downloads), first frame ${a.firstFrameMs}`);
   if (a.error) fail(`the app reports an error: ${a.error}`);
   if (a.preset !== "fig4-7-corrected") fail(`preset from the URL not loaded: ${a.preset}`);
+  if (!(a.adapter ?? "").startsWith("Gl")) fail(`without a GPU the app should run on WebGL2: ${a.adapter}`);
   const [x, y, width, height] = (a.view3d ?? "").split(",").map(Number);
   if (!(width >= 50 && height >= 50)) fail(`no 3D view on the page: data-view3d = "${a.view3d}"`);
   const view3d = { x, y, width, height };
@@ -83,30 +111,10 @@ try {
   if (errors.length) fail(errors.join("\n"));
   // A 2 s clip of the 3D view at 30 frames/s (the form's defaults), recorded from the history
   // frame by frame and downloaded: an animated PNG of 60 frames of the 3D view's size.
-  await page.waitForFunction(() => Number(document.body.dataset.simTime) > 2.2, null, { timeout: 60_000 });
-  const centre = async (name) => (await read())[name].split(",").map(Number);
-  const [tx, ty] = await centre("clipToggle");
-  await page.mouse.click(tx, ty);
-  await page.waitForFunction(() => document.body.dataset.clipRecord, null, { timeout: 10_000 });
-  const [rx, ry] = await centre("clipRecord");
-  const download = page.waitForEvent("download", { timeout: 180_000 });
-  await page.mouse.click(rx, ry);
-  const clipPath = join(outDir, "clip.png");
-  const clip = await download;
-  await clip.saveAs(clipPath);
-  const bytes = readFileSync(clipPath);
-  const signature = bytes.subarray(0, 8).toString("hex");
-  if (signature !== "89504e470d0a1a0a") fail(`the clip is not a PNG (${signature})`);
-  let clipFrames = 0, clipWidth = 0, clipHeight = 0;
-  for (let at = 8; at + 8 <= bytes.length; ) {
-    const length = bytes.readUInt32BE(at), type = bytes.subarray(at + 4, at + 8).toString("latin1");
-    if (type === "IHDR") { clipWidth = bytes.readUInt32BE(at + 8); clipHeight = bytes.readUInt32BE(at + 12); }
-    if (type === "acTL") clipFrames = bytes.readUInt32BE(at + 8);
-    at += 12 + length;
-  }
-  if (clipFrames !== 60) fail(`the clip has ${clipFrames} frames, not 60`);
-  if (!(clipWidth > 200 && clipHeight > 150)) fail(`the clip is ${clipWidth}×${clipHeight}`);
-  console.log(`browser clip: ${clip.suggestedFilename()}, ${bytes.length} bytes, ${clipFrames} frames of ${clipWidth}×${clipHeight}`);
+  const clip = await recordClip(page, join(outDir, "clip.png"));
+  if (clip.frames !== 60) fail(`the clip has ${clip.frames} frames, not 60`);
+  if (!(clip.width > 200 && clip.height > 150)) fail(`the clip is ${clip.width}×${clip.height}`);
+  console.log(`browser clip: ${clip.name}, ${clip.bytes} bytes, ${clip.frames} frames of ${clip.width}×${clip.height}`);
   if (errors.length) fail(errors.join("\n"));
   // The benchmark sweeps (20 × 20 runs of 20 s, RBF off and on), sliced across frames: each
   // must finish with the page drawing meanwhile; time and frame rate are reported, not asserted.
@@ -179,6 +187,33 @@ try {
     }
   } finally {
     await touch.close();
+  }
+  if (errors.length) fail(errors.join("\n"));
+  // WebGPU (SwiftShader's Vulkan behind Chromium's WebGPU, which these flags switch on): the
+  // app must pick it over WebGL2, lay out the 3D view and keep drawing frames without errors.
+  // Its pixels are not checked: headless screenshots of this configuration come out blank
+  // (the page background too), and egui's own capture never completes there.
+  const webgpu = await chromium.launch({ executablePath: "/usr/bin/chromium", headless: true,
+    args: ["--no-sandbox", "--enable-unsafe-webgpu", "--use-webgpu-adapter=swiftshader", "--enable-features=Vulkan", "--no-first-run"] });
+  try {
+    const gpuPage = await webgpu.newPage({ viewport: { width: 1280, height: 800 } });
+    gpuPage.on("pageerror", (e) => errors.push(`WebGPU pageerror: ${e.message}`));
+    await gpuPage.goto(url);
+    await gpuPage.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null, { timeout: 60_000 });
+    await gpuPage.waitForTimeout(3000);
+    const g = await gpuPage.evaluate(() => ({ ...document.body.dataset }));
+    if (g.error) fail(`WebGPU: the app reports an error: ${g.error}`);
+    if (!(g.adapter ?? "").startsWith("BrowserWebGpu")) fail(`WebGPU: the app runs on "${g.adapter}"`);
+    const [, , gw, gh] = (g.view3d ?? "").split(",").map(Number);
+    if (!(gw >= 50 && gh >= 50)) fail(`WebGPU: no 3D view: data-view3d = "${g.view3d}"`);
+    await gpuPage.waitForTimeout(2000);
+    const g2 = await gpuPage.evaluate(() => ({ ...document.body.dataset }));
+    if (!(Number(g2.frames) > Number(g.frames) && Number(g2.simTime) > Number(g.simTime))) {
+      fail(`WebGPU: frames ${g.frames} → ${g2.frames}, simulated time ${g.simTime} → ${g2.simTime}`);
+    }
+    console.log(`WebGPU: ${g.adapter}, ${g.lean === "1" ? "lean" : "full"} drawing, 3D view ${gw}×${gh}, ${((g2.frames - g.frames) / 2).toFixed(1)} frames/s`);
+  } finally {
+    await webgpu.close();
   }
   if (errors.length) fail(errors.join("\n"));
   // The embed example, from the build served under a sub-directory.
