@@ -1708,6 +1708,6 @@ fn a_phone_gets_the_panel_as_a_drawer() {
 
     let mut tablet = app(AppOptions::default(), [768.0, 1024.0], false);
     tablet.run_steps(3);
-    assert_eq!(tablet.state().narrow_layout().0, false);
+    assert!(!tablet.state().narrow_layout().0);
     assert!(tablet.query_by_label("preset").is_some(), "the side panel");
 }

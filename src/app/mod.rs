@@ -946,7 +946,9 @@ impl eframe::App for SphereLabApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         let interval = self.stats.begin();
         if self.lean {
-            self.view3d.scale = self.resolution.update(interval);
+            let scale = self.resolution.update(interval);
+            // A clip is drawn at full resolution, whatever the machine's speed.
+            self.view3d.scale = if self.recording.is_some() { 1.0 } else { scale };
         }
         self.save_screenshot();
         self.poll_recording(ctx);

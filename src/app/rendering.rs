@@ -50,10 +50,12 @@ pub fn software_adapter(cc: &eframe::CreationContext<'_>) -> Option<bool> {
 /// The graphics backend and adapter of `cc`, e.g. "Gl: ANGLE (…SwiftShader…)" or
 /// "BrowserWebGpu: …" ("none" without wgpu).
 pub fn adapter_summary(cc: &eframe::CreationContext<'_>) -> String {
-    cc.wgpu_render_state.as_ref().map_or("none".into(), |state| {
-        let info = state.adapter.get_info();
-        format!("{:?}: {} ({:?})", info.backend, info.name, info.device_type)
-    })
+    cc.wgpu_render_state
+        .as_ref()
+        .map_or("none".into(), |state| {
+            let info = state.adapter.get_info();
+            format!("{:?}: {} ({:?})", info.backend, info.name, info.device_type)
+        })
 }
 
 /// The panel colour of `visuals`' theme as drawn by the full look.
