@@ -512,9 +512,9 @@ const WHY_PRINTED_FAILS: &[Step] = &[
         stop: Stop::End,
         speed: 0.5,
         text: "Saturated, the torques keep spinning the pendulum: by t = {0} s it has gone \
-            over the top {1} times and turned through up to {2} rad. The shell spins faster \
-            than the 1 ms step resolves, and Sphere Lab stops the run there (the notice says \
-            which state ran away). The robot never reaches the circle.",
+            over the top {1} times and turned through up to {2} rad. It spins faster than the \
+            1 ms step resolves, and Sphere Lab stops the run there (the notice says which rate \
+            ran away). The robot never reaches the circle.",
         numbers: &[
             n(Quantity::StopSecs, 3),
             n(Quantity::OverTopCount, 0),
@@ -592,8 +592,8 @@ const WHY_PRINTED_FAILS: &[Step] = &[
         speed: 0.1,
         text: "The corrected law (ζ = I, model-based observer, J guard, acceleration clip), but \
             the reference starts on the circle, {0} m from the robot. The demand saturates the \
-            torques at once ({1} N·m) and the pendulum passes the horizontal at t = {2} s: \
-            from there no law that inverts J can hold it.",
+            torques at once ({1} N·m) and the pendulum passes the horizontal at t = {2} s; \
+            from there it goes over the top again and again.",
         numbers: &[
             n(Quantity::InitialDistance, 2),
             n(Quantity::PeakTorque, 1),
