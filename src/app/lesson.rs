@@ -271,15 +271,20 @@ impl Step {
         Ok(s)
     }
 
-    /// Whether `sim` has reached the stop (the end and a divergence stop every step).
-    fn reached(&self, sim: &Simulation) -> bool {
-        match self.stop {
+    /// Whether the simulation, stepped once between calls, has reached the stop (the end and
+    /// a divergence stop every step). A step may log several events: all new ones are looked at.
+    fn stop_check(&self) -> impl FnMut(&Simulation) -> bool {
+        let (stop, mut seen) = (self.stop, 0);
+        move |sim| match stop {
             Stop::At(t) => sim.time() + 0.5 * sim.scenario().dt_secs >= t,
-            Stop::First(class) => sim
-                .monitor()
-                .events
-                .last()
-                .is_some_and(|e| class.matches(e)),
+            Stop::First(class) => {
+                let events = &sim.monitor().events;
+                let hit = events[seen.min(events.len())..]
+                    .iter()
+                    .any(|e| class.matches(e));
+                seen = events.len();
+                hit
+            }
             Stop::End => false,
         }
     }
@@ -389,7 +394,7 @@ impl Guide {
             Some(_) => session.load_scenario(step.scenario()?)?,
         }
         session.comparing = false;
-        let diverged = session.run_until(|sim| step.reached(sim));
+        let diverged = session.run_until(step.stop_check());
         let sim = session.simulation();
         self.paragraph = step.paragraph(sim, &Metrics::compute(sim));
         self.run = session.active().id();

@@ -261,9 +261,7 @@ impl SphereLabApp {
             mut notices,
         } = Start::new(&options, saved);
         let lean = rendering.is_lean(rendering::software_adapter(cc));
-        if lean {
-            rendering::make_lean(&cc.egui_ctx);
-        }
+        rendering::set_look(&cc.egui_ctx, lean);
         let (sim, preset) = match Simulation::new(scenario) {
             Ok(sim) => (sim, preset),
             Err(e) => {

@@ -67,13 +67,16 @@ fn panel_colour(visuals: &Visuals) -> Color32 {
     }
 }
 
-/// Leaves the panels unpainted in both themes (the clear colour shows through) and draws
-/// shapes without feathering (a software rasterizer pays for every thin anti-aliasing strip
-/// along the plots' lines; text is unchanged).
-pub fn make_lean(ctx: &egui::Context) {
-    ctx.all_styles_mut(|style| style.visuals.panel_fill = Color32::TRANSPARENT);
-    ctx.tessellation_options_mut(|o| o.feathering = false);
-    ctx.data_mut(|d| d.insert_temp(lean_id(), true));
+/// Sets up the look: when `lean`, the panels are left unpainted in both themes (the clear
+/// colour shows through) and shapes are drawn without feathering (a software rasterizer pays
+/// for every thin anti-aliasing strip along the plots' lines; text is unchanged). Feathering
+/// is set either way, because egui keeps it with the saved state.
+pub fn set_look(ctx: &egui::Context, lean: bool) {
+    ctx.tessellation_options_mut(|o| o.feathering = !lean);
+    if lean {
+        ctx.all_styles_mut(|style| style.visuals.panel_fill = Color32::TRANSPARENT);
+        ctx.data_mut(|d| d.insert_temp(lean_id(), true));
+    }
 }
 
 /// The frame's clear colour: the panel colour when lean, else eframe's default.
