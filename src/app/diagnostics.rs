@@ -117,7 +117,7 @@ pub struct Markers<'a> {
     /// The graphics backend and adapter.
     pub adapter: &'a str,
     /// Buttons a test clicks, by marker name: their centres ("" when not shown).
-    pub buttons: [(&'static str, egui::Rect); 3],
+    pub buttons: [(&'static str, egui::Rect); 4],
     /// The narrow layout's drawer: "open", "closed", or "" in the wide layout.
     pub drawer: &'a str,
 }
@@ -142,7 +142,12 @@ impl Markers<'_> {
             let rate = r.steps_per_sec();
             p.set_marker(
                 "lastJob",
-                &format!("{},{:.3},{rate:.0},{busy:.0}", r.tool.label(), r.wall_secs),
+                &format!(
+                    "{},{:.3},{rate:.0},{busy:.0},{}",
+                    r.tool.label(),
+                    r.wall_secs,
+                    r.workers
+                ),
             );
         }
         for (name, rect) in self.buttons {

@@ -1,18 +1,20 @@
 //! Background work of the tools (sweeps, auto-tune, Monte Carlo): on worker threads where
-//! the platform has them, otherwise sliced across frames within a time budget. Either way
+//! the platform has them (native), in a [`RunPool`] of workers that each run the core (the
+//! browser's Web Workers), otherwise sliced across frames within a time budget. Either way
 //! the results are those of the core's [`crate::sim::batch`] runners, so they do not depend
-//! on how the work was scheduled.
+//! on how the work was scheduled: a run sent to a worker goes through
+//! [`crate::sim::batch::wire`] without losing a bit.
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use web_time::Instant;
 
-use crate::sim::SimError;
 use crate::sim::batch::montecarlo::{MonteCarloResult, MonteCarloSpec};
 use crate::sim::batch::sweep::{SweepResult, SweepSpec};
 use crate::sim::batch::tune::{TuneResult, TuneSpec, Tuner};
-use crate::sim::batch::{BatchSpec, JobRun, SlicedRunner, threads_for_memory};
+use crate::sim::batch::{BatchSpec, JobRun, RunOutcome, SlicedRunner, threads_for_memory, wire};
+use crate::sim::{Scenario, SimError};
 
 /// The tools that run jobs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -140,6 +142,8 @@ pub struct JobReport {
     /// Time spent simulating in slices, s (sliced work: the rest of the wall time went to
     /// drawing frames).
     pub sliced_secs: Option<f64>,
+    /// Web Workers it ran in (0: threads or slices).
+    pub workers: usize,
 }
 
 impl JobReport {
@@ -165,6 +169,53 @@ pub struct Job {
     /// Wall time spent in slices so far, s (sliced work only).
     sliced_secs: f64,
     thread: Option<std::thread::JoinHandle<()>>,
+    pooled: Option<Pooled>,
+    /// Workers of the pool the job runs in (0: not in a pool).
+    workers: usize,
+    /// Why the job left its pool for slices on the frame loop, if it did.
+    pub fell_back: Option<String>,
+}
+
+/// Workers elsewhere that each run the core and take one run at a time: the browser's Web
+/// Workers ([`super::workers`]). Made for each job and dropped with it (which stops them).
+pub trait RunPool {
+    /// Workers in the pool.
+    fn workers(&self) -> usize;
+    /// Whether a worker is idle.
+    fn has_idle(&self) -> bool;
+    /// Sends run `id` ([`wire::encode_run`]) to an idle worker.
+    fn submit(&mut self, id: usize, run: &str) -> anyhow::Result<()>;
+    /// Replies ([`wire::run_encoded`]) that arrived since the last call, with their run's id;
+    /// an error when a worker failed.
+    fn replies(&mut self) -> anyhow::Result<Vec<(usize, Vec<u8>)>>;
+}
+
+/// Makes the pool for a job.
+pub type PoolFactory = Box<dyn Fn() -> anyhow::Result<Box<dyn RunPool>>>;
+
+/// A job in a pool, with what the main thread keeps of it.
+struct Pooled {
+    pool: Box<dyn RunPool>,
+    work: PoolWork,
+    /// The spec, to start over in slices if the pool fails.
+    spec: JobSpec,
+}
+
+enum PoolWork {
+    Runs {
+        runs: Vec<Scenario>,
+        /// The next run to send.
+        next: usize,
+        /// Runs sent and not back yet.
+        out: usize,
+        results: Vec<Option<RunOutcome>>,
+        finish: Box<dyn FnOnce(Vec<Option<RunOutcome>>) -> Finished>,
+    },
+    /// Nelder–Mead is sequential: one evaluation in the pool at a time.
+    Tune {
+        tuner: Box<Tuner>,
+        current: Option<Box<Scenario>>,
+    },
 }
 
 /// Simulation steps per slice between looks at the clock.
@@ -178,9 +229,14 @@ fn threads_for(spec: &JobSpec, available: usize) -> usize {
 
 impl Job {
     /// Validates `spec` and starts it: on worker threads (at most `threads`, fewer for long
-    /// runs, see [`threads_for`]) when `threads > 0`, otherwise sliced by [`Job::advance`]
-    /// (the web build, which has no threads).
-    pub fn start(spec: JobSpec, threads: usize) -> Result<Self, SimError> {
+    /// runs, see [`threads_for`]) when `threads > 0`, otherwise in a pool from `pool` (the
+    /// web build's Web Workers), otherwise, or when the pool cannot be made, sliced by
+    /// [`Job::advance`].
+    pub fn start(
+        spec: JobSpec,
+        threads: usize,
+        pool: Option<&PoolFactory>,
+    ) -> Result<Self, SimError> {
         let mut job = Self {
             tool: spec.tool(),
             started: Instant::now(),
@@ -189,9 +245,22 @@ impl Job {
             sliced: None,
             sliced_secs: 0.0,
             thread: None,
+            pooled: None,
+            workers: 0,
+            fell_back: None,
         };
         if threads == 0 {
-            job.sliced = Some(sliced(spec)?);
+            match pool.map(|make| make()) {
+                Some(Ok(pool)) => {
+                    job.workers = pool.workers();
+                    job.pooled = Some(pooled(spec, pool)?);
+                }
+                Some(Err(e)) => {
+                    job.fell_back = Some(format!("{e:#}"));
+                    job.sliced = Some(sliced(spec)?);
+                }
+                None => job.sliced = Some(sliced(spec)?),
+            }
             return Ok(job);
         }
         // Checked here, so that a mistake reaches the panel at once.
@@ -205,8 +274,32 @@ impl Job {
         Ok(job)
     }
 
-    /// Advances sliced work for at most `budget_secs` of wall time (nothing for threads).
+    /// Advances sliced work for at most `budget_secs` of wall time; collects a pool's
+    /// replies and keeps its workers busy (nothing for threads). A pool that fails leaves the
+    /// job to start over in slices, saying why in [`Job::fell_back`].
     pub fn advance(&mut self, budget_secs: f64) {
+        if let Some(pooled) = &mut self.pooled {
+            match pooled.advance(&self.shared) {
+                Ok(false) => {}
+                Ok(true) => {
+                    if let Some(pooled) = self.pooled.take() {
+                        self.shared.finish(Ok(pooled.finish()));
+                    }
+                }
+                Err(e) => {
+                    let spec = self.pooled.take().map(|p| p.spec);
+                    self.fell_back = Some(format!("{e:#}"));
+                    self.workers = 0;
+                    self.shared.steps.store(0, Ordering::Relaxed);
+                    match spec.map(sliced) {
+                        Some(Ok(work)) => self.sliced = Some(work),
+                        Some(Err(e)) => self.shared.finish(Err(e.into())),
+                        None => {}
+                    }
+                }
+            }
+            return;
+        }
         let Some(work) = &mut self.sliced else { return };
         let start = Instant::now();
         let mut over = false;
@@ -260,9 +353,15 @@ impl Job {
     pub fn cancel(&mut self) {
         self.shared.cancel.store(true, Ordering::SeqCst);
         self.sliced = None;
+        self.pooled = None;
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
         }
+    }
+
+    /// Whether the job runs in a pool of workers (the page then only needs to show progress).
+    pub fn in_pool(&self) -> bool {
+        self.pooled.is_some()
     }
 
     /// Share done, 0–1.
@@ -278,6 +377,7 @@ impl Job {
             wall_secs: self.elapsed_secs(),
             steps: self.steps_done() as u64,
             sliced_secs: (self.sliced_secs > 0.0).then_some(self.sliced_secs),
+            workers: self.workers,
         }
     }
 
@@ -339,6 +439,101 @@ fn sliced(spec: JobSpec) -> Result<Sliced, SimError> {
     })
 }
 
+fn pooled(spec: JobSpec, pool: Box<dyn RunPool>) -> Result<Pooled, SimError> {
+    let runs = |runs: Vec<Scenario>, finish| PoolWork::Runs {
+        results: vec![None; runs.len()],
+        runs,
+        next: 0,
+        out: 0,
+        finish,
+    };
+    let work = match &spec {
+        JobSpec::Sweep(s) => {
+            let s = s.clone();
+            runs(
+                s.jobs()?,
+                Box::new(move |outcomes| Finished::Sweep(SweepResult::new(s, outcomes))),
+            )
+        }
+        JobSpec::MonteCarlo(s) => {
+            let (s, jobs) = (s.clone(), s.jobs()?);
+            let finish: Box<dyn FnOnce(_) -> _> = {
+                let jobs = jobs.clone();
+                Box::new(move |outcomes| {
+                    Finished::MonteCarlo(MonteCarloResult::new(s, &jobs, outcomes))
+                })
+            };
+            runs(jobs, finish)
+        }
+        JobSpec::Tune(s) => PoolWork::Tune {
+            tuner: Box::new(Tuner::new(s.clone())?),
+            current: None,
+        },
+    };
+    Ok(Pooled { pool, work, spec })
+}
+
+impl Pooled {
+    /// Takes the replies in and sends runs to idle workers; `true` once the last reply is in.
+    fn advance(&mut self, shared: &Shared) -> anyhow::Result<bool> {
+        let replies = self.pool.replies()?;
+        let decode = |reply: &[u8], run: &Scenario| {
+            let (outcome, steps) = wire::decode_outcome(reply, run)
+                .map_err(|e| anyhow::anyhow!("a worker's reply is damaged: {e}"))?;
+            shared.steps.fetch_add(steps as usize, Ordering::Relaxed);
+            anyhow::Ok(outcome)
+        };
+        match &mut self.work {
+            PoolWork::Runs {
+                runs,
+                next,
+                out,
+                results,
+                ..
+            } => {
+                for (id, reply) in replies {
+                    let run = runs
+                        .get(id)
+                        .ok_or_else(|| anyhow::anyhow!("a worker replied for run {id}"))?;
+                    results[id] = Some(decode(&reply, run)?);
+                    *out -= 1;
+                }
+                while *next < runs.len() && self.pool.has_idle() {
+                    self.pool.submit(*next, &wire::encode_run(&runs[*next]))?;
+                    (*next, *out) = (*next + 1, *out + 1);
+                }
+                Ok(*next == runs.len() && *out == 0)
+            }
+            PoolWork::Tune { tuner, current } => {
+                for (_, reply) in replies {
+                    if let Some(run) = current.take() {
+                        tuner.tell(&decode(&reply, &run)?);
+                        shared.set_history(tuner.history());
+                    }
+                }
+                if current.is_none()
+                    && !tuner.is_finished()
+                    && let Some(run) = tuner.next_job()
+                {
+                    self.pool.submit(0, &wire::encode_run(&run))?;
+                    *current = Some(Box::new(run));
+                }
+                Ok(current.is_none())
+            }
+        }
+    }
+
+    /// The result (once [`Pooled::advance`] said every reply is in).
+    fn finish(self) -> Finished {
+        match self.work {
+            PoolWork::Runs {
+                results, finish, ..
+            } => finish(results),
+            PoolWork::Tune { tuner, .. } => Finished::Tune(tuner.result()),
+        }
+    }
+}
+
 /// One slice of auto-tune: evaluations run through [`JobRun`] as everywhere else.
 fn advance_tune(tuner: &mut Tuner, current: &mut Option<JobRun>, max_steps: u64) -> (u64, bool) {
     if current.is_none() {
@@ -380,5 +575,153 @@ fn run_on_threads(spec: JobSpec, threads: usize, shared: &Shared) -> Result<Fini
             }
             Ok(Finished::Tune(tuner.result()))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::batch::sweep::Axis;
+    use crate::sim::batch::tune::{Bound, CostWeights};
+    use crate::sim::batch::{Metric, SPEC_VERSION};
+    use crate::sim::presets::preset;
+
+    /// A pool that runs each run as it is sent, through the wire as a Web Worker does, and
+    /// hands the replies back in reverse order; optionally failing at its `fail_at`th look.
+    struct InlinePool {
+        workers: usize,
+        busy: usize,
+        replies: Vec<(usize, Vec<u8>)>,
+        looks: usize,
+        fail_at: Option<usize>,
+    }
+
+    impl RunPool for InlinePool {
+        fn workers(&self) -> usize {
+            self.workers
+        }
+        fn has_idle(&self) -> bool {
+            self.busy < self.workers
+        }
+        fn submit(&mut self, id: usize, run: &str) -> anyhow::Result<()> {
+            self.busy += 1;
+            self.replies.push((id, wire::run_encoded(run)));
+            Ok(())
+        }
+        fn replies(&mut self) -> anyhow::Result<Vec<(usize, Vec<u8>)>> {
+            self.looks += 1;
+            if self.fail_at == Some(self.looks) {
+                anyhow::bail!("worker 1: out of memory");
+            }
+            self.busy = 0;
+            Ok(std::mem::take(&mut self.replies)
+                .into_iter()
+                .rev()
+                .collect())
+        }
+    }
+
+    fn pool(fail_at: Option<usize>) -> PoolFactory {
+        Box::new(move || {
+            Ok(Box::new(InlinePool {
+                workers: 3,
+                busy: 0,
+                replies: Vec::new(),
+                looks: 0,
+                fail_at,
+            }) as Box<dyn RunPool>)
+        })
+    }
+
+    fn base() -> Scenario {
+        let mut s = preset("fig4-7-corrected").unwrap();
+        s.observer.rbf.enabled = false;
+        s.metrics.window_start_secs = 0.5;
+        s
+    }
+
+    fn specs() -> [JobSpec; 3] {
+        let axis = |param: &str, min, max| Axis {
+            param: param.into(),
+            min,
+            max,
+            steps: 3,
+        };
+        [
+            JobSpec::Sweep(SweepSpec {
+                version: SPEC_VERSION,
+                base: base(),
+                x: axis("controller.smc.lambda", 20.0, 70.0),
+                y: axis("controller.smc.gamma", 10.0, 40.0),
+                metric: Metric::RmsError,
+                duration_secs: 1.0,
+            }),
+            JobSpec::MonteCarlo(MonteCarloSpec {
+                version: SPEC_VERSION,
+                base: base(),
+                runs: 5,
+                spread_percent: 10.0,
+                random_noise_seeds: true,
+                seed: 3,
+                metric: Metric::RmsError,
+                duration_secs: 1.0,
+            }),
+            JobSpec::Tune(TuneSpec {
+                version: SPEC_VERSION,
+                base: base(),
+                params: vec![Bound {
+                    param: "controller.smc.lambda".into(),
+                    min: 5.0,
+                    max: 100.0,
+                }],
+                cost: CostWeights::default(),
+                max_iterations: 4,
+                duration_secs: 1.0,
+            }),
+        ]
+    }
+
+    fn finish(mut job: Job) -> (String, Job) {
+        for _ in 0..100_000 {
+            job.advance(0.01);
+            if let Some(result) = job.take_finished() {
+                return (format!("{:?}", result.unwrap()), job);
+            }
+            std::thread::sleep(std::time::Duration::from_micros(200));
+        }
+        panic!("the {} did not finish", job.tool.label());
+    }
+
+    #[test]
+    fn a_job_in_a_pool_equals_the_job_on_a_thread_bit_for_bit() {
+        for spec in specs() {
+            let (on_thread, thread_job) = finish(Job::start(spec.clone(), 1, None).unwrap());
+            let (in_pool, job) = finish(Job::start(spec.clone(), 0, Some(&pool(None))).unwrap());
+            assert_eq!(in_pool, on_thread, "{}", spec.tool().label());
+            assert_eq!(job.report().workers, 3);
+            assert_eq!(job.steps_done(), thread_job.steps_done());
+            assert!(job.steps_done() > 0);
+            assert!(job.fell_back.is_none());
+        }
+    }
+
+    #[test]
+    fn a_pool_that_fails_leaves_the_job_to_slices_with_the_reason() {
+        for spec in specs() {
+            let (on_thread, _) = finish(Job::start(spec.clone(), 1, None).unwrap());
+            let mut job = Job::start(spec.clone(), 0, Some(&pool(Some(2)))).unwrap();
+            job.advance(0.01);
+            job.advance(0.01);
+            assert_eq!(job.fell_back.as_deref(), Some("worker 1: out of memory"));
+            assert_eq!((job.report().workers, job.steps_done()), (0, 0));
+            let (sliced, job) = finish(job);
+            assert_eq!(sliced, on_thread, "{}", spec.tool().label());
+            assert!(job.report().sliced_secs.is_some());
+        }
+        let broken: PoolFactory = Box::new(|| anyhow::bail!("Worker is not defined"));
+        let job = Job::start(specs()[0].clone(), 0, Some(&broken)).unwrap();
+        assert_eq!(job.fell_back.as_deref(), Some("Worker is not defined"));
+        let (_, job) = finish(job);
+        assert_eq!(job.report().workers, 0);
     }
 }

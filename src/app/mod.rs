@@ -30,9 +30,12 @@ mod views;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 mod windows;
+#[cfg(target_arch = "wasm32")]
+pub mod workers;
 
 use std::sync::{Arc, Mutex};
 
+use crate::sim::batch::BatchSpec;
 use crate::sim::presets::preset;
 use crate::sim::{Scenario, SimError, Simulation};
 use clock::Clock;
@@ -153,6 +156,8 @@ pub struct SphereLabApp {
     drawer_open: bool,
     /// Where the drawer's button was drawn (for the browser test's marker).
     drawer_rect: egui::Rect,
+    /// Where the Live tab's button was drawn (for the browser test's marker).
+    live_tab_rect: egui::Rect,
 }
 
 /// What the central area shows.
@@ -279,7 +284,7 @@ impl SphereLabApp {
         let mut view3d = view3d::View3d::new(cc, !lean);
         let guide = lesson
             .and_then(|(id, step)| open_lesson(id, step, &mut session, &mut view3d, &mut notices));
-        let mut tools = tools::Tools::new(platform.worker_threads());
+        let mut tools = tools::Tools::new(platform.worker_threads(), platform.run_pool());
         let mut tab = Tab::Live;
         if let Some(which) = sweep {
             tools.start_benchmark_sweep(session.draft(), which == BenchmarkSweep::RbfOn);
@@ -312,6 +317,7 @@ impl SphereLabApp {
             narrow: false,
             drawer_open: false,
             drawer_rect: egui::Rect::NOTHING,
+            live_tab_rect: egui::Rect::NOTHING,
         }
     }
 
@@ -622,6 +628,7 @@ impl SphereLabApp {
                 ("clipToggle", self.clip_form.toggle_rect),
                 ("clipRecord", self.clip_form.record_rect),
                 ("drawerToggle", self.drawer_rect),
+                ("liveTab", self.live_tab_rect),
             ],
             drawer: match (self.narrow, self.drawer_open) {
                 (false, _) => "",
@@ -826,7 +833,10 @@ impl SphereLabApp {
                 (Tab::MonteCarlo, "Monte Carlo"),
             ];
             for (tab, title) in tabs {
-                ui.selectable_value(&mut self.tab, tab, title);
+                let button = ui.selectable_value(&mut self.tab, tab, title);
+                if tab == Tab::Live {
+                    self.live_tab_rect = button.rect;
+                }
             }
             if self.guide.is_none() {
                 let first = &lesson::LESSONS[0];
@@ -950,7 +960,14 @@ impl eframe::App for SphereLabApp {
         }
         self.save_screenshot();
         self.poll_recording(ctx);
-        self.tools.poll_job(ctx, interval, &mut self.notices);
+        if self.tools.poll_job(ctx, interval, &mut self.notices) == Some(jobs::Tool::Sweep)
+            && let Some(result) = &self.tools.sweep_result
+        {
+            // For the browser test, which compares it with the native sweep of the same spec.
+            self.platform.set_marker("sweepCsv", &result.to_csv());
+            self.platform
+                .set_marker("sweepSpec", &result.spec.to_json());
+        }
         self.keyboard(ctx);
         self.poll_opened(ctx);
         self.host_commands();

@@ -23,9 +23,15 @@ pub trait Platform {
     fn link_base(&self) -> String;
     /// Publishes a value for automated tests (the web page's `document.body.dataset`).
     fn set_marker(&self, _key: &str, _value: &str) {}
-    /// Worker threads for background jobs; 0 runs them in slices on the frame loop.
+    /// Worker threads for background jobs; 0 runs them in [`Platform::run_pool`]'s workers,
+    /// or else in slices on the frame loop.
     fn worker_threads(&self) -> usize {
         0
+    }
+    /// Makes the workers of a background job when there are no threads (the browser's Web
+    /// Workers).
+    fn run_pool(&self) -> Option<super::jobs::PoolFactory> {
+        None
     }
     /// Sends a message to the page that embeds the app ([`super::embed`]); nothing embeds
     /// the desktop app.

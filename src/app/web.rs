@@ -103,6 +103,10 @@ impl Platform for Browser {
             .unwrap_or_default()
     }
 
+    fn run_pool(&self) -> Option<super::jobs::PoolFactory> {
+        super::workers::factory()
+    }
+
     fn post_to_host(&self, message: &serde_json::Value) {
         let Some(window) = web_sys::window() else {
             return;
@@ -195,8 +199,12 @@ fn show_page_error(message: &str) {
     Browser::default().set_marker("error", message);
 }
 
-/// Starts the app on the canvas `#sphere_lab_canvas`, with the URL fragment as its link.
+/// Starts the app on the canvas `#sphere_lab_canvas`, with the URL fragment as its link;
+/// nothing in a Web Worker ([`super::workers`]), which has no window.
 pub fn start() {
+    if web_sys::window().is_none() {
+        return;
+    }
     eframe::WebLogger::init(log::LevelFilter::Warn).ok();
     wasm_bindgen_futures::spawn_local(async {
         let Some(doc) = document() else { return };

@@ -1,12 +1,12 @@
 //! Closed-loop figures of merit of a run.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::record::StepRecord;
 use super::simulation::Simulation;
 
 /// Closed-loop figures of merit of one run, from its recorded history.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Simulated time covered, s.
     pub simulated_secs: f64,

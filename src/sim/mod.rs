@@ -10,6 +10,7 @@ pub mod error;
 pub mod export;
 pub mod feasibility;
 pub mod governor;
+pub mod math;
 pub mod metrics;
 pub mod model;
 pub mod noise;

@@ -15,6 +15,7 @@
 use nalgebra::{SVector, Vector2};
 
 use super::params::{InputMap, RobotParams};
+use crate::sim::math;
 
 /// The state of eq. 20: `x = [θ, θ̇, α, α̇, φ, φ̇, β, β̇]` (rad, rad/s).
 ///
@@ -191,14 +192,14 @@ impl Model {
 
     /// The 2×2 inertia matrix block of eq. 17 for tilt `delta` (rows/columns: shell, pendulum).
     pub fn axis_mass_matrix(&self, delta: f64) -> [[f64; 2]; 2] {
-        let cos = delta.cos();
+        let cos = math::cos(delta);
         let m12 = -(self.c * cos + self.b);
         [[self.m_a + 2.0 * self.c * cos, m12], [m12, self.b]]
     }
 
     /// Accelerations of one axis (eq. 19) at tilt `delta` and tilt rate `delta_rate`.
     pub fn axis_accel(&self, delta: f64, delta_rate: f64) -> AxisAccel {
-        let (sin, cos) = delta.sin_cos();
+        let (sin, cos) = math::sin_cos(delta);
         let m11 = self.m_a + 2.0 * self.c * cos;
         let m12 = -(self.c * cos + self.b);
         let m22 = self.b;
@@ -269,7 +270,7 @@ impl Model {
                 let (vs, vp) = (x[o + 1], x[o + 3]);
                 let kinetic =
                     0.5 * (m[0][0] * vs * vs + 2.0 * m[0][1] * vs * vp + m[1][1] * vp * vp);
-                kinetic - self.mgh * delta.cos()
+                kinetic - self.mgh * math::cos(delta)
             })
             .sum()
     }
@@ -312,7 +313,7 @@ impl Model {
     /// `m = M [1, 1]ᵀ` and `Z` at tilt `delta` with `δ̇ = 0`.
     fn held_terms(&self, delta: f64) -> (f64, f64, f64, f64) {
         let m = self.axis_mass_matrix(delta);
-        let sin = delta.sin();
+        let sin = math::sin(delta);
         (
             m[0][0] + m[0][1],
             m[1][0] + m[1][1],

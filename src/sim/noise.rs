@@ -3,10 +3,11 @@
 //! added to the measured shell angles θ and φ (the position channels of eq. 22).
 
 use nalgebra::Vector2;
-use rand::SeedableRng;
-use rand_distr::{Distribution, StandardNormal};
+use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
+
+use crate::sim::math;
 
 /// Noise settings. Defaults are the paper's, switched off.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -49,7 +50,7 @@ impl NoiseConfig {
     pub fn filtered_std(&self) -> f64 {
         let var = self.sample_std().powi(2);
         let (ts, tau) = (self.sample_time_secs, self.filter_time_constant_secs);
-        let a = (-ts / tau).exp();
+        let a = math::exp(-ts / tau);
         let v0 = var * (1.0 - a) / (1.0 + a);
         let half = tau / 2.0 * (1.0 - a * a); // ∫₀^Ts e^{−2t/τ} dt
         let single = tau * (1.0 - a); // ∫₀^Ts e^{−t/τ} dt
@@ -79,7 +80,7 @@ impl MeasurementNoise {
             rng: Pcg64Mcg::seed_from_u64(config.seed),
             sample_std: config.sample_std(),
             steps_per_sample: ((config.sample_time_secs / dt_secs).round() as u64).max(1),
-            decay: (-dt_secs / config.filter_time_constant_secs).exp(),
+            decay: math::exp(-dt_secs / config.filter_time_constant_secs),
             step: 0,
             held: Vector2::zeros(),
             filtered: Vector2::zeros(),
@@ -98,11 +99,18 @@ impl MeasurementNoise {
             return;
         }
         if self.step.is_multiple_of(self.steps_per_sample) {
-            let x: f64 = StandardNormal.sample(&mut self.rng);
-            let y: f64 = StandardNormal.sample(&mut self.rng);
-            self.held = Vector2::new(x, y) * self.sample_std;
+            self.held = standard_normal_pair(&mut self.rng) * self.sample_std;
         }
         self.step += 1;
         self.filtered = self.filtered * self.decay + self.held * (1.0 - self.decay);
     }
+}
+
+/// Two independent standard normal samples by the Box–Muller transform, through [`math`] so
+/// that a seed gives the same noise on every target.
+fn standard_normal_pair(rng: &mut impl Rng) -> Vector2<f64> {
+    // `1 − u` lies in (0, 1]: the logarithm stays finite.
+    let radius = (-2.0 * math::ln(1.0 - rng.random::<f64>())).sqrt();
+    let (sin, cos) = math::sin_cos(std::f64::consts::TAU * rng.random::<f64>());
+    Vector2::new(radius * cos, radius * sin)
 }

@@ -5,6 +5,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use super::governor::GovernorConfig;
+use crate::sim::math;
 
 /// Shape of the reference path.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -103,7 +104,7 @@ struct Harmonic {
 impl Harmonic {
     /// `[f, f', f'', f''']` at `t`, given `(sin, cos)` of `k ω t` and `k ω`.
     fn derivatives(&self, (sin_kwt, cos_kwt): (f64, f64), w: f64) -> [f64; 4] {
-        let (sin_p, cos_p) = self.phase.sin_cos();
+        let (sin_p, cos_p) = math::sin_cos(self.phase);
         let s = sin_kwt * cos_p + cos_kwt * sin_p;
         let c = cos_kwt * cos_p - sin_kwt * sin_p;
         let a = self.amp;
@@ -113,7 +114,7 @@ impl Harmonic {
 
 /// `(sin, cos)` of `ω t`, `2 ω t`, `3 ω t` from one evaluation.
 fn multiples(wt: f64) -> [(f64, f64); 3] {
-    let (s1, c1) = wt.sin_cos();
+    let (s1, c1) = math::sin_cos(wt);
     let (s2, c2) = (2.0 * s1 * c1, c1 * c1 - s1 * s1);
     let (s3, c3) = (s2 * c1 + c2 * s1, c2 * c1 - s2 * s1);
     [(s1, c1), (s2, c2), (s3, c3)]
@@ -167,7 +168,7 @@ impl Reference {
     pub fn path(&self, t: f64) -> RefSample {
         let mut d = [[0.0; 4]; 2];
         if self.config.shape == PathShape::Line {
-            let (sin, cos) = self.config.line_heading_rad.sin_cos();
+            let (sin, cos) = math::sin_cos(self.config.line_heading_rad);
             let v = self.config.line_speed_mps;
             d[0] = [v * t * cos, v * cos, 0.0, 0.0];
             d[1] = [v * t * sin, v * sin, 0.0, 0.0];

@@ -11,7 +11,7 @@
 // 800×450 (screenshots for run.sh's pixel check).
 // Usage: node browser.mjs URL OUT_DIR SCENARIO SUB_URL
 import { chromium } from "playwright-core";
-import { mkdtempSync, readFileSync } from "node:fs";
+import { mkdtempSync, readFileSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 
@@ -116,22 +116,35 @@ try {
   if (!(clip.width > 200 && clip.height > 150)) fail(`the clip is ${clip.width}×${clip.height}`);
   console.log(`browser clip: ${clip.name}, ${clip.bytes} bytes, ${clip.frames} frames of ${clip.width}×${clip.height}`);
   if (errors.length) fail(errors.join("\n"));
-  // The benchmark sweeps (20 × 20 runs of 20 s, RBF off and on), sliced across frames: each
-  // must finish with the page drawing meanwhile; time and frame rate are reported, not asserted.
-  for (const [which, label] of [["bench", "RBF off"], ["bench-rbf", "RBF on"]]) {
-    await page.goto(url.replace(/#.*$/, `#preset=fig4-7-corrected&sweep=${which}`));
+  // The benchmark sweeps (20 × 20 runs of 20 s, RBF off and on) in Web Workers: each must run
+  // in workers and give the CSV that run.sh compares with the native sweep of the same spec.
+  // The first runs with the page at rest (its time is the figure to report); during the second
+  // the page plays the preset in the Live tab, whose frame rate and pace are reported beside
+  // the same page's with no job (below). Times and rates are reported, not asserted.
+  let duringSweep = "";
+  for (const [which, label, play] of [["bench", "RBF off", false], ["bench-rbf", "RBF on", true]]) {
+    await page.goto(url.replace(/#.*$/, `#preset=fig4-7-corrected${play ? "&play=1" : ""}&sweep=${which}`));
     await page.reload();
     await page.waitForFunction(() => document.body.dataset.job === "sweep", null, { timeout: 60_000 });
-    const s0 = await read();
-    const t0 = Date.now();
+    if (play) {
+      const [lx, ly] = (await read()).liveTab.split(",").map(Number);
+      await page.mouse.click(lx, ly);
+      await page.waitForTimeout(1000);
+      const sample = () => page.evaluate(() => ({ now: performance.now(), ...document.body.dataset }));
+      const [p, q] = [await sample(), await page.waitForTimeout(4000).then(sample)];
+      if (q.job !== "sweep") fail("the sweep ended before the frame rate during it was measured");
+      const secs = (q.now - p.now) / 1000;
+      duringSweep = `${((q.frames - p.frames) / secs).toFixed(1)} frames/s, ${((q.simTime - p.simTime) / secs).toFixed(2)}× real time`;
+    }
     await page.waitForFunction(() => document.body.dataset.lastJob, null, { timeout: 400_000 });
-    const s1 = await read();
-    const wallSecs = (Date.now() - t0) / 1000;
-    const [kind, jobSecs, rate, busyRate] = s1.lastJob.split(",");
-    const sweepFrames = Number(s1.frames) - Number(s0.frames);
-    if (kind !== "sweep" || !(sweepFrames > 5)) fail(`sweep: ${s1.lastJob}, ${sweepFrames} frames drawn meanwhile`);
+    const done = await read();
+    const [kind, jobSecs, rate, , workers] = done.lastJob.split(",");
+    if (kind !== "sweep" || !(Number(workers) >= 1)) fail(`the sweep did not run in Web Workers: ${done.lastJob}`);
+    if (!done.sweepCsv || !done.sweepSpec) fail("the finished sweep published no CSV");
+    writeFileSync(join(outDir, `sweep-${which}.csv`), done.sweepCsv);
+    writeFileSync(join(outDir, `sweep-${which}.json`), done.sweepSpec);
     if (errors.length) fail(errors.join("\n"));
-    console.log(`web sweep (20×20 × 20 s, ${label}): ${jobSecs} s, ${(Number(rate) / 1e6).toFixed(2)} M steps/s (${(Number(busyRate) / 1e6).toFixed(2)} M steps/s while simulating), ${(sweepFrames / wallSecs).toFixed(1)} frames/s meanwhile`);
+    console.log(`web sweep (20×20 × 20 s, ${label}) in ${workers} Web Worker(s), the page ${play ? "playing the Live tab" : "at rest"}: ${jobSecs} s, ${(Number(rate) / 1e6).toFixed(2)} M steps/s`);
   }
   // Frame rate and pace while playing at 1280×800 (SwiftShader here): Sphere Lab as it starts
   // (lean on a software renderer), drawn full, and eframe + wgpu alone drawing one label
@@ -158,6 +171,7 @@ try {
   }
   if (errors.length) fail(errors.join("\n"));
   console.log(`frame rates at 1280×800 while playing: ${rates.join("; ")}`);
+  console.log(`the Live tab playing while the RBF-on sweep runs in Web Workers: ${duringSweep} (with no job: the first figure above)`);
   // A phone (390×844, touch) and a tablet (768×1024): the 3D view is drawn (run.sh checks the
   // screenshots); on the phone the panel is a drawer that a tap opens.
   const touch = await chromium.launch({ executablePath: "/usr/bin/chromium", headless: true,

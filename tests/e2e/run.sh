@@ -33,6 +33,13 @@ for _ in $(seq 50); do curl -sf "http://127.0.0.1:$subport/course/sphere-lab/" >
 "$target_dir/debug/sphere-lab" preset robust-circle > "$out/scenario.json"
 node browser.mjs "http://127.0.0.1:$port/#preset=fig4-7-corrected&play=1" "$out" "$out/scenario.json" \
   "http://127.0.0.1:$subport/course/sphere-lab/"
+# The web sweeps ran in Web Workers: each equals the native sweep of the same spec, bit for bit.
+for which in bench bench-rbf; do
+  "$target_dir/debug/sphere-lab" sweep --spec "$out/sweep-$which.json" --csv "$out/native-sweep-$which.csv" 2> "$out/native-sweep-$which.log"
+  cmp "$out/sweep-$which.csv" "$out/native-sweep-$which.csv" \
+    || { echo "the web sweep $which differs from the native one:"; diff "$out/sweep-$which.csv" "$out/native-sweep-$which.csv" | head; exit 1; }
+  echo "web sweep $which equals the native sweep ($(wc -l < "$out/sweep-$which.csv") lines): $(cat "$out/native-sweep-$which.log")"
+done
 # The plot area (right half, below the status bar) must show something.
 not_blank "$out/web-2.png" 600x300+660+120
 cmp -s "$out/web-1.png" "$out/web-2.png" && { echo "the page did not change while playing"; exit 1; }

@@ -9,7 +9,7 @@ mod sweep;
 mod tune;
 
 use super::Action;
-use super::jobs::{Finished, Job, JobReport, JobSpec, Tool};
+use super::jobs::{Finished, Job, JobReport, JobSpec, PoolFactory, Tool};
 use super::notices::{Level, Notices};
 use super::session::Session;
 use crate::sim::Scenario;
@@ -20,6 +20,10 @@ use crate::sim::batch::{Metric, SPEC_VERSION, param_paths, set};
 
 /// The frame interval sliced work aims to keep (30 frames per second), s.
 const TARGET_FRAME_SECS: f64 = 1.0 / 30.0;
+
+/// How often the page looks at a pool's replies and redraws the progress, when nothing else
+/// redraws it.
+const POOL_POLL: std::time::Duration = std::time::Duration::from_millis(100);
 
 /// Share of a slow frame's own time that sliced work may add to it.
 const SLOW_FRAME_SHARE: f64 = 0.75;
@@ -44,8 +48,10 @@ pub fn slice_budget(last_interval_secs: f64, last_slice_secs: f64) -> f64 {
 
 /// The forms and results of the tools.
 pub struct Tools {
-    /// Worker threads for jobs (0: sliced on the frame loop).
+    /// Worker threads for jobs (0: in `pool`, or sliced on the frame loop).
     threads: usize,
+    /// Makes the Web Workers of a job (the web build); `None` once they failed.
+    pool: Option<PoolFactory>,
     /// The sweep form (its `base` is set from the draft when it runs).
     pub sweep: SweepSpec,
     /// The auto-tune form.
@@ -86,6 +92,7 @@ impl Default for Tools {
         };
         Self {
             threads: 0,
+            pool: None,
             sweep: SweepSpec {
                 version: SPEC_VERSION,
                 base: Default::default(),
@@ -184,11 +191,12 @@ fn count<T: egui::emath::Numeric>(ui: &mut egui::Ui, label: &str, value: &mut T)
 }
 
 impl Tools {
-    /// The tools' forms, with jobs on up to `threads` worker threads (0: sliced on the frame
-    /// loop, the web build).
-    pub fn new(threads: usize) -> Self {
+    /// The tools' forms, with jobs on up to `threads` worker threads, or with `threads == 0`
+    /// in the workers `pool` makes (the web build), or else sliced on the frame loop.
+    pub fn new(threads: usize, pool: Option<PoolFactory>) -> Self {
         Self {
             threads,
+            pool,
             ..Self::default()
         }
     }
@@ -217,7 +225,7 @@ impl Tools {
             return;
         }
         let tool = spec.tool();
-        match Job::start(spec, self.threads) {
+        match Job::start(spec, self.threads, self.pool.as_ref()) {
             Ok(job) => {
                 self.error = None;
                 self.job = Some(job);
@@ -227,23 +235,35 @@ impl Tools {
     }
 
     /// Advances sliced work and collects a finished job; called once per frame. Says why a
-    /// job failed.
+    /// job failed; gives the tool of a job that finished.
     pub fn poll_job(
         &mut self,
         ctx: &egui::Context,
         last_interval_secs: f64,
         notices: &mut Notices,
-    ) {
-        let Some(job) = &mut self.job else {
-            return;
-        };
+    ) -> Option<Tool> {
+        let job = self.job.as_mut()?;
         let started = web_time::Instant::now();
         job.advance(slice_budget(last_interval_secs, self.last_slice_secs));
         self.last_slice_secs = started.elapsed().as_secs_f64();
-        ctx.request_repaint();
-        let Some(result) = job.take_finished() else {
-            return;
-        };
+        if job.in_pool() {
+            // Progress and replies only: the workers need no frames.
+            ctx.request_repaint_after(POOL_POLL);
+        } else {
+            ctx.request_repaint();
+        }
+        if let Some(why) = job.fell_back.take() {
+            // Later jobs go straight to slices.
+            self.pool = None;
+            notices.push(
+                Level::Warning,
+                format!(
+                    "Web Workers are not available ({why}): the {} runs in this page, more slowly.",
+                    job.tool.label()
+                ),
+            );
+        }
+        let result = job.take_finished()?;
         let tool = job.tool;
         self.last_run = Some(job.report());
         self.job = None;
@@ -253,6 +273,7 @@ impl Tools {
             Ok(Finished::MonteCarlo(r)) => self.montecarlo_result = Some(r),
             Err(e) => notices.error(&format!("The {} failed: ", tool.label()), &e),
         }
+        Some(tool)
     }
 
     /// Progress bar, ETA and cancel of the running job (and how the last one went), and the
@@ -286,8 +307,13 @@ impl Tools {
             let busy = r.steps_per_busy_sec().map_or(String::new(), |b| {
                 format!(" ({:.2} M steps/s while simulating)", b / 1e6)
             });
+            let place = match r.workers {
+                0 => String::new(),
+                1 => " in 1 Web Worker".into(),
+                n => format!(" in {n} Web Workers"),
+            };
             ui.weak(format!(
-                "last {}: {:.2} s, {:.2} M steps/s{busy}",
+                "last {}: {:.2} s{place}, {:.2} M steps/s{busy}",
                 r.tool.label(),
                 r.wall_secs,
                 r.steps_per_sec() / 1e6

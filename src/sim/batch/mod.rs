@@ -19,6 +19,7 @@ pub mod montecarlo;
 mod nelder_mead;
 pub mod sweep;
 pub mod tune;
+pub mod wire;
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 

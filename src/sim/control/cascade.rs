@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use super::safety::SafetyActivity;
 use super::{ControlInput, ControlOutput, Controller};
+use crate::sim::math;
 use crate::sim::model::{Axis, Model};
 
 /// Entries of the inverse tilt table, over `[0, a(δ_max)]`.
@@ -137,7 +138,7 @@ fn soft_limit(v: f64, limit: f64) -> (f64, f64) {
         return (v, 1.0);
     }
     let room = limit - knee;
-    let t = ((v.abs() - knee) / room).tanh();
+    let t = math::tanh((v.abs() - knee) / room);
     ((knee + room * t).copysign(v), 1.0 - t * t)
 }
 
@@ -172,7 +173,7 @@ impl Controller for TiltCascade {
             let (lambda, gamma, k) = (g.lambda[i], g.gamma[i], g.k[i]);
             // Outer loop: eq. 52's demand with ζ = I, and its rate from eq. 43.
             let surface = e_dot[i] + lambda * e[i];
-            let sw = (surface / g.boundary_layer).tanh();
+            let sw = math::tanh(surface / g.boundary_layer);
             let demand = input.reference.acc[i]
                 - lambda * e_dot[i]
                 - gamma * surface
@@ -198,7 +199,7 @@ impl Controller for TiltCascade {
             let sigma = rate_error + g.tilt_lambda * (tilt - tilt_d);
             let tilt_accel = -g.tilt_lambda * rate_error
                 - g.tilt_gamma * sigma
-                - g.tilt_k * (sigma / g.tilt_boundary_layer).tanh();
+                - g.tilt_k * math::tanh(sigma / g.tilt_boundary_layer);
             let torque = (tilt_accel - f) / b;
             out.commanded[i] = if torque.is_finite() { torque } else { 0.0 };
             out.surface[i] = surface;

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::safety::{SafetyConfig, invert_output_dynamics};
 use super::{ControlInput, ControlOutput, Controller};
+use crate::sim::math;
 
 /// Which `ζ` multiplies the reaching terms.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -179,7 +180,7 @@ impl Controller for SlidingMode {
         let surface = e_dot + self.lambda.component_mul(&e);
         let switch = match self.gains.switching {
             Switching::Sign => surface.map(f64::signum),
-            Switching::Tanh => surface.map(|s| (s / self.gains.boundary_layer).tanh()),
+            Switching::Tanh => surface.map(|s| math::tanh(s / self.gains.boundary_layer)),
         };
         let demand = input.reference.acc
             - self.gamma * self.zeta_inv * surface

@@ -7,6 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::sim::math;
+
 /// Settings of the RBF residual learner.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -89,7 +91,7 @@ impl<const D: usize, const O: usize> RbfNetwork<D, O> {
         }
         let k = -self.inv_width_sq;
         for v in &mut self.basis {
-            *v = (k * *v).exp();
+            *v = math::exp(k * *v);
         }
     }
 
@@ -107,7 +109,7 @@ impl<const D: usize, const O: usize> RbfNetwork<D, O> {
     /// One step of the adaptation law with output errors `errors` over `dt` seconds.
     pub fn adapt(&mut self, errors: &[f64; O], dt: f64) {
         let regressor = if self.config.filter {
-            let alpha = 1.0 - (-self.config.filter_pole_radps * dt).exp();
+            let alpha = 1.0 - math::exp(-self.config.filter_pole_radps * dt);
             for (f, b) in self.filtered.iter_mut().zip(&self.basis) {
                 *f += alpha * (b - *f);
             }

@@ -1,0 +1,57 @@
+//! The transcendental functions of the simulation, from the `libm` crate: the same code, and
+//! so the same bits, natively and in the browser's WebAssembly (where the standard library's
+//! own come from a different implementation than the platform's C library). A sweep run in Web
+//! Workers therefore equals the native sweep bit for bit. Square roots need nothing of this:
+//! IEEE 754 rounds them exactly everywhere.
+
+/// `sin x`.
+pub fn sin(x: f64) -> f64 {
+    libm::sin(x)
+}
+
+/// `cos x`.
+pub fn cos(x: f64) -> f64 {
+    libm::cos(x)
+}
+
+/// `(sin x, cos x)`.
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
+
+/// `tanh x`.
+pub fn tanh(x: f64) -> f64 {
+    libm::tanh(x)
+}
+
+/// `eˣ`.
+pub fn exp(x: f64) -> f64 {
+    libm::exp(x)
+}
+
+/// `ln x`.
+pub fn ln(x: f64) -> f64 {
+    libm::log(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn agree_with_the_standard_library_to_a_few_ulps() {
+        // Within 4 ulps of the platform's own (musl's tanh is off by up to about 2).
+        let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs());
+        for i in -2000..2000 {
+            let x = f64::from(i) * 0.0137;
+            assert!(close(sin(x), x.sin()), "sin {x}");
+            assert!(close(cos(x), x.cos()), "cos {x}");
+            assert_eq!(sin_cos(x), (sin(x), cos(x)), "sin_cos {x}");
+            assert!(close(tanh(x), x.tanh()), "tanh {x}");
+            assert!(close(exp(x / 4.0), (x / 4.0).exp()), "exp {x}");
+            if x > 0.0 {
+                assert!(close(ln(x), x.ln()), "ln {x}");
+            }
+        }
+    }
+}
