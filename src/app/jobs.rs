@@ -181,9 +181,10 @@ pub struct Job {
 pub trait RunPool {
     /// Workers in the pool.
     fn workers(&self) -> usize;
-    /// Whether a worker is idle.
-    fn has_idle(&self) -> bool;
-    /// Sends run `id` ([`wire::encode_run`]) to an idle worker.
+    /// Whether a worker can take another run (each keeps a few queued, so that none waits
+    /// for the page between runs).
+    fn has_room(&self) -> bool;
+    /// Sends run `id` ([`wire::encode_run`]) to the worker with the fewest queued.
     fn submit(&mut self, id: usize, run: &str) -> anyhow::Result<()>;
     /// Replies ([`wire::run_encoded`]) that arrived since the last call, with their run's id;
     /// an error when a worker failed.
@@ -498,7 +499,7 @@ impl Pooled {
                     results[id] = Some(decode(&reply, run)?);
                     *out -= 1;
                 }
-                while *next < runs.len() && self.pool.has_idle() {
+                while *next < runs.len() && self.pool.has_room() {
                     self.pool.submit(*next, &wire::encode_run(&runs[*next]))?;
                     (*next, *out) = (*next + 1, *out + 1);
                 }
@@ -600,7 +601,7 @@ mod tests {
         fn workers(&self) -> usize {
             self.workers
         }
-        fn has_idle(&self) -> bool {
+        fn has_room(&self) -> bool {
             self.busy < self.workers
         }
         fn submit(&mut self, id: usize, run: &str) -> anyhow::Result<()> {

@@ -19,12 +19,15 @@ pub struct Browser {
     opened: Rc<RefCell<Option<anyhow::Result<OpenedFile>>>>,
     /// Commands from the embedding page, in arrival order.
     host_commands: Rc<RefCell<Vec<HostCommand>>>,
+    /// The app's context, which the job workers wake.
+    ctx: Option<egui::Context>,
 }
 
 impl Browser {
     /// Listens to the embedding page's messages (`sphere-lab:load`, `play`, `pause`),
     /// repainting `ctx` when one arrives.
-    fn listen_to_host(&self, ctx: egui::Context) {
+    fn listen_to_host(&mut self, ctx: egui::Context) {
+        self.ctx = Some(ctx.clone());
         let Some(window) = web_sys::window() else {
             return;
         };
@@ -104,7 +107,7 @@ impl Platform for Browser {
     }
 
     fn run_pool(&self) -> Option<super::jobs::PoolFactory> {
-        super::workers::factory()
+        self.ctx.clone().and_then(super::workers::factory)
     }
 
     fn post_to_host(&self, message: &serde_json::Value) {
@@ -227,7 +230,7 @@ pub fn start() {
                 canvas,
                 eframe::WebOptions::default(),
                 Box::new(move |cc| {
-                    let browser = Browser::default();
+                    let mut browser = Browser::default();
                     browser.listen_to_host(cc.egui_ctx.clone());
                     Ok(Box::new(SphereLabApp::new(cc, Box::new(browser), options)))
                 }),

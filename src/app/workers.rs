@@ -1,17 +1,21 @@
 //! The browser's Web Workers for background jobs: a pool of dedicated workers, one per core
 //! the browser reports but one (the page keeps its own), each running this same WebAssembly
 //! module, compiled once by the page and handed over (no second download or compilation), in
-//! its own memory. A worker takes one run at a time ([`crate::sim::batch::wire`]), so the
-//! runs spread over the workers as they finish. Nothing is shared between them, so the host
-//! needs no cross-origin isolation headers.
+//! its own memory. Each worker keeps up to [`QUEUED`] runs ([`crate::sim::batch::wire`])
+//! queued, so that it never waits for the page (whose frames may be far apart) between two
+//! runs, and the page is woken when a worker's queue runs dry. Nothing is shared between
+//! them, so the host needs no cross-origin isolation headers.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
 use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 
 use super::jobs::{PoolFactory, RunPool};
+
+/// Runs queued in each worker at most.
+const QUEUED: usize = 16;
 
 #[wasm_bindgen]
 extern "C" {
@@ -47,9 +51,10 @@ self.onmessage = async ({{ data }}) => {{
     )
 }
 
-/// Makes pools of `count` workers: one per core the browser reports but one, at least one.
-/// `None` where the browser has no workers (then jobs run sliced on the frame loop).
-pub fn factory() -> Option<PoolFactory> {
+/// Makes pools of `count` workers: one per core the browser reports but one, at least one,
+/// that wake `ctx` when they run out of work. `None` where the browser has no workers (then
+/// jobs run sliced on the frame loop).
+pub fn factory(ctx: egui::Context) -> Option<PoolFactory> {
     let window = web_sys::window()?;
     js_sys::Reflect::has(&window, &"Worker".into())
         .ok()
@@ -57,22 +62,19 @@ pub fn factory() -> Option<PoolFactory> {
     let cores = window.navigator().hardware_concurrency() as usize;
     let count = cores.saturating_sub(1).clamp(1, 16);
     Some(Box::new(move || {
-        Ok(Box::new(WebWorkers::new(count)?) as Box<dyn RunPool>)
+        Ok(Box::new(WebWorkers::new(count, ctx.clone())?) as Box<dyn RunPool>)
     }))
 }
 
 enum Message {
-    Reply {
-        worker: usize,
-        id: usize,
-        reply: Vec<u8>,
-    },
+    Reply { id: usize, reply: Vec<u8> },
     Failed(String),
 }
 
 struct Slot {
     worker: web_sys::Worker,
-    busy: bool,
+    /// Runs sent and not answered yet.
+    queued: Rc<Cell<usize>>,
     _on_message: Closure<dyn FnMut(web_sys::MessageEvent)>,
     _on_error: Closure<dyn FnMut(web_sys::Event)>,
 }
@@ -82,6 +84,7 @@ pub struct WebWorkers {
     slots: Vec<Slot>,
     inbox: Rc<RefCell<Vec<Message>>>,
     script_url: String,
+    ctx: egui::Context,
 }
 
 fn js_error(what: &str) -> impl Fn(JsValue) -> anyhow::Error + '_ {
@@ -96,7 +99,7 @@ fn describe(e: &JsValue) -> String {
 }
 
 impl WebWorkers {
-    fn new(count: usize) -> anyhow::Result<Self> {
+    fn new(count: usize, ctx: egui::Context) -> anyhow::Result<Self> {
         let glue = GLUE_URL.with(|url| String::from(url));
         let parts = js_sys::Array::of1(&worker_script(&glue).into());
         let options = web_sys::BlobPropertyBag::new();
@@ -109,6 +112,7 @@ impl WebWorkers {
             slots: Vec::with_capacity(count),
             inbox: Rc::default(),
             script_url,
+            ctx,
         };
         for index in 0..count {
             let slot = pool.spawn(index)?;
@@ -123,11 +127,16 @@ impl WebWorkers {
         options.set_name(&format!("sphere-lab-{index}"));
         let worker = web_sys::Worker::new_with_options(&self.script_url, &options)
             .map_err(js_error("cannot start a Web Worker"))?;
-        let inbox = Rc::clone(&self.inbox);
+        let queued = Rc::new(Cell::new(0_usize));
+        let (inbox, left, ctx) = (Rc::clone(&self.inbox), Rc::clone(&queued), self.ctx.clone());
         let on_message = Closure::<dyn FnMut(_)>::new(move |event: web_sys::MessageEvent| {
             inbox.borrow_mut().push(read_message(index, &event.data()));
+            left.set(left.get().saturating_sub(1));
+            if left.get() == 0 {
+                ctx.request_repaint();
+            }
         });
-        let inbox = Rc::clone(&self.inbox);
+        let (inbox, ctx) = (Rc::clone(&self.inbox), self.ctx.clone());
         let on_error = Closure::<dyn FnMut(_)>::new(move |event: web_sys::Event| {
             let why = event
                 .dyn_ref::<web_sys::ErrorEvent>()
@@ -137,6 +146,7 @@ impl WebWorkers {
             inbox
                 .borrow_mut()
                 .push(Message::Failed(format!("worker {index}: {why}")));
+            ctx.request_repaint();
         });
         worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
         worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
@@ -148,7 +158,7 @@ impl WebWorkers {
             .map_err(js_error("cannot hand the module over"))?;
         Ok(Slot {
             worker,
-            busy: false,
+            queued,
             _on_message: on_message,
             _on_error: on_error,
         })
@@ -163,7 +173,6 @@ fn read_message(worker: usize, data: &JsValue) -> Message {
     }
     match field("reply").dyn_into::<js_sys::Uint8Array>() {
         Ok(reply) if id >= 0.0 => Message::Reply {
-            worker,
             id: id as usize,
             reply: reply.to_vec(),
         },
@@ -176,22 +185,23 @@ impl RunPool for WebWorkers {
         self.slots.len()
     }
 
-    fn has_idle(&self) -> bool {
-        self.slots.iter().any(|s| !s.busy)
+    fn has_room(&self) -> bool {
+        self.slots.iter().any(|s| s.queued.get() < QUEUED)
     }
 
     fn submit(&mut self, id: usize, run: &str) -> anyhow::Result<()> {
         let slot = self
             .slots
-            .iter_mut()
-            .find(|s| !s.busy)
-            .ok_or_else(|| anyhow::anyhow!("no idle worker"))?;
+            .iter()
+            .filter(|s| s.queued.get() < QUEUED)
+            .min_by_key(|s| s.queued.get())
+            .ok_or_else(|| anyhow::anyhow!("every worker's queue is full"))?;
         let message = js_sys::Object::new();
         js_sys::Reflect::set(&message, &"id".into(), &(id as f64).into())
             .and_then(|_| js_sys::Reflect::set(&message, &"run".into(), &run.into()))
             .and_then(|_| slot.worker.post_message(&message))
             .map_err(js_error("cannot send a run to a worker"))?;
-        slot.busy = true;
+        slot.queued.set(slot.queued.get() + 1);
         Ok(())
     }
 
@@ -199,12 +209,7 @@ impl RunPool for WebWorkers {
         let mut replies = Vec::new();
         for message in self.inbox.borrow_mut().drain(..) {
             match message {
-                Message::Reply { worker, id, reply } => {
-                    if let Some(slot) = self.slots.get_mut(worker) {
-                        slot.busy = false;
-                    }
-                    replies.push((id, reply));
-                }
+                Message::Reply { id, reply } => replies.push((id, reply)),
                 Message::Failed(why) => anyhow::bail!("a Web Worker failed: {why}"),
             }
         }
