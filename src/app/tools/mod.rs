@@ -24,6 +24,8 @@ const TARGET_FRAME_SECS: f64 = 1.0 / 30.0;
 /// How often the page looks at a pool's replies and redraws the progress, when nothing else
 /// redraws it.
 const POOL_POLL: std::time::Duration = std::time::Duration::from_millis(100);
+/// The same on a software renderer, where a frame costs the CPU about 250 ms at 1280×800.
+const LEAN_POOL_POLL: std::time::Duration = std::time::Duration::from_millis(500);
 
 /// Share of a slow frame's own time that sliced work may add to it.
 const SLOW_FRAME_SHARE: f64 = 0.75;
@@ -247,8 +249,14 @@ impl Tools {
         job.advance(slice_budget(last_interval_secs, self.last_slice_secs));
         self.last_slice_secs = started.elapsed().as_secs_f64();
         if job.in_pool() {
-            // Progress and replies only: the workers need no frames.
-            ctx.request_repaint_after(POOL_POLL);
+            // Progress only: the workers need no frames, and on a software renderer each frame
+            // takes CPU time from them.
+            let every = if super::rendering::is_lean(ctx) {
+                LEAN_POOL_POLL
+            } else {
+                POOL_POLL
+            };
+            ctx.request_repaint_after(every);
         } else {
             ctx.request_repaint();
         }
