@@ -7,17 +7,25 @@ WASM_BINDGEN_VERSION=0.2.130
 # registry serves it, and Debian's binaryen 108 miscompiles the module. Trunk.toml names it.
 BINARYEN_VERSION=132.0.0
 
+# The tools are built for a short build, not for speed: trunk's own release profile (fat LTO,
+# one codegen unit) took 12.8 min to build here, this 8.4 min. Without default features they
+# leave out what downloads tools (TLS, update checks): Trunk.toml has trunk offline.
+install_tool() {
+  CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_OPT_LEVEL=1 \
+    cargo install --no-default-features "$@"
+}
+
 install_rust_tools() {
   for component in rustfmt clippy; do
     rustup component list --installed 2>/dev/null | grep -q "^$component" || rustup component add "$component"
   done
   rustup target list --installed | grep -q '^wasm32-unknown-unknown$' || rustup target add wasm32-unknown-unknown
   if ! trunk --version 2>/dev/null | grep -q "$TRUNK_VERSION"; then
-    cargo install --locked "trunk@$TRUNK_VERSION"
+    install_tool --locked "trunk@$TRUNK_VERSION"
   fi
   if ! wasm-bindgen --version 2>/dev/null | grep -q "$WASM_BINDGEN_VERSION"; then
     # Without --locked: its lock file pins a crate the registry no longer serves.
-    cargo install "wasm-bindgen-cli@$WASM_BINDGEN_VERSION"
+    install_tool "wasm-bindgen-cli@$WASM_BINDGEN_VERSION"
   fi
 }
 

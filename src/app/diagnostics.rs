@@ -106,6 +106,8 @@ pub struct Markers<'a> {
     pub playing: bool,
     /// The run's divergence or the latest error notice ("" if none).
     pub error: &'a str,
+    /// Every notice shown, one a line.
+    pub notices: &'a str,
     /// The running job's tool ("" if none).
     pub job: &'a str,
     /// How the last job went.
@@ -133,6 +135,7 @@ impl Markers<'_> {
         p.set_marker("scenario", self.scenario);
         p.set_marker("playing", if self.playing { "1" } else { "0" });
         p.set_marker("error", self.error);
+        p.set_marker("notices", self.notices);
         p.set_marker("job", self.job);
         p.set_marker("drawer", self.drawer);
         p.set_marker("lean", if self.lean { "1" } else { "0" });

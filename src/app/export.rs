@@ -11,15 +11,16 @@ use crate::sim::record::StepRecord;
 pub fn png(image: &egui::ColorImage) -> anyhow::Result<Vec<u8>> {
     let [w, h] = image.size;
     let rgba: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
-    let buffer = image::RgbaImage::from_raw(w as u32, h as u32, rgba)
-        .ok_or_else(|| anyhow!("screenshot of {w}×{h} pixels has the wrong size"))?;
+    let (width, height) = (u32::try_from(w)?, u32::try_from(h)?);
     let mut bytes = Vec::new();
-    buffer
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
-        .context("PNG encoding failed")?;
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().context("PNG encoding failed")?;
+    writer
+        .write_image_data(&rgba)
+        .with_context(|| anyhow!("screenshot of {w}×{h} pixels: PNG encoding failed"))?;
+    writer.finish().context("PNG encoding failed")?;
     Ok(bytes)
 }
 

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::BenchmarkSweep;
 use super::embed::{DEFAULT_VIEWS, View, parse_views};
 use super::lesson;
-use super::rendering::Rendering;
+use super::rendering::{Backend, Rendering};
 use crate::sim::Scenario;
 use crate::sim::presets::preset;
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
@@ -37,6 +37,8 @@ pub struct LinkRequest {
     pub lesson: Option<(&'static str, usize)>,
     /// How to draw (`rendering=auto|full|lean`).
     pub rendering: Option<Rendering>,
+    /// The browser's graphics API (`backend=auto|webgl|webgpu`).
+    pub backend: Option<Backend>,
     /// Draw only one label (`floor=1`): the frame rate of eframe and wgpu alone.
     pub render_floor: bool,
 }
@@ -58,6 +60,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
     let mut view_secs: Option<f64> = None;
     let (mut embed, mut views) = (false, None);
     let (mut lesson, mut step, mut rendering, mut render_floor) = (None, None, None, false);
+    let mut backend = None;
     for pair in fragment.split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
         match key {
@@ -89,19 +92,14 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
             "lesson" => lesson = Some(lesson::lesson(value)?),
             "step" => step = Some(value.to_string()),
             "floor" => render_floor = matches!(value, "1" | "true" | ""),
-            "rendering" => {
-                let known = Rendering::NAMES.iter().find(|(name, _)| *name == value);
-                let shown: String = value.chars().take(32).collect();
-                rendering = Some(known.map(|(_, r)| *r).ok_or_else(|| {
-                    anyhow!("the link's rendering = `{shown}` is not allowed: auto, full or lean")
-                })?);
-            }
+            "rendering" => rendering = Some(named("rendering", value, &Rendering::NAMES)?),
+            "backend" => backend = Some(named("backend", value, &Backend::NAMES)?),
             "sweep" if value == "bench" => start_sweep = Some(BenchmarkSweep::RbfOff),
             "sweep" if value == "bench-rbf" => start_sweep = Some(BenchmarkSweep::RbfOn),
             other => {
                 let shown: String = other.chars().take(32).collect();
                 bail!(
-                    "the link has an unknown part `{shown}` (expected preset, scenario, lesson, step, play, t, embed, show, rendering, floor or sweep=bench / bench-rbf)"
+                    "the link has an unknown part `{shown}` (expected preset, scenario, lesson, step, play, t, embed, show, rendering, backend, floor or sweep=bench / bench-rbf)"
                 );
             }
         }
@@ -140,11 +138,37 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                 embed: embed.then(|| views.unwrap_or_else(|| DEFAULT_VIEWS.to_vec())),
                 lesson,
                 rendering,
+                backend,
                 render_floor,
             }))
         }
         None => Err(anyhow!("the link names neither a preset nor a scenario")),
     }
+}
+
+/// The choice of `names` that `value` names, or an error naming the link's `key` and the
+/// allowed names.
+fn named<T: Copy>(key: &str, value: &str, names: &[(&str, T)]) -> anyhow::Result<T> {
+    if let Some((_, choice)) = names.iter().find(|(name, _)| *name == value) {
+        return Ok(*choice);
+    }
+    let shown: String = value.chars().take(32).collect();
+    let allowed: Vec<&str> = names.iter().map(|(name, _)| *name).collect();
+    bail!(
+        "the link's {key} = `{shown}` is not allowed: one of {}",
+        allowed.join(", ")
+    )
+}
+
+/// The backend `fragment` asks for, read before the app starts (the app's own reading of
+/// the link names a bad value).
+pub fn backend_of(fragment: &str) -> Backend {
+    fragment
+        .trim_start_matches('#')
+        .split('&')
+        .find_map(|pair| pair.strip_prefix("backend="))
+        .and_then(|value| named("backend", value, &Backend::NAMES).ok())
+        .unwrap_or_default()
 }
 
 /// The fragment that reproduces `scenario` (without the leading `#`), shown at `view_secs`
@@ -243,6 +267,20 @@ mod tests {
     }
 
     #[test]
+    fn the_backend_is_read_before_the_app_starts() {
+        let link = "#preset=fig4-7-corrected&backend=webgl&play=1";
+        assert_eq!(backend_of(link), Backend::WebGl);
+        let request = parse_fragment(link).unwrap().unwrap();
+        assert_eq!(request.backend, Some(Backend::WebGl));
+        assert_eq!(backend_of("#preset=fig4-7-corrected"), Backend::Auto);
+        assert_eq!(
+            backend_of("#backend=vulkan"),
+            Backend::Auto,
+            "the app names it"
+        );
+    }
+
+    #[test]
     fn bad_links_say_what_is_wrong() {
         let too_long = "a".repeat(MAX_FRAGMENT_CHARS + 1);
         let bad_value = URL_SAFE_NO_PAD.encode(r#"{"version": 1, "plant": {"shell_mass_kg": -1}}"#);
@@ -269,6 +307,14 @@ mod tests {
             (
                 "#preset=fig4-7-corrected&t=1e9",
                 "(the scenario's duration)",
+            ),
+            (
+                "#preset=fig4-7-corrected&backend=vulkan",
+                "backend = `vulkan` is not allowed: one of auto, webgl, webgpu",
+            ),
+            (
+                "#preset=fig4-7-corrected&rendering=fast",
+                "rendering = `fast` is not allowed: one of auto, full, lean",
             ),
             (&too_long as &str, "characters long"),
         ];

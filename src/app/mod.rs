@@ -12,6 +12,7 @@ pub mod decimate;
 mod diagnostics;
 pub mod embed;
 mod export;
+mod fonts;
 pub mod jobs;
 pub mod lesson;
 pub mod link;
@@ -188,6 +189,7 @@ struct Start {
     embed: Option<Vec<embed::View>>,
     lesson: Option<(&'static str, usize)>,
     rendering: rendering::Rendering,
+    backend: rendering::Backend,
     render_floor: bool,
     notices: Notices,
 }
@@ -204,6 +206,7 @@ impl Start {
             embed: None,
             lesson: None,
             rendering: options.rendering,
+            backend: rendering::Backend::Auto,
             render_floor: options.render_floor,
             notices: Notices::default(),
         };
@@ -217,6 +220,7 @@ impl Start {
                     start.embed = request.embed;
                     start.lesson = request.lesson;
                     start.rendering = request.rendering.unwrap_or(start.rendering);
+                    start.backend = request.backend.unwrap_or_default();
                     start.render_floor |= request.render_floor;
                     (start.scenario, start.preset) = (request.scenario, request.preset);
                     chosen = true;
@@ -250,7 +254,7 @@ impl SphereLabApp {
         platform: Box<dyn Platform>,
         options: AppOptions,
     ) -> Self {
-        install_math_font(&cc.egui_ctx);
+        cc.egui_ctx.set_fonts(fonts::definitions());
         let saved = cc.storage.and_then(|s| s.get_string(STORAGE_KEY));
         let Start {
             scenario,
@@ -262,9 +266,14 @@ impl SphereLabApp {
             embed,
             lesson,
             rendering,
+            backend,
             render_floor,
             mut notices,
         } = Start::new(&options, saved);
+        let adapter = rendering::adapter_summary(cc);
+        if let Some(unmet) = backend.unmet(rendering::backend_used(cc), &adapter) {
+            notices.push(Level::Warning, unmet);
+        }
         let lean = rendering.is_lean(rendering::software_adapter(cc));
         rendering::set_look(&cc.egui_ctx, lean);
         let (sim, preset) = match Simulation::new(scenario) {
@@ -311,7 +320,7 @@ impl SphereLabApp {
             clip_frame: Arc::default(),
             guide,
             lean,
-            adapter: rendering::adapter_summary(cc),
+            adapter,
             resolution: rendering::Resolution::default(),
             render_floor,
             narrow: false,
@@ -481,6 +490,16 @@ impl SphereLabApp {
             Ok(None) => return,
             Err(e) => return self.notices.error("Link not loaded: ", &e),
         };
+        if request.backend.is_some()
+            || request.rendering.is_some()
+            || request.render_floor
+            || request.start_sweep.is_some()
+        {
+            self.notices.push(
+                Level::Warning,
+                "The link's backend, rendering, floor and sweep parts apply when the page opens with it: here they are ignored.",
+            );
+        }
         if let Some(views) = request.embed.clone() {
             self.embed = Some(views);
         }
@@ -607,6 +626,13 @@ impl SphereLabApp {
         }
         self.stats.end(self.session.view_time());
         let sim = self.session.simulation();
+        let notices: Vec<&str> = self
+            .notices
+            .list()
+            .iter()
+            .map(|n| n.text.as_str())
+            .collect();
+        let notices = notices.join("\n");
         let error = sim
             .failure()
             .map(ToString::to_string)
@@ -619,6 +645,7 @@ impl SphereLabApp {
             scenario: &sim.scenario().name,
             playing: self.session.is_playing(),
             error: error.as_deref().unwrap_or(""),
+            notices: &notices,
             job: self.tools.job.as_ref().map_or("", |j| j.tool.label()),
             last_job: self.tools.last_run,
             view3d: self.view3d.rect,
@@ -915,21 +942,6 @@ fn warm_start(session: &mut Session, secs: f64) {
             break;
         }
     }
-}
-
-/// The equations need glyphs egui's default fonts lack (ᵀ, ⁻¹, subscripts, combining
-/// accents, ∫, ≈): a subset of DejaVu Sans is the fallback of both families.
-fn install_math_font(ctx: &egui::Context) {
-    use egui::epaint::text::{FontInsert, FontPriority, InsertFontFamily};
-    let data =
-        egui::FontData::from_static(include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf"));
-    let families = [egui::FontFamily::Proportional, egui::FontFamily::Monospace]
-        .map(|family| InsertFontFamily {
-            family,
-            priority: FontPriority::Lowest,
-        })
-        .to_vec();
-    ctx.add_font(FontInsert::new("DejaVuSans-subset", data, families));
 }
 
 fn default_scenario() -> Scenario {

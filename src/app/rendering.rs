@@ -39,6 +39,57 @@ impl Rendering {
     }
 }
 
+/// The graphics API a link asks for in the browser (`backend=auto|webgl|webgpu`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Backend {
+    /// WebGPU where the browser offers an adapter, WebGL2 otherwise (eframe's choice).
+    #[default]
+    Auto,
+    /// WebGL2 even where WebGPU is offered.
+    WebGl,
+    /// WebGPU; WebGL2, with a notice, where the browser offers none.
+    WebGpu,
+}
+
+impl Backend {
+    /// Every choice with its name in links.
+    pub const NAMES: [(&'static str, Backend); 3] = [
+        ("auto", Backend::Auto),
+        ("webgl", Backend::WebGl),
+        ("webgpu", Backend::WebGpu),
+    ];
+
+    /// The wgpu backends eframe may pick from (it prefers WebGPU among them).
+    pub fn wgpu_backends(self) -> eframe::wgpu::Backends {
+        use eframe::wgpu::Backends;
+        match self {
+            Backend::Auto | Backend::WebGpu => Backends::BROWSER_WEBGPU | Backends::GL,
+            Backend::WebGl => Backends::GL,
+        }
+    }
+
+    /// What the user is told when the adapter in use (`used`, `adapter` its summary) is not
+    /// the one asked for: a browser without WebGPU, or the desktop app (Vulkan, Metal, DX12).
+    pub fn unmet(self, used: Option<eframe::wgpu::Backend>, adapter: &str) -> Option<String> {
+        use eframe::wgpu::Backend as Used;
+        let (name, wanted) = match self {
+            Backend::Auto => return None,
+            Backend::WebGl => ("webgl", Used::Gl),
+            Backend::WebGpu => ("webgpu", Used::BrowserWebGpu),
+        };
+        (used != Some(wanted)).then(|| {
+            format!(
+                "The link's backend = {name} is not available here (it applies to a browser that offers it): drawing with {adapter}."
+            )
+        })
+    }
+}
+
+/// The wgpu backend of `cc`'s adapter (`None` without wgpu).
+pub fn backend_used(cc: &eframe::CreationContext<'_>) -> Option<eframe::wgpu::Backend> {
+    Some(cc.wgpu_render_state.as_ref()?.adapter.get_info().backend)
+}
+
 /// Whether `cc`'s wgpu adapter renders in software (`None` without wgpu): a CPU device (wgpu
 /// says so for llvmpipe, lavapipe and SwiftShader under WebGL, and for a browser's fallback
 /// WebGPU adapter).
@@ -170,5 +221,29 @@ mod tests {
         assert!(!Rendering::Auto.is_lean(None));
         assert!(Rendering::Lean.is_lean(Some(false)));
         assert!(!Rendering::Full.is_lean(Some(true)));
+    }
+
+    #[test]
+    fn a_backend_not_given_is_named() {
+        use eframe::wgpu::Backend as Used;
+        assert_eq!(Backend::Auto.unmet(Some(Used::Vulkan), "Vulkan"), None);
+        assert_eq!(Backend::WebGl.unmet(Some(Used::Gl), "Gl"), None);
+        assert_eq!(
+            Backend::WebGpu.unmet(Some(Used::BrowserWebGpu), "BrowserWebGpu"),
+            None
+        );
+        let unmet = Backend::WebGpu
+            .unmet(Some(Used::Gl), "Gl: ANGLE")
+            .unwrap_or_default();
+        assert!(
+            unmet.contains("backend = webgpu") && unmet.contains("Gl: ANGLE"),
+            "{unmet}"
+        );
+        assert!(Backend::WebGl.unmet(None, "none").is_some());
+        assert!(
+            !Backend::WebGl
+                .wgpu_backends()
+                .contains(eframe::wgpu::Backends::BROWSER_WEBGPU)
+        );
     }
 }

@@ -7,6 +7,7 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use super::embed::HostCommand;
+use super::link;
 use super::platform::{OpenedFile, Platform};
 use super::{AppOptions, SphereLabApp};
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
@@ -221,6 +222,12 @@ pub fn start() {
         let hash = web_sys::window()
             .and_then(|w| w.location().hash().ok())
             .unwrap_or_default();
+        let mut web_options = eframe::WebOptions::default();
+        if let eframe::egui_wgpu::WgpuSetup::CreateNew(setup) =
+            &mut web_options.wgpu_options.wgpu_setup
+        {
+            setup.instance_descriptor.backends = link::backend_of(&hash).wgpu_backends();
+        }
         let options = AppOptions {
             link: (!hash.is_empty()).then_some(hash),
             ..AppOptions::default()
@@ -228,7 +235,7 @@ pub fn start() {
         let result = eframe::WebRunner::new()
             .start(
                 canvas,
-                eframe::WebOptions::default(),
+                web_options,
                 Box::new(move |cc| {
                     let mut browser = Browser::default();
                     browser.listen_to_host(cc.egui_ctx.clone());

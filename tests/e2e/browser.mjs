@@ -203,29 +203,49 @@ try {
     await touch.close();
   }
   if (errors.length) fail(errors.join("\n"));
+  // A page opened afresh in `b` at `link`, once its first frames are drawn: its markers.
+  const openFresh = async (b, link, what) => {
+    const p = await b.newPage({ viewport: { width: 1280, height: 800 } });
+    p.on("pageerror", (e) => errors.push(`${what} pageerror: ${e.message}`));
+    await p.goto(link);
+    await p.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null, { timeout: 60_000 });
+    await p.waitForTimeout(3000);
+    return { p, d: await p.evaluate(() => ({ ...document.body.dataset })) };
+  };
+  // Without a GPU, a link asking for WebGPU gets WebGL2 and says so.
+  {
+    const { p, d } = await openFresh(browser, `${url}&backend=webgpu`, "backend=webgpu without WebGPU");
+    if (!(d.adapter ?? "").startsWith("Gl")) fail(`backend=webgpu without WebGPU: the app runs on "${d.adapter}"`);
+    if (!(d.notices ?? "").includes("backend = webgpu is not available here")) {
+      fail(`backend=webgpu without WebGPU: no notice says so: "${d.notices}"`);
+    }
+    console.log(`backend=webgpu without WebGPU: ${d.adapter}, told: ${d.notices.split("\n").find((n) => n.includes("backend"))}`);
+    await p.close();
+  }
   // WebGPU (SwiftShader's Vulkan behind Chromium's WebGPU, which these flags switch on): the
-  // app must pick it over WebGL2, lay out the 3D view and keep drawing frames without errors.
-  // Its pixels are not checked: headless screenshots of this configuration come out blank
+  // app must pick it over WebGL2 by itself and with backend=webgpu, and take WebGL2 with
+  // backend=webgl; each lays out the 3D view and keeps drawing frames without errors. The
+  // WebGPU pixels are not checked: headless screenshots of this configuration come out blank
   // (the page background too), and egui's own capture never completes there.
   const webgpu = await chromium.launch({ executablePath: "/usr/bin/chromium", headless: true,
     args: ["--no-sandbox", "--enable-unsafe-webgpu", "--use-webgpu-adapter=swiftshader", "--enable-features=Vulkan", "--no-first-run"] });
   try {
-    const gpuPage = await webgpu.newPage({ viewport: { width: 1280, height: 800 } });
-    gpuPage.on("pageerror", (e) => errors.push(`WebGPU pageerror: ${e.message}`));
-    await gpuPage.goto(url);
-    await gpuPage.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null, { timeout: 60_000 });
-    await gpuPage.waitForTimeout(3000);
-    const g = await gpuPage.evaluate(() => ({ ...document.body.dataset }));
-    if (g.error) fail(`WebGPU: the app reports an error: ${g.error}`);
-    if (!(g.adapter ?? "").startsWith("BrowserWebGpu")) fail(`WebGPU: the app runs on "${g.adapter}"`);
-    const [, , gw, gh] = (g.view3d ?? "").split(",").map(Number);
-    if (!(gw >= 50 && gh >= 50)) fail(`WebGPU: no 3D view: data-view3d = "${g.view3d}"`);
-    await gpuPage.waitForTimeout(2000);
-    const g2 = await gpuPage.evaluate(() => ({ ...document.body.dataset }));
-    if (!(Number(g2.frames) > Number(g.frames) && Number(g2.simTime) > Number(g.simTime))) {
-      fail(`WebGPU: frames ${g.frames} → ${g2.frames}, simulated time ${g.simTime} → ${g2.simTime}`);
+    for (const [part, wanted] of [["", "BrowserWebGpu"], ["&backend=webgpu", "BrowserWebGpu"], ["&backend=webgl", "Gl"]]) {
+      const what = `WebGPU offered${part ? `, ${part.slice(1)}` : ""}`;
+      const { p, d: g } = await openFresh(webgpu, `${url}${part}`, what);
+      if (g.error) fail(`${what}: the app reports an error: ${g.error}`);
+      if (!(g.adapter ?? "").startsWith(wanted)) fail(`${what}: the app runs on "${g.adapter}", not ${wanted}`);
+      if ((g.notices ?? "").includes("backend")) fail(`${what}: ${g.notices}`);
+      const [, , gw, gh] = (g.view3d ?? "").split(",").map(Number);
+      if (!(gw >= 50 && gh >= 50)) fail(`${what}: no 3D view: data-view3d = "${g.view3d}"`);
+      await p.waitForTimeout(2000);
+      const g2 = await p.evaluate(() => ({ ...document.body.dataset }));
+      if (!(Number(g2.frames) > Number(g.frames) && Number(g2.simTime) > Number(g.simTime))) {
+        fail(`${what}: frames ${g.frames} → ${g2.frames}, simulated time ${g.simTime} → ${g2.simTime}`);
+      }
+      console.log(`${what}: ${g.adapter}, ${g.lean === "1" ? "lean" : "full"} drawing, 3D view ${gw}×${gh}, ${((g2.frames - g.frames) / 2).toFixed(1)} frames/s`);
+      await p.close();
     }
-    console.log(`WebGPU: ${g.adapter}, ${g.lean === "1" ? "lean" : "full"} drawing, 3D view ${gw}×${gh}, ${((g2.frames - g.frames) / 2).toFixed(1)} frames/s`);
   } finally {
     await webgpu.close();
   }
