@@ -9,8 +9,9 @@ the whole fonts; they only leave out what this app never draws from them:
 - Hack-subset.ttf, the monospace font: Latin, Greek, punctuation, super/subscripts, arrows and the
   operators of numbers. Other characters of monospace text fall back to Ubuntu-Light.
 - DejaVuSans-subset.ttf, the math fallback: what Ubuntu-Light lacks among the combining
-  accents (x̂, θ̇), modifier letters (Kᵀ), super/subscripts, arrows, math operators and
-  geometric shapes, and every other character of the app's sources that Ubuntu-Light lacks.
+  accents (x̂, θ̇), modifier letters (Kᵀ), super/subscripts and arrows, and every other
+  character of the app's sources that Ubuntu-Light lacks (∈, ∓, ▶, …). Other math operators
+  and shapes in a scenario's name are drawn as boxes.
 
 Sources: Hack and Ubuntu-Light from the epaint_default_fonts crate in Cargo's registry,
 DejaVu Sans from Debian's fonts-dejavu-core. Usage: scripts/subset-fonts.py
@@ -54,8 +55,7 @@ MATH = blocks(
     (0x1D2C, 0x1D6A),  # modifier letters (super- and subscript letters)
     (0x2016, 0x2016), (0x2032, 0x2037),  # ‖ and primes
     (0x2070, 0x209F), (0x20D0, 0x20DC),  # super/subscripts, combining dots above
-    (0x2190, 0x21FF), (0x2200, 0x22FF),  # arrows, math operators
-    (0x25A0, 0x25FF),  # geometric shapes
+    (0x2190, 0x21FF),  # arrows
 )
 
 

@@ -25,8 +25,8 @@
 //! ## Modules
 //!
 //! - [`sim`]: the core (model, references, noise, observers, controllers, scenarios, presets,
-//!   metrics, export, batch sweeps, tuning and Monte Carlo). It never touches the screen and
-//!   builds without the `app` feature.
+//!   metrics, export, batch sweeps, tuning and Monte Carlo), the crate `sphere-lab-sim` in
+//!   `src/sim`. It never touches the screen: it does not depend on egui, wgpu or web-sys.
 //! - [`app`] (feature `app`): the eframe application, natively and in the browser. Its shell
 //!   ([`app::SphereLabApp`]) owns a [`app::session::Session`] (the runs, the draft, the clock)
 //!   and hands it each frame to the panel sections, the tools and the views, which ask for
@@ -42,4 +42,4 @@ pub mod app;
 pub mod files;
 #[cfg(feature = "app")]
 pub mod render;
-pub mod sim;
+pub use sphere_lab_sim as sim;

@@ -86,7 +86,7 @@ fn kind(value: &serde_json::Value) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::Scenario;
+    use crate::Scenario;
 
     fn parse_scenario(text: &str) -> Result<Scenario, SimError> {
         parse(text, "scenario", 1 << 20)

@@ -181,7 +181,7 @@ impl Demand {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::params::InputMap;
+    use crate::params::InputMap;
 
     #[test]
     fn paper_circle_is_feasible_and_the_figure_eight_is_not() {

@@ -198,7 +198,7 @@ pub fn distance_to_path(near: &RefSample, point: Vector2<f64>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::reference::ReferenceConfig;
+    use crate::reference::ReferenceConfig;
     use approx::assert_relative_eq;
 
     fn eight() -> Reference {

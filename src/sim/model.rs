@@ -15,7 +15,7 @@
 use nalgebra::{SVector, Vector2};
 
 use super::params::{InputMap, RobotParams};
-use crate::sim::math;
+use crate::math;
 
 /// The state of eq. 20: `x = [θ, θ̇, α, α̇, φ, φ̇, β, β̇]` (rad, rad/s).
 ///

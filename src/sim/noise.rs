@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
-use crate::sim::math;
+use crate::math;
 
 /// Noise settings. Defaults are the paper's, switched off.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

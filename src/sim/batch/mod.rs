@@ -48,7 +48,7 @@ pub const MAX_RUN_MEMORY_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
 /// Threads for runs of `steps_per_run` steps out of `wanted`: as many as their histories fit
 /// in [`MAX_RUN_MEMORY_BYTES`], at least one.
 pub fn threads_for_memory(steps_per_run: f64, wanted: usize) -> usize {
-    let per_run = steps_per_run * std::mem::size_of::<crate::sim::record::StepRecord>() as f64;
+    let per_run = steps_per_run * std::mem::size_of::<crate::record::StepRecord>() as f64;
     let fit = (MAX_RUN_MEMORY_BYTES / per_run).floor();
     if fit.is_finite() && fit >= 1.0 {
         wanted.min(fit as usize).max(1)
@@ -706,7 +706,7 @@ pub trait BatchSpec: Serialize + DeserializeOwned {
 }
 
 fn parse_json<T: DeserializeOwned>(text: &str, document: &'static str) -> Result<T, SimError> {
-    crate::sim::document::parse(text, document, MAX_SPEC_BYTES)
+    crate::document::parse(text, document, MAX_SPEC_BYTES)
 }
 
 fn spec_version() -> u32 {
@@ -715,7 +715,7 @@ fn spec_version() -> u32 {
 
 /// A float as CSV text: Rust's shortest round-trip form (`NaN`, `inf` as such).
 fn csv_float(v: f64) -> String {
-    crate::sim::export::csv_number(v)
+    crate::export::csv_number(v)
 }
 
 #[cfg(test)]

@@ -20,9 +20,9 @@ use super::{
     BatchSpec, Metric, RunOutcome, check_job, check_metric_window, check_total_steps,
     check_version, csv_float, run_all, run_steps, spec_version, with_duration,
 };
-use crate::sim::error::SimError;
-use crate::sim::params::RobotParams;
-use crate::sim::scenario::Scenario;
+use crate::error::SimError;
+use crate::params::RobotParams;
+use crate::scenario::Scenario;
 
 /// Most runs in one study.
 pub const MAX_RUNS: u32 = 10_000;

@@ -9,8 +9,8 @@ use super::{
     BatchSpec, Metric, Param, RunOutcome, check_interval, check_job, check_metric_window,
     check_total_steps, check_version, csv_float, run_all, run_steps, spec_version, with_duration,
 };
-use crate::sim::error::SimError;
-use crate::sim::scenario::Scenario;
+use crate::error::SimError;
+use crate::scenario::Scenario;
 
 /// Fewest values along an axis.
 pub const MIN_AXIS_STEPS: usize = 2;

@@ -9,7 +9,7 @@
 //! (the desired path of eq. 43, blended in from the start when the soft start is on; the
 //! error of eq. 46 but from the true rather than the estimated position), `τ = [τx, τy]` the applied motor torques (eq. 52 after saturation), both
 //! integrals over the whole run (left Riemann sums at the step `dt`, as
-//! [`Metrics::torque_energy_n2m2s`](crate::sim::Metrics::torque_energy_n2m2s)), `N_top` the times a
+//! [`Metrics::torque_energy_n2m2s`](crate::Metrics::torque_energy_n2m2s)), `N_top` the times a
 //! pendulum went over the top, and `d = 0` for a completed run, `d = 2 − t_end / T` for one
 //! that stopped at `t_end` of `T` (so an earlier divergence costs more, and any at least
 //! `p_div`).
@@ -27,8 +27,8 @@ use super::{
     BatchSpec, Param, RunOutcome, check_interval, check_job, check_total_steps, check_version,
     run_one, run_steps, spec_version, with_duration,
 };
-use crate::sim::error::SimError;
-use crate::sim::scenario::Scenario;
+use crate::error::SimError;
+use crate::scenario::Scenario;
 
 /// Most parameters one search may tune.
 pub const MAX_TUNE_PARAMS: usize = 8;

@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{JobRun, RunOutcome};
-use crate::sim::{Metrics, Scenario, SimError};
+use crate::{Metrics, Scenario, SimError};
 
 /// What a worker sends back.
 #[derive(Serialize, Deserialize)]
@@ -88,7 +88,7 @@ pub fn decode_outcome(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::presets;
+    use crate::presets;
 
     /// Debug text shows every float in shortest round-trip form, NaN as NaN.
     fn bits(outcome: &RunOutcome) -> String {

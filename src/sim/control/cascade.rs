@@ -26,8 +26,8 @@ use serde::{Deserialize, Serialize};
 
 use super::safety::SafetyActivity;
 use super::{ControlInput, ControlOutput, Controller};
-use crate::sim::math;
-use crate::sim::model::{Axis, Model};
+use crate::math;
+use crate::model::{Axis, Model};
 
 /// Entries of the inverse tilt table, over `[0, a(δ_max)]`.
 const TABLE_SAMPLES: usize = 256;
@@ -87,7 +87,7 @@ struct TiltMap {
 
 impl TiltMap {
     /// `model`'s held acceleration must grow with the tilt on `(0, δ_max]`
-    /// ([`crate::sim::feasibility::check_tilt_limit`]).
+    /// ([`crate::feasibility::check_tilt_limit`]).
     fn new(model: &Model, max_tilt_rad: f64) -> Self {
         let held = |delta: f64| model.held_accel(Axis::X, delta).abs();
         let capacity = held(max_tilt_rad);
@@ -212,7 +212,7 @@ impl Controller for TiltCascade {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::params::{InputMap, RobotParams};
+    use crate::params::{InputMap, RobotParams};
     use approx::assert_relative_eq;
 
     #[test]

@@ -3,7 +3,7 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use crate::sim::model::{OutputDynamics, Torque};
+use crate::model::{OutputDynamics, Torque};
 
 /// Which safety measures the SMC and feedback linearization apply when they invert `J`, and
 /// their limits.

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::safety::{SafetyConfig, invert_output_dynamics};
 use super::{ControlInput, ControlOutput, Controller};
-use crate::sim::math;
+use crate::math;
 
 /// Which `ζ` multiplies the reaching terms.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -10,7 +10,7 @@ use nalgebra::Vector2;
 use super::poles::AxisGain;
 use super::rbf::{RbfConfig, RbfNetwork};
 use super::{Observer, ObserverStep};
-use crate::sim::model::{Axis, Model, State, rk4_step};
+use crate::model::{Axis, Model, State, rk4_step};
 
 /// Scales of the RBF inputs `(δ̂, δ̇̂)`: the network's `[−1, 1]` box covers
 /// ±0.3 rad of tilt and ±1 rad/s of tilt rate.

@@ -9,7 +9,7 @@ use nalgebra::{Complex, SMatrix};
 
 use super::rbf::{RbfConfig, RbfNetwork};
 use super::{Observer, ObserverStep, Output, measure};
-use crate::sim::model::{State, rk4_step};
+use crate::model::{State, rk4_step};
 
 /// `K0` of eq. 62 (8 × 4): column `j` feeds output error `j` into states `2j` and `2j + 1`.
 pub fn paper_gain() -> SMatrix<f64, 8, 4> {

@@ -9,7 +9,7 @@
 use nalgebra::{Complex, Matrix3, Matrix4, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::sim::model::AxisLinearization;
+use crate::model::AxisLinearization;
 
 /// The requested observer poles of one axis, 1/s.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::math;
+use crate::math;
 
 /// Settings of the RBF residual learner.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
