@@ -626,13 +626,6 @@ impl SphereLabApp {
         }
         self.stats.end(self.session.view_time());
         let sim = self.session.simulation();
-        let notices: Vec<&str> = self
-            .notices
-            .list()
-            .iter()
-            .map(|n| n.text.as_str())
-            .collect();
-        let notices = notices.join("\n");
         let error = sim
             .failure()
             .map(ToString::to_string)
@@ -645,7 +638,7 @@ impl SphereLabApp {
             scenario: &sim.scenario().name,
             playing: self.session.is_playing(),
             error: error.as_deref().unwrap_or(""),
-            notices: &notices,
+            notices: self.notices.texts(),
             job: self.tools.job.as_ref().map_or("", |j| j.tool.label()),
             last_job: self.tools.last_run,
             view3d: self.view3d.rect,

@@ -27,6 +27,8 @@ const MAX_NOTICES: usize = 8;
 #[derive(Debug, Default)]
 pub struct Notices {
     list: Vec<Notice>,
+    /// Their texts, one a line (kept with the list, for the test marker each frame).
+    texts: String,
 }
 
 impl Notices {
@@ -39,6 +41,7 @@ impl Notices {
         if self.list.len() > MAX_NOTICES {
             self.list.remove(0);
         }
+        self.join_texts();
     }
 
     /// An error, with its causes.
@@ -83,6 +86,37 @@ impl Notices {
     pub fn remove(&mut self, index: usize) {
         if index < self.list.len() {
             self.list.remove(index);
+            self.join_texts();
         }
+    }
+
+    /// Every notice's text, one a line.
+    pub fn texts(&self) -> &str {
+        &self.texts
+    }
+
+    fn join_texts(&mut self) {
+        let texts: Vec<&str> = self.list.iter().map(|n| n.text.as_str()).collect();
+        self.texts = texts.join("\n");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_texts_follow_the_list() {
+        let mut notices = Notices::default();
+        notices.push(Level::Info, "one");
+        notices.push(Level::Warning, "two");
+        assert_eq!(notices.texts(), "one\ntwo");
+        notices.remove(0);
+        assert_eq!(notices.texts(), "two");
+        for i in 0..MAX_NOTICES {
+            notices.push(Level::Info, format!("n{i}"));
+        }
+        assert_eq!(notices.texts().lines().count(), MAX_NOTICES);
+        assert!(!notices.texts().contains("two"));
     }
 }
