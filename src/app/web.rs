@@ -191,6 +191,16 @@ fn read_scenario(file: web_sys::File, slot: Slot, ctx: egui::Context) {
     });
 }
 
+/// Records now, in ms since navigation, as the start-up marker `data-<name>-ms`.
+fn mark_phase(name: &str) {
+    if let Some(ms) = web_sys::window()
+        .and_then(|w| w.performance())
+        .map(|p| p.now())
+    {
+        Browser::default().set_marker(&format!("{name}Ms"), &format!("{ms:.0}"));
+    }
+}
+
 fn show_page_error(message: &str) {
     let Some(doc) = document() else { return };
     if let Some(el) = doc.get_element_by_id("loading") {
@@ -232,14 +242,18 @@ pub fn start() {
             link: (!hash.is_empty()).then_some(hash),
             ..AppOptions::default()
         };
+        mark_phase("runnerStart");
         let result = eframe::WebRunner::new()
             .start(
                 canvas,
                 web_options,
                 Box::new(move |cc| {
+                    mark_phase("graphicsReady");
                     let mut browser = Browser::default();
                     browser.listen_to_host(cc.egui_ctx.clone());
-                    Ok(Box::new(SphereLabApp::new(cc, Box::new(browser), options)))
+                    let app = SphereLabApp::new(cc, Box::new(browser), options);
+                    mark_phase("appCreated");
+                    Ok(Box::new(app))
                 }),
             )
             .await;

@@ -61,15 +61,20 @@ try {
   page.on("response", (r) => { if (r.status() >= 400) errors.push(`HTTP ${r.status()}: ${r.url()}`); });
   const started = Date.now();
   await page.goto(url);
-  await page.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null, { timeout: 90_000 });
+  await page.waitForFunction(() => document.body.dataset.firstFrameMs || document.body.dataset.error, null, { timeout: 90_000 });
   const firstFrameMs = Date.now() - started;
   const read = () => page.evaluate(() => ({ ...document.body.dataset }));
   const a = await read();
-  if (!a.wasmDownloadMs || !a.wasmInstantiatedMs || !a.firstFrameMs) {
-    fail(`start-up phases not reported: ${JSON.stringify([a.wasmDownloadMs, a.wasmInstantiatedMs, a.firstFrameMs])}`);
-  }
-  console.log(`start-up (ms since navigation): module downloaded ${a.wasmDownloadMs}, compiled and instantiated ${a.wasmInstantiatedMs} (streaming: compiled while it downloads), first frame ${a.firstFrameMs}`);
   if (a.error) fail(`the app reports an error: ${a.error}`);
+  // Each start-up phase's end, in ms since navigation (web/index.html says what each is).
+  const phases = [["module downloaded", a.wasmDownloadMs], ["compiled and instantiated", a.wasmInstantiatedMs],
+    ["eframe started", a.runnerStartMs], ["graphics ready", a.graphicsReadyMs], ["app created", a.appCreatedMs],
+    ["first frame laid out", a.firstUiMs], ["first frame painted", a.firstFrameMs]];
+  const times = phases.map(([, ms]) => Number(ms));
+  if (!times.every((t, i) => t > 0 && (i === 0 || t >= times[i - 1]))) {
+    fail(`start-up phases missing or out of order: ${JSON.stringify(phases)}`);
+  }
+  console.log(`start-up (ms since navigation; the module streams, compiling while it downloads): ${phases.map(([what, ms]) => `${what} ${ms}`).join(", ")}`);
   if (a.preset !== "fig4-7-corrected") fail(`preset from the URL not loaded: ${a.preset}`);
   if (!(a.adapter ?? "").startsWith("Gl")) fail(`without a GPU the app should run on WebGL2: ${a.adapter}`);
   const [x, y, width, height] = (a.view3d ?? "").split(",").map(Number);
