@@ -48,6 +48,33 @@ pub fn stride(range: std::ops::Range<usize>, max_points: usize) -> impl Iterator
         .chain(last.filter(move |l| n > 0 && (l % step) != 0))
 }
 
+/// The points `(xs[i], ys[i])` of an XY line, at most about `max_points` of them (a stride),
+/// without non-finite points and without points within 10⁻⁷ of the line's extent of the point
+/// kept before: such points land on the same `f32` screen position at any sensible zoom, where
+/// egui's tessellator gives them NaN normals, and NaN vertices cost a software rasteriser dearly.
+pub fn xy_points(xs: &[f64], ys: &[f64], max_points: usize) -> Vec<[f64; 2]> {
+    let finite: Vec<[f64; 2]> = stride(0..xs.len().min(ys.len()), max_points)
+        .map(|i| [xs[i], ys[i]])
+        .filter(|p| p.iter().all(|v| v.is_finite()))
+        .collect();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &finite {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let tolerance = 1e-7 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let mut out: Vec<[f64; 2]> = Vec::with_capacity(finite.len());
+    for p in finite {
+        let apart = |q: &[f64; 2]| (p[0] - q[0]).abs().max((p[1] - q[1]).abs()) > tolerance;
+        if out.last().is_none_or(apart) {
+            out.push(p);
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -72,5 +99,24 @@ mod tests {
         assert_eq!(idx.first(), Some(&0));
         assert_eq!(idx.last(), Some(&10_000));
         assert_eq!(stride(0..0, 10).count(), 0);
+    }
+
+    #[test]
+    fn xy_points_drop_repeats_and_non_finite_points() {
+        let xs = [1.0, 1.0, 1.0 + 1e-9, f64::NAN, 2.0, 2.0, 1.0, 1.0 + 1e-6];
+        let ys = [0.0, 0.0, 0.0, 5.0, f64::INFINITY, 3.0, 0.0, 0.0];
+        assert_eq!(
+            xy_points(&xs, &ys, 100),
+            vec![[1.0, 0.0], [2.0, 3.0], [1.0, 0.0], [1.0 + 1e-6, 0.0]]
+        );
+        let n = 20_000;
+        let xs: Vec<f64> = (0..n).map(|i| f64::from(i).cos()).collect();
+        let ys: Vec<f64> = (0..n).map(|i| f64::from(i).sin()).collect();
+        let points = xy_points(&xs, &ys, 1000);
+        assert!(points.len() <= 1001, "{}", points.len());
+        assert_eq!(
+            points.last(),
+            Some(&[xs[n as usize - 1], ys[n as usize - 1]])
+        );
     }
 }

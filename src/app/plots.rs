@@ -297,10 +297,7 @@ fn time_plot(
 pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
     let compared = traces.len() > 1;
     let pairs = |data: &PlotData, x: Col, y: Col| -> Vec<[f64; 2]> {
-        let (xs, ys) = (data.col(x), data.col(y));
-        decimate::stride(0..data.t.len(), XY_POINTS)
-            .map(|i| [xs[i], ys[i]])
-            .collect()
+        decimate::xy_points(data.col(x), data.col(y), XY_POINTS)
     };
     Plot::new("xy")
         .show_background(!rendering::is_lean(ui.ctx()))
@@ -539,10 +536,7 @@ fn portrait(
             for trace in traces {
                 let (xs, ys) = (trace.data.col(x), trace.data.col(y));
                 let now = (trace.at < xs.len()).then(|| [xs[trace.at], ys[trace.at]]);
-                let points: Vec<[f64; 2]> = decimate::stride(0..xs.len(), XY_POINTS)
-                    .map(|i| [xs[i], ys[i]])
-                    .filter(|p| p[0].is_finite() && p[1].is_finite())
-                    .collect();
+                let points = decimate::xy_points(xs, ys, XY_POINTS);
                 for p in &points {
                     span = [
                         span[0].min(p[0]),
