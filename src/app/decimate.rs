@@ -51,7 +51,7 @@ pub fn stride(range: std::ops::Range<usize>, max_points: usize) -> impl Iterator
 /// The points `(xs[i], ys[i])` of an XY line, at most about `max_points` of them (a stride),
 /// without non-finite points and without points within 10⁻⁷ of the line's extent of the point
 /// kept before: such points land on the same `f32` screen position at any sensible zoom, where
-/// egui's tessellator gives them NaN normals, and NaN vertices cost a software rasteriser dearly.
+/// egui's tessellator gives them NaN normals, and the renderer would be handed NaN vertices.
 pub fn xy_points(xs: &[f64], ys: &[f64], max_points: usize) -> Vec<[f64; 2]> {
     let finite: Vec<[f64; 2]> = stride(0..xs.len().min(ys.len()), max_points)
         .map(|i| [xs[i], ys[i]])
