@@ -217,6 +217,21 @@ try {
     await p.waitForTimeout(3000);
     return { p, d: await p.evaluate(() => ({ ...document.body.dataset })) };
   };
+  // Saved state: while it draws, eframe saves the app's state to localStorage every 30 s (the
+  // web build has no eframe persistence feature, so this is eframe's plain string store); a
+  // page then opened with no link starts from it. The first page leaves so as not to save over it.
+  {
+    await page.goto("about:blank");
+    const base = url.replace(/#.*$/, "");
+    const { p } = await openFresh(browser, `${base}#preset=fig8-9-corrected&play=1`, "saved state");
+    await p.waitForFunction(() => (localStorage.getItem("sphere-lab/state") ?? "").includes('"preset":"fig8-9-corrected"'),
+      null, { timeout: 60_000 }).catch(() => fail("saved state: nothing saved to localStorage within 60 s"));
+    await p.close();
+    const { p: again, d } = await openFresh(browser, base, "saved state reopened");
+    if (d.preset !== "fig8-9-corrected") fail(`saved state: a page opened with no link has preset "${d.preset}"`);
+    console.log(`saved state: saved to localStorage while playing, and a page opened with no link starts from it (${d.preset})`);
+    await again.close();
+  }
   // Without a GPU, a link asking for WebGPU gets WebGL2 and says so.
   {
     const { p, d } = await openFresh(browser, `${url}&backend=webgpu`, "backend=webgpu without WebGPU");
