@@ -59,10 +59,8 @@ try {
   page.on("pageerror", (e) => errors.push(`pageerror: ${e.message}`));
   page.on("console", (m) => { if (m.type() === "error") errors.push(`console: ${m.text()}`); });
   page.on("response", (r) => { if (r.status() >= 400) errors.push(`HTTP ${r.status()}: ${r.url()}`); });
-  const started = Date.now();
   await page.goto(url);
   await page.waitForFunction(() => document.body.dataset.firstFrameMs || document.body.dataset.error, null, { timeout: 90_000 });
-  const firstFrameMs = Date.now() - started;
   const read = () => page.evaluate(() => ({ ...document.body.dataset }));
   const a = await read();
   if (a.error) fail(`the app reports an error: ${a.error}`);
@@ -305,7 +303,7 @@ try {
   }
   if (errors.length) fail(errors.join("\n"));
   console.log(`embed example passed: ready, time, load and size messages; ${(await messages("printed", "sphere-lab:time")).length} time messages from one frame`);
-  console.log(`browser test passed: first frame after ${firstFrameMs} ms, frames ${frames[0]} → ${frames[1]}, simTime ${simTime[0]} → ${simTime[1]} s, 3D view ${width}×${height} at (${x}, ${y})`);
+  console.log(`browser test passed: first frame painted ${a.firstFrameMs} ms after navigation, frames ${frames[0]} → ${frames[1]}, simTime ${simTime[0]} → ${simTime[1]} s, 3D view ${width}×${height} at (${x}, ${y})`);
 } finally {
   await browser.close();
 }
