@@ -13,7 +13,7 @@ use wgpu::util::DeviceExt;
 
 use super::mesh::{self, Mesh, Vertex};
 use super::scene::{
-    Globals, Instance, LineVertex, MAX_INSTANCES, MAX_LINE_VERTICES, MeshKind, SceneFrame,
+    Globals, Instance, LineVertex, MAX_INSTANCES, MAX_LINE_VERTICES, MeshKind, SceneFrame, Style,
 };
 use super::shaders;
 
@@ -25,8 +25,10 @@ const MSAA_SAMPLES: u32 = 4;
 /// GPU resources of the view, kept in egui's callback resources.
 pub struct Renderer {
     sample_count: u32,
-    mesh_opaque: wgpu::RenderPipeline,
-    mesh_translucent: wgpu::RenderPipeline,
+    mesh_module: wgpu::ShaderModule,
+    scene_layout: wgpu::PipelineLayout,
+    /// Mesh pipelines by [`Style`] and translucency, each made when a frame first needs it.
+    mesh_pipelines: [[Option<wgpu::RenderPipeline>; 2]; Style::ALL.len()],
     ground: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
     composite: wgpu::RenderPipeline,
@@ -88,15 +90,15 @@ impl Renderer {
         let (globals, globals_layout, globals_group) = globals_bindings(device);
         let (composite_layout, sampler) = composite_bindings(device);
         let scene_layout = pipeline_layout(device, "sphere_lab scene", &globals_layout);
-        let [mesh_opaque, mesh_translucent] = mesh_pipelines(device, &scene_layout, sample_count);
         let (mesh_vertices, mesh_indices, mesh_ranges, ground_range) = mesh_buffers(device);
         let line_bytes = MAX_LINE_VERTICES * std::mem::size_of::<LineVertex>();
         Self {
             sample_count,
-            mesh_opaque,
-            mesh_translucent,
+            mesh_module: shader_module(device, "sphere_lab mesh", &shaders::mesh()),
+            mesh_pipelines: Default::default(),
             ground: ground_pipeline(device, &scene_layout, sample_count),
             lines: line_pipeline(device, &scene_layout, sample_count),
+            scene_layout,
             composite: composite_pipeline(device, &composite_layout, target_format),
             globals,
             globals_group,
@@ -214,6 +216,15 @@ impl Renderer {
             self.path_key = Some(frame.path_key);
             self.path_len = path.len() as u32;
         }
+        let draws = || {
+            frame
+                .draws
+                .iter()
+                .filter(|d| (d.instance as usize) < instances.len())
+        };
+        for draw in draws() {
+            self.ensure_mesh_pipeline(device, draw.style, draw.translucent);
+        }
         let Some(target) = &self.target else { return };
         let bg = frame.globals.background;
         let (view, resolve_target) = match &target.msaa {
@@ -255,18 +266,24 @@ impl Renderer {
         pass.set_vertex_buffer(0, self.mesh_vertices.slice(..));
         pass.draw_indexed(self.ground_range.clone(), 0, 0..1);
 
-        let draws = || {
-            frame
-                .draws
-                .iter()
-                .filter(|d| (d.instance as usize) < instances.len())
+        let mesh_draws = |pass: &mut wgpu::RenderPass<'_>, translucent: bool| {
+            pass.set_vertex_buffer(0, self.mesh_vertices.slice(..));
+            pass.set_vertex_buffer(1, self.instances.slice(..));
+            let mut style = None;
+            for draw in draws().filter(|d| d.translucent == translucent) {
+                let Some(pipeline) = &self.mesh_pipelines[draw.style as usize][usize::from(translucent)]
+                else {
+                    continue;
+                };
+                if style != Some(draw.style) {
+                    pass.set_pipeline(pipeline);
+                    style = Some(draw.style);
+                }
+                let range = self.mesh_ranges[draw.mesh as usize].clone();
+                pass.draw_indexed(range, 0, draw.instance..draw.instance + 1);
+            }
         };
-        pass.set_pipeline(&self.mesh_opaque);
-        pass.set_vertex_buffer(1, self.instances.slice(..));
-        for draw in draws().filter(|d| !d.translucent) {
-            let range = self.mesh_ranges[draw.mesh as usize].clone();
-            pass.draw_indexed(range, 0, draw.instance..draw.instance + 1);
-        }
+        mesh_draws(&mut pass, false);
 
         pass.set_pipeline(&self.lines);
         for (buffer, len) in [
@@ -279,12 +296,21 @@ impl Renderer {
             }
         }
 
-        pass.set_pipeline(&self.mesh_translucent);
-        pass.set_vertex_buffer(0, self.mesh_vertices.slice(..));
-        pass.set_vertex_buffer(1, self.instances.slice(..));
-        for draw in draws().filter(|d| d.translucent) {
-            let range = self.mesh_ranges[draw.mesh as usize].clone();
-            pass.draw_indexed(range, 0, draw.instance..draw.instance + 1);
+        mesh_draws(&mut pass, true);
+    }
+
+    /// Makes the mesh pipeline of `style` and `translucent` if it is not made yet.
+    fn ensure_mesh_pipeline(&mut self, device: &wgpu::Device, style: Style, translucent: bool) {
+        let slot = &mut self.mesh_pipelines[style as usize][usize::from(translucent)];
+        if slot.is_none() {
+            *slot = Some(mesh_pipeline(
+                device,
+                &self.scene_layout,
+                &self.mesh_module,
+                style,
+                translucent,
+                self.sample_count,
+            ));
         }
     }
 }
@@ -423,14 +449,15 @@ fn pipeline_descriptor<'a>(
     }
 }
 
-/// A depth-tested pipeline into the view's target; a `translucent` one blends, writing no depth.
+/// A depth-tested pipeline into the view's target with `module`'s `fs_entry`; a `translucent`
+/// one blends, writing no depth.
 fn scene_pipeline(
     device: &wgpu::Device,
     label: &str,
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-    translucent: bool,
+    (fs_entry, translucent): (&str, bool),
     cull: Option<wgpu::Face>,
     sample_count: u32,
 ) -> wgpu::RenderPipeline {
@@ -455,17 +482,19 @@ fn scene_pipeline(
             count: sample_count,
             ..wgpu::MultisampleState::default()
         },
-        ..pipeline_descriptor(label, layout, module, buffers, "fs_main", &targets)
+        ..pipeline_descriptor(label, layout, module, buffers, fs_entry, &targets)
     })
 }
 
-/// The opaque and the translucent mesh pipeline: unit meshes drawn per [`Instance`].
-fn mesh_pipelines(
+/// The mesh pipeline of `style`, opaque or `translucent`: unit meshes drawn per [`Instance`].
+fn mesh_pipeline(
     device: &wgpu::Device,
     layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    style: Style,
+    translucent: bool,
     sample_count: u32,
-) -> [wgpu::RenderPipeline; 2] {
-    let module = shader_module(device, "sphere_lab mesh", &shaders::mesh());
+) -> wgpu::RenderPipeline {
     let vertex_layout = wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<Vertex>() as u64,
         step_mode: wgpu::VertexStepMode::Vertex,
@@ -478,23 +507,22 @@ fn mesh_pipelines(
             2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
         ],
     };
-    let buffers = [Some(vertex_layout), Some(instance_layout)];
-    let pipeline = |label, translucent| {
-        scene_pipeline(
-            device,
-            label,
-            layout,
-            &module,
-            &buffers,
-            translucent,
-            Some(wgpu::Face::Back),
-            sample_count,
-        )
+    let fs_entry = match style {
+        Style::Lit => "fs_lit",
+        Style::Shell => "fs_shell",
+        Style::Shadow => "fs_shadow",
+        Style::Unlit => "fs_unlit",
     };
-    [
-        pipeline("sphere_lab mesh opaque", false),
-        pipeline("sphere_lab mesh translucent", true),
-    ]
+    scene_pipeline(
+        device,
+        "sphere_lab mesh",
+        layout,
+        module,
+        &[Some(vertex_layout), Some(instance_layout)],
+        (fs_entry, translucent),
+        Some(wgpu::Face::Back),
+        sample_count,
+    )
 }
 
 /// The ground pipeline: the quad's positions, opaque, both faces drawn.
@@ -516,7 +544,7 @@ fn ground_pipeline(
         layout,
         &module,
         &buffers,
-        false,
+        ("fs_main", false),
         None,
         sample_count,
     )
@@ -541,7 +569,7 @@ fn line_pipeline(
         layout,
         &module,
         &buffers,
-        true,
+        ("fs_main", true),
         None,
         sample_count,
     )

@@ -26,7 +26,9 @@ pub struct Globals {
     pub grid: [f32; 4],
 }
 
-/// How a mesh instance is shaded (shaders/mesh.wgsl).
+/// How a mesh instance is shaded: each style is its own fragment entry point of
+/// shaders/mesh.wgsl, and so its own pipeline (a branch per pixel would cost a software
+/// rasteriser every style's work on every pixel).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Style {
     Lit = 0,
@@ -35,6 +37,18 @@ pub enum Style {
     /// A soft dark disc.
     Shadow = 2,
     Unlit = 3,
+}
+
+impl Style {
+    pub const ALL: [Self; 4] = [Self::Lit, Self::Shell, Self::Shadow, Self::Unlit];
+
+    /// The style an instance was made with (its `style[0]`).
+    fn of(instance: &Instance) -> Self {
+        Self::ALL
+            .into_iter()
+            .find(|s| *s as u32 as f32 == instance.style[0])
+            .unwrap_or(Self::Lit)
+    }
 }
 
 /// One mesh instance: `world_from_object = translate · rotate · scale`.
@@ -80,6 +94,7 @@ impl MeshKind {
 pub struct Draw {
     pub mesh: MeshKind,
     pub instance: u32,
+    pub style: Style,
     pub translucent: bool,
     /// Distance of the draw's group from the eye, m.
     pub group_distance: f32,
@@ -273,6 +288,7 @@ impl SceneFrame {
             self.draws.push(Draw {
                 mesh,
                 instance: self.instances.len() as u32,
+                style: Style::of(&instance),
                 translucent,
                 group_distance: self.group_distance,
             });

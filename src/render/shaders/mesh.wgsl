@@ -9,7 +9,7 @@ struct VertexIn {
     @location(3) rotation: vec4<f32>,
     @location(4) scale: vec4<f32>,
     @location(5) colour: vec4<f32>,
-    // x: style (0 lit, 1 shell pattern, 2 shadow, 3 unlit); y: specular strength.
+    // x: style (scene.rs `Style`, which picks the entry point); y: specular strength.
     @location(6) style: vec4<f32>,
 };
 
@@ -59,26 +59,8 @@ fn shell_pattern(p: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(on_band, 0.5 + 0.5 * octant);
 }
 
-@fragment
-fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    let style = u32(in.style.x + 0.5);
-    var base = to_linear(in.colour.rgb);
-    var alpha = in.colour.a;
-    if style == 2u {
-        // Soft shadow: dark in the middle, fading to nothing at the rim.
-        let r = length(in.object.xy);
-        return vec4<f32>(0.0, 0.0, 0.0, alpha * (1.0 - smoothstep(0.2, 1.0, r)));
-    }
-    if style == 3u {
-        return vec4<f32>(in.colour.rgb, alpha);
-    }
-    if style == 1u {
-        let pattern = shell_pattern(in.object);
-        let band_colour = to_linear(vec3<f32>(0.98, 0.78, 0.22));
-        base = mix(base * (0.75 + 0.25 * pattern.y), band_colour, pattern.x);
-        // Bands nearly opaque on the shell, as faint as the rest on a ghost.
-        alpha = mix(alpha * (0.8 + 0.2 * pattern.y), min(0.92, 3.0 * alpha), pattern.x);
-    }
+// Lighting of `base` (linear) at the fragment, written gamma-encoded with `alpha`.
+fn shade(in: VertexOut, front: bool, base: vec3<f32>, alpha: f32) -> vec4<f32> {
     var n = normalize(in.normal);
     if !front {
         n = -n;
@@ -91,4 +73,33 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     let ambient = globals.light.w;
     let lit = base * (ambient + (1.0 - ambient) * diffuse) + vec3<f32>(specular);
     return vec4<f32>(to_gamma(lit), alpha);
+}
+
+// One entry point per style (scene.rs `Style`), each its own pipeline.
+
+@fragment
+fn fs_lit(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    return shade(in, front, to_linear(in.colour.rgb), in.colour.a);
+}
+
+@fragment
+fn fs_shell(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let pattern = shell_pattern(in.object);
+    let band_colour = to_linear(vec3<f32>(0.98, 0.78, 0.22));
+    let base = mix(to_linear(in.colour.rgb) * (0.75 + 0.25 * pattern.y), band_colour, pattern.x);
+    // Bands nearly opaque on the shell, as faint as the rest on a ghost.
+    let alpha = in.colour.a;
+    return shade(in, front, base, mix(alpha * (0.8 + 0.2 * pattern.y), min(0.92, 3.0 * alpha), pattern.x));
+}
+
+// Soft shadow: dark in the middle, fading to nothing at the rim.
+@fragment
+fn fs_shadow(in: VertexOut) -> @location(0) vec4<f32> {
+    let r = length(in.object.xy);
+    return vec4<f32>(0.0, 0.0, 0.0, in.colour.a * (1.0 - smoothstep(0.2, 1.0, r)));
+}
+
+@fragment
+fn fs_unlit(in: VertexOut) -> @location(0) vec4<f32> {
+    return in.colour;
 }
