@@ -6,7 +6,8 @@ source ./tools.sh
 # wgpu's Vulkan loader (lavapipe in the UI tests) wants one.
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 
-step() { printf '\n==> %s\n' "$*"; }
+# Each step says how long the run has taken so far (CI's budget is an hour).
+step() { printf '\n==> %s (at %dm%02ds)\n' "$*" $((SECONDS / 60)) $((SECONDS % 60)); }
 
 step "tools"
 install_rust_tools
@@ -21,9 +22,8 @@ cargo clippy --all-targets -- -D warnings
 cargo clippy --all-targets --no-default-features -- -D warnings
 cargo clippy --target wasm32-unknown-unknown --bins --lib -- -D warnings
 
-step "tests (core alone)"
-cargo test --no-default-features
-
+# The core and the command line without the app are linted (and so compiled) above; their
+# tests are the same tests as below, which would run twice.
 step "tests (everything, UI tests on lavapipe)"
 cargo test
 

@@ -271,7 +271,8 @@ impl Renderer {
             pass.set_vertex_buffer(1, self.instances.slice(..));
             let mut style = None;
             for draw in draws().filter(|d| d.translucent == translucent) {
-                let Some(pipeline) = &self.mesh_pipelines[draw.style as usize][usize::from(translucent)]
+                let Some(pipeline) =
+                    &self.mesh_pipelines[draw.style as usize][usize::from(translucent)]
                 else {
                     continue;
                 };
