@@ -19,11 +19,12 @@ cargo fmt --check
 
 step "clippy (also compiles the benchmarks)"
 cargo clippy --all-targets -- -D warnings
-cargo clippy --all-targets --no-default-features -- -D warnings
+# Without the app: the library and the command line alone. With --all-targets the dev-dependencies
+# (egui_kittest, so eframe and wgpu) would be checked again under other features: 5.6 min.
+cargo clippy --no-default-features --lib --bins -- -D warnings
 cargo clippy --target wasm32-unknown-unknown --bins --lib -- -D warnings
 
-# The core and the command line without the app are linted (and so compiled) above; their
-# tests are the same tests as below, which would run twice.
+# Without the app the tests would be the tests below a second time.
 step "tests (everything, UI tests on lavapipe)"
 cargo test
 
