@@ -458,7 +458,8 @@ fn scene_pipeline(
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-    (fs_entry, translucent): (&str, bool),
+    fs_entry: &str,
+    translucent: bool,
     cull: Option<wgpu::Face>,
     sample_count: u32,
 ) -> wgpu::RenderPipeline {
@@ -520,7 +521,8 @@ fn mesh_pipeline(
         layout,
         module,
         &[Some(vertex_layout), Some(instance_layout)],
-        (fs_entry, translucent),
+        fs_entry,
+        translucent,
         Some(wgpu::Face::Back),
         sample_count,
     )
@@ -545,7 +547,8 @@ fn ground_pipeline(
         layout,
         &module,
         &buffers,
-        ("fs_main", false),
+        "fs_main",
+        false,
         None,
         sample_count,
     )
@@ -570,7 +573,8 @@ fn line_pipeline(
         layout,
         &module,
         &buffers,
-        ("fs_main", true),
+        "fs_main",
+        true,
         None,
         sample_count,
     )
