@@ -290,7 +290,7 @@ impl SphereLabApp {
         };
         let mut session = Session::new(sim, preset, Clock::new(play, speed));
         warm_start(&mut session, view_secs);
-        let mut view3d = view3d::View3d::new(cc, !lean);
+        let mut view3d = view3d::View3d::new(cc, lean);
         let guide = lesson
             .and_then(|(id, step)| open_lesson(id, step, &mut session, &mut view3d, &mut notices));
         let mut tools = tools::Tools::new(platform.worker_threads(), platform.run_pool());

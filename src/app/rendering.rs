@@ -3,8 +3,8 @@
 //! that draws one label takes 36 ms a frame on lavapipe at 1280 × 800 with its panel painted,
 //! 3.5 ms without; the thin anti-aliasing strips along every line cost too. The lean look
 //! leaves the panels and the plot areas to the clear colour (the panel colour), draws shapes
-//! without feathering and the 3D view without multisampling, at half resolution while frames
-//! miss 50 ms. A GPU keeps the full look.
+//! without feathering and the 3D view without multisampling, with coarser meshes and ribbons,
+//! at half resolution while frames miss 40 ms. A GPU keeps the full look.
 
 use egui::{Color32, Visuals};
 
@@ -144,10 +144,12 @@ pub fn is_lean(ctx: &egui::Context) -> bool {
     ctx.data(|d| d.get_temp(lean_id()).unwrap_or(false))
 }
 
-/// Frame time above which the lean 3D view drops to half resolution, s (20 frames/s).
-const FRAME_BUDGET_SECS: f64 = 0.05;
-/// Frame time below which it goes back to full resolution, s.
-const FRAME_ROOM_SECS: f64 = 0.03;
+/// Frame time above which the lean 3D view drops to half resolution, s (25 frames/s).
+const FRAME_BUDGET_SECS: f64 = 0.04;
+/// Frame time below which it goes back to full resolution, s: four times the view's pixels
+/// must still fit the budget (on SwiftShader at 1280 × 800 the full-resolution view costs about
+/// 10 ms a frame, half resolution 3).
+const FRAME_ROOM_SECS: f64 = 0.022;
 /// Frames measured before the resolution may change (start-up frames are slow anyway).
 const SETTLE_FRAMES: u32 = 30;
 

@@ -18,10 +18,13 @@ use crate::render::scene::{self, RobotPose, SceneFrame, SceneInput};
 use crate::sim::Simulation;
 use crate::sim::model::velocity;
 
-/// Most trail points drawn (the trail is subsampled to fit).
+/// Most trail points drawn (the trail is subsampled to fit), and the points of the reference
+/// path's ribbon; fewer when drawn lean, where each of the ribbon's triangles costs (on
+/// SwiftShader the full ribbons took about 4.5 ms a frame).
 const TRAIL_POINTS: usize = 2000;
-/// Points of the reference path's ribbon.
 const PATH_POINTS: usize = 1500;
+const LEAN_TRAIL_POINTS: usize = 600;
+const LEAN_PATH_POINTS: usize = 500;
 
 pub struct View3d {
     camera: OrbitCamera,
@@ -109,9 +112,9 @@ impl ShellTracker {
 }
 
 impl View3d {
-    /// Installs the renderer when eframe runs on wgpu, multisampled when `msaa` and the
-    /// adapter allows.
-    pub fn new(cc: &eframe::CreationContext<'_>, msaa: bool) -> Self {
+    /// Installs the renderer when eframe runs on wgpu, drawn `lean` or not
+    /// ([`Renderer::new`]).
+    pub fn new(cc: &eframe::CreationContext<'_>, lean: bool) -> Self {
         let gpu = match &cc.wgpu_render_state {
             Some(state) => {
                 let stats = Arc::<RenderStats>::default();
@@ -119,7 +122,7 @@ impl View3d {
                     &state.device,
                     &state.adapter,
                     state.target_format,
-                    msaa,
+                    lean,
                     Arc::clone(&stats),
                 );
                 state.renderer.write().callback_resources.insert(renderer);
@@ -136,10 +139,10 @@ impl View3d {
             show_estimate: true,
             show_torque: false,
             trail_secs: 20.0,
-            trail: Vec::with_capacity(TRAIL_POINTS + 1),
+            trail: Vec::new(),
             rect: egui::Rect::NOTHING,
             scale: 1.0,
-            lean: !msaa,
+            lean,
             shown: None,
             build_ms: Vec::new(),
         }
@@ -229,10 +232,15 @@ impl View3d {
         let run = main.run;
         let duration = sim.scenario().duration_secs;
         let reference = sim.reference();
+        let points = if self.lean {
+            LEAN_PATH_POINTS
+        } else {
+            PATH_POINTS
+        };
         frame.set_path(
             run,
-            (0..=PATH_POINTS).map(|i| {
-                let p = reference.path(duration * i as f64 / PATH_POINTS as f64).pos;
+            (0..=points).map(|i| {
+                let p = reference.path(duration * i as f64 / points as f64).pos;
                 [p.x, p.y]
             }),
         );
@@ -383,7 +391,7 @@ impl View3d {
     }
 
     /// The robot's `trail_secs` of positions up to record `at` with their ages, subsampled
-    /// to [`TRAIL_POINTS`].
+    /// to [`TRAIL_POINTS`] ([`LEAN_TRAIL_POINTS`] when lean).
     fn collect_trail(&mut self, sim: &Simulation, at: usize) {
         self.trail.clear();
         let records = &sim.records()[..sim.records().len().min(at + 1)];
@@ -391,7 +399,12 @@ impl View3d {
         let dt = sim.scenario().dt_secs;
         let span = ((f64::from(self.trail_secs) / dt).ceil() as usize).min(records.len());
         let recent = &records[records.len() - span..];
-        let stride = recent.len().div_ceil(TRAIL_POINTS).max(1);
+        let most = if self.lean {
+            LEAN_TRAIL_POINTS
+        } else {
+            TRAIL_POINTS
+        };
+        let stride = recent.len().div_ceil(most).max(1);
         let age = |t: f64| (last.t_secs - t) as f32;
         self.trail.extend(
             recent

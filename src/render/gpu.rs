@@ -39,7 +39,7 @@ pub struct Renderer {
     mesh_vertices: wgpu::Buffer,
     mesh_indices: wgpu::Buffer,
     /// Index ranges of [`MeshKind::ALL`] and of the ground quad.
-    mesh_ranges: [Range<u32>; 4],
+    mesh_ranges: [Range<u32>; 5],
     ground_range: Range<u32>,
     instances: wgpu::Buffer,
     dynamic_lines: wgpu::Buffer,
@@ -73,24 +73,25 @@ struct Target {
 }
 
 impl Renderer {
-    /// Builds everything once. `target_format` is egui's framebuffer format; `msaa` asks for
-    /// multisampling where the adapter allows it.
+    /// Builds everything once. `target_format` is egui's framebuffer format. Drawn `lean` (a
+    /// software renderer), the view has no multisampling and its meshes have fewer facets;
+    /// otherwise it is multisampled where the adapter allows.
     pub fn new(
         device: &wgpu::Device,
         adapter: &wgpu::Adapter,
         target_format: wgpu::TextureFormat,
-        msaa: bool,
+        lean: bool,
         stats: Arc<RenderStats>,
     ) -> Self {
-        let sample_count = if msaa {
-            supported_sample_count(adapter)
-        } else {
+        let sample_count = if lean {
             1
+        } else {
+            supported_sample_count(adapter)
         };
         let (globals, globals_layout, globals_group) = globals_bindings(device);
         let (composite_layout, sampler) = composite_bindings(device);
         let scene_layout = pipeline_layout(device, "sphere_lab scene", &globals_layout);
-        let (mesh_vertices, mesh_indices, mesh_ranges, ground_range) = mesh_buffers(device);
+        let (mesh_vertices, mesh_indices, mesh_ranges, ground_range) = mesh_buffers(device, lean);
         let line_bytes = MAX_LINE_VERTICES * std::mem::size_of::<LineVertex>();
         Self {
             sample_count,
@@ -611,15 +612,23 @@ fn composite_pipeline(
 }
 
 /// The unit meshes and the ground quad in one vertex and one index buffer, and their ranges.
+/// Lean meshes have fewer facets: a software renderer pays for every triangle, and the small
+/// spheres are a few pixels across at the usual zoom (the full ones: 2 304 triangles each).
 fn mesh_buffers(
     device: &wgpu::Device,
-) -> (wgpu::Buffer, wgpu::Buffer, [Range<u32>; 4], Range<u32>) {
+    lean: bool,
+) -> (wgpu::Buffer, wgpu::Buffer, [Range<u32>; 5], Range<u32>) {
     let mut all = Mesh::default();
-    let meshes = MeshKind::ALL.map(|kind| match kind {
-        MeshKind::Sphere => mesh::sphere(24, 48),
-        MeshKind::Cylinder => mesh::cylinder(20),
-        MeshKind::Cone => mesh::cone(20),
-        MeshKind::Disc => mesh::disc(40),
+    let meshes = MeshKind::ALL.map(|kind| match (kind, lean) {
+        (MeshKind::Sphere | MeshKind::Ball, false) => mesh::sphere(24, 48),
+        (MeshKind::Sphere, true) => mesh::sphere(16, 32),
+        (MeshKind::Ball, true) => mesh::sphere(8, 16),
+        (MeshKind::Cylinder, false) => mesh::cylinder(20),
+        (MeshKind::Cylinder, true) => mesh::cylinder(12),
+        (MeshKind::Cone, false) => mesh::cone(20),
+        (MeshKind::Cone, true) => mesh::cone(12),
+        (MeshKind::Disc, false) => mesh::disc(40),
+        (MeshKind::Disc, true) => mesh::disc(24),
     });
     let ranges = meshes.each_ref().map(|m| all.append(m));
     let ground_range = all.append(&mesh::quad());

@@ -77,14 +77,24 @@ pub struct LineVertex {
 /// The unit meshes ([`super::mesh`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MeshKind {
+    /// The shell.
     Sphere,
+    /// A small sphere: a pendulum's bob, the axle, the desired position's marker (fewer facets
+    /// when drawn lean).
+    Ball,
     Cylinder,
     Cone,
     Disc,
 }
 
 impl MeshKind {
-    pub const ALL: [Self; 4] = [Self::Sphere, Self::Cylinder, Self::Cone, Self::Disc];
+    pub const ALL: [Self; 5] = [
+        Self::Sphere,
+        Self::Ball,
+        Self::Cylinder,
+        Self::Cone,
+        Self::Disc,
+    ];
 }
 
 /// A draw call: one instance of one mesh. Translucent draws come after the opaque ones,
@@ -226,7 +236,7 @@ impl SceneFrame {
                 true,
             );
             self.push(
-                MeshKind::Sphere,
+                MeshKind::Ball,
                 instance(
                     d.extend(0.02),
                     Quat::IDENTITY,
@@ -338,7 +348,7 @@ impl SceneFrame {
         }
         // The axle at the centre, then the shell around everything.
         self.push(
-            MeshKind::Sphere,
+            MeshKind::Ball,
             instance(
                 centre,
                 Quat::IDENTITY,
@@ -396,7 +406,7 @@ impl SceneFrame {
             translucent,
         );
         self.push(
-            MeshKind::Sphere,
+            MeshKind::Ball,
             instance(
                 centre + offset,
                 Quat::IDENTITY,
