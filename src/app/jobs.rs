@@ -189,6 +189,44 @@ pub trait RunPool {
     /// Replies ([`wire::run_encoded`]) that arrived since the last call, with their run's id;
     /// an error when a worker failed.
     fn replies(&mut self) -> anyhow::Result<Vec<(usize, Vec<u8>)>>;
+    /// The share of each worker's time that runs may take from now on, in (0, 1] (1: all of
+    /// it; [`Pacing`]).
+    fn set_share(&mut self, share: f64);
+}
+
+/// Keeps a worker busy for at most a share of the time: after a run that took `d` seconds it
+/// rests `d · (1/share − 1)` before it takes the next. A page playing its live view on a
+/// software renderer needs both cores for its frames, which a worker running flat out would
+/// slow by a third on two cores.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Pacing {
+    /// When the worker's current run began, s.
+    busy_from: f64,
+    /// When its last run ended and how long that run took, s.
+    replied_at: f64,
+    last_run_secs: f64,
+}
+
+impl Pacing {
+    /// A run was sent at `now` to a worker that had `queued` runs before it.
+    pub fn sent(&mut self, now: f64, queued: usize) {
+        if queued == 0 {
+            self.busy_from = now;
+        }
+    }
+
+    /// A run's reply came at `now` (the next queued run, if any, begins).
+    pub fn replied(&mut self, now: f64) {
+        self.last_run_secs = (now - self.busy_from).max(0.0);
+        self.replied_at = now;
+        self.busy_from = now;
+    }
+
+    /// Whether an idle worker has rested enough at `now` to take a run, at `share`.
+    pub fn rested(&self, now: f64, share: f64) -> bool {
+        let rest = self.last_run_secs * (1.0 / share.clamp(0.05, 1.0) - 1.0);
+        now >= self.replied_at + rest
+    }
 }
 
 /// Makes the pool for a job.
@@ -363,6 +401,13 @@ impl Job {
     /// Whether the job runs in a pool of workers (the page then only needs to show progress).
     pub fn in_pool(&self) -> bool {
         self.pooled.is_some()
+    }
+
+    /// The share of each worker's time that the job's runs may take ([`Pacing`]).
+    pub fn set_pool_share(&mut self, share: f64) {
+        if let Some(pooled) = &mut self.pooled {
+            pooled.pool.set_share(share);
+        }
     }
 
     /// Share done, 0–1.
@@ -620,6 +665,23 @@ mod tests {
                 .rev()
                 .collect())
         }
+        fn set_share(&mut self, _share: f64) {}
+    }
+
+    #[test]
+    fn a_paced_worker_rests_for_its_share() {
+        let mut p = Pacing::default();
+        p.sent(10.0, 0);
+        p.replied(10.02);
+        assert!(p.rested(10.02, 1.0), "unpaced: no rest");
+        // A 20 ms run at a share of 0.4 rests 30 ms.
+        assert!(!p.rested(10.049, 0.4));
+        assert!(p.rested(10.051, 0.4));
+        // A queued run begins at the reply before it, not when it was sent.
+        p.sent(10.0, 1);
+        p.replied(10.03);
+        assert!(!p.rested(10.035, 0.5), "a 10 ms run rests 10 ms at half");
+        assert!(p.rested(10.041, 0.5));
     }
 
     fn pool(fail_at: Option<usize>) -> PoolFactory {

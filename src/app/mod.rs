@@ -965,7 +965,11 @@ impl eframe::App for SphereLabApp {
         }
         self.save_screenshot();
         self.poll_recording(ctx);
-        if self.tools.poll_job(ctx, interval, &mut self.notices) == Some(jobs::Tool::Sweep)
+        let playing = self.session.clock.playing;
+        if self
+            .tools
+            .poll_job(ctx, interval, playing, &mut self.notices)
+            == Some(jobs::Tool::Sweep)
             && let Some(result) = &self.tools.sweep_result
         {
             // For the browser test, which compares it with the native sweep of the same spec.

@@ -3,8 +3,9 @@
 //! module, compiled once by the page and handed over (no second download or compilation), in
 //! its own memory. Each worker keeps up to [`QUEUED`] runs ([`crate::sim::batch::wire`])
 //! queued, so that it never waits for the page (whose frames may be far apart) between two
-//! runs, and the page is woken when a worker's queue runs dry. Nothing is shared between
-//! them, so the host needs no cross-origin isolation headers.
+//! runs, and the page is woken when a worker's queue runs dry. Given a share of their time
+//! ([`Pacing`]), the workers take one run at a time and rest between runs. Nothing is shared
+//! between them, so the host needs no cross-origin isolation headers.
 
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
@@ -12,7 +13,7 @@ use std::rc::Rc;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 
-use super::jobs::{PoolFactory, RunPool};
+use super::jobs::{Pacing, PoolFactory, RunPool};
 
 /// Runs queued in each worker at most.
 const QUEUED: usize = 16;
@@ -75,6 +76,7 @@ struct Slot {
     worker: web_sys::Worker,
     /// Runs sent and not answered yet.
     queued: Rc<Cell<usize>>,
+    pacing: Rc<Cell<Pacing>>,
     _on_message: Closure<dyn FnMut(web_sys::MessageEvent)>,
     _on_error: Closure<dyn FnMut(web_sys::Event)>,
 }
@@ -85,6 +87,13 @@ pub struct WebWorkers {
     inbox: Rc<RefCell<Vec<Message>>>,
     script_url: String,
     ctx: egui::Context,
+    /// The share of each worker's time that runs may take.
+    share: f64,
+}
+
+/// Seconds since the epoch (the clock of [`Pacing`]).
+fn now() -> f64 {
+    js_sys::Date::now() / 1e3
 }
 
 fn js_error(what: &str) -> impl Fn(JsValue) -> anyhow::Error + '_ {
@@ -113,6 +122,7 @@ impl WebWorkers {
             inbox: Rc::default(),
             script_url,
             ctx,
+            share: 1.0,
         };
         for index in 0..count {
             let slot = pool.spawn(index)?;
@@ -128,9 +138,14 @@ impl WebWorkers {
         let worker = web_sys::Worker::new_with_options(&self.script_url, &options)
             .map_err(js_error("cannot start a Web Worker"))?;
         let queued = Rc::new(Cell::new(0_usize));
+        let pacing = Rc::new(Cell::new(Pacing::default()));
         let (inbox, left, ctx) = (Rc::clone(&self.inbox), Rc::clone(&queued), self.ctx.clone());
+        let paced = Rc::clone(&pacing);
         let on_message = Closure::<dyn FnMut(_)>::new(move |event: web_sys::MessageEvent| {
             inbox.borrow_mut().push(read_message(index, &event.data()));
+            let mut p = paced.get();
+            p.replied(now());
+            paced.set(p);
             left.set(left.get().saturating_sub(1));
             if left.get() == 0 {
                 ctx.request_repaint();
@@ -159,6 +174,7 @@ impl WebWorkers {
         Ok(Slot {
             worker,
             queued,
+            pacing,
             _on_message: on_message,
             _on_error: on_error,
         })
@@ -186,14 +202,16 @@ impl RunPool for WebWorkers {
     }
 
     fn has_room(&self) -> bool {
-        self.slots.iter().any(|s| s.queued.get() < QUEUED)
+        let now = now();
+        self.slots.iter().any(|s| self.open(s, now))
     }
 
     fn submit(&mut self, id: usize, run: &str) -> anyhow::Result<()> {
+        let now = now();
         let slot = self
             .slots
             .iter()
-            .filter(|s| s.queued.get() < QUEUED)
+            .filter(|s| self.open(s, now))
             .min_by_key(|s| s.queued.get())
             .ok_or_else(|| anyhow::anyhow!("every worker's queue is full"))?;
         let message = js_sys::Object::new();
@@ -201,8 +219,15 @@ impl RunPool for WebWorkers {
             .and_then(|_| js_sys::Reflect::set(&message, &"run".into(), &run.into()))
             .and_then(|_| slot.worker.post_message(&message))
             .map_err(js_error("cannot send a run to a worker"))?;
+        let mut pacing = slot.pacing.get();
+        pacing.sent(now, slot.queued.get());
+        slot.pacing.set(pacing);
         slot.queued.set(slot.queued.get() + 1);
         Ok(())
+    }
+
+    fn set_share(&mut self, share: f64) {
+        self.share = share;
     }
 
     fn replies(&mut self) -> anyhow::Result<Vec<(usize, Vec<u8>)>> {
@@ -214,6 +239,18 @@ impl RunPool for WebWorkers {
             }
         }
         Ok(replies)
+    }
+}
+
+impl WebWorkers {
+    /// Whether `slot` may take a run at `now`: a free place in its queue, or when paced, an
+    /// empty queue and its rest done.
+    fn open(&self, slot: &Slot, now: f64) -> bool {
+        if self.share >= 1.0 {
+            slot.queued.get() < QUEUED
+        } else {
+            slot.queued.get() == 0 && slot.pacing.get().rested(now, self.share)
+        }
     }
 }
 
