@@ -75,10 +75,21 @@ fn tick_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String 
     format!("{v:.decimals$}")
 }
 
-/// Most points of each XY line.
+/// Most points of each XY line, and pixels per decimation column of the time plots (a
+/// min/max pair per column); fewer when drawn lean, where every segment's two triangles cost.
 const XY_POINTS: usize = 1000;
-/// Pixels per decimation column of the time plots (a min/max pair per column).
 const PIXELS_PER_COLUMN: f32 = 2.0;
+const LEAN_XY_POINTS: usize = 400;
+const LEAN_PIXELS_PER_COLUMN: f32 = 4.0;
+
+/// Most points of each XY line in `ui`.
+fn xy_points(ui: &egui::Ui) -> usize {
+    if rendering::is_lean(ui.ctx()) {
+        LEAN_XY_POINTS
+    } else {
+        XY_POINTS
+    }
+}
 
 /// The columns kept per step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -240,8 +251,9 @@ fn time_plot(
     extra: impl FnOnce(&mut PlotUi<'_>),
 ) {
     let compared = traces.len() > 1;
+    let lean = rendering::is_lean(ui.ctx());
     Plot::new(id)
-        .show_background(!rendering::is_lean(ui.ctx()))
+        .show_background(!lean)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .link_axis(Id::unique("time-axis"), [true, false])
         .link_cursor(Id::unique("time-axis"), [true, false])
@@ -260,7 +272,12 @@ fn time_plot(
         ])
         .y_grid_spacer(|input| readable_grid(input, Y_LABEL_SPACING))
         .show(ui, |plot_ui| {
-            let width = (plot_ui.response().rect.width() / PIXELS_PER_COLUMN).max(16.0) as usize;
+            let per_column = if lean {
+                LEAN_PIXELS_PER_COLUMN
+            } else {
+                PIXELS_PER_COLUMN
+            };
+            let width = (plot_ui.response().rect.width() / per_column).max(16.0) as usize;
             for trace in traces {
                 let t = &trace.data.t;
                 let n = t.len();
@@ -296,8 +313,9 @@ fn time_plot(
 /// The XY plot: path, reference, robot and estimate, the robot at the view time.
 pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
     let compared = traces.len() > 1;
+    let most = xy_points(ui);
     let pairs = |data: &PlotData, x: Col, y: Col| -> Vec<[f64; 2]> {
-        decimate::xy_points(data.col(x), data.col(y), XY_POINTS)
+        decimate::xy_points(data.col(x), data.col(y), most)
     };
     Plot::new("xy")
         .show_background(!rendering::is_lean(ui.ctx()))
@@ -520,6 +538,7 @@ fn portrait(
     extra: impl FnOnce(&mut PlotUi<'_>, [f64; 4]),
 ) {
     let compared = traces.len() > 1;
+    let most = xy_points(ui);
     Plot::new(id)
         .show_background(!rendering::is_lean(ui.ctx()))
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
@@ -536,7 +555,7 @@ fn portrait(
             for trace in traces {
                 let (xs, ys) = (trace.data.col(x), trace.data.col(y));
                 let now = (trace.at < xs.len()).then(|| [xs[trace.at], ys[trace.at]]);
-                let points = decimate::xy_points(xs, ys, XY_POINTS);
+                let points = decimate::xy_points(xs, ys, most);
                 for p in &points {
                     span = [
                         span[0].min(p[0]),

@@ -3,8 +3,9 @@
 //! that draws one label takes 36 ms a frame on lavapipe at 1280 × 800 with its panel painted,
 //! 3.5 ms without; the thin anti-aliasing strips along every line cost too. The lean look
 //! leaves the panels and the plot areas to the clear colour (the panel colour), draws shapes
-//! without feathering and the 3D view without multisampling, with coarser meshes and ribbons,
-//! at half resolution while frames miss 40 ms. A GPU keeps the full look.
+//! without feathering, the plots with fewer points, and the 3D view without multisampling,
+//! with coarser meshes and ribbons, at half resolution while frames miss 40 ms. A GPU keeps
+//! the full look.
 
 use egui::{Color32, Visuals};
 
