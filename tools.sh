@@ -7,19 +7,24 @@ WASM_BINDGEN_VERSION=0.2.130
 # registry serves it, and Debian's binaryen 108 miscompiles the module. Trunk.toml names it.
 BINARYEN_VERSION=132.0.0
 
-# The tools are built for a short build, not for speed: trunk's own release profile (fat LTO,
-# one codegen unit) took 12.8 min to build here, this 8.4 min. Without default features they
-# leave out what downloads tools (TLS, update checks): Trunk.toml has trunk offline.
+# The tools are built for a short build, not for speed (no LTO, many codegen units, opt-level 1),
+# into one target directory so that the crates they share compile once. Without default features
+# they leave out what downloads tools (TLS, update checks): Trunk.toml has trunk offline.
 install_tool() {
-  CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_OPT_LEVEL=1 \
+  env -u RUSTC_WORKSPACE_WRAPPER CARGO_TARGET_DIR="$PWD/.tools/cargo-target" \
+    CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_OPT_LEVEL=1 \
     cargo install --no-default-features "$@"
 }
 
-install_rust_tools() {
+install_rust_components() {
   for component in rustfmt clippy; do
     rustup component list --installed 2>/dev/null | grep -q "^$component" || rustup component add "$component"
   done
   rustup target list --installed | grep -q '^wasm32-unknown-unknown$' || rustup target add wasm32-unknown-unknown
+}
+
+# trunk and wasm-bindgen-cli, for the web build.
+install_web_tools() {
   if ! trunk --version 2>/dev/null | grep -q "$TRUNK_VERSION"; then
     install_tool --locked "trunk@$TRUNK_VERSION"
   fi
@@ -27,6 +32,20 @@ install_rust_tools() {
     # Without --locked: its lock file pins a crate the registry no longer serves.
     install_tool "wasm-bindgen-cli@$WASM_BINDGEN_VERSION"
   fi
+}
+
+install_rust_tools() {
+  install_rust_components
+  install_web_tools
+}
+
+# Makes clippy-driver the compiler of the workspace's own crates, with warnings denied: every
+# later cargo command (and trunk's) lints them as it compiles them. Dependencies are compiled by
+# rustc as usual.
+lint_while_compiling() {
+  RUSTC_WORKSPACE_WRAPPER=$(rustup which clippy-driver)
+  export RUSTC_WORKSPACE_WRAPPER
+  export CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
 }
 
 # Installs binaryen's wasm-opt under .tools/ when missing and puts it first on PATH, where
