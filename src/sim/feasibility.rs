@@ -15,6 +15,7 @@ use super::error::SimError;
 use super::model::{Axis, Model};
 use super::reference::{PathShape, RefSample, Reference, ReferenceConfig};
 use super::scenario::Scenario;
+use super::world::{AxisGravity, World};
 
 /// Default tilt limit `δ_max`, rad: well below the horizontal.
 pub const DEFAULT_MAX_TILT_RAD: f64 = 1.0;
@@ -30,6 +31,57 @@ const MONOTONE_SAMPLES: usize = 64;
 /// this is its size at the limit.
 pub fn capacity(model: &Model, max_tilt_rad: f64) -> f64 {
     model.held_accel(Axis::X, max_tilt_rad).abs()
+}
+
+/// The steepest floor, rad, on which one axis of `model` can stand still with `|δ| ≤
+/// max_tilt_rad`, the floor falling along that axis (a diagonal slope shares its pull
+/// between the axes): the largest `σ` for which some tilt within the limit holds `s̈ = 0`.
+pub fn steepest_held_slope(model: &Model, max_tilt_rad: f64) -> f64 {
+    let g = model.params.gravity_mps2;
+    let holds = |slope: f64| {
+        let gravity = AxisGravity {
+            normal: g * crate::math::cos(slope),
+            along: g * crate::math::sin(slope),
+        };
+        let a = model.held_shell_accel_on(max_tilt_rad, gravity, 0.0);
+        let b = model.held_shell_accel_on(-max_tilt_rad, gravity, 0.0);
+        a.min(b) < 0.0 && a.max(b) > 0.0
+    };
+    let (mut lo, mut hi) = (0.0, 0.999 * std::f64::consts::FRAC_PI_2);
+    if holds(hi) {
+        return hi;
+    }
+    for _ in 0..48 {
+        let mid = 0.5 * (lo + hi);
+        if holds(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// The largest acceleration, m/s², that `model` holds with `|δ| ≤ max_tilt_rad` in every
+/// direction along both axes on the floor of `world`, against a rolling resistance at
+/// `speed_mps`: the smaller of uphill and downhill, of X and Y. Zero or less means the robot
+/// cannot climb its floor at that speed.
+pub fn capacity_on(model: &Model, world: &World, max_tilt_rad: f64, speed_mps: f64) -> f64 {
+    let rho = model.radius();
+    // The resistance's size while rolling at `speed_mps` (W3), as a force on the shell.
+    let resisting = rho * world.resistance(rho, -speed_mps.max(0.0) / rho).abs();
+    Axis::BOTH
+        .iter()
+        .map(|&axis| {
+            let gravity = world.gravity(axis);
+            let held = |delta: f64, force: f64| model.held_shell_accel_on(delta, gravity, force);
+            let ends = |force: f64| [held(max_tilt_rad, force), held(-max_tilt_rad, force)];
+            // Towards +ξ the resistance pulls back, towards −ξ forwards.
+            let forwards = ends(-resisting).into_iter().fold(f64::MIN, f64::max);
+            let backwards = ends(resisting).into_iter().fold(f64::MAX, f64::min);
+            rho * forwards.min(-backwards)
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Checks that the held acceleration grows strictly with the tilt on `(0, δ_max]`, so that
@@ -80,8 +132,11 @@ impl Feasibility {
     /// The figures of `scenario`: the plant's capacity, the demand of its clock reference.
     pub fn of(scenario: &Scenario) -> Self {
         let plant = Model::new(scenario.plant, scenario.input_map);
-        let capacity_mps2 = capacity(&plant, scenario.max_tilt_rad);
         let demand = Demand::of(scenario, &scenario.reference, DEMAND_SAMPLES);
+        let capacity_mps2 = match World::new(&scenario.world, &scenario.plant) {
+            None => capacity(&plant, scenario.max_tilt_rad),
+            Some(world) => capacity_on(&plant, &world, scenario.max_tilt_rad, demand.peak_speed),
+        };
         let max_rate_radps = (scenario.reference.shape != PathShape::Line).then(|| {
             // The demand grows with the rate (the soft start's part too): bisect on it.
             let within = |rate: f64| {
@@ -124,6 +179,10 @@ impl Feasibility {
     pub fn summary(&self) -> String {
         let verdict = if self.feasible() {
             "feasible".to_string()
+        } else if self.capacity_mps2 <= 0.0 {
+            "not feasible: the robot cannot climb its floor against the slope and the rolling \
+             resistance at the path's speed"
+                .to_string()
         } else {
             match self.max_rate_radps {
                 Some(rate) => format!("not feasible at this speed; at most ω = {rate:.3} rad/s"),
@@ -139,6 +198,7 @@ impl Feasibility {
 
 /// Peak per-axis acceleration and jerk of a clock reference.
 struct Demand {
+    peak_speed: f64,
     peak_accel: f64,
     peak_accel_t: f64,
     peak_jerk: f64,
@@ -161,13 +221,15 @@ impl Demand {
         };
         let span = scenario.duration_secs.min(soft + period);
         let mut out = Self {
+            peak_speed: 0.0,
             peak_accel: 0.0,
             peak_accel_t: 0.0,
             peak_jerk: 0.0,
         };
         for k in 0..=samples {
             let t = span * k as f64 / samples as f64;
-            let RefSample { acc, jerk, .. } = reference.sample(t);
+            let RefSample { vel, acc, jerk, .. } = reference.sample(t);
+            out.peak_speed = out.peak_speed.max(vel.norm());
             if acc.amax() > out.peak_accel {
                 out.peak_accel = acc.amax();
                 out.peak_accel_t = t;

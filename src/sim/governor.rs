@@ -25,7 +25,7 @@
 //! nominal robot's capacity at the tilt limit, and `‖e‖` the controller's distance to the
 //! desired point.
 
-use nalgebra::{SVector, Vector2};
+use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 use super::model::rk4_step;
@@ -180,26 +180,12 @@ fn lookahead_table(reference: &Reference, period_secs: f64, bandwidth_radps: f64
         .collect()
 }
 
-/// Distance, m, from `point` to the path near the path sample `near` (taken at a progress
-/// close to the nearest point, derivatives in progress): one Newton step on
-/// `(P(u) − G) · P′(u) = 0` and the path's second-order expansion there, so a point millimetres
-/// off the path gets its distance to the curve to well below a micrometre, with no path
-/// evaluation beyond `near`.
-pub fn distance_to_path(near: &RefSample, point: Vector2<f64>) -> f64 {
-    let offset = near.pos - point;
-    let slope = near.vel.norm_squared() + offset.dot(&near.acc);
-    if slope <= 1e-12 {
-        return offset.norm();
-    }
-    let du = -offset.dot(&near.vel) / slope;
-    (offset + near.vel * du + near.acc * (0.5 * du * du)).norm()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::reference::ReferenceConfig;
     use approx::assert_relative_eq;
+    use nalgebra::Vector2;
 
     fn eight() -> Reference {
         let config = ReferenceConfig {
@@ -245,20 +231,5 @@ mod tests {
         assert!(reference.path(0.3).acc.amax() > 2.0 * limit);
         assert!(peak < 1.15 * limit, "peak {peak} vs limit {limit}");
         assert!(g.progress_secs() > 10.0, "{}", g.progress_secs());
-    }
-
-    #[test]
-    fn distance_to_the_circle() {
-        let reference = Reference::new(
-            ReferenceConfig::default(),
-            Vector2::zeros(),
-            Vector2::zeros(),
-        );
-        // The circle X = sin u, Y = cos u: (0, 1.002) is 2 mm from it, at u = 0; seen from a
-        // sample 0.01 s of progress away the distance is still exact to well below a micrometre.
-        let d = distance_to_path(&reference.path(0.01), Vector2::new(0.0, 1.002));
-        assert_relative_eq!(d, 0.002, epsilon = 1e-8);
-        let d = distance_to_path(&reference.path(0.0), Vector2::new(0.003, 1.0));
-        assert_relative_eq!(d, (1.0f64 + 0.003 * 0.003).sqrt() - 1.0, epsilon = 1e-9);
     }
 }

@@ -16,6 +16,7 @@ use nalgebra::{SVector, Vector2};
 
 use super::params::{InputMap, RobotParams};
 use crate::math;
+use crate::world::AxisGravity;
 
 /// The state of eq. 20: `x = [θ, θ̇, α, α̇, φ, φ̇, β, β̇]` (rad, rad/s).
 ///
@@ -221,6 +222,51 @@ impl Model {
         }
     }
 
+    /// Accelerations of one axis on an inclined floor with gravity `gravity` and the
+    /// generalised force `shell_force` on the shell coordinate: eqs. W2 and W4
+    /// ([`crate::world`]), eq. 19 when the floor is flat and the force zero.
+    pub fn axis_accel_on(
+        &self,
+        delta: f64,
+        delta_rate: f64,
+        gravity: AxisGravity,
+        shell_force: f64,
+    ) -> AxisAccel {
+        let (sin, cos) = math::sin_cos(delta);
+        let m11 = self.m_a + 2.0 * self.c * cos;
+        let m12 = -(self.c * cos + self.b);
+        let m22 = self.b;
+        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
+        let p = &self.params;
+        let rho = p.shell_radius_m;
+        let AxisGravity {
+            normal: g_n,
+            along: g_s,
+        } = gravity;
+        let z1 = self.mp_h * (sin * (rho * delta_rate * delta_rate - g_n) - g_s * cos)
+            - (p.shell_mass_kg + p.pendulum_mass_kg) * g_s * rho;
+        let z2 = self.mp_h * (g_n * sin + g_s * cos);
+        let apply = |v1: f64, v2: f64| {
+            [
+                (m22 * v1 - m12 * v2) * inv_det,
+                (-m12 * v1 + m11 * v2) * inv_det,
+            ]
+        };
+        let [b1, b2] = self.input;
+        AxisAccel {
+            drift: apply(shell_force - z1, -z2),
+            per_torque: apply(b1, b2),
+        }
+    }
+
+    /// Kinetic energy `½ q̇ᵀ M q̇` of one axis in state `x`, J.
+    pub fn axis_kinetic_energy(&self, x: &State, axis: Axis) -> f64 {
+        let o = axis.offset();
+        let m = self.axis_mass_matrix(x[o + 2] - x[o]);
+        let (vs, vp) = (x[o + 1], x[o + 3]);
+        0.5 * (m[0][0] * vs * vs + 2.0 * m[0][1] * vs * vp + m[1][1] * vp * vp)
+    }
+
     /// Accelerations of the axis in state `x`.
     pub fn axis_accel_in(&self, x: &State, axis: Axis) -> AxisAccel {
         let o = axis.offset();
@@ -265,12 +311,7 @@ impl Model {
             .iter()
             .map(|&axis| {
                 let o = axis.offset();
-                let delta = x[o + 2] - x[o];
-                let m = self.axis_mass_matrix(delta);
-                let (vs, vp) = (x[o + 1], x[o + 3]);
-                let kinetic =
-                    0.5 * (m[0][0] * vs * vs + 2.0 * m[0][1] * vs * vp + m[1][1] * vp * vp);
-                kinetic - self.mgh * math::cos(delta)
+                self.axis_kinetic_energy(x, axis) - self.mgh * math::cos(x[o + 2] - x[o])
             })
             .sum()
     }
@@ -308,6 +349,21 @@ impl Model {
         let (m1, m2, z1, z2) = self.held_terms(delta);
         let [b1, b2] = self.input;
         (m1 * z2 - m2 * z1) / (b2 * m1 - b1 * m2)
+    }
+
+    /// The shell acceleration `s̈`, rad/s², that one axis holds at constant tilt `delta` on an
+    /// inclined floor with gravity `gravity` and a constant generalised force `shell_force` on
+    /// the shell: [`Self::held_accel`]'s two rows with W2's `Z` and W4's force,
+    /// `s̈ = (b1 Z2 − b2 (Z1 − Q)) / (b2 m1 − b1 m2)`.
+    pub fn held_shell_accel_on(&self, delta: f64, gravity: AxisGravity, shell_force: f64) -> f64 {
+        let m = self.axis_mass_matrix(delta);
+        let (m1, m2) = (m[0][0] + m[0][1], m[1][0] + m[1][1]);
+        let rest = self.axis_accel_on(delta, 0.0, gravity, 0.0);
+        // Z = −M · drift at zero torque and force, from the accelerations' own code.
+        let z1 = -(m[0][0] * rest.drift[0] + m[0][1] * rest.drift[1]);
+        let z2 = -(m[1][0] * rest.drift[0] + m[1][1] * rest.drift[1]);
+        let [b1, b2] = self.input;
+        (b1 * z2 - b2 * (z1 - shell_force)) / (b2 * m1 - b1 * m2)
     }
 
     /// `m = M [1, 1]ᵀ` and `Z` at tilt `delta` with `δ̇ = 0`.

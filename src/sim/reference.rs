@@ -164,6 +164,22 @@ impl Reference {
         &self.config
     }
 
+    /// A bound on the path's acceleration `‖P″‖` over all time, m/s²: each harmonic's
+    /// amplitude times `(k ω)²`, summed per coordinate (0 for the line).
+    pub fn acceleration_bound(&self) -> f64 {
+        let w = self.config.angular_rate_radps;
+        let per_axis = self.harmonics.each_ref().map(|terms| {
+            terms
+                .iter()
+                .map(|h| {
+                    let kw = h.multiple as f64 * w;
+                    h.amp.abs() * kw * kw
+                })
+                .sum::<f64>()
+        });
+        (per_axis[0] * per_axis[0] + per_axis[1] * per_axis[1]).sqrt()
+    }
+
     /// The path itself at time `t` (no soft start).
     pub fn path(&self, t: f64) -> RefSample {
         let mut d = [[0.0; 4]; 2];

@@ -6,11 +6,13 @@ use serde::{Deserialize, Serialize};
 use super::control::{ControllerConfig, ControllerKind, ZetaChoice};
 use super::error::SimError;
 use super::feasibility::{DEFAULT_MAX_TILT_RAD, check_tilt_limit};
+use super::hardware::{ENCODER_COUNTS, MAX_DELAY_PERIODS, MotorConfig, SamplingConfig};
 use super::model::Model;
 use super::noise::NoiseConfig;
 use super::observer::ObserverConfig;
 use super::params::{InputMap, ParamMismatch, RobotParams};
 use super::reference::ReferenceConfig;
+use super::world::{MAX_PUSHES, WorldConfig};
 
 /// The scenario format this build reads and writes.
 pub const SCENARIO_VERSION: u32 = 1;
@@ -98,6 +100,14 @@ pub struct Scenario {
     pub max_tilt_rad: f64,
     /// The window and threshold of the metrics.
     pub metrics: MetricsConfig,
+    /// The floor (slope, rolling resistance) and pushes; the paper's flat, lossless floor by
+    /// default (eqs. W1–W4).
+    pub world: WorldConfig,
+    /// The motor's torque–speed line, current limit and lag (eqs. H1–H2); off by default.
+    pub motor: MotorConfig,
+    /// The digital controller's period, measurement delay and encoders; the paper's
+    /// continuous, exact controller by default.
+    pub sampling: SamplingConfig,
 }
 
 impl Default for Scenario {
@@ -121,6 +131,9 @@ impl Default for Scenario {
             duration_secs: 20.0,
             max_tilt_rad: DEFAULT_MAX_TILT_RAD,
             metrics: MetricsConfig::default(),
+            world: WorldConfig::default(),
+            motor: MotorConfig::default(),
+            sampling: SamplingConfig::default(),
         }
     }
 }
@@ -382,6 +395,107 @@ impl<'a> Table<'a> {
             "rad/s",
             "Bandwidth of the third-order filter that smooths the speed",
             &mut r.governor.bandwidth_radps,
+        );
+    }
+
+    /// The floor and the pushes.
+    fn world_fields(&mut self, w: &'a mut WorldConfig) {
+        self.field(
+            "world.slope_rad",
+            Range::closed(0.0, 0.5),
+            "rad",
+            "Inclination σ of the floor (0: the paper's flat floor); the pendulum hangs along the true vertical",
+            &mut w.slope_rad,
+        );
+        self.field(
+            "world.downhill_heading_rad",
+            Range::closed(-2.0 * PI, 2.0 * PI),
+            "rad",
+            "Direction the floor falls towards, from +X towards +Y",
+            &mut w.downhill_heading_rad,
+        );
+        self.field(
+            "world.rolling_coulomb",
+            Range::closed(0.0, 0.5),
+            "",
+            "Rolling-resistance coefficient C_rr: force per normal load against the rolling (carpet ≈ 0.02–0.05)",
+            &mut w.rolling_coulomb,
+        );
+        self.field(
+            "world.rolling_viscous_nspm",
+            Range::closed(0.0, 100.0),
+            "N·s/m",
+            "Viscous rolling resistance c_v: force per rolling speed",
+            &mut w.rolling_viscous_nspm,
+        );
+        for (k, push) in w.pushes.iter_mut().enumerate() {
+            self.field(
+                format!("world.pushes[{k}].time_secs"),
+                Range::closed(0.0, 600.0),
+                "s",
+                "When the push starts",
+                &mut push.time_secs,
+            );
+            self.field(
+                format!("world.pushes[{k}].heading_rad"),
+                Range::closed(-2.0 * PI, 2.0 * PI),
+                "rad",
+                "Direction of the push, from +X towards +Y",
+                &mut push.heading_rad,
+            );
+            self.field(
+                format!("world.pushes[{k}].impulse_ns"),
+                Range::closed(0.0, 100.0),
+                "N·s",
+                "Impulse of the push (force integrated over its duration)",
+                &mut push.impulse_ns,
+            );
+            self.field(
+                format!("world.pushes[{k}].duration_secs"),
+                Range::closed(0.001, 5.0),
+                "s",
+                "Duration of the push (a smooth 1 − cos pulse)",
+                &mut push.duration_secs,
+            );
+        }
+    }
+
+    /// The motor and the digital controller.
+    fn hardware_fields(&mut self, m: &'a mut MotorConfig, s: &'a mut SamplingConfig) {
+        self.field(
+            "motor.stall_torque_nm",
+            Range::above(0.0, 1000.0),
+            "N·m",
+            "Stall torque τ_s of the motor (eq. H1)",
+            &mut m.stall_torque_nm,
+        );
+        self.field(
+            "motor.no_load_speed_radps",
+            Range::above(0.0, 1e4),
+            "rad/s",
+            "No-load speed ω₀ of the shell–pendulum joint, which turns at α̇ − 2θ̇ (eq. H1)",
+            &mut m.no_load_speed_radps,
+        );
+        self.field(
+            "motor.torque_limit_nm",
+            Range::above(0.0, 1000.0),
+            "N·m",
+            "Current limit of the motor, as a torque (eq. H1)",
+            &mut m.torque_limit_nm,
+        );
+        self.field(
+            "motor.time_constant_secs",
+            Range::closed(0.0, 1.0),
+            "s",
+            "Time constant T of the torque lag (eq. H2; 0: none)",
+            &mut m.time_constant_secs,
+        );
+        self.field(
+            "sampling.period_secs",
+            Range::closed(0.0, 0.1),
+            "s",
+            "Controller period, a whole multiple of dt (0: at every integration step, as the paper)",
+            &mut s.period_secs,
         );
     }
 
@@ -673,10 +787,15 @@ impl Scenario {
             dt_secs,
             duration_secs,
             max_tilt_rad,
+            world,
+            motor,
+            sampling,
             ..
         } = self;
         let mut t = Table(Vec::with_capacity(96));
         t.plant_fields(plant, nominal_mismatch);
+        t.world_fields(world);
+        t.hardware_fields(motor, sampling);
         t.reference_fields(reference);
         t.initial_fields(initial);
         t.observer_fields(observer);
@@ -749,12 +868,13 @@ impl Scenario {
     }
 
     /// Every on/off switch with its path and meaning: the panel's checkboxes read them here.
-    pub fn switches_mut(&mut self) -> [(&'static str, &'static str, &mut bool); 7] {
+    pub fn switches_mut(&mut self) -> [(&'static str, &'static str, &mut bool); 8] {
         let Scenario {
             reference: r,
             observer: o,
             controller: c,
             noise: n,
+            motor,
             ..
         } = self;
         [
@@ -792,6 +912,11 @@ impl Scenario {
                 "noise.enabled",
                 "Band-limited white noise on the measured θ and φ (section 6)",
                 &mut n.enabled,
+            ),
+            (
+                "motor.enabled",
+                "Model the motor between shell and pendulum: its torque–speed line, current limit and lag (eqs. H1–H2; motor map only)",
+                &mut motor.enabled,
             ),
         ]
     }
@@ -852,7 +977,7 @@ impl Scenario {
         }
         // The rules that tie fields together, in the order they are reported.
         type Rule = fn(&Scenario) -> Result<(), SimError>;
-        let rules: [Rule; 9] = [
+        let rules: [Rule; 13] = [
             Self::check_pendulum_inside,
             Self::check_nominal_pendulum_inside,
             Self::check_rbf_nodes,
@@ -862,6 +987,10 @@ impl Scenario {
             Self::check_noise_sample_time,
             Self::check_held_tilt,
             Self::check_metrics_window,
+            Self::check_push_count,
+            Self::check_slope_held,
+            Self::check_motor_map,
+            Self::check_sampling,
         ];
         rules.iter().try_for_each(|rule| rule(self))
     }
@@ -986,6 +1115,85 @@ impl Scenario {
                 self.max_tilt_rad,
                 "nominal",
             )?;
+        }
+        Ok(())
+    }
+
+    /// At most [`MAX_PUSHES`] pushes.
+    fn check_push_count(&self) -> Result<(), SimError> {
+        let n = self.world.pushes.len();
+        if n > MAX_PUSHES {
+            return Err(SimError::invalid(
+                "world.pushes",
+                format!("{n} pushes"),
+                format!("at most {MAX_PUSHES} pushes"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The robot can stand on the slope with its pendulum within the tilt limit.
+    fn check_slope_held(&self) -> Result<(), SimError> {
+        let model = Model::new(self.plant, self.input_map);
+        let steepest = super::feasibility::steepest_held_slope(&model, self.max_tilt_rad);
+        if self.world.slope_rad >= steepest {
+            return Err(SimError::invalid(
+                "world.slope_rad",
+                self.world.slope_rad,
+                format!(
+                    "less than {} rad: the steepest slope this robot stands on with its pendulum \
+                     within max_tilt_rad = {} rad",
+                    format_value(steepest),
+                    format_value(self.max_tilt_rad)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The motor model is the motor map's.
+    fn check_motor_map(&self) -> Result<(), SimError> {
+        if self.motor.enabled && self.input_map != InputMap::Motor {
+            return Err(SimError::invalid(
+                "motor.enabled",
+                true,
+                "only with input_map = \"motor\": the paper's map [τ, τ] has no axle whose \
+                 speed limits the torque",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The controller period is a whole multiple of the step; delay and encoders in range.
+    fn check_sampling(&self) -> Result<(), SimError> {
+        let s = &self.sampling;
+        if s.period_steps(self.dt_secs).is_none() {
+            return Err(SimError::invalid(
+                "sampling.period_secs",
+                format_value(s.period_secs),
+                format!(
+                    "0 or a whole multiple of dt_secs = {} s",
+                    format_value(self.dt_secs)
+                ),
+            ));
+        }
+        if s.delay_periods > MAX_DELAY_PERIODS {
+            return Err(SimError::invalid(
+                "sampling.delay_periods",
+                s.delay_periods,
+                format!("a whole number of periods in [0, {MAX_DELAY_PERIODS}]"),
+            ));
+        }
+        if s.encoder_counts != 0 && !ENCODER_COUNTS.contains(&s.encoder_counts) {
+            return Err(SimError::invalid(
+                "sampling.encoder_counts",
+                s.encoder_counts,
+                format!(
+                    "0 (exact) or a whole number of counts per revolution in [{}, {}]",
+                    ENCODER_COUNTS.start(),
+                    ENCODER_COUNTS.end()
+                ),
+            ));
         }
         Ok(())
     }

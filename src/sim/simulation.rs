@@ -8,7 +8,8 @@ use nalgebra::Vector2;
 use super::control::{self, ControlInput, Controller, ControllerConfig};
 use super::error::SimError;
 use super::feasibility::{self, Feasibility};
-use super::governor::{Governor, distance_to_path};
+use super::governor::Governor;
+use super::hardware::{Motor, Sampler};
 use super::metrics::Metrics;
 use super::model::{self, Axis, Model, State, Torque, rk4_step};
 use super::noise::MeasurementNoise;
@@ -16,9 +17,11 @@ use super::observer::{
     ModelBasedObserver, Observer, ObserverKind, ObserverStep, PaperObserver, TrueStateObserver,
     measure, poles::AxisGain,
 };
+use super::path_distance::PathDistance;
 use super::record::{EventKind, EventMonitor, StepFlags, StepRecord};
 use super::reference::Reference;
 use super::scenario::Scenario;
+use super::world::World;
 
 /// Largest angle the state may reach before the run counts as diverged, rad.
 const MAX_ANGLE_RAD: f64 = 1e6;
@@ -38,6 +41,16 @@ pub struct Simulation {
     j_at_rest: Vector2<f64>,
     /// The speed governor, when the reference has one.
     governor: Option<Governor>,
+    /// The nearest-point search over the path, for the distance to it.
+    path_distance: PathDistance,
+    /// The floor and pushes when they are not the paper's (eqs. W1–W4).
+    world: Option<World>,
+    /// The motor's limits and lag, when modelled (eqs. H1–H2).
+    motor: Option<Motor>,
+    /// The digital controller's readings, when it is not the paper's continuous one.
+    sampler: Option<Sampler>,
+    /// The controller's last output, held between the digital controller's periods.
+    held: Option<control::ControlOutput>,
     /// Computed on first use: batch runs never need it.
     feasibility: OnceLock<Feasibility>,
     x: State,
@@ -131,6 +144,11 @@ impl Simulation {
             Governor::new(scenario.reference.governor, &reference, capacity)
         });
         let mut sim = Self {
+            path_distance: PathDistance::new(&reference),
+            world: World::new(&scenario.world, &scenario.plant),
+            motor: Motor::new(&scenario.motor, scenario.input_map, scenario.dt_secs),
+            sampler: Sampler::new(&scenario.sampling, scenario.dt_secs, measure(&x0)),
+            held: None,
             reference,
             noise: MeasurementNoise::new(&scenario.noise, scenario.dt_secs),
             controller: control::build(&scenario.controller, &nominal, scenario.max_tilt_rad),
@@ -195,6 +213,16 @@ impl Simulation {
             .get_or_init(|| Feasibility::of(&self.scenario))
     }
 
+    /// The plant's model.
+    pub fn plant(&self) -> &Model {
+        &self.plant
+    }
+
+    /// The floor and pushes of this run, when they are not the paper's.
+    pub fn world(&self) -> Option<&World> {
+        self.world.as_ref()
+    }
+
     /// The speed governor, when the reference has one.
     pub fn governor(&self) -> Option<&Governor> {
         self.governor.as_ref()
@@ -220,16 +248,35 @@ impl Simulation {
         let distance = last.map_or(0.0, |r| r.error.norm());
         let y_start = self.y;
         let plant = self.plant;
-        let x_next = rk4_step(&self.x, dt, |x, _| plant.derivative(x, &u));
+        let x_next = match &self.world {
+            None => rk4_step(&self.x, dt, |x, _| plant.derivative(x, &u)),
+            Some(world) => {
+                let push = world.push_over(self.time(), dt);
+                rk4_step(&self.x, dt, |x, _| world.derivative(&plant, x, &u, push))
+            }
+        };
         self.noise.advance();
         let y_end = self.measurement(&x_next);
-        self.observer.advance(&ObserverStep {
-            y_start: &y_start,
-            y_end: &y_end,
-            u: &u,
-            dt,
-            plant_next: &x_next,
-        });
+        match &mut self.sampler {
+            None => self.observer.advance(&ObserverStep {
+                y_start: &y_start,
+                y_end: &y_end,
+                u: &u,
+                dt,
+                plant_next: &x_next,
+            }),
+            Some(sampler) => {
+                if let Some(period) = sampler.observe(self.step + 1, &y_end, &u, dt) {
+                    self.observer.advance(&ObserverStep {
+                        y_start: &period.start,
+                        y_end: &period.end,
+                        u: &period.torque,
+                        dt: period.dt_secs,
+                        plant_next: &x_next,
+                    });
+                }
+            }
+        }
         if let Some(governor) = &mut self.governor {
             governor.advance(dt, distance);
         }
@@ -311,8 +358,8 @@ impl Simulation {
         let path = self.governor.as_ref().map_or(raw, |g| g.governed(&raw));
         let reference = self.reference.blend(t, path);
         let position = model::position(&self.x, self.plant.radius());
-        // The robot follows the desired point, so the nearest stretch of path is about it.
-        let path_distance_m = distance_to_path(&raw, position);
+        // The robot follows the desired point: the search starts at its progress.
+        let path_distance_m = self.path_distance.distance(position, progress_secs, &raw);
         let input = ControlInput {
             reference,
             position: model::position(&x_hat, rho_nom),
@@ -322,9 +369,23 @@ impl Simulation {
             tilt: model::tilts(&x_hat),
             tilt_rate: model::tilt_rates(&x_hat),
         };
-        let out = self.controller.control(&input);
+        let update = self
+            .sampler
+            .as_ref()
+            .is_none_or(|sampler| sampler.is_update(self.step));
+        let out = match self.held {
+            Some(held) if !update => held,
+            _ => self.controller.control(&input),
+        };
+        if self.sampler.is_some() {
+            self.held = Some(out);
+        }
         let limit = self.scenario.controller.torque_limit_nm;
-        let torque = out.commanded.map(|u| u.clamp(-limit, limit));
+        let demand = out.commanded.map(|u| u.clamp(-limit, limit));
+        let torque = match &mut self.motor {
+            None => demand,
+            Some(motor) => motor.deliver(demand, &self.x),
+        };
         let j_min = self.scenario.controller.safety.j_min;
         let record = StepRecord {
             t_secs: t,

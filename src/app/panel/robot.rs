@@ -7,6 +7,7 @@ use super::Panel;
 use crate::sim::feasibility;
 use crate::sim::model::{Model, State};
 use crate::sim::params::InputMap;
+use crate::sim::world::{MAX_PUSHES, PushConfig};
 
 const WHY_MOTOR_IS_LIMITED: &str = "With a motor between shell and pendulum only the pendulum's \
     weight pushes the shell: at most about 1 m/s² with the pendulum horizontal, and J vanishes at \
@@ -32,6 +33,65 @@ impl Panel<'_> {
         self.num_at(ui, "ρ mismatch", "nominal_mismatch.shell_radius_pct");
         self.num_at(ui, "h mismatch", "nominal_mismatch.pendulum_length_pct");
         self.input_map_ui(ui);
+        self.world_ui(ui);
+    }
+
+    /// The floor (eqs. W1–W3) and the scheduled pushes.
+    fn world_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label(RichText::new("floor and pushes (beyond the paper)").strong());
+        self.num_at(ui, "slope σ", "world.slope_rad");
+        self.num_at(ui, "downhill towards", "world.downhill_heading_rad");
+        self.num_at(ui, "rolling C_rr", "world.rolling_coulomb");
+        self.num_at(ui, "rolling c_v", "world.rolling_viscous_nspm");
+        let draft = self.draft();
+        let steepest = feasibility::steepest_held_slope(
+            &Model::new(draft.plant, draft.input_map),
+            draft.max_tilt_rad,
+        );
+        ui.weak(format!(
+            "stands still on slopes up to {steepest:.3} rad ({:.1}°) with the tilt limit {:.2} rad; \
+             the controller's model knows neither slope nor resistance",
+            steepest.to_degrees(),
+            draft.max_tilt_rad
+        ));
+        let pushes = self.draft().world.pushes.len();
+        for k in 0..pushes {
+            ui.horizontal(|ui| {
+                ui.label(format!("push {}", k + 1));
+                if ui
+                    .small_button("×")
+                    .on_hover_text("Remove this push")
+                    .clicked()
+                {
+                    self.session.try_edit("world.pushes", |d| {
+                        d.world.pushes.remove(k);
+                    });
+                }
+            });
+            if k >= self.draft().world.pushes.len() {
+                break;
+            }
+            let path = |name: &str| format!("world.pushes[{k}].{name}");
+            self.num_at(ui, "at", &path("time_secs"));
+            self.num_at(ui, "towards", &path("heading_rad"));
+            self.num_at(ui, "impulse", &path("impulse_ns"));
+            self.num_at(ui, "over", &path("duration_secs"));
+        }
+        if pushes < MAX_PUSHES
+            && ui
+                .button("Add push")
+                .on_hover_text("A horizontal push on the shell's centre, scheduled in the scenario")
+                .clicked()
+        {
+            self.session.try_edit("world.pushes", |d| {
+                let after = d.world.pushes.last().map_or(8.0, |p| p.time_secs + 2.0);
+                d.world.pushes.push(PushConfig {
+                    time_secs: after.min(d.duration_secs),
+                    ..PushConfig::default()
+                });
+            });
+        }
+        self.error_below(ui, "world.pushes");
     }
 
     /// The input map, and what the robot can do with it.
