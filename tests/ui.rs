@@ -809,7 +809,7 @@ fn every_panel_field_is_in_the_cores_table_and_back() {
         h.run_steps(2);
     }
     let mut shown = BTreeSet::new();
-    let configurations: [fn(&mut sphere_lab::sim::Scenario); 4] = [
+    let configurations: [fn(&mut sphere_lab::sim::Scenario); 5] = [
         |d| {
             d.controller.kind = ControllerKind::Smc;
             d.controller.smc.zeta.choice = ZetaChoice::Custom;
@@ -824,6 +824,11 @@ fn every_panel_field_is_in_the_cores_table_and_back() {
         },
         |d| d.controller.kind = ControllerKind::FeedbackLinearization,
         |d| d.noise.enabled = true,
+        |d| {
+            d.input_map = sphere_lab::sim::params::InputMap::Motor;
+            d.motor.enabled = true;
+            d.max_tilt_rad = 0.8;
+        },
     ];
     for configure in configurations {
         h.state_mut()

@@ -10,10 +10,12 @@ use super::control::{
 };
 use super::error::SimError;
 use super::feasibility::Feasibility;
+use super::hardware::{MotorConfig, SamplingConfig};
 use super::observer::{ObserverConfig, ObserverKind};
 use super::params::{InputMap, ParamMismatch};
 use super::reference::PathShape;
 use super::scenario::Scenario;
+use super::world::{PushConfig, WorldConfig};
 
 /// A named scenario with a description a teacher can read aloud.
 pub struct Preset {
@@ -149,6 +151,41 @@ pub const PRESETS: &[Preset] = &[
         name: "motor-robust-circle",
         title: "Motor: robust circle",
         build: motor_robust_circle,
+    },
+    Preset {
+        name: "real-slope",
+        title: "Real: robust circle on a 2° slope",
+        build: real_slope,
+    },
+    Preset {
+        name: "real-slope-rbf-off",
+        title: "Real: 2° slope, RBF network off",
+        build: real_slope_rbf_off,
+    },
+    Preset {
+        name: "real-carpet",
+        title: "Real: robust circle on carpet",
+        build: real_carpet,
+    },
+    Preset {
+        name: "real-motor",
+        title: "Real: a motor whose speed binds",
+        build: real_motor,
+    },
+    Preset {
+        name: "real-digital",
+        title: "Real: 100 Hz controller, late readings, encoders",
+        build: real_digital,
+    },
+    Preset {
+        name: "real-push",
+        title: "Real: a push at 8 s",
+        build: real_push,
+    },
+    Preset {
+        name: "real-robot",
+        title: "Real: everything at once",
+        build: real_robot,
     },
 ];
 
@@ -484,4 +521,129 @@ fn motor_robust_circle() -> Scenario {
         shell. The motor holds less, so the governor runs the circle slower."
         .into();
     s
+}
+
+/// The real robot's floor: 2° downhill towards 0.5 rad.
+fn real_floor() -> WorldConfig {
+    WorldConfig {
+        slope_rad: 2f64.to_radians(),
+        downhill_heading_rad: 0.5,
+        ..WorldConfig::default()
+    }
+}
+
+/// A geared motor slow enough that its no-load speed binds on the circle.
+fn real_motor_config() -> MotorConfig {
+    MotorConfig {
+        enabled: true,
+        stall_torque_nm: 1.5,
+        no_load_speed_radps: 3.5,
+        torque_limit_nm: 1.2,
+        time_constant_secs: 0.005,
+    }
+}
+
+/// A 100 Hz controller that reads 4096-count encoders one period late.
+fn real_sampling() -> SamplingConfig {
+    SamplingConfig {
+        period_secs: 0.01,
+        delay_periods: 1,
+        encoder_counts: 4096,
+    }
+}
+
+/// A 2 N·s push on the shell at 8 s, over 0.1 s.
+fn real_pushes() -> Vec<PushConfig> {
+    vec![PushConfig {
+        time_secs: 8.0,
+        heading_rad: 0.5,
+        impulse_ns: 2.0,
+        duration_secs: 0.1,
+    }]
+}
+
+fn real(description: &str, edit: impl FnOnce(&mut Scenario)) -> Scenario {
+    let mut s = motor_robust_circle();
+    edit(&mut s);
+    s.description = description.into();
+    s
+}
+
+fn real_slope() -> Scenario {
+    real(
+        "The robust circle on the motor drive, on a floor falling 2° towards 0.5 rad (eqs. W1–W2: \
+         gravity pulls the whole robot along the floor, and the pendulum hangs from the true \
+         vertical). The controller's model knows nothing of the slope: the model-based observer's \
+         RBF network learns the missing shell acceleration, and the robot stays within millimetres \
+         of the circle. Compare the same floor with the RBF network off.",
+        |s| s.world = real_floor(),
+    )
+}
+
+fn real_slope_rbf_off() -> Scenario {
+    let mut s = real_slope();
+    s.observer.rbf.enabled = false;
+    s.description = "The 2° floor with the RBF network switched off: the observer's model \
+        believes the floor is flat, the estimate of the tilt is off by the slope's pull, and the \
+        robot falls centimetres behind and below the path on the uphill side."
+        .into();
+    s
+}
+
+fn real_carpet() -> Scenario {
+    real(
+        "The robust circle on the motor drive on carpet: rolling resistance of 1 % of the weight \
+         (smoothed Coulomb) and 0.5 N·s/m viscous (eq. W3). The pendulum leans further to keep \
+         the robot rolling, and the RBF network learns the drag the model misses.",
+        |s| {
+            s.world.rolling_coulomb = 0.01;
+            s.world.rolling_viscous_nspm = 0.5;
+        },
+    )
+}
+
+fn real_motor() -> Scenario {
+    real(
+        "The robust circle with a small geared motor: 1.5 N·m stall torque, 3.5 rad/s no-load \
+         speed of the shell–pendulum joint, a 1.2 N·m current limit and a 5 ms torque lag (eqs. \
+         H1–H2). The torque it delivers falls as the joint turns faster; the plots show it beside \
+         the controller's demand.",
+        |s| s.motor = real_motor_config(),
+    )
+}
+
+fn real_digital() -> Scenario {
+    real(
+        "The robust circle run by a 100 Hz microcontroller: the torque is held for 10 ms, the \
+         shell encoders count 4096 per revolution, and each reading reaches the controller one \
+         period (10 ms) late. The observer runs at the controller's rate on those readings.",
+        |s| s.sampling = real_sampling(),
+    )
+}
+
+fn real_push() -> Scenario {
+    real(
+        "The robust circle on the motor drive, pushed at 8 s: 2 N·s on the shell towards 0.5 rad \
+         over 0.1 s, which changes the robot's speed by about 0.4 m/s. The pendulum swings, the \
+         tilt loop damps it and the robot returns to the circle.",
+        |s| s.world.pushes = real_pushes(),
+    )
+}
+
+fn real_robot() -> Scenario {
+    real(
+        "Everything at once: the 2° floor, carpet, the small motor, the 100 Hz controller with \
+         late encoder readings, and the push at 8 s. The robust design keeps the pendulum down; \
+         the tracking is centimetres, not millimetres.",
+        |s| {
+            s.world = WorldConfig {
+                rolling_coulomb: 0.01,
+                rolling_viscous_nspm: 0.5,
+                pushes: real_pushes(),
+                ..real_floor()
+            };
+            s.motor = real_motor_config();
+            s.sampling = real_sampling();
+        },
+    )
 }

@@ -1134,6 +1134,9 @@ impl Scenario {
 
     /// The robot can stand on the slope with its pendulum within the tilt limit.
     fn check_slope_held(&self) -> Result<(), SimError> {
+        if self.world.slope_rad == 0.0 {
+            return Ok(());
+        }
         let model = Model::new(self.plant, self.input_map);
         let steepest = super::feasibility::steepest_held_slope(&model, self.max_tilt_rad);
         if self.world.slope_rad >= steepest {

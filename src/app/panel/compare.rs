@@ -48,6 +48,14 @@ pub const SETS: &[(&str, &[&str])] = &[
         "Paper's torque map vs a real motor",
         &["robust-circle", "motor-robust-circle"],
     ),
+    (
+        "The paper's robot vs a real one",
+        &["motor-robust-circle", "real-robot"],
+    ),
+    (
+        "RBF on vs off on a slope",
+        &["real-slope", "real-slope-rbf-off"],
+    ),
 ];
 
 /// The letter of a slot: A–D.

@@ -5,6 +5,7 @@ use egui::{Color32, RichText};
 
 use super::Panel;
 use crate::sim::control::{ControllerKind, Switching, ZetaChoice};
+use crate::sim::hardware::{ENCODER_COUNTS, MAX_DELAY_PERIODS};
 
 const WHY_CASCADE: &str = "Eq. 52 computes the acceleration each axis should have; instead of \
     dividing by J, the cascade asks the pendulum for the tilt that holds it (never more than the \
@@ -36,6 +37,54 @@ impl Panel<'_> {
         self.num_at(ui, "torque limit", "controller.torque_limit_nm");
         if kind != ControllerKind::TiltCascade {
             self.safety_ui(ui);
+        }
+        self.sampling_ui(ui);
+    }
+
+    /// The digital controller: period, measurement delay and encoders (`hardware.rs`).
+    fn sampling_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label(RichText::new("digital controller (beyond the paper)").strong());
+        self.num_at(ui, "period", "sampling.period_secs");
+        let sampling = self.draft().sampling;
+        let mut delay = sampling.delay_periods;
+        let mut counts = sampling.encoder_counts;
+        ui.horizontal(|ui| {
+            ui.label("delay");
+            let delay_changed = ui
+                .add(
+                    egui::DragValue::new(&mut delay)
+                        .speed(0.1)
+                        .suffix(" periods"),
+                )
+                .on_hover_text(format!(
+                    "Measurement delay in whole controller periods; allowed 0–{MAX_DELAY_PERIODS}"
+                ))
+                .changed();
+            ui.label("encoders");
+            let counts_changed = ui
+                .add(
+                    egui::DragValue::new(&mut counts)
+                        .speed(16.0)
+                        .suffix(" counts/rev"),
+                )
+                .on_hover_text(format!(
+                    "Counts per revolution of the shell encoders; 0 reads the angles exactly, \
+                     otherwise {}–{}",
+                    ENCODER_COUNTS.start(),
+                    ENCODER_COUNTS.end()
+                ))
+                .changed();
+            if delay_changed || counts_changed {
+                self.session.try_edit("sampling", |d| {
+                    d.sampling.delay_periods = delay;
+                    d.sampling.encoder_counts = counts;
+                });
+            }
+        });
+        self.error_below(ui, "sampling.delay_periods");
+        self.error_below(ui, "sampling.encoder_counts");
+        if sampling.is_ideal() {
+            ui.weak("continuous, on exact readings: the paper's controller");
         }
     }
 

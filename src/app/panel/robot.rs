@@ -125,6 +125,16 @@ impl Panel<'_> {
         ));
         if map == InputMap::Motor {
             ui.weak(WHY_MOTOR_IS_LIMITED);
+            self.switch_at(ui, "motor's limits and lag", "motor.enabled");
+            if self.draft().motor.enabled {
+                self.num_at(ui, "stall torque", "motor.stall_torque_nm");
+                self.num_at(ui, "no-load speed", "motor.no_load_speed_radps");
+                self.num_at(ui, "current limit", "motor.torque_limit_nm");
+                self.num_at(ui, "lag T", "motor.time_constant_secs");
+            } else {
+                ui.weak("an ideal torque source, as the paper assumes");
+            }
+            self.error_below(ui, "motor.enabled");
         }
     }
 }

@@ -1,0 +1,64 @@
+//! The `real-…` presets: the robust design on the motor drive with the floor, the motor, the
+//! digital controller and a push of `world.rs` and `hardware.rs`.
+
+use sphere_lab_sim::presets::preset;
+use sphere_lab_sim::{Metrics, Simulation};
+
+fn run(name: &str) -> (Simulation, Metrics) {
+    let mut sim = Simulation::new(preset(name).expect("preset")).expect("valid");
+    let _ = sim.run_to_end();
+    let metrics = sim.metrics();
+    (sim, metrics)
+}
+
+#[test]
+fn the_robust_design_holds_on_each_real_preset() {
+    for (name, path_rms_m) in [
+        ("real-slope", 0.01),
+        ("real-carpet", 0.02),
+        ("real-motor", 0.01),
+        ("real-digital", 0.01),
+        ("real-push", 0.02),
+        ("real-robot", 0.03),
+    ] {
+        let (_, m) = run(name);
+        assert!(m.completed && m.over_top_count == 0, "{name}: {m:?}");
+        assert!(m.max_tilt_rad < 1.0, "{name}: {}", m.max_tilt_rad);
+        assert!(
+            m.path_rms_error_m < path_rms_m,
+            "{name}: path RMS {} m",
+            m.path_rms_error_m
+        );
+    }
+}
+
+/// What the RBF network is for: on a slope the controller's model does not know, it learns
+/// the missing pull and the tracking is several times better.
+#[test]
+fn on_a_slope_the_rbf_network_earns_its_keep() {
+    let (_, on) = run("real-slope");
+    let (_, off) = run("real-slope-rbf-off");
+    assert!(off.over_top_count == 0 && on.over_top_count == 0);
+    assert!(
+        off.path_rms_error_m > 5.0 * on.path_rms_error_m,
+        "on {} m, off {} m",
+        on.path_rms_error_m,
+        off.path_rms_error_m
+    );
+}
+
+/// After the push at 8 s the robot is back within 2 cm of the path in under 4 s.
+#[test]
+fn after_the_push_the_robot_returns_to_the_path() {
+    let (sim, _) = run("real-push");
+    let records = sim.records();
+    let after: Vec<_> = records.iter().filter(|r| r.t_secs >= 8.0).collect();
+    let peak = after.iter().map(|r| r.path_distance_m).fold(0.0, f64::max);
+    assert!(peak > 0.03, "the push moves the robot: {peak} m");
+    let back = after
+        .iter()
+        .rev()
+        .find(|r| r.path_distance_m >= 0.02)
+        .map_or(8.0, |r| r.t_secs);
+    assert!(back < 12.0, "still 2 cm off at {back} s");
+}
