@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns
 
 use proptest::prelude::*;
-use sphere_lab::sim::feasibility::check_tilt_limit;
+use sphere_lab::sim::feasibility::{check_tilt_limit, steepest_held_slope};
 use sphere_lab::sim::model::Model;
 use sphere_lab::sim::presets::{PRESETS, preset};
 use sphere_lab::sim::scenario::{MAX_SCENARIO_BYTES, Range};
@@ -199,6 +199,13 @@ fn random_scenario(preset_index: usize, unit: &[f64]) -> Scenario {
     while check_tilt_limit(&nominal, s.max_tilt_rad, "nominal").is_err() {
         s.max_tilt_rad *= 0.8;
     }
+    // A floor the robot stands on, and a controller period of whole steps.
+    let plant = Model::new(s.plant, s.input_map);
+    s.world.slope_rad = s
+        .world
+        .slope_rad
+        .min(0.9 * steepest_held_slope(&plant, s.max_tilt_rad));
+    s.sampling.period_secs = (s.sampling.period_secs / s.dt_secs).round() * s.dt_secs;
     s
 }
 
