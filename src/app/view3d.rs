@@ -39,6 +39,8 @@ pub struct View3d {
     /// How much trail is drawn, s.
     trail_secs: f32,
     trail: Vec<([f64; 2], f32)>,
+    /// The shown run's floor, into the world (identity when flat).
+    floor: glam::Quat,
     /// The view's rect in points (for the browser test's marker).
     pub rect: egui::Rect,
     /// The target's resolution as a share of the view's pixels per axis (lean drawing
@@ -140,6 +142,7 @@ impl View3d {
             show_torque: false,
             trail_secs: 20.0,
             trail: Vec::new(),
+            floor: glam::Quat::IDENTITY,
             rect: egui::Rect::NOTHING,
             scale: 1.0,
             lean,
@@ -199,10 +202,12 @@ impl View3d {
             return;
         }
         self.camera_input(ui, &response, rect);
+        self.floor = floor_of(sim);
         if self.camera.follow {
             // Look at the shell's centre.
             let rho = sim.scenario().plant.shell_radius_m as f32;
-            self.camera.target = Vec3::new(robot_xy[0] as f32, robot_xy[1] as f32, rho);
+            self.camera.target =
+                self.floor * Vec3::new(robot_xy[0] as f32, robot_xy[1] as f32, rho);
         }
         // Only the visible part is drawn: egui clamps the paint viewport to it.
         let rect = rect.intersect(ui.clip_rect());
@@ -295,6 +300,7 @@ impl View3d {
             desired_m: Some([record.reference_pos.x, record.reference_pos.y]),
             trail: &self.trail,
             trail_secs: self.trail_secs,
+            floor: self.floor,
         });
     }
 
@@ -352,11 +358,14 @@ impl View3d {
 
     /// Axis names and metre ticks on the ground, drawn by egui over the scene.
     fn labels_ui(&self, ui: &egui::Ui, rect: egui::Rect) {
-        let clip = self.camera.clip_from_world(rect.width() / rect.height());
+        // The ticks lie on the floor: project them from its frame.
+        let clip = self.camera.clip_from_world(rect.width() / rect.height())
+            * glam::Mat4::from_quat(self.floor);
         let size = vec2(rect.width(), rect.height());
         let painter = ui.painter_at(rect);
         let weak = ui.visuals().weak_text_color();
-        let (cx, cy) = (self.camera.target.x.round(), self.camera.target.y.round());
+        let target = self.floor.inverse() * self.camera.target;
+        let (cx, cy) = (target.x.round(), target.y.round());
         let label = |point: Vec3, text: String, colour: Color32, font: f32| {
             if let Some(p) = project(clip, point, size) {
                 let pos = rect.min + Vec2::new(p.x, p.y);
@@ -484,4 +493,10 @@ fn sketch(ui: &egui::Ui, rect: egui::Rect, sim: &Simulation, at: usize) {
     let bob = centre + Vec2::new(h * tilt.x.sin() as f32, h * tilt.y.sin() as f32);
     painter.line_segment([centre, bob], Stroke::new(2.0, orange));
     painter.circle_filled(bob, (radius * 0.25).max(2.0), orange);
+}
+
+/// The rotation of `sim`'s floor into the world (identity on the paper's flat floor).
+fn floor_of(sim: &Simulation) -> glam::Quat {
+    let world = &sim.scenario().world;
+    scene::floor_rotation(world.slope_rad, world.downhill_heading_rad)
 }

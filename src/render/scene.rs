@@ -155,6 +155,16 @@ pub struct SceneInput<'a> {
     pub trail: &'a [([f64; 2], f32)],
     /// Age at which the trail has faded out, s.
     pub trail_secs: f32,
+    /// The floor's inclination: the rotation from the floor's frame (in which everything
+    /// above is given, the ground at `z = 0`) to the world's, where gravity points down.
+    pub floor: Quat,
+}
+
+/// The rotation that tilts a floor by `slope_rad` so that it falls towards the direction
+/// `downhill_heading_rad` (from +X towards +Y): about the floor's line `z × d`.
+pub fn floor_rotation(slope_rad: f64, downhill_heading_rad: f64) -> Quat {
+    let (sin, cos) = downhill_heading_rad.sin_cos();
+    Quat::from_axis_angle(Vec3::new(-sin as f32, cos as f32, 0.0), slope_rad as f32)
 }
 
 /// The CPU side of one frame. Buffers are kept and refilled, so a steady frame allocates
@@ -200,12 +210,16 @@ impl SceneFrame {
         self.draws.clear();
         self.lines.clear();
         let camera = input.camera;
-        let eye = camera.eye();
+        // The scene is built in the floor's frame; the camera looks at the world.
+        let world_to_floor = input.floor.inverse();
+        let eye = world_to_floor * camera.eye();
+        let target = world_to_floor * camera.target;
         let bg = background(input.dark);
         // Fade the grid a few view distances out, at least 4 m.
         let fade_radius = (camera.distance_m * 2.5).max(4.0);
+        let clip_from_floor = camera.clip_from_world(input.aspect) * Mat4::from_quat(input.floor);
         self.globals = Globals {
-            clip_from_world: camera.clip_from_world(input.aspect).to_cols_array_2d(),
+            clip_from_world: clip_from_floor.to_cols_array_2d(),
             eye: eye.extend(1.0).to_array(),
             light: Vec3::new(0.45, -0.35, 0.82)
                 .normalize()
@@ -213,8 +227,8 @@ impl SceneFrame {
                 .to_array(),
             background: [bg[0], bg[1], bg[2], 1.0],
             grid: [
-                camera.target.x,
-                camera.target.y,
+                target.x,
+                target.y,
                 fade_radius,
                 f32::from(u8::from(input.dark)),
             ],
@@ -599,6 +613,7 @@ mod tests {
             desired_m: Some([1.0, 0.0]),
             trail,
             trail_secs: 20.0,
+            floor: Quat::IDENTITY,
         });
         frame
     }
@@ -731,5 +746,18 @@ mod tests {
         assert_eq!(frame.path.len(), n);
         frame.set_path(2, [[0.0, 0.0], [1.0, 0.0]]);
         assert_eq!(frame.path.len(), 6);
+    }
+
+    /// The floor falls towards its downhill direction by the slope, and stays level across it.
+    #[test]
+    fn the_floor_falls_towards_downhill() {
+        let (slope, heading) = (0.1_f64, 0.7_f64);
+        let floor = floor_rotation(slope, heading);
+        let down = Vec3::new(heading.cos() as f32, heading.sin() as f32, 0.0);
+        let across = Vec3::new(-down.y, down.x, 0.0);
+        assert!((floor * down).z < 0.0);
+        assert!(((floor * down).z + slope.sin() as f32).abs() < 1e-6);
+        assert!((floor * across).z.abs() < 1e-6);
+        assert!(((floor * Vec3::Z).z - slope.cos() as f32).abs() < 1e-6);
     }
 }
