@@ -334,6 +334,39 @@ fn dragging_orbits_and_the_camera_stays_above_the_ground() {
     assert_eq!(h.state().view3d().camera().pitch_rad, before.pitch_rad);
 }
 
+/// The 3D view's Push button pushes the robot now: the push joins the scenario at the
+/// instant shown and changes the run from there.
+#[test]
+fn the_push_button_pushes_the_robot_now() {
+    let mut h = wgpu_harness(AppOptions::default());
+    h.run_steps(2);
+    h.state_mut().session_mut().advance(3000);
+    let before = h.state().session().simulation().records()[2500].x;
+    h.get_by_label("Push").click();
+    h.run_steps(2);
+    let pushes = h.state().session().draft().world.pushes.clone();
+    assert_eq!(pushes.len(), 1, "{pushes:?}");
+    assert!((pushes[0].time_secs - 3.0).abs() < 1e-9, "{pushes:?}");
+    let sim = h.state().session().simulation();
+    assert!((sim.records()[2500].x - before).amax() < 1e-12);
+    h.state_mut().session_mut().advance(500);
+    let moved = h
+        .state()
+        .session()
+        .simulation()
+        .records()
+        .last()
+        .map(|r| r.x);
+    let mut plain = sphere_lab::sim::Simulation::new(
+        sphere_lab::sim::presets::preset("fig4-7-corrected").expect("preset"),
+    )
+    .expect("valid");
+    for _ in 0..3500 {
+        let _ = plain.step();
+    }
+    assert_ne!(moved, plain.records().last().map(|r| r.x));
+}
+
 /// Without a wgpu render state the view says so and the rest of the app works.
 #[test]
 fn without_a_render_state_the_view_says_so() {

@@ -10,6 +10,7 @@ use crate::sim::control::ControllerConfig;
 use crate::sim::presets::preset;
 use crate::sim::record::Event;
 use crate::sim::scenario::MetricsConfig;
+use crate::sim::world::PushConfig;
 use crate::sim::{Metrics, Scenario, SimError, Simulation};
 
 /// Around an event, playback slowed down near events runs slow for this long either side,
@@ -592,6 +593,48 @@ impl Session {
         Ok(dropped)
     }
 
+    /// Pushes the edited run now (its latest simulated instant): the push joins the scenario it
+    /// started with, so replay, branching and links give the same run, and the run so far is
+    /// replayed with it, exactly as a replay would compute it. Plays or pauses as before.
+    pub fn push_now(&mut self, push: PushConfig) -> Result<(), SimError> {
+        let id = self.next_run_id();
+        let run = &mut self.active;
+        let steps = run.sim.records().len().saturating_sub(1);
+        let mut started = run.started_with.clone();
+        started.world.pushes.push(PushConfig {
+            time_secs: run.sim.time(),
+            ..push
+        });
+        started.validate()?;
+        let previous = std::mem::replace(&mut run.started_with, started);
+        // Edits made at this very step apply after the replayed steps, as they did live.
+        let replayed = run.replay(steps).and_then(|mut sim| {
+            for (_, controller, metrics) in run.edits.iter().filter(|e| e.0 >= steps) {
+                sim.set_controller(*controller)?;
+                sim.set_metrics(*metrics)?;
+            }
+            Ok(sim)
+        });
+        match replayed {
+            Ok(sim) => {
+                run.draft
+                    .world
+                    .pushes
+                    .clone_from(&run.started_with.world.pushes);
+                run.metrics = sim.metrics();
+                run.sim = sim;
+                run.id = id;
+                run.preset = None;
+                self.view_secs = None;
+                Ok(())
+            }
+            Err(e) => {
+                run.started_with = previous;
+                Err(e)
+            }
+        }
+    }
+
     /// Recomputes the metrics of runs that moved: every frame when paused, at most five
     /// times a second while playing.
     pub fn refresh_metrics(&mut self) {
@@ -671,4 +714,65 @@ fn restarts(running: &Scenario, candidate: &Scenario) -> bool {
     same.name.clone_from(&running.name);
     same.description.clone_from(&running.description);
     &same != running
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn session(name: &str) -> Session {
+        let sim = Simulation::new(preset(name).expect("preset")).expect("valid");
+        Session::new(sim, Some(name.into()), Clock::default())
+    }
+
+    fn states(sim: &Simulation) -> Vec<crate::sim::model::State> {
+        sim.records().iter().map(|r| r.x).collect()
+    }
+
+    /// A live push lands in the scenario at the instant it was given: the pushed run equals,
+    /// bit for bit, a fresh run of the scenario it now started with, and a run of the draft
+    /// (what a share link carries); and it differs from the run without the push.
+    #[test]
+    fn a_live_push_replays_exactly() {
+        let mut s = session("motor-robust-circle");
+        let _ = s.advance(2000);
+        let push = PushConfig {
+            heading_rad: 1.0,
+            impulse_ns: 1.0,
+            ..PushConfig::default()
+        };
+        s.push_now(push).expect("push");
+        assert_eq!(s.draft().world.pushes.len(), 1);
+        assert!((s.draft().world.pushes[0].time_secs - 2.0).abs() < 1e-9);
+        let _ = s.advance(2000);
+        let pushed = states(s.simulation());
+
+        let mut fresh = Simulation::new(s.active().started_with.clone()).expect("valid");
+        let mut link = Simulation::new(s.draft().clone()).expect("valid");
+        let mut plain =
+            Simulation::new(preset("motor-robust-circle").expect("preset")).expect("valid");
+        for _ in 0..4000 {
+            let _ = fresh.step();
+            let _ = link.step();
+            let _ = plain.step();
+        }
+        assert_eq!(pushed, states(&fresh));
+        assert_eq!(pushed, states(&link));
+        assert_ne!(pushed, states(&plain));
+        // Before the push the run is what it was (to the last bits of a different code path).
+        assert!((pushed[1500] - states(&plain)[1500]).amax() < 1e-12);
+    }
+
+    #[test]
+    fn a_push_past_the_limit_is_refused_and_changes_nothing() {
+        let mut s = session("robust-circle");
+        let _ = s.advance(100);
+        for _ in 0..crate::sim::world::MAX_PUSHES {
+            s.push_now(PushConfig::default()).expect("push");
+        }
+        let before = states(s.simulation());
+        assert!(s.push_now(PushConfig::default()).is_err());
+        assert_eq!(before, states(s.simulation()));
+        assert_eq!(s.draft().world.pushes.len(), crate::sim::world::MAX_PUSHES);
+    }
 }

@@ -52,7 +52,13 @@ pub struct View3d {
     pub shown: Option<(f64, [f64; 2])>,
     /// CPU time of building each frame's scene, ms (kept when timing frames).
     pub build_ms: Vec<f64>,
+    /// A push asked for with the view's button: its direction on the floor, rad (taken by the
+    /// app, which applies it to the run).
+    pub push_requested: Option<f64>,
 }
+
+/// The impulse of the 3D view's push button, N·s.
+pub const LIVE_PUSH_NS: f64 = 1.0;
 
 /// A run to show: its simulation, run number, variant slot, and the step shown.
 #[derive(Clone, Copy)]
@@ -148,6 +154,7 @@ impl View3d {
             lean,
             shown: None,
             build_ms: Vec::new(),
+            push_requested: None,
         }
     }
 
@@ -412,6 +419,18 @@ impl View3d {
         {
             let target = Vec3::new(robot_xy[0] as f32, robot_xy[1] as f32, 0.1);
             self.camera.reset(target);
+        }
+        if overlay
+            .button("Push")
+            .on_hover_text(format!(
+                "Push the robot away from you, {LIVE_PUSH_NS} N·s over 0.1 s, now: the push joins \
+                 the scenario (World → pushes), so replays and links repeat it"
+            ))
+            .clicked()
+        {
+            // Away from the viewer: the camera's looking direction on the floor.
+            let look = self.floor.inverse() * (self.camera.target - self.camera.eye());
+            self.push_requested = Some(f64::from(look.y.atan2(look.x)));
         }
         let drawing = match (self.lean, self.scale < 1.0) {
             (false, _) => "",
