@@ -2,7 +2,8 @@
 //! for the corrected observer-based preset, with the RBF network off and on, and for the same
 //! scenario with the tilt cascade and the speed governor instead of eq. 52 (`robust_*`). One
 //! iteration is a whole 20 s run at 1 ms (20 000 steps); criterion reports it as steps per
-//! second.
+//! second. `motor-robust-circle` and `real-robot` compare the paper's robot with one on a
+//! slope and carpet, pushed, with a limited, lagging motor and late, quantised encoders.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sphere_lab::sim::Simulation;
@@ -30,6 +31,22 @@ fn closed_loop(c: &mut Criterion) {
             b.iter(|| {
                 let mut sim = Simulation::new(scenario.clone()).expect("valid");
                 sim.run_to_end().expect("tracks");
+                sim.records().len()
+            })
+        });
+    }
+    // The motor drive's robust circle as the paper's ideal robot and as a real one (every
+    // effect of `world.rs` and `hardware.rs` on, the controller at every step so that only
+    // the plant's and the motor's cost differ).
+    for name in ["motor-robust-circle", "real-robot"] {
+        let mut scenario = preset(name).expect("preset");
+        scenario.sampling.period_secs = 0.0;
+        let steps = (scenario.duration_secs / scenario.dt_secs).round() as u64;
+        group.throughput(Throughput::Elements(steps));
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim = Simulation::new(scenario.clone()).expect("valid");
+                sim.run_to_end().expect("holds");
                 sim.records().len()
             })
         });

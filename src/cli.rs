@@ -112,6 +112,10 @@ enum Command {
     /// Sweep two parameters over a grid and write one metric per cell.
     Sweep(SweepArgs),
     /// Auto-tune parameters (bounded Nelder–Mead) for the lowest cost of one run.
+    ///
+    /// The cost is J = w_e ∫‖G − G_d‖² dt + w_τ ∫‖τ‖² dt + w_s (t − s) + p_top N_top + p_div d:
+    /// tracking error, torque, the speed governor's progress lag at the end (so that slowing
+    /// down cannot buy small errors), over-tops and divergence.
     Tune(TuneArgs),
     /// Run one design against many randomly perturbed plants.
     Montecarlo(MonteCarloArgs),
@@ -163,7 +167,7 @@ struct SweepArgs {
 struct TuneArgs {
     /// A tune spec JSON file (instead of the other options but --json).
     #[arg(long, conflicts_with_all = ["preset", "config", "param", "iterations", "duration",
-        "error_weight", "torque_weight", "over_top_penalty", "divergence_penalty"])]
+        "error_weight", "torque_weight", "lag_weight", "over_top_penalty", "divergence_penalty"])]
     spec: Option<PathBuf>,
     #[command(flatten)]
     base: BaseArgs,
@@ -179,6 +183,10 @@ struct TuneArgs {
     /// Weight on ∫‖τ‖² dt, per N²·m²·s.
     #[arg(long)]
     torque_weight: Option<f64>,
+    /// Weight on the speed governor's progress lag at the end, per s: slowing the desired
+    /// point down to shrink the errors costs the time lost.
+    #[arg(long)]
+    lag_weight: Option<f64>,
     /// Cost added per time a pendulum goes over the top.
     #[arg(long)]
     over_top_penalty: Option<f64>,
@@ -481,7 +489,8 @@ fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()>
     if m.progress_lag_secs != 0.0 {
         writeln!(
             out,
-            "progress lag        {:.3} s (governed)",
+            "progress            {:.1} % of the clock's path, {:.3} s behind (governed)",
+            100.0 * m.progress_share,
             m.progress_lag_secs
         )?;
     }
@@ -704,6 +713,7 @@ fn tune(args: TuneArgs) -> Result<()> {
                 cost: CostWeights {
                     error_weight: args.error_weight.unwrap_or(defaults.error_weight),
                     torque_weight: args.torque_weight.unwrap_or(defaults.torque_weight),
+                    lag_weight: args.lag_weight.unwrap_or(defaults.lag_weight),
                     over_top_penalty: args.over_top_penalty.unwrap_or(defaults.over_top_penalty),
                     divergence_penalty: args
                         .divergence_penalty

@@ -205,7 +205,7 @@ fn random_scenario(preset_index: usize, unit: &[f64]) -> Scenario {
         .world
         .slope_rad
         .min(0.9 * steepest_held_slope(&plant, s.max_tilt_rad));
-    s.sampling.period_secs = (s.sampling.period_secs / s.dt_secs).round() * s.dt_secs;
+    s.sampling.period_secs = (s.sampling.period_secs / s.dt_secs).floor() * s.dt_secs;
     s
 }
 

@@ -213,11 +213,13 @@ fn metrics_ui(ui: &mut egui::Ui, session: &Session) {
                 ui,
                 "governor",
                 format!(
-                    "{:.0} % speed, {:.2} s behind",
+                    "{:.0} % speed, {:.0} % of the path, {:.2} s behind",
                     100.0 * g.rate(),
+                    100.0 * m.progress_share,
                     m.progress_lag_secs
                 ),
-                "The speed governor's rate and how far the desired point is behind the clock",
+                "The speed governor's rate, the share of the clock's path covered so far, and \
+                 how far the desired point is behind the clock",
             );
         }
         let f = sim.feasibility();

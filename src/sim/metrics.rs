@@ -25,6 +25,10 @@ pub struct Metrics {
     /// How far the desired point is behind the clock at the end, `t − s`, s (0 without the
     /// speed governor).
     pub progress_lag_secs: f64,
+    /// The share of the path covered against the clock's, `s / t` at the end, 0–1 (1 without
+    /// the speed governor): a governed run that merely slows down scores low here however
+    /// small its errors.
+    pub progress_share: f64,
     /// First time after which the distance to the path stays below the threshold, s; `None`
     /// if it is above the threshold at the end.
     pub settling_time_secs: Option<f64>,
@@ -66,6 +70,7 @@ impl Metrics {
             path_rms_error_m: f64::NAN,
             path_max_error_m: f64::NAN,
             progress_lag_secs: f64::NAN,
+            progress_share: f64::NAN,
             settling_time_secs: None,
             settled: false,
             peak_torque_nm: f64::NAN,
@@ -124,6 +129,10 @@ impl Metrics {
             path_rms_error_m: rms(path_sq),
             path_max_error_m: if n > 0 { path_max } else { f64::NAN },
             progress_lag_secs: records.last().map_or(0.0, |r| r.t_secs - r.progress_secs),
+            progress_share: records
+                .last()
+                .filter(|r| r.t_secs > 0.0)
+                .map_or(1.0, |r| r.progress_secs / r.t_secs),
             settling_time_secs,
             settled: settling_time_secs.is_some(),
             peak_torque_nm: applied.iter().map(|r| r.torque.amax()).fold(0.0, f64::max),

@@ -69,6 +69,7 @@ impl Tools {
             let c = &mut self.tune.cost;
             number(ui, "w_e", &mut c.error_weight);
             number(ui, "w_τ", &mut c.torque_weight);
+            number(ui, "w_s (lag)", &mut c.lag_weight);
             number(ui, "p_top", &mut c.over_top_penalty);
             number(ui, "p_div", &mut c.divergence_penalty);
             count(ui, "iterations", &mut self.tune.max_iterations);

@@ -115,11 +115,13 @@ pub enum Metric {
     OverTopCount,
     /// RMS tilt estimation error over the metrics window, rad.
     TiltEstimateRms,
+    /// The share of the path covered against the clock's, 0–1.
+    ProgressShare,
 }
 
 impl Metric {
     /// Every metric, in declaration order (the order the menus list them).
-    pub const ALL: [Metric; 10] = [
+    pub const ALL: [Metric; 11] = [
         Metric::RmsError,
         Metric::MaxError,
         Metric::PathRmsError,
@@ -130,6 +132,7 @@ impl Metric {
         Metric::ErrorEnergy,
         Metric::OverTopCount,
         Metric::TiltEstimateRms,
+        Metric::ProgressShare,
     ];
 
     /// The name in JSON, CSV headers and on the command line, e.g. `rms_error`.
@@ -145,6 +148,7 @@ impl Metric {
             Metric::ErrorEnergy => "error_energy",
             Metric::OverTopCount => "over_top_count",
             Metric::TiltEstimateRms => "tilt_estimate_rms",
+            Metric::ProgressShare => "progress_share",
         }
     }
 
@@ -161,6 +165,7 @@ impl Metric {
             Metric::ErrorEnergy => "∫e² dt, m²·s",
             Metric::OverTopCount => "over the top, count",
             Metric::TiltEstimateRms => "tilt estimate RMS, rad",
+            Metric::ProgressShare => "path progress, share of the clock's",
         }
     }
 
@@ -202,6 +207,7 @@ impl Metric {
             Metric::ErrorEnergy => m.error_energy_m2s,
             Metric::OverTopCount => f64::from(m.over_top_count),
             Metric::TiltEstimateRms => m.tilt_estimate_rms_rad,
+            Metric::ProgressShare => m.progress_share,
         }
     }
 }

@@ -3,14 +3,16 @@
 //!
 //! The cost of a run is a pure function of its outcome ([`CostWeights::cost`]):
 //!
-//! `J = w_e ∫ ‖G − G_d‖² dt + w_τ ∫ ‖τ‖² dt + p_top · N_top + p_div · d`
+//! `J = w_e ∫ ‖G − G_d‖² dt + w_τ ∫ ‖τ‖² dt + w_s (t − s) + p_top · N_top + p_div · d`
 //!
 //! with `G` the robot's true position (eq. 42), `G_d` the reference the controller tracks
 //! (the desired path of eq. 43, blended in from the start when the soft start is on; the
 //! error of eq. 46 but from the true rather than the estimated position), `τ = [τx, τy]` the applied motor torques (eq. 52 after saturation), both
 //! integrals over the whole run (left Riemann sums at the step `dt`, as
 //! [`Metrics::torque_energy_n2m2s`](crate::Metrics::torque_energy_n2m2s)), `N_top` the times a
-//! pendulum went over the top, and `d = 0` for a completed run, `d = 2 − t_end / T` for one
+//! pendulum went over the top, `t − s` the speed governor's progress lag at the end (how far
+//! the desired point is behind the clock, s; 0 without the governor: a design that slows the
+//! desired point down to shrink its errors pays for the time it loses), and `d = 0` for a completed run, `d = 2 − t_end / T` for one
 //! that stopped at `t_end` of `T` (so an earlier divergence costs more, and any at least
 //! `p_div`).
 //!
@@ -57,6 +59,8 @@ pub struct CostWeights {
     pub error_weight: f64,
     /// `w_τ` on `∫ ‖τ‖² dt`, per N²·m²·s. Default 0.01.
     pub torque_weight: f64,
+    /// `w_s` on the progress lag `t − s`, per s. Default 0.1.
+    pub lag_weight: f64,
     /// `p_top`, added per time a pendulum went over the top. Default 10.
     pub over_top_penalty: f64,
     /// `p_div`, scaled by `2 − t_end / T` for a run that did not complete. Default 100.
@@ -68,6 +72,7 @@ impl Default for CostWeights {
         Self {
             error_weight: 1.0,
             torque_weight: 0.01,
+            lag_weight: 0.1,
             over_top_penalty: 10.0,
             divergence_penalty: 100.0,
         }
@@ -80,6 +85,7 @@ impl CostWeights {
         let m = &outcome.metrics;
         let mut j = self.error_weight * m.error_energy_m2s
             + self.torque_weight * m.torque_energy_n2m2s
+            + self.lag_weight * m.progress_lag_secs
             + self.over_top_penalty * f64::from(m.over_top_count);
         if !m.completed {
             let reached = (m.simulated_secs / duration_secs).clamp(0.0, 1.0);
@@ -92,6 +98,7 @@ impl CostWeights {
         for (name, v) in [
             ("error_weight", self.error_weight),
             ("torque_weight", self.torque_weight),
+            ("lag_weight", self.lag_weight),
             ("over_top_penalty", self.over_top_penalty),
             ("divergence_penalty", self.divergence_penalty),
         ] {
