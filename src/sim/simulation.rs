@@ -223,6 +223,37 @@ impl Simulation {
         self.world.as_ref()
     }
 
+    /// What the controller's model misses at `record`'s instant: the plant's output
+    /// acceleration `G̈` minus the nominal model's at the true state and the applied torque
+    /// (the slope's pull, the rolling resistance, a push, a wrong robot), m/s². Computed from the
+    /// record, at no cost to the run.
+    pub fn unmodelled_accel(&self, record: &StepRecord) -> Vector2<f64> {
+        let (x, u) = (&record.x, &record.torque);
+        let push = self
+            .world
+            .as_ref()
+            .map(|w| w.push_over(record.t_secs, self.scenario.dt_secs));
+        Vector2::from(Axis::BOTH.map(|axis| {
+            let i = axis.index();
+            let plant = match (&self.world, push) {
+                (Some(world), Some(push)) => {
+                    let force = world.shell_forces(&self.plant, x, push)[i];
+                    world.axis_accel(&self.plant, x, axis, force).at(u[i])[0]
+                }
+                _ => self.plant.axis_accel_in(x, axis).at(u[i])[0],
+            };
+            let nominal = self.nominal.axis_accel_in(x, axis).at(u[i])[0];
+            axis.position_sign() * self.plant.radius() * (plant - nominal)
+        }))
+    }
+
+    /// The residual the observer's RBF network had learned at `record`'s instant, as an
+    /// output acceleration, m/s² (zero without it): the controller's `D` less the nominal
+    /// model's `D(x̂)`.
+    pub fn learned_accel(&self, record: &StepRecord) -> Vector2<f64> {
+        record.d - self.nominal.output_dynamics(&record.x_hat).d
+    }
+
     /// The speed governor, when the reference has one.
     pub fn governor(&self) -> Option<&Governor> {
         self.governor.as_ref()

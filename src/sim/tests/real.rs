@@ -62,3 +62,29 @@ fn after_the_push_the_robot_returns_to_the_path() {
         .map_or(8.0, |r| r.t_secs);
     assert!(back < 12.0, "still 2 cm off at {back} s");
 }
+
+/// The RBF network learns the pull the controller's model misses on the slope: its output
+/// follows the true unmodelled acceleration (a little of the mismatch between the model and
+/// the plant as it moves is left).
+#[test]
+fn the_rbf_network_learns_the_slopes_pull() {
+    let (sim, _) = run("real-slope");
+    let window: Vec<_> = sim.records().iter().filter(|r| r.t_secs >= 5.0).collect();
+    let rms = |f: &dyn Fn(&sphere_lab_sim::record::StepRecord) -> f64| {
+        (window.iter().map(|r| f(r).powi(2)).sum::<f64>() / window.len() as f64).sqrt()
+    };
+    let truth = rms(&|r| sim.unmodelled_accel(r).norm());
+    let miss = rms(&|r| (sim.learned_accel(r) - sim.unmodelled_accel(r)).norm());
+    // The slope's pull along the floor, per axis, reaches the shell as about this much.
+    assert!(truth > 0.1, "{truth}");
+    assert!(
+        miss < 0.3 * truth,
+        "learned misses by {miss} m/s² of {truth} m/s²"
+    );
+    let (off, _) = run("real-slope-rbf-off");
+    assert!(
+        off.records()
+            .iter()
+            .all(|r| off.learned_accel(r).norm() < 1e-12)
+    );
+}
