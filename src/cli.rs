@@ -20,6 +20,7 @@ use sphere_lab::sim::batch::{
 };
 use sphere_lab::sim::export::write_csv;
 use sphere_lab::sim::feasibility::Feasibility;
+use sphere_lab::sim::limitations::Limitation;
 use sphere_lab::sim::presets::{PRESETS, preset};
 use sphere_lab::sim::record::Event;
 use sphere_lab::sim::scenario::MAX_SCENARIO_BYTES;
@@ -261,6 +262,8 @@ struct RunReport<'a> {
     metrics: Metrics,
     /// The robot's capacity at the tilt limit against the reference's demand.
     feasibility: &'a Feasibility,
+    /// Why this combination cannot work, said before the run (empty: nothing known).
+    limitations: &'a [Limitation],
     /// The divergence that stopped the run, if any.
     error: Option<String>,
     events: Vec<EventReport<'a>>,
@@ -410,6 +413,12 @@ fn run_scenario(args: RunArgs, out: &mut impl Write) -> Result<Outcome> {
     ]))?;
     let scenario = load_scenario(&args)?;
     let mut sim = Simulation::new(scenario)?;
+    for l in sim.limitations() {
+        eprintln!(
+            "warning: this scenario cannot work: {} ({})",
+            l.reason, l.field
+        );
+    }
     let start = Instant::now();
     let outcome = sim.run_to_end();
     let wall_secs = start.elapsed().as_secs_f64();
@@ -419,6 +428,7 @@ fn run_scenario(args: RunArgs, out: &mut impl Write) -> Result<Outcome> {
         scenario: &sim.scenario().name,
         metrics,
         feasibility: sim.feasibility(),
+        limitations: sim.limitations(),
         error: outcome.as_ref().err().map(ToString::to_string),
         events: sim
             .monitor()
@@ -517,6 +527,9 @@ fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()>
     writeln!(out, "max |tilt|          {:.4} rad", m.max_tilt_rad)?;
     writeln!(out, "over the top        {}", m.over_top_count)?;
     writeln!(out, "feasibility         {}", report.feasibility.summary())?;
+    for l in report.limitations {
+        writeln!(out, "cannot work         {} ({})", l.reason, l.field)?;
+    }
     writeln!(
         out,
         "events              {}",

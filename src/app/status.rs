@@ -222,6 +222,10 @@ fn metrics_ui(ui: &mut egui::Ui, session: &Session) {
                  how far the desired point is behind the clock",
             );
         }
+        for l in sim.limitations() {
+            ui.colored_label(ui.visuals().error_fg_color, "cannot work")
+                .on_hover_text(format!("{} ({})", l.reason, l.field));
+        }
         let f = sim.feasibility();
         if f.feasible() {
             // Nothing to say.

@@ -11,6 +11,7 @@ pub mod export;
 pub mod feasibility;
 pub mod governor;
 pub mod hardware;
+pub mod limitations;
 pub mod math;
 pub mod metrics;
 pub mod model;

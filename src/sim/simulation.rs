@@ -53,6 +53,8 @@ pub struct Simulation {
     held: Option<control::ControlOutput>,
     /// Computed on first use: batch runs never need it.
     feasibility: OnceLock<Feasibility>,
+    /// Computed on first use, like the feasibility.
+    limitations: OnceLock<Vec<super::limitations::Limitation>>,
     x: State,
     /// The measurement at the current instant (noise included).
     y: super::observer::Output,
@@ -156,6 +158,7 @@ impl Simulation {
             j_at_rest,
             governor,
             feasibility: OnceLock::new(),
+            limitations: OnceLock::new(),
             plant,
             nominal,
             x: x0,
@@ -254,6 +257,12 @@ impl Simulation {
         record.d - self.nominal.output_dynamics(&record.x_hat).d
     }
 
+    /// What makes this scenario unable to work, said before the run (empty: nothing known).
+    pub fn limitations(&self) -> &[super::limitations::Limitation] {
+        self.limitations
+            .get_or_init(|| super::limitations::of(&self.scenario, self.feasibility()))
+    }
+
     /// The speed governor, when the reference has one.
     pub fn governor(&self) -> Option<&Governor> {
         self.governor.as_ref()
@@ -341,6 +350,7 @@ impl Simulation {
         scenario.validate()?;
         self.scenario = scenario;
         self.controller = control::build(&config, &self.nominal, self.scenario.max_tilt_rad);
+        self.limitations = OnceLock::new();
         Ok(())
     }
 

@@ -61,3 +61,40 @@ fn slowing_down_shows_in_progress_and_costs_in_tuning() {
     let clock = run_one(&preset("fig4-7-corrected").expect("preset"));
     assert_eq!(clock.metrics.progress_share, 1.0);
 }
+
+/// Every controller × observer × input map × governor on the robust circle either keeps the
+/// pendulum down or says before the run why it cannot; and what it says is so.
+#[test]
+fn every_combination_runs_upright_or_says_why_not() {
+    use sphere_lab_sim::control::ControllerKind;
+    use sphere_lab_sim::observer::ObserverKind;
+    use sphere_lab_sim::params::InputMap;
+    let base = preset("robust-circle").expect("preset");
+    for law in ControllerKind::ALL {
+        for observer in ObserverKind::ALL {
+            for map in InputMap::ALL {
+                for governor in [false, true] {
+                    let mut s = base.clone();
+                    s.controller.kind = law;
+                    s.observer.kind = observer;
+                    s.input_map = map;
+                    s.reference.governor.enabled = governor;
+                    let mut sim = Simulation::new(s).expect("valid");
+                    let reasons = sim.limitations().to_vec();
+                    let _ = sim.run_to_end();
+                    let m = sim.metrics();
+                    let upright = m.completed && m.over_top_count == 0;
+                    let what = format!("{law:?} {observer:?} {map:?} governor {governor}");
+                    assert!(
+                        upright || !reasons.is_empty(),
+                        "{what} fails in silence: {m:?}"
+                    );
+                    assert!(
+                        !upright || reasons.is_empty(),
+                        "{what} holds but says {reasons:?}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,74 @@
+//! Combinations of controller, observer, input map and reference that cannot work, said before
+//! the run with the reason, so that no option fails in silence.
+//!
+//! Each rule states a fact derived elsewhere in the core or in NOTES:
+//!
+//! - eq. 25's observer is a chain of integrators: its pair `(A, C)` has observability rank 4 of
+//!   8 (NOTES §5), so it cannot estimate the pendulum's tilts, and every controller here acts
+//!   on the estimated tilt (eq. 52 and the feedback linearization through `D(x̂)` and `J(x̂)`,
+//!   the tilt cascade directly);
+//! - on the motor drive `J` vanishes at a tilt of ±π/3 (NOTES §2): a law that divides by `J`
+//!   and does not keep the tilt below it (eq. 52, the feedback linearization) loses its grip as
+//!   soon as the path or the start asks for a lean near it;
+//! - eq. 52 and the feedback linearization ask for the clock's acceleration whatever the tilt:
+//!   on a reference that asks for more than the robot holds at the tilt limit
+//!   ([`Feasibility`]) and without the speed governor, the pendulum passes the limit.
+
+use serde::Serialize;
+
+use super::control::ControllerKind;
+use super::feasibility::Feasibility;
+use super::observer::ObserverKind;
+use super::params::InputMap;
+use super::scenario::Scenario;
+
+/// Why a scenario cannot work, and the setting to change.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Limitation {
+    /// The scenario field whose choice makes it so, e.g. `observer.kind`.
+    pub field: &'static str,
+    /// What goes wrong, in a sentence.
+    pub reason: String,
+}
+
+/// The limitations of `scenario`, given its feasibility (none: it can work).
+pub fn of(scenario: &Scenario, feasibility: &Feasibility) -> Vec<Limitation> {
+    let mut out = Vec::new();
+    let law = scenario.controller.kind;
+    if scenario.observer.kind == ObserverKind::PaperLiteral {
+        out.push(Limitation {
+            field: "observer.kind",
+            reason: format!(
+                "eq. 25's observer cannot see the pendulum (observability rank 4 of 8: its tilt \
+                 estimates drift), and the {} acts on the estimated tilt: the pendulum is lost. \
+                 Use the model-based observer.",
+                law.label()
+            ),
+        });
+    }
+    let divides_by_j = law != ControllerKind::TiltCascade;
+    if divides_by_j && scenario.input_map == InputMap::Motor {
+        out.push(Limitation {
+            field: "controller.kind",
+            reason: format!(
+                "the {} divides by J, which vanishes at a tilt of ±π/3 on the motor drive, and \
+                 nothing in it keeps the tilt below that: the pendulum goes over. Use the tilt \
+                 cascade.",
+                law.label()
+            ),
+        });
+    } else if divides_by_j && !scenario.reference.governor.enabled && !feasibility.feasible() {
+        out.push(Limitation {
+            field: "controller.kind",
+            reason: format!(
+                "the path asks for {:.2} m/s² and the robot holds {:.2} m/s² at the tilt limit; \
+                 the {} asks for the clock's acceleration whatever the tilt, so the pendulum \
+                 passes the limit. Use the tilt cascade with the speed governor, or a slower path.",
+                feasibility.peak_accel_mps2,
+                feasibility.capacity_mps2,
+                law.label()
+            ),
+        });
+    }
+    out
+}
