@@ -5,11 +5,12 @@
 //! stays within `e = M₂ Δu² / 8` of each chord (`Δu` the chord's span in progress), so the
 //! distance to a chord less `e` bounds the distance to its stretch of curve from below, and
 //! a disc around each group of [`GROUP`] chords bounds that group. A query first takes one
-//! Newton step on `(P(u) − G) · P′(u) = 0` from the sample the caller already has (the path
-//! at the desired point's progress, where a tracking robot is), evaluates the curve there
-//! (an upper bound), and then refines only the chords whose lower bound is below the best
-//! distance so far: on the path that is none, far from it or near a self-crossing the few
-//! that may hold a nearer point.
+//! Newton step on `(P(u) − G) · P′(u) = 0` from the previous query's nearest point (the
+//! robot moves little in a step), or the first time from the sample the caller has (the path
+//! at the desired point's progress), evaluates the curve there (an upper bound), and then
+//! refines only the chords whose lower bound is below the best distance so far, the most
+//! promising first: on the path that is none, far from it or near a self-crossing the few that
+//! may hold a nearer point.
 
 use nalgebra::Vector2;
 
@@ -28,6 +29,21 @@ const REFINE_ITERATIONS: usize = 4;
 pub struct PathDistance {
     reference: Reference,
     search: Search,
+    /// The progress of the last query's nearest point, where the next one starts.
+    last_secs: Option<f64>,
+    /// The chords a query refines (lower bound, index, fraction), kept between queries.
+    candidates: Vec<(f64, usize, f64)>,
+    /// What the last full search proved, for the next queries to skip it.
+    proof: Option<Proof>,
+}
+
+/// From `point`, whose nearest point lay on chord `chord`, every stretch of curve more than
+/// two chords away from it is at least `margin_m` away.
+#[derive(Clone, Copy, Debug)]
+struct Proof {
+    point: Vector2<f64>,
+    chord: usize,
+    margin_m: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -41,12 +57,18 @@ enum Search {
 struct Chords {
     /// The period in progress, s.
     period_secs: f64,
+    /// A bound on the path's jerk `‖P‴‖`, m/s³.
+    jerk_bound: f64,
     /// `P` at `k Δu`, `k = 0…SEGMENTS` (the last equals the first).
     points: Vec<Vector2<f64>>,
     /// How far the curve may stray from a chord, m.
     deviation_m: f64,
     /// Centre and radius of each group's bounding disc, m.
     discs: Vec<(Vector2<f64>, f64)>,
+    /// Per chord, a lower bound on the distance from its stretch of curve to every stretch
+    /// but its own and its neighbours', m: a nearest point found within half of it is the
+    /// nearest of the whole curve.
+    clearance_m: Vec<f64>,
 }
 
 impl Chords {
@@ -68,7 +90,7 @@ impl PathDistance {
             let points: Vec<_> = (0..=SEGMENTS)
                 .map(|k| reference.path(k as f64 * span).pos)
                 .collect();
-            let deviation_m = reference.acceleration_bound() * span * span / 8.0;
+            let deviation_m = reference.derivative_bound(2) * span * span / 8.0;
             let discs = points
                 .windows(GROUP + 1)
                 .step_by(GROUP)
@@ -81,23 +103,36 @@ impl PathDistance {
                     (centre, radius + deviation_m)
                 })
                 .collect();
+            let clearance_m = clearances(&points, deviation_m);
             Search::Closed(Chords {
                 period_secs,
+                jerk_bound: reference.derivative_bound(3),
                 points,
                 deviation_m,
                 discs,
+                clearance_m,
             })
         };
         Self {
             reference: reference.clone(),
             search,
+            last_secs: None,
+            candidates: Vec::with_capacity(SEGMENTS),
+            proof: None,
         }
     }
 
     /// Distance, m, from `point` to the path curve. `near` is the path sampled at progress
-    /// `near_secs` (derivatives in progress), where the search starts.
-    pub fn distance(&self, point: Vector2<f64>, near_secs: f64, near: &RefSample) -> f64 {
-        let chords = match &self.search {
+    /// `near_secs` (derivatives in progress), where the first search starts.
+    pub fn distance(&mut self, point: Vector2<f64>, near_secs: f64, near: &RefSample) -> f64 {
+        let Self {
+            reference,
+            search,
+            last_secs,
+            candidates,
+            proof,
+        } = self;
+        let chords = match search {
             Search::Line(dir) => {
                 let p = point;
                 return (p.x * dir.y - p.y * dir.x).abs();
@@ -105,66 +140,212 @@ impl PathDistance {
             Search::Closed(chords) => chords,
         };
         let span = chords.span();
-        // One Newton step from the caller's sample, then the curve itself there.
-        let mut best = (near.pos - point).norm();
-        let (du, local) = newton_step(near, point, span);
-        let u_local = near_secs + du;
-        best = best.min((self.reference.path(u_local).pos - point).norm());
-        // The chord the local step landed in, and whether its neighbours are covered by it.
-        let local_chord = chord_index(u_local, chords.period_secs);
-        for (g, &(centre, radius)) in chords.discs.iter().enumerate() {
-            if (point - centre).norm() - radius >= best {
+        // Newton from the last nearest point (or the caller's sample), on the curve itself.
+        let (mut nearest, mut sample) = match *last_secs {
+            Some(u) if (u - near_secs).abs() > 0.5 * span => (u, reference.path(u)),
+            _ => (near_secs, *near),
+        };
+        let mut best = (sample.pos - point).norm();
+        let mut local = false;
+        let mut u = nearest;
+        for _ in 0..REFINE_ITERATIONS {
+            let du = newton_step(&sample, point, span);
+            if du == 0.0 {
+                break;
+            }
+            u += du;
+            // A step short enough that the path's expansion there is exact to a picometre
+            // needs no evaluation of the path (a tracking robot, every step).
+            let cube = du * du * du;
+            if cube.abs() * chords.jerk_bound <= 6e-12 {
+                let pos = sample.pos + sample.vel * du + sample.acc * (0.5 * du * du);
+                let d = (pos - point).norm();
+                if d < best {
+                    (best, nearest) = (d, u);
+                }
+                local = du.abs() <= 1e-3 * span;
+                if local {
+                    break;
+                }
+                sample = reference.path(u);
                 continue;
             }
-            for k in g * GROUP..(g + 1) * GROUP {
-                let gap = (k + SEGMENTS - local_chord) % SEGMENTS;
-                if local && (gap <= 1 || gap == SEGMENTS - 1) {
-                    continue;
-                }
-                let (a, b) = (chords.points[k], chords.points[k + 1]);
-                let (t, chord_distance) = nearest_on_chord(a, b, point);
-                if chord_distance - chords.deviation_m >= best {
-                    continue;
-                }
-                best = best.min(self.refine(point, k as f64 * span, span, t));
+            sample = reference.path(u);
+            let d = (sample.pos - point).norm();
+            if d < best {
+                (best, nearest) = (d, u);
+            }
+            if du.abs() <= 1e-7 * span {
+                local = true;
+                break;
             }
         }
-        best
-    }
-
-    /// The nearest point of the curve over `[u0, u0 + span]`, starting at the fraction `t`:
-    /// Newton iterations kept within the stretch, and its two ends.
-    fn refine(&self, point: Vector2<f64>, u0: f64, span: f64, t: f64) -> f64 {
-        let mut best = (self.reference.path(u0).pos - point)
-            .norm()
-            .min((self.reference.path(u0 + span).pos - point).norm());
-        let mut u = u0 + t * span;
-        for _ in 0..REFINE_ITERATIONS {
-            let sample = self.reference.path(u);
-            best = best.min((sample.pos - point).norm());
-            let (du, _) = newton_step(&sample, point, span);
-            u = (u + du).clamp(u0, u0 + span);
+        let far = (near.pos - point).norm();
+        if far < best {
+            (best, nearest, local) = (far, near_secs, false);
         }
-        best.min((self.reference.path(u).pos - point).norm())
+        // The chord the local step landed in: its neighbours are covered by the step, and
+        // the rest of the curve too when the robot is well within the chord's clearance.
+        let local_chord = chord_index(nearest, chords.period_secs);
+        if local && best < 0.5 * chords.clearance_m[local_chord] {
+            *last_secs = Some(nearest);
+            return best;
+        }
+        candidates.clear();
+        // Two chords away or more, on neither side.
+        let far = |k: usize| {
+            let gap = (k + SEGMENTS - local_chord) % SEGMENTS;
+            gap > 2 && gap < SEGMENTS - 2
+        };
+        let mut consider = |k: usize, best: f64| {
+            let (t, chord_distance) =
+                nearest_on_chord(chords.points[k], chords.points[k + 1], point);
+            let bound = chord_distance - chords.deviation_m;
+            if bound < best {
+                candidates.push((bound, k, t));
+            }
+            bound
+        };
+        let proven = proof.filter(|p| {
+            local && p.chord == local_chord && best < p.margin_m - (point - p.point).norm()
+        });
+        if proven.is_some() {
+            // Only the chords two away are left to look at.
+            consider((local_chord + 2) % SEGMENTS, best);
+            consider((local_chord + SEGMENTS - 2) % SEGMENTS, best);
+        } else {
+            let mut margin_m = f64::INFINITY;
+            for (g, &(centre, radius)) in chords.discs.iter().enumerate() {
+                let disc_bound = (point - centre).norm() - radius;
+                if disc_bound >= best {
+                    margin_m = margin_m.min(disc_bound);
+                    continue;
+                }
+                for k in g * GROUP..(g + 1) * GROUP {
+                    let gap = (k + SEGMENTS - local_chord) % SEGMENTS;
+                    if local && (gap <= 1 || gap == SEGMENTS - 1) {
+                        continue;
+                    }
+                    let bound = consider(k, best);
+                    if far(k) {
+                        margin_m = margin_m.min(bound);
+                    }
+                }
+            }
+            *proof = local.then_some(Proof {
+                point,
+                chord: local_chord,
+                margin_m,
+            });
+        }
+        // The most promising chord first: its distance usually rules out the rest.
+        candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        for &(bound, k, t) in candidates.iter() {
+            if bound >= best {
+                break;
+            }
+            let (d, u) = refine(reference, chords, point, k, t);
+            if d < best {
+                (best, nearest) = (d, u);
+            }
+        }
+        *last_secs = Some(nearest);
+        best
     }
 }
 
-/// One Newton step on `f(u) = ½ ‖P(u) − G‖²` from `sample`, at most `span` long, and whether
-/// it is a step to a nearby minimum (a positive curvature of `f` and a step within a quarter
-/// of `span`).
-fn newton_step(sample: &RefSample, point: Vector2<f64>, span: f64) -> (f64, bool) {
+/// The nearest point of the curve over chord `k`, starting at the fraction `t` along it:
+/// Newton iterations kept within the chord's stretch, and its two ends. Distance, m, and
+/// progress, s.
+fn refine(
+    reference: &Reference,
+    chords: &Chords,
+    point: Vector2<f64>,
+    k: usize,
+    t: f64,
+) -> (f64, f64) {
+    let span = chords.span();
+    let u0 = k as f64 * span;
+    let ends = [
+        ((chords.points[k] - point).norm(), u0),
+        ((chords.points[k + 1] - point).norm(), u0 + span),
+    ];
+    let mut best = if ends[0].0 <= ends[1].0 {
+        ends[0]
+    } else {
+        ends[1]
+    };
+    let mut u = u0 + t * span;
+    for _ in 0..REFINE_ITERATIONS {
+        let sample = reference.path(u);
+        let d = (sample.pos - point).norm();
+        if d < best.0 {
+            best = (d, u);
+        }
+        let du = newton_step(&sample, point, span);
+        let next = (u + du).clamp(u0, u0 + span);
+        if (next - u).abs() <= 1e-12 * span {
+            break;
+        }
+        u = next;
+    }
+    let d = (reference.path(u).pos - point).norm();
+    if d < best.0 { (d, u) } else { best }
+}
+
+/// One Newton step on `f(u) = ½ ‖P(u) − G‖²` from `sample`, at most `span` long (0 where `f`
+/// curves down: no nearby minimum to step to).
+fn newton_step(sample: &RefSample, point: Vector2<f64>, span: f64) -> f64 {
     let offset = sample.pos - point;
     let slope = offset.dot(&sample.vel);
     let curvature = sample.vel.norm_squared() + offset.dot(&sample.acc);
     if curvature <= 0.0 || !curvature.is_finite() {
-        return (0.0, false);
+        return 0.0;
     }
-    let du = -slope / curvature;
-    if du.abs() > span {
-        (du.signum() * span, false)
-    } else {
-        (du, du.abs() <= 0.25 * span)
-    }
+    (-slope / curvature).clamp(-span, span)
+}
+
+/// [`Chords::clearance_m`] of each chord of the closed polyline `points`, whose stretches of
+/// curve stray at most `deviation_m` from their chords.
+fn clearances(points: &[Vector2<f64>], deviation_m: f64) -> Vec<f64> {
+    let n = points.len() - 1;
+    (0..n)
+        .map(|k| {
+            (0..n)
+                .filter(|&j| {
+                    let gap = (j + n - k) % n;
+                    gap > 1 && gap < n - 1
+                })
+                .map(|j| {
+                    let (a, b) = (points[k], points[k + 1]);
+                    let (c, d) = (points[j], points[j + 1]);
+                    let apart = [
+                        nearest_on_chord(c, d, a).1,
+                        nearest_on_chord(c, d, b).1,
+                        nearest_on_chord(a, b, c).1,
+                        nearest_on_chord(a, b, d).1,
+                    ];
+                    // Two segments that cross are 0 apart whatever their ends say.
+                    let crossing = segments_cross(a, b, c, d);
+                    let gap = if crossing {
+                        0.0
+                    } else {
+                        apart.into_iter().fold(f64::INFINITY, f64::min)
+                    };
+                    (gap - 2.0 * deviation_m).max(0.0)
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+/// Whether the segments `a–b` and `c–d` cross.
+fn segments_cross(a: Vector2<f64>, b: Vector2<f64>, c: Vector2<f64>, d: Vector2<f64>) -> bool {
+    let side = |p: Vector2<f64>, q: Vector2<f64>, r: Vector2<f64>| {
+        let (u, v) = (q - p, r - p);
+        u.x * v.y - u.y * v.x
+    };
+    side(a, b, c) * side(a, b, d) < 0.0 && side(c, d, a) * side(c, d, b) < 0.0
 }
 
 /// The index of the chord holding progress `u` on a path of period `period`.
@@ -245,7 +426,7 @@ mod tests {
     fn matches_brute_force_on_every_closed_shape() {
         for shape in PathShape::ALL.into_iter().filter(|&s| s != PathShape::Line) {
             let reference = reference(shape);
-            let search = PathDistance::new(&reference);
+            let mut search = PathDistance::new(&reference);
             for point in points() {
                 let expected = brute_force(&reference, point);
                 for near_secs in [0.0, 1.3, 4.0, 250.7] {
@@ -256,12 +437,42 @@ mod tests {
         }
     }
 
+    /// A robot that moves a little each query (what the simulation asks), across the
+    /// figure-eight's crossing and around the rounded square off its path, against brute
+    /// force at every step: the searches skipped on the strength of the last one stay right.
+    #[test]
+    fn a_moving_robot_matches_brute_force_at_every_step() {
+        for shape in [
+            PathShape::FigureEight,
+            PathShape::RoundedSquare,
+            PathShape::Circle,
+        ] {
+            let reference = reference(shape);
+            let mut search = PathDistance::new(&reference);
+            for k in 0..300 {
+                let t = k as f64 * 0.05;
+                let path = reference.path(t);
+                // Off the path by up to 0.3 m, and across the middle now and then.
+                let wobble = 0.3 * (0.7 * t).sin();
+                let normal = Vector2::new(-path.vel.y, path.vel.x).normalize();
+                let point = if k % 100 < 20 {
+                    Vector2::new(-0.2 + 0.02 * (k % 100) as f64, 0.01)
+                } else {
+                    path.pos + normal * wobble
+                };
+                let got = search.distance(point, t, &path);
+                let expected = brute_force(&reference, point);
+                assert_relative_eq!(got, expected, epsilon = 1e-9, max_relative = 1e-9);
+            }
+        }
+    }
+
     /// The distance never exceeds the distance to the sample it starts from, nor to any
     /// point of the curve.
     #[test]
     fn is_at_most_the_distance_to_any_point_of_the_path() {
         let reference = reference(PathShape::FigureEight);
-        let search = PathDistance::new(&reference);
+        let mut search = PathDistance::new(&reference);
         for point in points() {
             for k in 0..50 {
                 let u = k as f64 * 0.37;
@@ -275,7 +486,7 @@ mod tests {
     #[test]
     fn line_distance_is_the_perpendicular() {
         let reference = reference(PathShape::Line);
-        let search = PathDistance::new(&reference);
+        let mut search = PathDistance::new(&reference);
         let (sin, cos) = 0.3f64.sin_cos();
         let normal = Vector2::new(-sin, cos);
         let point = Vector2::new(cos, sin) * 7.0 + normal * 0.25;
@@ -292,7 +503,7 @@ mod tests {
             Vector2::zeros(),
             Vector2::zeros(),
         );
-        let search = PathDistance::new(&reference);
+        let mut search = PathDistance::new(&reference);
         let point = Vector2::new(0.0, 1.002);
         let d = search.distance(point, 0.01, &reference.path(0.01));
         assert_relative_eq!(d, 0.002, epsilon = 1e-10);

@@ -164,16 +164,17 @@ impl Reference {
         &self.config
     }
 
-    /// A bound on the path's acceleration `‖P″‖` over all time, m/s²: each harmonic's
-    /// amplitude times `(k ω)²`, summed per coordinate (0 for the line).
-    pub fn acceleration_bound(&self) -> f64 {
+    /// A bound on the size of the path's `n`-th derivative `‖P⁽ⁿ⁾‖` over all time (`n ≥ 1`;
+    /// 0 past the line's velocity): each harmonic's amplitude times `(k ω)ⁿ`, summed per
+    /// coordinate.
+    pub fn derivative_bound(&self, n: u32) -> f64 {
         let w = self.config.angular_rate_radps;
         let per_axis = self.harmonics.each_ref().map(|terms| {
             terms
                 .iter()
                 .map(|h| {
                     let kw = h.multiple as f64 * w;
-                    h.amp.abs() * kw * kw
+                    (0..n).fold(h.amp.abs(), |v, _| v * kw)
                 })
                 .sum::<f64>()
         });
