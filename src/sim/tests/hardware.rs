@@ -33,9 +33,8 @@ fn the_delivered_torque_stays_on_the_motors_side_of_its_line() {
     let motor = Motor::new(&s.motor, InputMap::Motor, s.dt_secs).expect("motor on");
     let mut bound = 0;
     for r in sim.records() {
-        let rates = motor.rates(&r.x);
-        for i in 0..2 {
-            let (lo, hi) = motor.window(rates[i]);
+        for (i, rate) in motor.rates(&r.x).into_iter().enumerate() {
+            let (lo, hi) = motor.window(rate);
             let tau = r.torque[i];
             assert!(
                 tau >= lo - 1e-12 && tau <= hi + 1e-12,
