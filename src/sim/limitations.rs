@@ -52,8 +52,8 @@ pub fn of(scenario: &Scenario, feasibility: &Feasibility) -> Vec<Limitation> {
             field: "controller.kind",
             reason: format!(
                 "the {} divides by J, which vanishes at a tilt of ±π/3 on the motor drive, and \
-                 nothing in it keeps the tilt below that: the pendulum goes over. Use the tilt \
-                 cascade.",
+                 nothing in it keeps the tilt below that: the pendulum goes over, or a motor too \
+                 weak to throw it loses the path. Use the tilt cascade.",
                 law.label()
             ),
         });
