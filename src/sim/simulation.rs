@@ -216,16 +216,6 @@ impl Simulation {
             .get_or_init(|| Feasibility::of(&self.scenario))
     }
 
-    /// The plant's model.
-    pub fn plant(&self) -> &Model {
-        &self.plant
-    }
-
-    /// The floor and pushes of this run, when they are not the paper's.
-    pub fn world(&self) -> Option<&World> {
-        self.world.as_ref()
-    }
-
     /// What the controller's model misses at `record`'s instant: the plant's output
     /// acceleration `G̈` minus the nominal model's at the true state and the applied torque
     /// (the slope's pull, the rolling resistance, a push, a wrong robot), m/s². Computed from the
