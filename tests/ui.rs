@@ -367,6 +367,21 @@ fn the_push_button_pushes_the_robot_now() {
     assert_ne!(moved, plain.records().last().map(|r| r.x));
 }
 
+/// With the motor modelled the torque plot shows the demand beside what the motor delivers.
+#[test]
+fn the_torque_plot_shows_the_motors_demand_beside_its_torque() {
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("τ_x demanded").is_none());
+    h.state_mut()
+        .session_mut()
+        .load_preset("real-motor")
+        .expect("preset");
+    h.state_mut().session_mut().advance(2000);
+    h.run_steps(3);
+    assert!(h.query_by_label_contains("τ_x demanded").is_some());
+}
+
 /// Without a wgpu render state the view says so and the rest of the app works.
 #[test]
 fn without_a_render_state_the_view_says_so() {

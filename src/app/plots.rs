@@ -114,11 +114,15 @@ enum Col {
     CtrlErrY,
     CtrlRateX,
     CtrlRateY,
+    /// The controller's torque after its saturation: what the motor is asked for.
+    DemandX,
+    DemandY,
 }
 
-const COLUMNS: usize = Col::CtrlRateY as usize + 1;
+const COLUMNS: usize = Col::DemandY as usize + 1;
 
-fn columns_of(r: &StepRecord) -> [f64; COLUMNS] {
+/// The plotted values of `r`, for a controller saturating at `limit` N·m.
+fn columns_of(r: &StepRecord, limit: f64) -> [f64; COLUMNS] {
     let (tilt, tilt_hat) = (r.tilt(), r.tilt_hat());
     [
         r.path_pos.x,
@@ -144,6 +148,8 @@ fn columns_of(r: &StepRecord) -> [f64; COLUMNS] {
         r.error.y,
         r.error_rate.x,
         r.error_rate.y,
+        r.torque_cmd.x.clamp(-limit, limit),
+        r.torque_cmd.y.clamp(-limit, limit),
     ]
 }
 
@@ -156,8 +162,9 @@ pub struct PlotData {
 }
 
 impl PlotData {
-    /// Brings the columns up to date with `records` of run number `run`.
-    pub fn sync(&mut self, records: &[StepRecord], run: u64) {
+    /// Brings the columns up to date with `records` of run number `run`, whose controller
+    /// saturates at `limit` N·m.
+    pub fn sync(&mut self, records: &[StepRecord], run: u64, limit: f64) {
         if run != self.run || records.len() < self.t.len() || self.cols.len() != COLUMNS {
             self.run = run;
             self.t.clear();
@@ -167,7 +174,7 @@ impl PlotData {
         }
         for r in &records[self.t.len()..] {
             self.t.push(r.t_secs);
-            for (col, v) in self.cols.iter_mut().zip(columns_of(r)) {
+            for (col, v) in self.cols.iter_mut().zip(columns_of(r, limit)) {
                 col.push(v);
             }
         }
@@ -403,10 +410,15 @@ pub fn time_plot_ui(
         }
         TimePlot::Torque => {
             let limit = sim.scenario().controller.torque_limit_nm;
-            let series = [
+            let mut series = vec![
                 ("τ_x", BLUE, solid, Col::TauX),
                 ("τ_y", ORANGE, solid, Col::TauY),
             ];
+            // With the motor modelled the plant receives less than the controller asks for.
+            if sim.scenario().motor.enabled {
+                series.push(("τ_x demanded", BLUE, dashed, Col::DemandX));
+                series.push(("τ_y demanded", ORANGE, dashed, Col::DemandY));
+            }
             time_plot(ui, "torque", "torque [N·m]", both, &series, |plot_ui| {
                 for (name, y) in [("+limit", limit), ("−limit", -limit)] {
                     plot_ui.hline(

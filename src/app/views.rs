@@ -53,7 +53,8 @@ pub fn runs_ui(
 ) {
     let runs = session.runs();
     for run in &runs {
-        plot_data[run.slot].sync(run.simulation().records(), run.id());
+        let limit = run.simulation().scenario().controller.torque_limit_nm;
+        plot_data[run.slot].sync(run.simulation().records(), run.id(), limit);
     }
     let active = session.active().slot;
     let traces: Vec<plots::Trace<'_>> = runs
