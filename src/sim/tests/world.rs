@@ -370,3 +370,23 @@ fn a_default_world_changes_no_bit() {
     }];
     assert_ne!(run(&base), run(&pushed));
 }
+
+/// A floor the robot stands on but cannot climb against its resistance is reported by
+/// feasibility before the run; a gentle one leaves capacity to track.
+#[test]
+fn feasibility_says_when_the_robot_cannot_climb() {
+    let mut s = sphere_lab_sim::presets::preset("real-slope").expect("preset");
+    let gentle = sphere_lab_sim::feasibility::Feasibility::of(&s);
+    assert!(gentle.capacity_mps2 > 0.3, "{}", gentle.summary());
+    s.world.slope_rad = 0.115;
+    s.world.rolling_coulomb = 0.05;
+    assert!(s.validate().is_ok(), "it still stands: {:?}", s.validate());
+    let steep = sphere_lab_sim::feasibility::Feasibility::of(&s);
+    assert!(steep.capacity_mps2 <= 0.0, "{}", steep.summary());
+    assert!(!steep.feasible());
+    assert!(
+        steep.summary().contains("cannot climb"),
+        "{}",
+        steep.summary()
+    );
+}
