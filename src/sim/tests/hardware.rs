@@ -1,11 +1,14 @@
 //! The motor (eqs. H1–H2) and the digital controller of `hardware.rs`.
 
+mod common;
+
+use common::rejected;
 use sphere_lab_sim::hardware::{Motor, MotorConfig, Sampler, SamplingConfig};
 use sphere_lab_sim::model::{State, Torque};
 use sphere_lab_sim::observer::Output;
 use sphere_lab_sim::params::InputMap;
 use sphere_lab_sim::presets::preset;
-use sphere_lab_sim::{Scenario, SimError, Simulation};
+use sphere_lab_sim::{Scenario, Simulation};
 
 fn run(scenario: &Scenario) -> Simulation {
     let mut sim = Simulation::new(scenario.clone()).expect("valid scenario");
@@ -186,13 +189,6 @@ fn the_robust_circle_holds_at_100_hz_with_delay_and_encoders() {
     let m = sim.metrics();
     assert!(m.completed && m.over_top_count == 0, "{m:?}");
     assert!(m.path_rms_error_m < 0.02, "{}", m.path_rms_error_m);
-}
-
-fn rejected(scenario: &Scenario) -> String {
-    match scenario.validate() {
-        Err(SimError::InvalidParameter { field, .. }) => field,
-        other => panic!("expected a rejected field, got {other:?}"),
-    }
 }
 
 #[test]

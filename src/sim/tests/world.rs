@@ -1,11 +1,14 @@
 //! The floor and pushes (eqs. W1–W4 of `world.rs`): equilibria, energy balance, momentum,
 //! and what the scenario accepts.
 
+mod common;
+
+use common::rejected;
 use nalgebra::Vector2;
 use sphere_lab_sim::model::{self, Axis, Model, State, Torque, rk4_step};
 use sphere_lab_sim::params::{InputMap, RobotParams};
 use sphere_lab_sim::world::{AxisGravity, PushConfig, World, WorldConfig};
-use sphere_lab_sim::{Scenario, SimError, Simulation};
+use sphere_lab_sim::{Scenario, Simulation};
 
 const DT: f64 = 1e-3;
 
@@ -295,13 +298,6 @@ fn on_a_flat_lossless_floor_w4_is_eq_17() {
         assert!((world.energy(&model, &x) - model.energy(&x)).abs() < 1e-12);
     }
     assert!(World::new(&WorldConfig::default(), &params).is_none());
-}
-
-fn rejected(scenario: &Scenario) -> String {
-    match scenario.validate() {
-        Err(SimError::InvalidParameter { field, .. }) => field,
-        other => panic!("expected a rejected field, got {other:?}"),
-    }
 }
 
 #[test]
