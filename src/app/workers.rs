@@ -210,12 +210,12 @@ impl RunPool for WebWorkers {
     }
 
     fn submit(&mut self, id: usize, run: &str) -> anyhow::Result<()> {
+        // A paced worker's turn may end between `has_room` and here (the clock moved on):
+        // the run then joins the shortest queue that is not full, just past the turn.
         let now = now();
-        let slot = self
-            .slots
-            .iter()
-            .filter(|s| self.open(s, now))
-            .min_by_key(|s| s.queued.get())
+        let queued = |s: &&Slot| s.queued.get();
+        let slot = (self.slots.iter().filter(|s| self.open(s, now)).min_by_key(queued))
+            .or_else(|| self.slots.iter().filter(|s| queued(s) < QUEUED).min_by_key(queued))
             .ok_or_else(|| anyhow::anyhow!("every worker's queue is full"))?;
         let message = js_sys::Object::new();
         js_sys::Reflect::set(&message, &"id".into(), &(id as f64).into())

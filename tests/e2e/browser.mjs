@@ -146,7 +146,7 @@ try {
     await page.waitForFunction(() => document.body.dataset.lastJob, null, { timeout: 400_000 });
     const done = await read();
     const [kind, jobSecs, rate, , workers] = done.lastJob.split(",");
-    if (kind !== "sweep" || !(Number(workers) >= 1)) fail(`the sweep did not run in Web Workers: ${done.lastJob}`);
+    if (kind !== "sweep" || !(Number(workers) >= 1)) fail(`the sweep did not run in Web Workers: ${done.lastJob}; notices: ${done.notices}`);
     if (!done.sweepCsv || !done.sweepSpec) fail("the finished sweep published no CSV");
     writeFileSync(join(outDir, `sweep-${which}.csv`), done.sweepCsv);
     writeFileSync(join(outDir, `sweep-${which}.json`), done.sweepSpec);
