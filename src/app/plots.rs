@@ -56,8 +56,9 @@ fn readable_grid(input: GridInput, label_spacing: f32) -> Vec<GridMark> {
         .collect()
 }
 
-/// A y tick's label with the decimals its step needs (0.5 → "0.5", not egui_plot's "-0"),
-/// in scientific form for steps under 10⁻⁴.
+/// A tick's label, exact for its step and distinct from its neighbours': as many decimals as
+/// the step needs (0.5 → "0.5", not egui_plot's "-0"), in scientific form with as many digits
+/// as set the value apart from the next mark for steps under 10⁻⁴.
 fn tick_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
     let step = mark.step_size.abs();
     let v = if mark.value.abs() < step * 1e-6 {
@@ -68,10 +69,18 @@ fn tick_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String 
     if !(step > 0.0 && step.is_finite()) {
         return format!("{v}");
     }
+    // The step's decade (1-2-5 steps are exact in it); the nudge keeps 10⁻³ from reading 10⁻⁴.
+    let decade = (step.log10() + 1e-9).floor();
     if step < 1e-4 {
-        return format!("{v:.1e}");
+        let digits = if v == 0.0 {
+            1.0
+        } else {
+            (v.abs().log10() + 1e-9).floor() - decade
+        };
+        let digits = digits.clamp(1.0, 15.0) as usize;
+        return format!("{v:.digits$e}");
     }
-    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    let decimals = (-decade).max(0.0) as usize;
     format!("{v:.decimals$}")
 }
 
@@ -263,7 +272,8 @@ fn time_plot(
         .custom_x_axes(vec![
             AxisHints::new_x()
                 .label("t [s]")
-                .label_spacing(T_LABEL_SPACING..=T_LABEL_SPACING + 20.0),
+                .label_spacing(T_LABEL_SPACING..=T_LABEL_SPACING + 20.0)
+                .formatter(tick_label),
         ])
         .x_grid_spacer(|input| readable_grid(input, T_LABEL_SPACING))
         .custom_y_axes(vec![
@@ -593,6 +603,45 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_labelled_tick_reads_distinct_and_exact_for_its_step() {
+        // Time spans from 1 ms to 1000 s, starting at 0 or late in a run, on plots from 120 to
+        // 2000 points wide, and y ranges from 10⁻⁶ to 10⁴: every mark egui_plot labels (its
+        // spacing at least the axis's least label spacing) reads back as its own value.
+        let spans = [1e-3, 2.5e-3, 0.01, 0.3, 1.0, 3.0, 7.0, 20.0, 60.0, 250.0, 1000.0];
+        let cases = spans
+            .iter()
+            .flat_map(|&span| [(0.0, span), (1000.0, 1000.0 + span), (-span, span)])
+            .map(|b| (b, T_LABEL_SPACING))
+            .chain(
+                [(-1e-6, 3e-6), (1.0, 1.00003), (-0.6, 0.6), (-1e4, 1e4)]
+                    .map(|b| (b, Y_LABEL_SPACING)),
+            );
+        for ((lo, hi), spacing) in cases {
+            for points in [120.0, 300.0, 800.0, 2000.0] {
+                let per_point = (hi - lo) / points;
+                let input = GridInput {
+                    bounds: (lo, hi),
+                    base_step_size: per_point * 8.0,
+                };
+                let labels: Vec<(f64, String)> = readable_grid(input, spacing)
+                    .into_iter()
+                    .filter(|m| m.step_size / per_point >= f64::from(spacing))
+                    .map(|m| (m.value, tick_label(m, &(lo..=hi))))
+                    .collect();
+                assert!(labels.len() >= 2, "{lo}..{hi} on {points} points: {labels:?}");
+                for pair in labels.windows(2) {
+                    assert_ne!(pair[0].1, pair[1].1, "{lo}..{hi} on {points} points");
+                }
+                for (value, label) in &labels {
+                    let read: f64 = label.parse().expect(label);
+                    let step = (labels[1].0 - labels[0].0).abs();
+                    assert!((read - value).abs() < step * 1e-3, "{value} reads {label}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn y_ticks_are_labelled_at_least_three_times_and_with_their_decimals() {
         // A 100-point-high plot of ±0.6: at least 16 points between labels, 3 or more of them.
         for (lo, hi) in [(-0.6, 0.6), (-1.0e-6, 3.0e-6), (0.0, 10.0), (-11.0, 11.0)] {
@@ -616,6 +665,7 @@ mod tests {
         assert_eq!(tick_label(mark(-1e-17, 0.2), &(0.0..=1.0)), "0.0");
         assert_eq!(tick_label(mark(10.0, 5.0), &(0.0..=1.0)), "10");
         assert_eq!(tick_label(mark(2e-6, 1e-6), &(0.0..=1.0)), "2.0e-6");
+        assert_eq!(tick_label(mark(1.00002, 1e-5), &(0.0..=1.0)), "1.00002e0");
         let nan = GridInput {
             bounds: (0.0, f64::NAN),
             base_step_size: 1.0,
