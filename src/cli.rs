@@ -10,7 +10,7 @@ use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 use web_time::Instant;
 
-use sphere_lab::files::{self, check_outputs, printable, read_bounded, write_atomically};
+use sphere_lab::files::{self, Outputs, printable, read_bounded};
 use sphere_lab::sim::batch::montecarlo::{Bin, MonteCarloResult, MonteCarloSpec};
 use sphere_lab::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
 use sphere_lab::sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
@@ -32,7 +32,7 @@ const EXIT_CODES: &str = "Exit codes: 0 completed; 1 bad input or an I/O error (
     interrupted (no partial file is left).";
 
 /// Largest number of histogram bins in a Monte Carlo JSON.
-const MAX_BINS: usize = 1000;
+const MAX_BINS: i64 = 1000;
 
 /// How a command ended, when it did not fail.
 enum Outcome {
@@ -154,8 +154,8 @@ struct SweepArgs {
     #[arg(long)]
     metric: Option<String>,
     /// Worker threads (default: the machine's cores).
-    #[arg(long)]
-    threads: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    threads: Option<i64>,
     /// Write one row per cell as CSV.
     #[arg(long)]
     csv: PathBuf,
@@ -224,11 +224,11 @@ struct MonteCarloArgs {
     #[arg(long)]
     random_noise_seeds: bool,
     /// Histogram bins in the JSON (1–1000).
-    #[arg(long, default_value_t = 20)]
-    bins: usize,
+    #[arg(long, default_value_t = 20, allow_negative_numbers = true)]
+    bins: i64,
     /// Worker threads (default: the machine's cores).
-    #[arg(long)]
-    threads: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    threads: Option<i64>,
     /// Write one row per run as CSV.
     #[arg(long)]
     csv: PathBuf,
@@ -283,7 +283,11 @@ pub fn main() -> ExitCode {
     if let Err(err) = files::remove_partial_files_on_signal() {
         eprintln!("warning: {err:#}");
     }
-    match run(Cli::parse()) {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_exit(&e),
+    };
+    match run(cli) {
         Ok(Outcome::Completed) => ExitCode::SUCCESS,
         Ok(Outcome::Diverged) => ExitCode::from(3),
         // The reader went away (`| head`): nothing more to say to it.
@@ -292,6 +296,26 @@ pub fn main() -> ExitCode {
             eprintln!("error: {}", printable(&format!("{err:#}")));
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Shows clap's help, version or usage error, with any control characters from the command
+/// line escaped; help that cannot be written (`> /dev/full`) is a failure.
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    let lines: Vec<String> = e.render().to_string().lines().map(printable).collect();
+    let text = lines.join("\n");
+    let shown = if e.use_stderr() {
+        writeln!(io::stderr(), "{text}")
+    } else {
+        let mut out = io::stdout().lock();
+        writeln!(out, "{text}").and_then(|()| out.flush())
+    };
+    match shown {
+        Err(err) if err.kind() != io::ErrorKind::BrokenPipe => {
+            eprintln!("error: cannot write the help: {err}");
+            ExitCode::FAILURE
+        }
+        _ => ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2)),
     }
 }
 
@@ -407,10 +431,10 @@ fn read_scenario(name: Option<&str>, config: Option<&Path>) -> Result<Scenario> 
 }
 
 fn run_scenario(args: RunArgs, out: &mut impl Write) -> Result<Outcome> {
-    check_outputs(&outputs(&[
-        ("--csv", &args.csv),
-        ("--metrics", &args.metrics),
-    ]))?;
+    let mut files = Outputs::plan(
+        &given(&[("--csv", &args.csv), ("--metrics", &args.metrics)]),
+        &given(&[("--config", &args.config)]),
+    )?;
     let scenario = load_scenario(&args)?;
     let mut sim = Simulation::new(scenario)?;
     for l in sim.limitations() {
@@ -444,13 +468,24 @@ fn run_scenario(args: RunArgs, out: &mut impl Write) -> Result<Outcome> {
         steps_per_sec: steps as f64 / wall_secs.max(1e-9),
     };
     if let Some(path) = &args.csv {
-        write_atomically(path, |w| Ok(write_csv(sim.records(), w)?))?;
+        files.write(path, |w| Ok(write_csv(sim.records(), w)?))?;
     }
     if let Some(path) = &args.metrics {
-        write_atomically(path, |w| Ok(serde_json::to_writer_pretty(w, &report)?))?;
+        files.write(path, |w| Ok(serde_json::to_writer_pretty(w, &report)?))?;
     }
-    print_summary(&report, out)?;
-    out.flush()?;
+    // The summary first: one that cannot be written (a full disk) replaces no file; a reader
+    // that went away (`| head`) does not keep the files from being written.
+    match print_summary(&report, out).and_then(|()| out.flush()) {
+        Ok(()) => files.commit()?,
+        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => {
+            files.commit()?;
+            return Err(e.into());
+        }
+        Err(e) => {
+            return Err(anyhow::Error::from(e)
+                .context("cannot write the summary to standard output: no file was replaced"));
+        }
+    }
     Ok(match outcome {
         Ok(()) => Outcome::Completed,
         Err(err) => {
@@ -460,9 +495,9 @@ fn run_scenario(args: RunArgs, out: &mut impl Write) -> Result<Outcome> {
     })
 }
 
-/// The outputs that were given, for [`check_outputs`].
-fn outputs<'a>(given: &[(&'a str, &'a Option<PathBuf>)]) -> Vec<(&'a str, &'a Path)> {
-    given
+/// The files that were given, with their options, for [`Outputs::plan`].
+fn given<'a>(files: &[(&'a str, &'a Option<PathBuf>)]) -> Vec<(&'a str, &'a Path)> {
+    files
         .iter()
         .filter_map(|&(option, path)| path.as_deref().map(|p| (option, p)))
         .collect()
@@ -599,10 +634,10 @@ fn parse_bound(text: &str) -> Result<Bound> {
 
 /// The worker threads for `jobs` runs of `steps_per_run` steps: as asked (or the machine's
 /// cores), but no more than their histories fit in memory — said when it caps.
-fn thread_count(threads: Option<usize>, steps_per_run: f64) -> Result<usize> {
+fn thread_count(threads: Option<i64>, steps_per_run: f64) -> Result<usize> {
     let wanted = match threads {
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        Some(n @ 1..=256) => n,
+        Some(n @ 1..=256) => n as usize,
         Some(n) => bail!("--threads = {n} is not allowed: an integer in [1, 256]"),
     };
     let fit = threads_for_memory(steps_per_run, wanted);
@@ -650,7 +685,10 @@ fn run_jobs(
 
 fn sweep(args: SweepArgs) -> Result<()> {
     let csv = Some(args.csv.clone());
-    check_outputs(&outputs(&[("--csv", &csv), ("--json", &args.json)]))?;
+    let mut files = Outputs::plan(
+        &given(&[("--csv", &csv), ("--json", &args.json)]),
+        &given(&[("--spec", &args.spec), ("--config", &args.base.config)]),
+    )?;
     let spec = match &args.spec {
         Some(path) => {
             SweepSpec::from_json(&read_bounded(path, MAX_SPEC_BYTES, SweepSpec::DOCUMENT)?)
@@ -669,7 +707,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
                 metric: parse_metric(args.metric.as_deref())?,
                 duration_secs,
             };
-            spec.validate()?;
+            spec.check()?;
             spec
         }
     };
@@ -679,10 +717,11 @@ fn sweep(args: SweepArgs) -> Result<()> {
     let start = Instant::now();
     let result = SweepResult::new(spec.clone(), run_jobs("sweep", &jobs, threads, total));
     let wall_secs = start.elapsed().as_secs_f64();
-    write_atomically(&args.csv, |w| Ok(w.write_all(result.to_csv().as_bytes())?))?;
+    files.write(&args.csv, |w| Ok(w.write_all(result.to_csv().as_bytes())?))?;
     if let Some(path) = &args.json {
-        write_atomically(path, |w| Ok(serde_json::to_writer_pretty(w, &result)?))?;
+        files.write(path, |w| Ok(serde_json::to_writer_pretty(w, &result)?))?;
     }
+    files.commit()?;
     let done = result.completed.iter().filter(|&&c| c).count();
     let best = result
         .best()
@@ -705,7 +744,10 @@ fn sweep(args: SweepArgs) -> Result<()> {
 }
 
 fn tune(args: TuneArgs) -> Result<()> {
-    check_outputs(&[("--json", args.json.as_path())])?;
+    let mut files = Outputs::plan(
+        &[("--json", args.json.as_path())],
+        &given(&[("--spec", &args.spec), ("--config", &args.base.config)]),
+    )?;
     let spec = match &args.spec {
         Some(path) => TuneSpec::from_json(&read_bounded(path, MAX_SPEC_BYTES, TuneSpec::DOCUMENT)?)
             .with_context(|| format!("in {}", path.display()))?,
@@ -735,7 +777,7 @@ fn tune(args: TuneArgs) -> Result<()> {
                 max_iterations: args.iterations,
                 duration_secs,
             };
-            spec.validate()?;
+            spec.check()?;
             spec
         }
     };
@@ -751,9 +793,8 @@ fn tune(args: TuneArgs) -> Result<()> {
         eprint!("\r");
     }
     let result = tuner.result();
-    write_atomically(&args.json, |w| {
-        Ok(serde_json::to_writer_pretty(w, &result)?)
-    })?;
+    files.write(&args.json, |w| Ok(serde_json::to_writer_pretty(w, &result)?))?;
+    files.commit()?;
     let best: Vec<String> = result
         .params
         .iter()
@@ -774,7 +815,10 @@ fn tune(args: TuneArgs) -> Result<()> {
 
 fn montecarlo(args: MonteCarloArgs) -> Result<()> {
     let csv = Some(args.csv.clone());
-    check_outputs(&outputs(&[("--csv", &csv), ("--json", &args.json)]))?;
+    let mut files = Outputs::plan(
+        &given(&[("--csv", &csv), ("--json", &args.json)]),
+        &given(&[("--spec", &args.spec), ("--config", &args.base.config)]),
+    )?;
     if !(1..=MAX_BINS).contains(&args.bins) {
         bail!(
             "--bins = {} is not allowed: an integer in [1, {MAX_BINS}]",
@@ -803,7 +847,7 @@ fn montecarlo(args: MonteCarloArgs) -> Result<()> {
                 metric: parse_metric(args.metric.as_deref())?,
                 duration_secs,
             };
-            spec.validate()?;
+            spec.check()?;
             spec
         }
     };
@@ -814,7 +858,7 @@ fn montecarlo(args: MonteCarloArgs) -> Result<()> {
     let outcomes = run_jobs("montecarlo", &jobs, threads, total);
     let result = MonteCarloResult::new(spec.clone(), &jobs, outcomes);
     let wall_secs = start.elapsed().as_secs_f64();
-    write_atomically(&args.csv, |w| Ok(w.write_all(result.to_csv().as_bytes())?))?;
+    files.write(&args.csv, |w| Ok(w.write_all(result.to_csv().as_bytes())?))?;
     if let Some(path) = &args.json {
         #[derive(Serialize)]
         struct Report<'a> {
@@ -825,12 +869,13 @@ fn montecarlo(args: MonteCarloArgs) -> Result<()> {
         }
         let report = Report {
             result: &result,
-            histogram: result.histogram(args.bins),
+            histogram: result.histogram(args.bins as usize),
             share_over_top: result.share_over_top(),
             share_diverged: result.share_diverged(),
         };
-        write_atomically(path, |w| Ok(serde_json::to_writer_pretty(w, &report)?))?;
+        files.write(path, |w| Ok(serde_json::to_writer_pretty(w, &report)?))?;
     }
+    files.commit()?;
     let finite: Vec<f64> = result
         .runs
         .iter()

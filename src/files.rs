@@ -1,12 +1,13 @@
 //! Files on disk, written and read the careful way, for the command line and the desktop app.
 //!
-//! Writing: an output that exists must be a plain file of ours to replace — not a FIFO, a
-//! device, a directory, a symlink, a read-only file or one with other hard links. The bytes go
-//! to a temporary file created exclusively, with a random name, in the target's directory; it
-//! is flushed, synced and renamed over the target, so the target is always either the old file
-//! or the whole new one, two writers never mix, and a failure (or Ctrl-C, SIGTERM, see
-//! [`remove_partial_files_on_signal`]) leaves nothing behind. [`check_outputs`] checks every
-//! output before any work starts.
+//! Writing ([`Outputs`]): an output that exists must be a plain file of ours to replace — not
+//! a FIFO, a device, a directory, a symlink, a read-only or immutable file, one with other hard
+//! links, or one of the command's inputs — and every output is checked before any work starts.
+//! The bytes go to a temporary file beside each target, created exclusively and registered for
+//! removal before it exists; when all are written and synced they are renamed over their
+//! targets together, so each target is either the old file or the whole new one, one command's
+//! outputs are never mixed with another's, and a failure or a signal
+//! ([`remove_partial_files_on_signal`]) leaves no temporary behind.
 //!
 //! Reading: only regular files (or `-`, standard input), never more than a stated number of
 //! bytes.
@@ -15,11 +16,9 @@ use std::fs;
 use std::io::{self, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{Context, Result, bail};
-
-/// Temporary files being written, removed if a signal ends the process.
-static PARTIAL: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 /// What `meta` is, in words, when it is not a regular file.
 fn kind_of(meta: &fs::Metadata) -> &'static str {
@@ -48,6 +47,15 @@ fn kind_of(meta: &fs::Metadata) -> &'static str {
 
 /// The directory and file name of an output path.
 fn split(path: &Path) -> Result<(PathBuf, &std::ffi::OsStr)> {
+    if path == Path::new("-") {
+        bail!(
+            "will not write a file named `-`: outputs go to files only (standard output carries \
+             the summary); name a file"
+        );
+    }
+    if path.as_os_str().to_string_lossy().ends_with(['/', std::path::MAIN_SEPARATOR]) {
+        bail!("cannot write {}: it ends in a slash, so it names a directory", path.display());
+    }
     let name = path
         .file_name()
         .with_context(|| format!("{} is not a file name", path.display()))?;
@@ -58,10 +66,34 @@ fn split(path: &Path) -> Result<(PathBuf, &std::ffi::OsStr)> {
     Ok((dir, name))
 }
 
-/// Checks that `path` can be written by [`write_atomically`]: its directory exists and takes
-/// new files, and whatever is there now is a plain file that may be replaced.
+/// Checks that `path` can be written by [`Outputs`]: its directory exists and takes new files,
+/// and whatever is there now is a plain file that may be replaced.
 pub fn check_output(path: &Path) -> Result<()> {
     let (dir, _) = split(path)?;
+    check_replaceable(path)?;
+    let meta = fs::metadata(&dir).with_context(|| {
+        format!(
+            "cannot write {}: no directory {}",
+            path.display(),
+            dir.display()
+        )
+    })?;
+    if !meta.is_dir() {
+        bail!(
+            "cannot write {}: {} is not a directory",
+            path.display(),
+            dir.display()
+        );
+    }
+    // The one sure test that the directory takes new files: make one (it is removed at once).
+    let (_, probe) = create_temporary(path, None)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    remove_temporary(&probe);
+    Ok(())
+}
+
+/// Checks that whatever is at `path` now (if anything) is a plain file that may be replaced.
+fn check_replaceable(path: &Path) -> Result<()> {
     match fs::symlink_metadata(path) {
         Ok(meta) if !meta.file_type().is_file() => bail!(
             "will not write {}: it is {}, not a regular file",
@@ -83,114 +115,305 @@ pub fn check_output(path: &Path) -> Result<()> {
                     );
                 }
             }
+            // Opened for writing without truncating it (nothing changes): an immutable or
+            // append-only file, or one on a read-only mount, refuses.
+            fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .with_context(|| format!("will not replace {}: it cannot be changed", path.display()))?;
         }
         Err(e) if e.kind() == io::ErrorKind::NotFound => {}
         Err(e) => return Err(e).with_context(|| format!("cannot look at {}", path.display())),
     }
-    let meta = fs::metadata(&dir).with_context(|| {
-        format!(
-            "cannot write {}: no directory {}",
-            path.display(),
-            dir.display()
-        )
-    })?;
-    if !meta.is_dir() {
-        bail!(
-            "cannot write {}: {} is not a directory",
-            path.display(),
-            dir.display()
-        );
-    }
-    // The one sure test that the directory takes new files: make one (it is removed at once).
-    temporary_in(&dir).with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
 }
 
-/// Checks every output with [`check_output`] and that no two name the same file.
-pub fn check_outputs(paths: &[(&str, &Path)]) -> Result<()> {
-    let mut seen: Vec<(&str, PathBuf)> = Vec::new();
-    for &(option, path) in paths {
-        check_output(path).with_context(|| option.to_string())?;
-        let (dir, name) = split(path)?;
-        let resolved = dir
-            .canonicalize()
-            .with_context(|| format!("cannot resolve {}", dir.display()))?
-            .join(name);
-        if let Some((other, _)) = seen.iter().find(|(_, p)| *p == resolved) {
-            bail!("{option} and {other} name the same file {}", path.display());
+/// Whether `a` and `b` are one file (both must exist).
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (fs::metadata(a), fs::metadata(b)) {
+        #[cfg(unix)]
+        (Ok(a), Ok(b)) => {
+            use std::os::unix::fs::MetadataExt;
+            (a.dev(), a.ino()) == (b.dev(), b.ino())
         }
-        seen.push((option, resolved));
+        #[cfg(not(unix))]
+        (Ok(_), Ok(_)) => a.canonicalize().ok() == b.canonicalize().ok(),
+        _ => false,
     }
-    Ok(())
 }
 
-fn temporary_in(dir: &Path) -> io::Result<tempfile::NamedTempFile> {
-    tempfile::Builder::new()
-        .prefix(".sphere-lab-")
-        .suffix(".partial")
-        .tempfile_in(dir)
+/// The outputs of one command, written as one transaction. [`Outputs::plan`] checks them all
+/// before any work; [`Outputs::write`] writes each to a temporary beside it; [`Outputs::commit`]
+/// renames them all into place, under a lock on their directories (so that two commands
+/// writing the same files leave one command's set, not a mix) and with the signal handler kept
+/// out until the last rename. Dropped before the commit, it removes its temporaries and
+/// replaces nothing.
+pub struct Outputs {
+    /// The files planned, with the option that names each.
+    planned: Vec<(String, PathBuf)>,
+    /// Written temporaries: (target, temporary).
+    staged: Vec<(PathBuf, PathBuf)>,
 }
 
-/// Writes `path` through a temporary file beside it (see the module docs).
+impl Outputs {
+    /// Checks every output ([`check_output`]), that no two name the same file and that none
+    /// names one of `inputs` (which writing it would replace).
+    pub fn plan(outputs: &[(&str, &Path)], inputs: &[(&str, &Path)]) -> Result<Self> {
+        let mut planned: Vec<(String, PathBuf)> = Vec::new();
+        let mut seen: Vec<(&str, PathBuf)> = Vec::new();
+        for &(option, path) in outputs {
+            check_output(path).with_context(|| option.to_string())?;
+            let (dir, name) = split(path)?;
+            let resolved = dir
+                .canonicalize()
+                .with_context(|| format!("cannot resolve {}", dir.display()))?
+                .join(name);
+            if let Some((other, _)) = seen.iter().find(|(_, p)| *p == resolved) {
+                bail!("{option} and {other} name the same file {}", path.display());
+            }
+            if let Some((input, _)) = inputs.iter().find(|(_, i)| same_file(i, path)) {
+                bail!(
+                    "{option} {} is the file read by {input}: writing it would replace the input",
+                    path.display()
+                );
+            }
+            seen.push((option, resolved));
+            planned.push((option.to_string(), path.to_path_buf()));
+        }
+        Ok(Self {
+            planned,
+            staged: Vec::new(),
+        })
+    }
+
+    /// Writes the planned output `path` to its temporary (nothing is replaced yet).
+    pub fn write(
+        &mut self,
+        path: &Path,
+        write: impl FnOnce(&mut dyn Write) -> Result<()>,
+    ) -> Result<()> {
+        let (option, _) = self
+            .planned
+            .iter()
+            .find(|(_, p)| p == path)
+            .with_context(|| format!("{} was not among the planned outputs", path.display()))?;
+        let option = option.clone();
+        // A replaced file keeps its permission bits, less set-user-ID and set-group-ID; a new
+        // one gets 0666 less the umask (the system applies it on creation).
+        let kept = fs::metadata(path).ok().map(|meta| meta.permissions());
+        let (file, tmp) = create_temporary(path, kept.as_ref())
+            .with_context(|| format!("{option}: cannot write {}", path.display()))?;
+        self.staged.push((path.to_path_buf(), tmp));
+        (|| -> Result<()> {
+            let mut w = BufWriter::new(&file);
+            write(&mut w)?;
+            w.flush()?;
+            drop(w);
+            file.sync_all()?;
+            Ok(())
+        })()
+        .with_context(|| format!("{option}: cannot write {}", path.display()))
+    }
+
+    /// Renames every written output into place. If a rename fails, the error says which
+    /// outputs were already replaced and which were left as they were.
+    pub fn commit(mut self) -> Result<()> {
+        let _locks = lock_directories(&self.staged);
+        let mut state = lock_state();
+        let staged = std::mem::take(&mut self.staged);
+        let mut replaced: Vec<&Path> = Vec::new();
+        for (i, (target, tmp)) in staged.iter().enumerate() {
+            // Between the check and now something else may have appeared there.
+            let renamed = check_replaceable(target)
+                .and_then(|()| fs::rename(tmp, target).map_err(anyhow::Error::from));
+            if let Err(e) = renamed {
+                for (_, tmp) in &staged[i..] {
+                    let _ = fs::remove_file(tmp);
+                }
+                state.partial.retain(|p| staged.iter().all(|(_, t)| t != p));
+                let shown = |paths: &mut dyn Iterator<Item = &Path>| {
+                    paths.map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                };
+                let already = if replaced.is_empty() {
+                    "no output was replaced".to_string()
+                } else {
+                    format!("already replaced: {}", shown(&mut replaced.iter().copied()))
+                };
+                let left = shown(&mut staged[i..].iter().map(|(t, _)| t.as_path()));
+                return Err(e.context(format!(
+                    "cannot write {} ({already}; left as they were: {left})",
+                    target.display()
+                )));
+            }
+            state.partial.retain(|p| p != tmp);
+            state.replaced.push(target.clone());
+            replaced.push(target);
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Outputs {
+    fn drop(&mut self) {
+        for (_, tmp) in self.staged.drain(..) {
+            remove_temporary(&tmp);
+        }
+    }
+}
+
+/// Writes one file `path` as a transaction of its own ([`Outputs`]).
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> Result<()>,
 ) -> Result<()> {
-    check_output(path)?;
-    let (dir, _) = split(path)?;
-    let tmp = temporary_in(&dir).with_context(|| format!("cannot write {}", path.display()))?;
-    let tmp_path = tmp.path().to_path_buf();
-    // Temporaries are private (0600); the result gets the old file's mode, or an ordinary one.
-    let mode = match fs::metadata(path) {
-        Ok(meta) => meta.permissions(),
-        Err(_) => ordinary_permissions(tmp.as_file())?,
-    };
-    tmp.as_file()
-        .set_permissions(mode)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    lock_partial().push(tmp_path.clone());
-    let result = (|| -> Result<()> {
-        let mut w = BufWriter::new(tmp.as_file());
-        write(&mut w)?;
-        w.flush()?;
-        drop(w);
-        tmp.as_file().sync_all()?;
-        // Between the first check and now something else may have appeared there.
-        check_output(path)?;
-        tmp.persist(path).map_err(|e| e.error)?;
-        Ok(())
-    })();
-    lock_partial().retain(|p| *p != tmp_path);
-    result.with_context(|| format!("cannot write {}", path.display()))
+    let mut outputs = Outputs::plan(&[("output", path)], &[])?;
+    outputs.write(path, write)?;
+    outputs.commit()
 }
 
-#[cfg(unix)]
-fn ordinary_permissions(_: &fs::File) -> Result<fs::Permissions> {
-    use std::os::unix::fs::PermissionsExt;
-    Ok(fs::Permissions::from_mode(0o644))
+/// Locks (advisory, exclusive) each directory the outputs go to, in one order, until dropped.
+/// Where a directory cannot be opened or locked within [`LOCK_WAIT`] (another command stuck
+/// while it held it) the commit goes on without its lock.
+fn lock_directories(staged: &[(PathBuf, PathBuf)]) -> Vec<fs::File> {
+    let mut dirs: Vec<PathBuf> = staged
+        .iter()
+        .filter_map(|(target, _)| split(target).ok()?.0.canonicalize().ok())
+        .collect();
+    dirs.sort();
+    dirs.dedup();
+    dirs.iter()
+        .filter_map(|dir| {
+            let file = fs::File::open(dir).ok()?;
+            let start = std::time::Instant::now();
+            loop {
+                match file.try_lock() {
+                    Ok(()) => return Some(file),
+                    Err(fs::TryLockError::WouldBlock) if start.elapsed() < LOCK_WAIT => {
+                        std::thread::sleep(std::time::Duration::from_millis(10));
+                    }
+                    Err(_) => return None,
+                }
+            }
+        })
+        .collect()
 }
 
-#[cfg(not(unix))]
-fn ordinary_permissions(file: &fs::File) -> Result<fs::Permissions> {
-    Ok(file.metadata()?.permissions())
+/// The longest a commit waits for another command's lock on a directory.
+const LOCK_WAIT: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// Temporaries being written, and the outputs replaced so far, for the signal handler: it
+/// takes this lock too, so it never sees a commit half done.
+struct State {
+    partial: Vec<PathBuf>,
+    replaced: Vec<PathBuf>,
 }
 
-fn lock_partial() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
-    PARTIAL
+static STATE: Mutex<State> = Mutex::new(State {
+    partial: Vec::new(),
+    replaced: Vec::new(),
+});
+
+fn lock_state() -> std::sync::MutexGuard<'static, State> {
+    STATE
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
-/// On SIGINT or SIGTERM, removes the temporary files being written and exits with 130.
-pub fn remove_partial_files_on_signal() -> Result<()> {
-    ctrlc::set_handler(|| {
-        for path in lock_partial().drain(..) {
-            let _ = fs::remove_file(path);
+/// Creates a temporary beside `target`, exclusively, registered for removal on a signal
+/// before it exists: its name (this process and a count) is ours alone. Created with
+/// `kept`'s permission bits less set-user-ID and set-group-ID, or 0666 less the umask.
+fn create_temporary(target: &Path, kept: Option<&fs::Permissions>) -> io::Result<(fs::File, PathBuf)> {
+    static COUNT: AtomicU64 = AtomicU64::new(0);
+    let (dir, _) = split(target).map_err(io::Error::other)?;
+    loop {
+        let n = COUNT.fetch_add(1, Ordering::Relaxed);
+        let tmp = dir.join(format!(".sphere-lab-{}-{n}.partial", std::process::id()));
+        lock_state().partial.push(tmp.clone());
+        let mut options = fs::OpenOptions::new();
+        options.write(true).create_new(true);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::OpenOptionsExt;
+            options.mode(0o666);
         }
-        eprintln!("interrupted: no output was written");
-        std::process::exit(130);
-    })
-    .context("cannot install the signal handler")
+        match options.open(&tmp) {
+            Ok(file) => {
+                if let Some(kept) = kept {
+                    file.set_permissions(without_set_id(kept))?;
+                }
+                return Ok((file, tmp));
+            }
+            Err(e) => {
+                lock_state().partial.retain(|p| *p != tmp);
+                // A leftover of an earlier process with this one's number: take the next name.
+                if e.kind() != io::ErrorKind::AlreadyExists {
+                    return Err(e);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(unix)]
+fn without_set_id(kept: &fs::Permissions) -> fs::Permissions {
+    use std::os::unix::fs::PermissionsExt;
+    fs::Permissions::from_mode(kept.mode() & 0o1777)
+}
+
+#[cfg(not(unix))]
+fn without_set_id(kept: &fs::Permissions) -> fs::Permissions {
+    kept.clone()
+}
+
+fn remove_temporary(tmp: &Path) {
+    let _ = fs::remove_file(tmp);
+    lock_state().partial.retain(|p| p != tmp);
+}
+
+/// What the signal handler says and does: removes the temporaries being written and exits
+/// with `code`, saying which outputs (if any) had been replaced.
+fn on_signal(name: &str, code: i32) -> ! {
+    let mut state = lock_state();
+    for path in state.partial.drain(..) {
+        let _ = fs::remove_file(path);
+    }
+    if state.replaced.is_empty() {
+        eprintln!("{name}: interrupted: no output was written");
+    } else {
+        let shown: Vec<String> = state.replaced.iter().map(|p| p.display().to_string()).collect();
+        eprintln!("{name}: interrupted after writing {}", shown.join(", "));
+    }
+    std::process::exit(code);
+}
+
+/// On every signal that ends a process by default and can be caught (SIGINT, SIGTERM,
+/// SIGHUP, SIGQUIT, SIGUSR1, …), removes the temporaries being written and exits with 130
+/// ("interrupted").
+#[cfg(unix)]
+pub fn remove_partial_files_on_signal() -> Result<()> {
+    use signal_hook::consts::signal::*;
+    let terminating = [
+        SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF,
+        SIGXCPU, SIGXFSZ, SIGIO, SIGSYS, SIGTRAP,
+    ];
+    let mut signals = signal_hook::iterator::Signals::new(terminating)
+        .context("cannot install the signal handler")?;
+    std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                let name = signal_hook::low_level::signal_name(signal).unwrap_or("signal");
+                on_signal(name, 130);
+            }
+        })
+        .context("cannot install the signal handler")?;
+    Ok(())
+}
+
+/// On Ctrl-C, removes the temporaries being written and exits with 130.
+#[cfg(not(unix))]
+pub fn remove_partial_files_on_signal() -> Result<()> {
+    ctrlc::set_handler(|| on_signal("SIGINT", 130)).context("cannot install the signal handler")
 }
 
 /// Reads the text of `path` (`-` for standard input), a regular file of at most `limit`

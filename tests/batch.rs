@@ -446,6 +446,45 @@ fn bad_sweeps_are_rejected_by_field() {
 }
 
 #[test]
+fn specs_state_their_base_and_parameters_that_change_it() {
+    let json: serde_json::Value = serde_json::from_str(&small_sweep().to_json()).unwrap();
+    let without = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = json.clone();
+        edit(&mut v);
+        SweepSpec::from_json(&v.to_string()).unwrap_err().to_string()
+    };
+    let no_base = without(&|v| drop(v.as_object_mut().unwrap().remove("base")));
+    assert!(no_base.contains("base"), "{no_base}");
+    let no_version = without(&|v| drop(v["base"].as_object_mut().unwrap().remove("version")));
+    assert!(no_version.contains("at `base.version`"), "{no_version}");
+    let array = without(&|v| v["base"]["plant"] = serde_json::json!([3, 2, 0.2, 0.075, 9.81]));
+    assert!(array.contains("base.plant"), "{array}");
+    let axis = without(&|v| v["x"] = serde_json::json!(["controller.smc.lambda", 30, 70, 3]));
+    assert!(axis.contains("at `x`: expected an object"), "{axis}");
+    let version = without(&|v| v["version"] = serde_json::json!(9));
+    assert!(version.starts_with("sweep spec version 9"), "{version}");
+    // An axis the base does not use: tilt-cascade gains on the SMC, noise with noise off.
+    let mut cascade = small_sweep();
+    cascade.x.param = "controller.cascade.tilt_lambda".into();
+    (cascade.x.min, cascade.x.max) = (1.0, 5.0);
+    rejects(cascade.check(), "sweep.x.param", "are identical");
+    let mut noise = small_sweep();
+    assert!(!noise.base.noise.enabled);
+    noise.y = Axis {
+        param: "noise.power".into(),
+        min: 0.0,
+        max: 1e-6,
+        steps: 2,
+    };
+    rejects(noise.check(), "sweep.y.param", "are identical");
+    assert!(small_sweep().check().is_ok());
+    let mut tune = tune_spec();
+    tune.params[1].param = "controller.fl.kp".into();
+    rejects(tune.check(), "tune.params[1].param", "are identical");
+    assert!(tune_spec().check().is_ok());
+}
+
+#[test]
 fn bad_tunes_and_monte_carlos_are_rejected_by_field() {
     let tune = |edit: &dyn Fn(&mut TuneSpec)| {
         let mut s = tune_spec();

@@ -110,7 +110,170 @@ fn a_planted_temporary_name_receives_nothing() {
             .is_file()
     );
     let mode = fs::metadata(&out_csv).unwrap().permissions().mode() & 0o777;
-    assert_eq!(mode, 0o644, "an ordinary file, not a private temporary");
+    assert_eq!(mode, 0o666 & !umask(), "an ordinary file, not a private temporary");
+}
+
+/// This process's umask (the children's too), from `/proc`.
+fn umask() -> u32 {
+    let status = fs::read_to_string("/proc/self/status").unwrap();
+    let line = status.lines().find(|l| l.starts_with("Umask:")).unwrap();
+    u32::from_str_radix(line["Umask:".len()..].trim(), 8).unwrap()
+}
+
+#[test]
+fn new_files_follow_the_umask_and_replaced_ones_lose_set_id_bits() {
+    let dir = tempfile::tempdir().unwrap();
+    let private = dir.path().join("private.csv");
+    let out = Command::new("sh")
+        .args(["-c", "umask 077 && exec \"$0\" \"$@\""])
+        .arg(env!("CARGO_BIN_EXE_sphere-lab"))
+        .args(["run", "--preset", "fig4-7-corrected", "--duration", "0.2"])
+        .args(["--csv", private.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let mode = |p: &Path| fs::metadata(p).unwrap().permissions().mode() & 0o7777;
+    assert_eq!(mode(&private), 0o600);
+    let setuid = dir.path().join("setuid.csv");
+    fs::write(&setuid, "old").unwrap();
+    fs::set_permissions(&setuid, fs::Permissions::from_mode(0o4750)).unwrap();
+    assert!(run_to(&setuid).status.success());
+    assert_eq!(mode(&setuid), 0o750, "the mode kept, less set-user-ID");
+}
+
+#[test]
+fn an_output_may_not_replace_an_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let victim = dir.path().join("victim.json");
+    let text = String::from_utf8(sphere_lab(&["preset", "fig4-7-corrected"]).stdout).unwrap();
+    fs::write(&victim, &text).unwrap();
+    let v = victim.to_str().unwrap();
+    let out = sphere_lab(&["run", "--config", v, "--csv", v]);
+    assert_refused(&out, "would replace the input");
+    // The same file by another name.
+    let other = format!("{}/./victim.json", dir.path().display());
+    let out = sphere_lab(&["run", "--config", v, "--metrics", &other]);
+    assert_refused(&out, "--config");
+    let spec = dir.path().join("s.json");
+    fs::write(
+        &spec,
+        format!(
+            r#"{{"version": 1, "base": {text}, "duration_secs": 1,
+                "x": {{"param": "controller.smc.lambda", "min": 1, "max": 2, "steps": 2}},
+                "y": {{"param": "controller.smc.gamma", "min": 1, "max": 2, "steps": 2}}}}"#
+        ),
+    )
+    .unwrap();
+    let s = spec.to_str().unwrap();
+    let out = sphere_lab(&["sweep", "--spec", s, "--csv", s]);
+    assert_refused(&out, "--spec");
+    assert_eq!(fs::read_to_string(&victim).unwrap(), text);
+    assert!(fs::read_to_string(&spec).unwrap().contains("\"x\""));
+}
+
+#[test]
+fn the_outputs_of_one_command_are_replaced_together_or_not_at_all() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, json) = (dir.path().join("nat.csv"), dir.path().join("nat.json"));
+    let (c, j) = (csv.to_str().unwrap(), json.to_str().unwrap());
+    let old = || {
+        fs::write(&csv, "old").unwrap();
+        fs::write(&json, "old").unwrap();
+    };
+    let untouched = || {
+        assert_eq!(fs::read_to_string(&csv).unwrap(), "old");
+        assert_eq!(fs::read_to_string(&json).unwrap(), "old");
+        assert!(partials(dir.path()).is_empty());
+    };
+    old();
+    // A summary that cannot be written replaces nothing.
+    let full = fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let out = bin()
+        .args(["run", "--preset", "fig4-7-corrected", "--duration", "0.5"])
+        .args(["--csv", c, "--metrics", j])
+        .stdout(full)
+        .output()
+        .unwrap();
+    assert_refused(&out, "no file was replaced");
+    untouched();
+    // A trailing slash is refused before any work.
+    let slashed = format!("{j}/");
+    let start = Instant::now();
+    let out = sphere_lab(&["run", "--preset", "fig4-7-corrected", "--csv", c, "--metrics", &slashed]);
+    assert_refused(&out, "ends in a slash");
+    assert!(start.elapsed() < Duration::from_secs(5), "refused before simulating");
+    untouched();
+    // A signal while the files are written leaves both old ones.
+    let child = bin()
+        .args(["run", "--preset", "fig4-7-corrected", "--duration", "600"])
+        .args(["--csv", c, "--metrics", j])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for_writing(dir.path());
+    kill(&child, "-INT");
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    untouched();
+    // Two sweeps writing one pair with different metrics: each time the pair is one sweep's.
+    for _ in 0..4 {
+        let sweeps: Vec<_> = ["rms_error", "max_error"]
+            .map(|metric| {
+                bin()
+                    .args(["sweep", "--preset", "fig4-7-corrected", "--duration", "6"])
+                    .args(["--x", "controller.smc.lambda:40:50:2", "--y", "controller.smc.gamma:30:40:2"])
+                    .args(["--metric", metric, "--threads", "1", "--csv", c, "--json", j])
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .into_iter()
+            .collect();
+        for sweep in sweeps {
+            let out = sweep.wait_with_output().unwrap();
+            assert!(out.status.success(), "{}", stderr(&out));
+        }
+        let header = fs::read_to_string(&csv).unwrap();
+        let metric = header.lines().next().unwrap().split(',').nth(2).unwrap().to_string();
+        let result: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(result["spec"]["metric"], serde_json::json!(metric), "a CSV and JSON of two sweeps");
+    }
+    assert!(partials(dir.path()).is_empty());
+}
+
+#[test]
+fn small_things_are_said_plainly() {
+    let dir = tempfile::tempdir().unwrap();
+    // `-` is not a file name for an output.
+    let out = bin()
+        .current_dir(dir.path())
+        .args(["run", "--preset", "fig4-7-corrected", "--duration", "0.2", "--csv", "-"])
+        .output()
+        .unwrap();
+    assert_refused(&out, "a file named `-`");
+    assert!(!dir.path().join("-").exists());
+    // Numbers in messages in their shortest form.
+    let out = sphere_lab(&[
+        "sweep", "--preset", "fig4-7-corrected", "--x", "controller.smc.lambda:1e308:2e308:2",
+        "--y", "controller.smc.gamma:1:2:2", "--csv", dir.path().join("s.csv").to_str().unwrap(),
+    ]);
+    assert_refused(&out, "sweep.x.min = 1e308 is not allowed");
+    // Integers out of range: one exit code and one message, negative or not.
+    for bins in ["-1", "0"] {
+        let out = sphere_lab(&[
+            "montecarlo", "--preset", "fig4-7-corrected", "--runs", "2", "--spread", "1",
+            "--bins", bins, "--csv", dir.path().join("m.csv").to_str().unwrap(),
+        ]);
+        assert_refused(&out, &format!("--bins = {bins} is not allowed"));
+    }
+    // Help that cannot be written is a failure, and unknown arguments are echoed escaped.
+    let full = fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let out = bin().arg("--help").stdout(full).output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let out = sphere_lab(&["run", "--preset", "fig4-7-corrected", "--bad\u{1b}[2J"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!stderr(&out).contains('\u{1b}'), "{}", stderr(&out));
 }
 
 /// Two writers of one file: the result is one whole CSV, never a mix.
@@ -138,6 +301,26 @@ fn two_writers_leave_one_whole_file() {
     assert!(partials(dir.path()).is_empty());
 }
 
+/// Waits until an output in `dir` is being written (a temporary with bytes in it).
+fn wait_for_writing(dir: &Path) {
+    let writing = || {
+        partials(dir)
+            .iter()
+            .any(|p| fs::metadata(p).is_ok_and(|m| m.len() > 0))
+    };
+    let start = Instant::now();
+    while !writing() && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(writing(), "the run started writing");
+}
+
+fn kill(child: &std::process::Child, signal: &str) {
+    let pid = child.id().to_string();
+    let sent = Command::new("kill").args([signal, &pid]).status().unwrap();
+    assert!(sent.success());
+}
+
 fn interrupt_leaves_nothing(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
     let big = dir.path().join("big.csv");
@@ -148,25 +331,8 @@ fn interrupt_leaves_nothing(signal: &str) {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until the CSV is being written (a temporary with bytes in it), then interrupt.
-    let writing = || {
-        partials(dir.path())
-            .iter()
-            .any(|p| fs::metadata(p).is_ok_and(|m| m.len() > 0))
-    };
-    let start = Instant::now();
-    while !writing() && start.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    assert!(writing(), "the run started writing");
-    let pid = child.id().to_string();
-    assert!(
-        Command::new("kill")
-            .args([signal, &pid])
-            .status()
-            .unwrap()
-            .success()
-    );
+    wait_for_writing(dir.path());
+    kill(&child, signal);
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     assert!(
@@ -180,9 +346,10 @@ fn interrupt_leaves_nothing(signal: &str) {
 }
 
 #[test]
-fn sigint_and_sigterm_leave_no_partial_file() {
-    interrupt_leaves_nothing("-INT");
-    interrupt_leaves_nothing("-TERM");
+fn every_terminating_signal_leaves_no_partial_file() {
+    for signal in ["-INT", "-TERM", "-HUP", "-QUIT", "-USR1", "-USR2", "-ALRM"] {
+        interrupt_leaves_nothing(signal);
+    }
 }
 
 #[test]

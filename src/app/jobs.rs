@@ -376,6 +376,8 @@ impl Job {
             fell_back: None,
             yielding: Yielding::default(),
         };
+        // Checked here, so that a mistake reaches the panel at once.
+        spec.check()?;
         if threads == 0 {
             match pool.map(|make| make()) {
                 Some(Ok(pool)) => {
@@ -390,8 +392,6 @@ impl Job {
             }
             return Ok(job);
         }
-        // Checked here, so that a mistake reaches the panel at once.
-        spec.check()?;
         let threads = threads_for(&spec, threads);
         let shared = Arc::clone(&job.shared);
         job.thread = Some(std::thread::spawn(move || {

@@ -11,11 +11,13 @@ use serde::de::DeserializeOwned;
 use super::error::SimError;
 
 /// Parses `text` as the document called `document` ("scenario", "sweep spec", …), at most
-/// `limit` bytes.
+/// `limit` bytes. `shape` is the document's skeleton (a default one, serialized): wherever it
+/// has an object, the text must have an object too, not an array of the fields' values.
 pub fn parse<T: DeserializeOwned>(
     text: &str,
     document: &'static str,
     limit: usize,
+    shape: &serde_json::Value,
 ) -> Result<T, SimError> {
     if text.len() > limit {
         return Err(SimError::InputTooLarge {
@@ -45,15 +47,92 @@ pub fn parse<T: DeserializeOwned>(
                 field: "version",
             });
         }
+        if let Some((path, message)) = misshapen(&value, shape, String::new()) {
+            return Err(SimError::Json {
+                document,
+                path,
+                message,
+            });
+        }
     }
     // Then the fields, with the path of whatever is wrong, and nothing after the object.
     let de = &mut serde_json::Deserializer::from_str(text);
     let parsed = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
         let path = e.path().to_string();
-        json_error(path, e.into_inner())
+        let inner = e.into_inner();
+        match choices::<T>(text, &path, &inner) {
+            Some(message) => SimError::Json {
+                document,
+                path,
+                message,
+            },
+            None => json_error(path, inner),
+        }
     })?;
     de.end().map_err(|e| json_error(String::new(), e))?;
     Ok(parsed)
+}
+
+/// The first place where `value` has an array and `shape` an object, or lacks the `version`
+/// that `shape` has (a scenario inside a spec states its version too): its path and what is
+/// wrong. Arrays in `shape` give their first element as the shape of every element.
+fn misshapen(
+    value: &serde_json::Value,
+    shape: &serde_json::Value,
+    path: String,
+) -> Option<(String, String)> {
+    use serde_json::Value;
+    let at = |name: &str| {
+        if path.is_empty() {
+            name.to_string()
+        } else {
+            format!("{path}.{name}")
+        }
+    };
+    match (shape, value) {
+        (Value::Object(_), Value::Array(_)) => Some((
+            path.clone(),
+            format!("expected an object {{ … }} of named fields, found {}", kind(value)),
+        )),
+        (Value::Object(fields), Value::Object(given)) => {
+            if fields.contains_key("version") && !given.contains_key("version") {
+                return Some((
+                    at("version"),
+                    "missing: every scenario states its format version, e.g. \"version\": 1"
+                        .into(),
+                ));
+            }
+            fields
+                .iter()
+                .find_map(|(name, shape)| misshapen(given.get(name)?, shape, at(name)))
+        }
+        (Value::Array(shapes), Value::Array(items)) => {
+            let shape = shapes.first()?;
+            items
+                .iter()
+                .enumerate()
+                .find_map(|(i, item)| misshapen(item, shape, format!("{path}[{i}]")))
+        }
+        _ => None,
+    }
+}
+
+/// For serde_json's bare "expected value" (a name-valued field given `null`, a number, …):
+/// what was found there and the names the field takes, learnt by reading the document again
+/// with a name no field has in that place.
+fn choices<T: DeserializeOwned>(text: &str, path: &str, e: &serde_json::Error) -> Option<String> {
+    if !e.to_string().starts_with("expected value") {
+        return None;
+    }
+    let mut value: serde_json::Value = serde_json::from_str(text).ok()?;
+    let pointer = format!("/{}", path.replace('.', "/").replace('[', "/").replace(']', ""));
+    let slot = value.pointer_mut(&pointer)?;
+    let found = kind(slot);
+    *slot = serde_json::Value::from("\u{1}");
+    let again = serde_path_to_error::deserialize::<_, T>(value).err()?;
+    let text = again.into_inner().to_string();
+    let names = text.split_once("expected ").map(|(_, names)| names)?;
+    Some(format!("found {found}, expected {names}"))
 }
 
 /// serde_json's message, with the one that misleads put plainly: "trailing characters" is
@@ -89,7 +168,27 @@ mod tests {
     use crate::Scenario;
 
     fn parse_scenario(text: &str) -> Result<Scenario, SimError> {
-        parse(text, "scenario", 1 << 20)
+        parse(text, "scenario", 1 << 20, &Scenario::shape())
+    }
+
+    #[test]
+    fn arrays_are_not_objects_and_names_say_their_choices() {
+        let with = |edit: &dyn Fn(&mut serde_json::Value)| {
+            let mut v: serde_json::Value = serde_json::from_str(&Scenario::default().to_json()).unwrap();
+            edit(&mut v);
+            parse_scenario(&v.to_string()).map(|_| ()).unwrap_err().to_string()
+        };
+        let plant = with(&|v| v["plant"] = serde_json::json!([3, 2, 0.2, 0.075, 9.81]));
+        assert!(plant.contains("at `plant`: expected an object"), "{plant}");
+        let controller = with(&|v| v["controller"] = serde_json::json!([]));
+        assert!(controller.contains("at `controller`"), "{controller}");
+        let governor = with(&|v| v["reference"]["governor"] = serde_json::json!([true, 0.7]));
+        assert!(governor.contains("at `reference.governor`"), "{governor}");
+        let kind = with(&|v| v["observer"]["kind"] = serde_json::Value::Null);
+        assert!(kind.contains("found null, expected one of `"), "{kind}");
+        assert!(kind.contains("paper_literal"), "{kind}");
+        let kind = with(&|v| v["observer"]["kind"] = serde_json::json!(3));
+        assert!(kind.contains("found a number, expected one of `"), "{kind}");
     }
 
     #[test]

@@ -18,8 +18,10 @@ pub enum SimError {
         allowed: String,
     },
     /// A document (scenario or sweep spec) states a format version this build does not read.
-    #[error("scenario version {found} is not supported: this build reads version {supported}")]
+    #[error("{document} version {found} is not supported: this build reads version {supported}")]
     UnsupportedVersion {
+        /// What the document is: "scenario", "sweep spec", …
+        document: &'static str,
         /// The version the document states.
         found: u32,
         /// The only version this build reads.
@@ -91,16 +93,52 @@ pub fn format_value(v: f64) -> String {
     }
 }
 
+/// A value as an error message shows it: numbers through [`format_value`] (1e308, never 309
+/// digits), everything else as it prints.
+pub trait Shown {
+    /// The value's text.
+    fn shown(&self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        format_value(*self)
+    }
+}
+
+impl Shown for f32 {
+    fn shown(&self) -> String {
+        format_value(f64::from(*self))
+    }
+}
+
+macro_rules! shown_as_printed {
+    ($($t:ty),*) => {$(
+        impl Shown for $t {
+            fn shown(&self) -> String {
+                self.to_string()
+            }
+        }
+    )*};
+}
+shown_as_printed!(u8, u16, u32, u64, usize, i32, i64, bool, str, String);
+
+impl<T: Shown + ?Sized> Shown for &T {
+    fn shown(&self) -> String {
+        (**self).shown()
+    }
+}
+
 impl SimError {
     /// [`SimError::InvalidParameter`]: `field` has `value`, which is not `allowed`.
     pub fn invalid(
         field: impl Into<String>,
-        value: impl ToString,
+        value: impl Shown,
         allowed: impl Into<String>,
     ) -> Self {
         Self::InvalidParameter {
             field: field.into(),
-            value: value.to_string(),
+            value: value.shown(),
             allowed: allowed.into(),
         }
     }

@@ -960,6 +960,7 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), SimError> {
         if self.version != SCENARIO_VERSION {
             return Err(SimError::UnsupportedVersion {
+                document: "scenario",
                 found: self.version,
                 supported: SCENARIO_VERSION,
             });
@@ -1218,9 +1219,16 @@ impl Scenario {
     /// with a `version`, nothing after it. Unknown fields, wrong types and values out of
     /// range are errors naming the field.
     pub fn from_json(text: &str) -> Result<Self, SimError> {
-        let scenario: Scenario = super::document::parse(text, "scenario", MAX_SCENARIO_BYTES)?;
+        let scenario: Scenario =
+            super::document::parse(text, "scenario", MAX_SCENARIO_BYTES, &Self::shape())?;
         scenario.validate()?;
         Ok(scenario)
+    }
+
+    /// The default scenario as a JSON value: the shape of every scenario document (which
+    /// parts are objects, [`super::document::parse`]).
+    pub fn shape() -> serde_json::Value {
+        serde_json::to_value(Self::default()).unwrap_or_default()
     }
 
     /// The scenario as pretty-printed JSON, as [`Scenario::from_json`] reads it.

@@ -26,7 +26,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::error::SimError;
+use super::error::{SimError, format_value};
 use super::metrics::Metrics;
 use super::observer::ObserverKind;
 use super::scenario::{Field, Range, Scenario};
@@ -597,6 +597,43 @@ fn check_total_steps(field: &str, total_steps: u64, what: &str) -> Result<(), Si
     Ok(())
 }
 
+/// An error naming `field` unless `param` changes a run of `base` (with the job's duration):
+/// runs with it at `min` and at `max` that end identical (their metrics and last step) mean
+/// the base does not use it — a gain of a controller it does not run, a noise setting with
+/// noise off, a governor setting with the governor off — and a sweep or search over it would
+/// give a flat result.
+fn check_has_effect(
+    base: &Scenario,
+    param: &Param,
+    (min, max): (f64, f64),
+    field: &str,
+) -> Result<(), SimError> {
+    let run = |value: f64| -> Result<String, SimError> {
+        let mut s = base.clone();
+        param.set(&mut s, value)?;
+        let mut sim = Simulation::new(s)?;
+        // A run that diverges has an end as well.
+        let _ = sim.run_to_end();
+        // Debug text compares NaN with NaN as equal, as identical runs need.
+        Ok(format!("{:?} {:?}", sim.metrics(), sim.records().last()))
+    };
+    if run(min)? == run(max)? {
+        return Err(SimError::invalid(
+            field,
+            param.path(),
+            format!(
+                "a parameter the base scenario uses: its runs with {} = {} and = {} are \
+                 identical (a gain of a controller it does not run, a noise setting with noise \
+                 off, a governor setting with the governor off, …)",
+                param.path(),
+                format_value(min),
+                format_value(max)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Checks a job's duration, s, and returns `base` with it set.
 fn with_duration(base: &Scenario, duration_secs: f64, field: &str) -> Result<Scenario, SimError> {
     let range = Range::above(0.0, 600.0);
@@ -654,18 +691,18 @@ fn check_job(scenario: &Scenario, prefix: &str, context: &str) -> Result<(), Sim
 }
 
 /// Checks the spec version.
-fn check_version(version: u32) -> Result<(), SimError> {
+fn check_version(document: &'static str, version: u32) -> Result<(), SimError> {
     if version == SPEC_VERSION {
         Ok(())
     } else {
         Err(SimError::UnsupportedVersion {
+            document,
             found: version,
             supported: SPEC_VERSION,
         })
     }
 }
 
-/// Parses a spec from JSON; unknown fields and wrong types are errors naming the path.
 /// An error unless `[min, max]` is a finite interval with `min < max` inside the range of
 /// `param`; errors name `prefix.min` or `prefix.max`.
 fn check_interval(prefix: &str, param: &Param, min: f64, max: f64) -> Result<(), SimError> {
@@ -683,7 +720,7 @@ fn check_interval(prefix: &str, param: &Param, min: f64, max: f64) -> Result<(),
         return Err(SimError::invalid(
             format!("{prefix}.max"),
             max,
-            format!("greater than {prefix}.min = {min}"),
+            format!("greater than {prefix}.min = {}", format_value(min)),
         ));
     }
     Ok(())
@@ -697,9 +734,13 @@ pub trait BatchSpec: Serialize + DeserializeOwned {
     /// Checks everything; errors name the spec field (`sweep.x.steps`, `tune.params[1].max`…).
     fn check(&self) -> Result<(), SimError>;
 
+    /// Which parts of the document are objects ([`crate::document::parse`]): its `base`
+    /// scenario's, and `{}` for each object field of the spec's own.
+    fn shape() -> serde_json::Value;
+
     /// Parses and checks a spec from JSON.
     fn from_json(text: &str) -> Result<Self, SimError> {
-        let spec: Self = parse_json(text, Self::DOCUMENT)?;
+        let spec: Self = crate::document::parse(text, Self::DOCUMENT, MAX_SPEC_BYTES, &Self::shape())?;
         spec.check()?;
         Ok(spec)
     }
@@ -709,10 +750,6 @@ pub trait BatchSpec: Serialize + DeserializeOwned {
         // Plain data: serialization cannot fail.
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
-}
-
-fn parse_json<T: DeserializeOwned>(text: &str, document: &'static str) -> Result<T, SimError> {
-    crate::document::parse(text, document, MAX_SPEC_BYTES)
 }
 
 fn spec_version() -> u32 {

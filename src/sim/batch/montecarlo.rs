@@ -41,7 +41,6 @@ pub struct MonteCarloSpec {
     #[serde(default = "spec_version")]
     pub version: u32,
     /// The design under test and its nominal plant.
-    #[serde(default)]
     pub base: Scenario,
     /// Number of runs, 1–10 000.
     pub runs: u32,
@@ -64,6 +63,10 @@ pub struct MonteCarloSpec {
 impl BatchSpec for MonteCarloSpec {
     const DOCUMENT: &'static str = "Monte Carlo spec";
 
+    fn shape() -> serde_json::Value {
+        serde_json::json!({ "base": Scenario::shape() })
+    }
+
     fn check(&self) -> Result<(), SimError> {
         self.validate().map(|_| ())
     }
@@ -72,7 +75,7 @@ impl BatchSpec for MonteCarloSpec {
 impl MonteCarloSpec {
     /// Checks the spec (and the base scenario); errors name the field, e.g. `montecarlo.runs`.
     pub fn validate(&self) -> Result<Scenario, SimError> {
-        check_version(self.version)?;
+        check_version(Self::DOCUMENT, self.version)?;
         if !(1..=MAX_RUNS).contains(&self.runs) {
             return Err(SimError::invalid(
                 "montecarlo.runs",

@@ -6,7 +6,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize};
 use serde::{Deserialize, Serialize};
 
 use super::{
-    BatchSpec, Metric, Param, RunOutcome, check_interval, check_job, check_metric_window,
+    BatchSpec, Metric, Param, RunOutcome, check_has_effect, check_interval, check_job,
+    check_metric_window,
     check_total_steps, check_version, csv_float, run_all, run_steps, spec_version, with_duration,
 };
 use crate::error::SimError;
@@ -70,7 +71,6 @@ pub struct SweepSpec {
     #[serde(default = "spec_version")]
     pub version: u32,
     /// The scenario every cell starts from.
-    #[serde(default)]
     pub base: Scenario,
     /// The horizontal axis (columns).
     pub x: Axis,
@@ -87,8 +87,19 @@ pub struct SweepSpec {
 impl BatchSpec for SweepSpec {
     const DOCUMENT: &'static str = "sweep spec";
 
+    fn shape() -> serde_json::Value {
+        serde_json::json!({ "base": Scenario::shape(), "x": {}, "y": {} })
+    }
+
+    /// [`SweepSpec::validate`], and that each axis changes the base's runs.
     fn check(&self) -> Result<(), SimError> {
-        self.validate()
+        self.validate()?;
+        let base = with_duration(&self.base, self.duration_secs, "sweep.duration_secs")?;
+        for (axis, name) in [(&self.x, "sweep.x.param"), (&self.y, "sweep.y.param")] {
+            let param = Param::parse(&axis.param, name)?;
+            check_has_effect(&base, &param, (axis.min, axis.max), name)?;
+        }
+        Ok(())
     }
 }
 
@@ -134,7 +145,7 @@ impl SweepSpec {
     }
 
     fn build(&self) -> Result<Vec<(usize, usize, Scenario)>, SimError> {
-        check_version(self.version)?;
+        check_version(Self::DOCUMENT, self.version)?;
         let x = self.x.check("sweep.x")?;
         let y = self.y.check("sweep.y")?;
         if x.overlaps(&y) {

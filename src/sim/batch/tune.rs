@@ -26,7 +26,8 @@ use serde::{Deserialize, Serialize};
 
 use super::nelder_mead::NelderMead;
 use super::{
-    BatchSpec, Param, RunOutcome, check_interval, check_job, check_total_steps, check_version,
+    BatchSpec, Param, RunOutcome, check_has_effect, check_interval, check_job, check_total_steps,
+    check_version,
     run_one, run_steps, spec_version, with_duration,
 };
 use crate::error::SimError;
@@ -130,7 +131,6 @@ pub struct TuneSpec {
     pub version: u32,
     /// The scenario the search starts from (its values of the parameters are the start,
     /// clamped into the bounds).
-    #[serde(default)]
     pub base: Scenario,
     /// The parameters and their ranges, 1–8 of them, none setting the same field.
     pub params: Vec<Bound>,
@@ -146,8 +146,18 @@ pub struct TuneSpec {
 impl BatchSpec for TuneSpec {
     const DOCUMENT: &'static str = "tune spec";
 
+    fn shape() -> serde_json::Value {
+        serde_json::json!({ "base": Scenario::shape(), "params": [{}], "cost": {} })
+    }
+
+    /// [`TuneSpec::validate`], and that each parameter changes the base's runs.
     fn check(&self) -> Result<(), SimError> {
-        self.validate()
+        let (base, params) = self.prepare()?;
+        for (i, (param, bound)) in params.iter().zip(&self.params).enumerate() {
+            let field = format!("tune.params[{i}].param");
+            check_has_effect(&base, param, (bound.min, bound.max), &field)?;
+        }
+        Ok(())
     }
 }
 
@@ -175,7 +185,7 @@ impl TuneSpec {
     }
 
     fn prepare(&self) -> Result<(Scenario, Vec<Param>), SimError> {
-        check_version(self.version)?;
+        check_version(Self::DOCUMENT, self.version)?;
         if !(1..=MAX_TUNE_PARAMS).contains(&self.params.len()) {
             return Err(SimError::invalid(
                 "tune.params",
