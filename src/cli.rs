@@ -149,8 +149,11 @@ struct SweepArgs {
     /// The vertical axis.
     #[arg(long, value_name = "PARAM:MIN:MAX:STEPS")]
     y: Option<String>,
-    /// The metric per cell (rms_error, max_error, settling_time, peak_torque, torque_energy,
-    /// error_energy, over_top_count, tilt_estimate_rms). Default rms_error.
+    /// The metric per cell (rms_error, max_error, path_rms_error, max_tilt, settling_time,
+    /// peak_torque, torque_energy, error_energy, over_top_count, tilt_estimate_rms,
+    /// progress_share, cost); all lower is better but progress_share. `cost` is tune's, which
+    /// counts progress, so that a governed run cannot score well by slowing down. Default
+    /// rms_error.
     #[arg(long)]
     metric: Option<String>,
     /// Worker threads (default: the machine's cores).
@@ -723,6 +726,12 @@ fn sweep(args: SweepArgs) -> Result<()> {
     }
     files.commit()?;
     let done = result.completed.iter().filter(|&&c| c).count();
+    let diverged = result
+        .outcomes
+        .iter()
+        .flatten()
+        .filter(|o| !o.metrics.completed)
+        .count();
     let best = result
         .best()
         .map_or("no finite value".into(), |(ix, iy, v)| {
@@ -736,7 +745,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
             )
         });
     eprintln!(
-        "sweep: {} cells ({done} completed) in {wall_secs:.2} s on {threads} threads ({:.3e} steps/s); {best}",
+        "sweep: {} cells ({done} completed, {diverged} diverged) in {wall_secs:.2} s on {threads} threads ({:.3e} steps/s); {best}",
         jobs.len(),
         total as f64 / wall_secs.max(1e-9)
     );

@@ -11,7 +11,7 @@
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use sphere_lab::sim::batch::montecarlo::MonteCarloSpec;
-use sphere_lab::sim::batch::sweep::{Axis, SweepSpec};
+use sphere_lab::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
 use sphere_lab::sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
 use sphere_lab::sim::batch::{
     BatchSpec, CANCEL_CHECK_STEPS, MAX_BATCH_STEPS, Metric, RunOutcome, SPEC_VERSION, SlicedRunner,
@@ -443,6 +443,38 @@ fn bad_sweeps_are_rejected_by_field() {
         SweepSpec::from_json(&version),
         Err(SimError::UnsupportedVersion { found: 9, .. })
     ));
+}
+
+#[test]
+fn every_metric_is_listed_and_progress_is_best_when_highest() {
+    let help = std::process::Command::new(env!("CARGO_BIN_EXE_sphere-lab"))
+        .args(["sweep", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8(help.stdout).unwrap();
+    for metric in Metric::ALL {
+        assert!(help.contains(metric.name()), "sweep --help lacks {}", metric.name());
+    }
+    // A governor share sweep: the slowest cell has the least progress, the best is not it.
+    let mut spec = small_sweep();
+    spec.base.reference.governor.enabled = true;
+    spec.metric = Metric::ProgressShare;
+    spec.x = Axis {
+        param: "reference.governor.accel_share".into(),
+        min: 0.01,
+        max: 1.0,
+        steps: 3,
+    };
+    let result = spec
+        .run(1, &AtomicBool::new(false), &AtomicUsize::new(0))
+        .unwrap();
+    let (bx, _, best) = result.best().unwrap();
+    assert!(result.values.iter().all(|&v| v <= best), "{:?}", result.values);
+    assert_ne!(bx, 0, "the slowest governor is not the best progress");
+    // The cost metric counts progress: the crawling governor does not win it.
+    spec.metric = Metric::Cost;
+    let cost = SweepResult::new(spec.clone(), result.outcomes.clone());
+    assert_ne!(cost.best().unwrap().0, 0, "{:?}", cost.values);
 }
 
 #[test]

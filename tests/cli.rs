@@ -211,7 +211,7 @@ fn batch_commands_write_csv_and_json() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("sweep: 4 cells"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("sweep: 4 cells (4 completed, 0 diverged)"));
     let csv = fs::read_to_string(path("sweep.csv")).unwrap();
     let rows: Vec<Vec<String>> = csv
         .lines()

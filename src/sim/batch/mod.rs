@@ -90,7 +90,8 @@ pub fn serialize_figures<S: serde::Serializer>(v: &[f64], s: S) -> Result<S::Ok,
 /// Scenario fields a job sets itself and that may not be swept, tuned or varied.
 const JOB_FIELDS: [&str; 2] = ["dt_secs", "duration_secs"];
 
-/// A figure of merit of one run, taken from its [`Metrics`]. Lower is better for all.
+/// A figure of merit of one run, taken from its [`Metrics`]. Lower is better for all but
+/// [`Metric::ProgressShare`] ([`Metric::higher_is_better`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Metric {
@@ -115,13 +116,17 @@ pub enum Metric {
     OverTopCount,
     /// RMS tilt estimation error over the metrics window, rad.
     TiltEstimateRms,
-    /// The share of the path covered against the clock's, 0–1.
+    /// The share of the path covered against the clock's, 0–1 (higher is better).
     ProgressShare,
+    /// The auto-tune's cost with its default weights ([`tune::CostWeights::cost`]):
+    /// `∫‖e‖² dt + 0.1 s⁻¹·m² · lag + penalties`, whose lag term keeps a slow run from scoring
+    /// well by standing still; infinite for a run that diverged.
+    Cost,
 }
 
 impl Metric {
     /// Every metric, in declaration order (the order the menus list them).
-    pub const ALL: [Metric; 11] = [
+    pub const ALL: [Metric; 12] = [
         Metric::RmsError,
         Metric::MaxError,
         Metric::PathRmsError,
@@ -133,6 +138,7 @@ impl Metric {
         Metric::OverTopCount,
         Metric::TiltEstimateRms,
         Metric::ProgressShare,
+        Metric::Cost,
     ];
 
     /// The name in JSON, CSV headers and on the command line, e.g. `rms_error`.
@@ -149,6 +155,7 @@ impl Metric {
             Metric::OverTopCount => "over_top_count",
             Metric::TiltEstimateRms => "tilt_estimate_rms",
             Metric::ProgressShare => "progress_share",
+            Metric::Cost => "cost",
         }
     }
 
@@ -166,7 +173,13 @@ impl Metric {
             Metric::OverTopCount => "over the top, count",
             Metric::TiltEstimateRms => "tilt estimate RMS, rad",
             Metric::ProgressShare => "path progress, share of the clock's",
+            Metric::Cost => "tune cost (default weights)",
         }
+    }
+
+    /// Whether a higher value is the better one (only the path's progress share).
+    pub fn higher_is_better(self) -> bool {
+        self == Metric::ProgressShare
     }
 
     /// The metric whose [`name`](Self::name) is `name`.
@@ -208,6 +221,8 @@ impl Metric {
             Metric::OverTopCount => f64::from(m.over_top_count),
             Metric::TiltEstimateRms => m.tilt_estimate_rms_rad,
             Metric::ProgressShare => m.progress_share,
+            Metric::Cost if !m.completed => f64::INFINITY,
+            Metric::Cost => tune::CostWeights::default().cost_of(m, m.simulated_secs),
         }
     }
 }

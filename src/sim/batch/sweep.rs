@@ -238,14 +238,19 @@ impl SweepResult {
             .collect()
     }
 
-    /// The cell with the lowest finite value among completed runs: `(x_index, y_index, value)`.
+    /// The cell with the best finite value among completed runs (the lowest, or the highest
+    /// where [`Metric::higher_is_better`]): `(x_index, y_index, value)`.
     pub fn best(&self) -> Option<(usize, usize, f64)> {
         let nx = self.x_values.len();
+        let higher = self.spec.metric.higher_is_better();
         self.values
             .iter()
             .enumerate()
             .filter(|&(i, v)| v.is_finite() && self.completed[i])
-            .min_by(|a, b| a.1.total_cmp(b.1))
+            .min_by(|a, b| {
+                let order = a.1.total_cmp(b.1);
+                if higher { order.reverse() } else { order }
+            })
             .map(|(i, &v)| (i % nx, i / nx, v))
     }
 

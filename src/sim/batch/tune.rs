@@ -31,6 +31,7 @@ use super::{
     run_one, run_steps, spec_version, with_duration,
 };
 use crate::error::SimError;
+use crate::metrics::Metrics;
 use crate::scenario::Scenario;
 
 /// Most parameters one search may tune.
@@ -83,7 +84,11 @@ impl Default for CostWeights {
 impl CostWeights {
     /// The cost `J` of a run of `duration_secs` (module docs); `+∞` if it is not a number.
     pub fn cost(&self, outcome: &RunOutcome, duration_secs: f64) -> f64 {
-        let m = &outcome.metrics;
+        self.cost_of(&outcome.metrics, duration_secs)
+    }
+
+    /// [`CostWeights::cost`] of a run's metrics.
+    pub fn cost_of(&self, m: &Metrics, duration_secs: f64) -> f64 {
         let mut j = self.error_weight * m.error_energy_m2s
             + self.torque_weight * m.torque_energy_n2m2s
             + self.lag_weight * m.progress_lag_secs
