@@ -802,7 +802,9 @@ fn tune(args: TuneArgs) -> Result<()> {
         eprint!("\r");
     }
     let result = tuner.result();
-    files.write(&args.json, |w| Ok(serde_json::to_writer_pretty(w, &result)?))?;
+    files.write(&args.json, |w| {
+        Ok(serde_json::to_writer_pretty(w, &result)?)
+    })?;
     files.commit()?;
     let best: Vec<String> = result
         .params

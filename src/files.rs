@@ -53,8 +53,15 @@ fn split(path: &Path) -> Result<(PathBuf, &std::ffi::OsStr)> {
              the summary); name a file"
         );
     }
-    if path.as_os_str().to_string_lossy().ends_with(['/', std::path::MAIN_SEPARATOR]) {
-        bail!("cannot write {}: it ends in a slash, so it names a directory", path.display());
+    if path
+        .as_os_str()
+        .to_string_lossy()
+        .ends_with(['/', std::path::MAIN_SEPARATOR])
+    {
+        bail!(
+            "cannot write {}: it ends in a slash, so it names a directory",
+            path.display()
+        );
     }
     let name = path
         .file_name()
@@ -86,8 +93,8 @@ pub fn check_output(path: &Path) -> Result<()> {
         );
     }
     // The one sure test that the directory takes new files: make one (it is removed at once).
-    let (_, probe) = create_temporary(path, None)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    let (_, probe) =
+        create_temporary(path, None).with_context(|| format!("cannot write {}", path.display()))?;
     remove_temporary(&probe);
     Ok(())
 }
@@ -120,7 +127,9 @@ fn check_replaceable(path: &Path) -> Result<()> {
             fs::OpenOptions::new()
                 .write(true)
                 .open(path)
-                .with_context(|| format!("will not replace {}: it cannot be changed", path.display()))?;
+                .with_context(|| {
+                    format!("will not replace {}: it cannot be changed", path.display())
+                })?;
         }
         Err(e) if e.kind() == io::ErrorKind::NotFound => {}
         Err(e) => return Err(e).with_context(|| format!("cannot look at {}", path.display())),
@@ -232,7 +241,10 @@ impl Outputs {
                 }
                 state.partial.retain(|p| staged.iter().all(|(_, t)| t != p));
                 let shown = |paths: &mut dyn Iterator<Item = &Path>| {
-                    paths.map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+                    paths
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 };
                 let already = if replaced.is_empty() {
                     "no output was replaced".to_string()
@@ -322,7 +334,10 @@ fn lock_state() -> std::sync::MutexGuard<'static, State> {
 /// Creates a temporary beside `target`, exclusively, registered for removal on a signal
 /// before it exists: its name (this process and a count) is ours alone. Created with
 /// `kept`'s permission bits less set-user-ID and set-group-ID, or 0666 less the umask.
-fn create_temporary(target: &Path, kept: Option<&fs::Permissions>) -> io::Result<(fs::File, PathBuf)> {
+fn create_temporary(
+    target: &Path,
+    kept: Option<&fs::Permissions>,
+) -> io::Result<(fs::File, PathBuf)> {
     static COUNT: AtomicU64 = AtomicU64::new(0);
     let (dir, _) = split(target).map_err(io::Error::other)?;
     loop {
@@ -380,7 +395,11 @@ fn on_signal(name: &str, code: i32) -> ! {
     if state.replaced.is_empty() {
         eprintln!("{name}: interrupted: no output was written");
     } else {
-        let shown: Vec<String> = state.replaced.iter().map(|p| p.display().to_string()).collect();
+        let shown: Vec<String> = state
+            .replaced
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
         eprintln!("{name}: interrupted after writing {}", shown.join(", "));
     }
     std::process::exit(code);
@@ -393,8 +412,8 @@ fn on_signal(name: &str, code: i32) -> ! {
 pub fn remove_partial_files_on_signal() -> Result<()> {
     use signal_hook::consts::signal::*;
     let terminating = [
-        SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF,
-        SIGXCPU, SIGXFSZ, SIGIO, SIGSYS, SIGTRAP,
+        SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF, SIGXCPU,
+        SIGXFSZ, SIGIO, SIGSYS, SIGTRAP,
     ];
     let mut signals = signal_hook::iterator::Signals::new(terminating)
         .context("cannot install the signal handler")?;

@@ -453,7 +453,11 @@ fn every_metric_is_listed_and_progress_is_best_when_highest() {
         .unwrap();
     let help = String::from_utf8(help.stdout).unwrap();
     for metric in Metric::ALL {
-        assert!(help.contains(metric.name()), "sweep --help lacks {}", metric.name());
+        assert!(
+            help.contains(metric.name()),
+            "sweep --help lacks {}",
+            metric.name()
+        );
     }
     // A governor share sweep: the slowest cell has the least progress, the best is not it.
     let mut spec = small_sweep();
@@ -469,7 +473,11 @@ fn every_metric_is_listed_and_progress_is_best_when_highest() {
         .run(1, &AtomicBool::new(false), &AtomicUsize::new(0))
         .unwrap();
     let (bx, _, best) = result.best().unwrap();
-    assert!(result.values.iter().all(|&v| v <= best), "{:?}", result.values);
+    assert!(
+        result.values.iter().all(|&v| v <= best),
+        "{:?}",
+        result.values
+    );
     assert_ne!(bx, 0, "the slowest governor is not the best progress");
     // The cost metric counts progress: the crawling governor does not win it.
     spec.metric = Metric::Cost;
@@ -483,7 +491,9 @@ fn specs_state_their_base_and_parameters_that_change_it() {
     let without = |edit: &dyn Fn(&mut serde_json::Value)| {
         let mut v = json.clone();
         edit(&mut v);
-        SweepSpec::from_json(&v.to_string()).unwrap_err().to_string()
+        SweepSpec::from_json(&v.to_string())
+            .unwrap_err()
+            .to_string()
     };
     let no_base = without(&|v| drop(v.as_object_mut().unwrap().remove("base")));
     assert!(no_base.contains("base"), "{no_base}");

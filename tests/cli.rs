@@ -92,8 +92,9 @@ fn runs_a_preset_to_csv_and_metrics() {
     let report: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(&metrics).unwrap()).unwrap();
     assert_eq!(report["scenario"], "fig4-7-corrected");
-    // 2 s end before the 5–20 s window: the windowed figures say "not yet" (null).
-    assert!(report["metrics"]["rms_error_m"].is_null());
+    // 2 s end before the 5–20 s window: the windowed figures say "not yet" ("nan", as the
+    // README documents).
+    assert_eq!(report["metrics"]["rms_error_m"], "nan");
     assert!(report["metrics"]["peak_torque_nm"].as_f64().unwrap() > 0.0);
     assert!(report["steps_per_sec"].as_f64().unwrap() > 0.0);
     assert!(report["events"].is_array());
@@ -211,7 +212,9 @@ fn batch_commands_write_csv_and_json() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("sweep: 4 cells (4 completed, 0 diverged)"));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("sweep: 4 cells (4 completed, 0 diverged)")
+    );
     let csv = fs::read_to_string(path("sweep.csv")).unwrap();
     let rows: Vec<Vec<String>> = csv
         .lines()
@@ -295,6 +298,24 @@ fn batch_commands_write_csv_and_json() {
     assert_eq!(tune["start_params"], serde_json::json!([50.0, 0.1]));
     assert_eq!(tune["iterations"], 3);
     assert!(tune["best_scenario"]["controller"].is_object());
+    // The result carries its spec, which replays the search.
+    fs::write(path("tune-spec.json"), tune["spec"].to_string()).unwrap();
+    let again = sphere_lab(&[
+        "tune",
+        "--spec",
+        &path("tune-spec.json"),
+        "--json",
+        &path("again.json"),
+    ]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    let again: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(path("again.json")).unwrap()).unwrap();
+    assert_eq!(again["best_cost"], tune["best_cost"]);
+    assert_eq!(again["best_params"], tune["best_params"]);
 
     let out = sphere_lab(&[
         "montecarlo",
@@ -495,4 +516,34 @@ fn bad_batch_arguments_exit_non_zero_naming_the_field() {
         assert!(!stderr.contains("panicked"), "{stderr}");
         assert!(!dir.path().join("out.csv").exists(), "{args:?} left a file");
     }
+}
+
+#[test]
+fn figures_that_are_not_numbers_are_named_in_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let metrics = dir.path().join("m.json");
+    // The printed design diverges before its metrics window: its windowed figures are NaN.
+    let out = sphere_lab(&[
+        "run",
+        "--preset",
+        "fig4-7-printed",
+        "--metrics",
+        metrics.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(3));
+    let report: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(&metrics).unwrap()).unwrap();
+    let m = &report["metrics"];
+    assert_eq!(m["rms_error_m"], "nan", "{m}");
+    assert_eq!(
+        m["settling_time_secs"],
+        serde_json::Value::Null,
+        "never settled: null, as documented"
+    );
+    let values = m.as_object().unwrap();
+    let nulls: Vec<_> = values
+        .iter()
+        .filter(|(k, v)| v.is_null() && *k != "settling_time_secs")
+        .collect();
+    assert!(nulls.is_empty(), "{nulls:?}");
 }

@@ -110,7 +110,11 @@ fn a_planted_temporary_name_receives_nothing() {
             .is_file()
     );
     let mode = fs::metadata(&out_csv).unwrap().permissions().mode() & 0o777;
-    assert_eq!(mode, 0o666 & !umask(), "an ordinary file, not a private temporary");
+    assert_eq!(
+        mode,
+        0o666 & !umask(),
+        "an ordinary file, not a private temporary"
+    );
 }
 
 /// This process's umask (the children's too), from `/proc`.
@@ -187,7 +191,10 @@ fn the_outputs_of_one_command_are_replaced_together_or_not_at_all() {
     };
     old();
     // A summary that cannot be written replaces nothing.
-    let full = fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let full = fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
     let out = bin()
         .args(["run", "--preset", "fig4-7-corrected", "--duration", "0.5"])
         .args(["--csv", c, "--metrics", j])
@@ -199,9 +206,20 @@ fn the_outputs_of_one_command_are_replaced_together_or_not_at_all() {
     // A trailing slash is refused before any work.
     let slashed = format!("{j}/");
     let start = Instant::now();
-    let out = sphere_lab(&["run", "--preset", "fig4-7-corrected", "--csv", c, "--metrics", &slashed]);
+    let out = sphere_lab(&[
+        "run",
+        "--preset",
+        "fig4-7-corrected",
+        "--csv",
+        c,
+        "--metrics",
+        &slashed,
+    ]);
     assert_refused(&out, "ends in a slash");
-    assert!(start.elapsed() < Duration::from_secs(5), "refused before simulating");
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "refused before simulating"
+    );
     untouched();
     // A signal while the files are written leaves both old ones.
     let child = bin()
@@ -222,8 +240,22 @@ fn the_outputs_of_one_command_are_replaced_together_or_not_at_all() {
             .map(|metric| {
                 bin()
                     .args(["sweep", "--preset", "fig4-7-corrected", "--duration", "6"])
-                    .args(["--x", "controller.smc.lambda:40:50:2", "--y", "controller.smc.gamma:30:40:2"])
-                    .args(["--metric", metric, "--threads", "1", "--csv", c, "--json", j])
+                    .args([
+                        "--x",
+                        "controller.smc.lambda:40:50:2",
+                        "--y",
+                        "controller.smc.gamma:30:40:2",
+                    ])
+                    .args([
+                        "--metric",
+                        metric,
+                        "--threads",
+                        "1",
+                        "--csv",
+                        c,
+                        "--json",
+                        j,
+                    ])
                     .stderr(Stdio::piped())
                     .spawn()
                     .unwrap()
@@ -235,9 +267,21 @@ fn the_outputs_of_one_command_are_replaced_together_or_not_at_all() {
             assert!(out.status.success(), "{}", stderr(&out));
         }
         let header = fs::read_to_string(&csv).unwrap();
-        let metric = header.lines().next().unwrap().split(',').nth(2).unwrap().to_string();
-        let result: serde_json::Value = serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
-        assert_eq!(result["spec"]["metric"], serde_json::json!(metric), "a CSV and JSON of two sweeps");
+        let metric = header
+            .lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .nth(2)
+            .unwrap()
+            .to_string();
+        let result: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(
+            result["spec"]["metric"],
+            serde_json::json!(metric),
+            "a CSV and JSON of two sweeps"
+        );
     }
     assert!(partials(dir.path()).is_empty());
 }
@@ -248,27 +292,54 @@ fn small_things_are_said_plainly() {
     // `-` is not a file name for an output.
     let out = bin()
         .current_dir(dir.path())
-        .args(["run", "--preset", "fig4-7-corrected", "--duration", "0.2", "--csv", "-"])
+        .args([
+            "run",
+            "--preset",
+            "fig4-7-corrected",
+            "--duration",
+            "0.2",
+            "--csv",
+            "-",
+        ])
         .output()
         .unwrap();
     assert_refused(&out, "a file named `-`");
     assert!(!dir.path().join("-").exists());
     // Numbers in messages in their shortest form.
     let out = sphere_lab(&[
-        "sweep", "--preset", "fig4-7-corrected", "--x", "controller.smc.lambda:1e308:2e308:2",
-        "--y", "controller.smc.gamma:1:2:2", "--csv", dir.path().join("s.csv").to_str().unwrap(),
+        "sweep",
+        "--preset",
+        "fig4-7-corrected",
+        "--x",
+        "controller.smc.lambda:1e308:2e308:2",
+        "--y",
+        "controller.smc.gamma:1:2:2",
+        "--csv",
+        dir.path().join("s.csv").to_str().unwrap(),
     ]);
     assert_refused(&out, "sweep.x.min = 1e308 is not allowed");
     // Integers out of range: one exit code and one message, negative or not.
     for bins in ["-1", "0"] {
         let out = sphere_lab(&[
-            "montecarlo", "--preset", "fig4-7-corrected", "--runs", "2", "--spread", "1",
-            "--bins", bins, "--csv", dir.path().join("m.csv").to_str().unwrap(),
+            "montecarlo",
+            "--preset",
+            "fig4-7-corrected",
+            "--runs",
+            "2",
+            "--spread",
+            "1",
+            "--bins",
+            bins,
+            "--csv",
+            dir.path().join("m.csv").to_str().unwrap(),
         ]);
         assert_refused(&out, &format!("--bins = {bins} is not allowed"));
     }
     // Help that cannot be written is a failure, and unknown arguments are echoed escaped.
-    let full = fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let full = fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
     let out = bin().arg("--help").stdout(full).output().unwrap();
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let out = sphere_lab(&["run", "--preset", "fig4-7-corrected", "--bad\u{1b}[2J"]);

@@ -607,7 +607,9 @@ mod tests {
         // Time spans from 1 ms to 1000 s, starting at 0 or late in a run, on plots from 120 to
         // 2000 points wide, and y ranges from 10⁻⁶ to 10⁴: every mark egui_plot labels (its
         // spacing at least the axis's least label spacing) reads back as its own value.
-        let spans = [1e-3, 2.5e-3, 0.01, 0.3, 1.0, 3.0, 7.0, 20.0, 60.0, 250.0, 1000.0];
+        let spans = [
+            1e-3, 2.5e-3, 0.01, 0.3, 1.0, 3.0, 7.0, 20.0, 60.0, 250.0, 1000.0,
+        ];
         let cases = spans
             .iter()
             .flat_map(|&span| [(0.0, span), (1000.0, 1000.0 + span), (-span, span)])
@@ -628,7 +630,10 @@ mod tests {
                     .filter(|m| m.step_size / per_point >= f64::from(spacing))
                     .map(|m| (m.value, tick_label(m, &(lo..=hi))))
                     .collect();
-                assert!(labels.len() >= 2, "{lo}..{hi} on {points} points: {labels:?}");
+                assert!(
+                    labels.len() >= 2,
+                    "{lo}..{hi} on {points} points: {labels:?}"
+                );
                 for pair in labels.windows(2) {
                     assert_ne!(pair[0].1, pair[1].1, "{lo}..{hi} on {points} points");
                 }

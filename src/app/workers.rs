@@ -214,9 +214,18 @@ impl RunPool for WebWorkers {
         // the run then joins the shortest queue that is not full, just past the turn.
         let now = now();
         let queued = |s: &&Slot| s.queued.get();
-        let slot = (self.slots.iter().filter(|s| self.open(s, now)).min_by_key(queued))
-            .or_else(|| self.slots.iter().filter(|s| queued(s) < QUEUED).min_by_key(queued))
-            .ok_or_else(|| anyhow::anyhow!("every worker's queue is full"))?;
+        let slot = (self
+            .slots
+            .iter()
+            .filter(|s| self.open(s, now))
+            .min_by_key(queued))
+        .or_else(|| {
+            self.slots
+                .iter()
+                .filter(|s| queued(s) < QUEUED)
+                .min_by_key(queued)
+        })
+        .ok_or_else(|| anyhow::anyhow!("every worker's queue is full"))?;
         let message = js_sys::Object::new();
         js_sys::Reflect::set(&message, &"id".into(), &(id as f64).into())
             .and_then(|_| js_sys::Reflect::set(&message, &"run".into(), &run.into()))

@@ -92,14 +92,16 @@ fn misshapen(
     match (shape, value) {
         (Value::Object(_), Value::Array(_)) => Some((
             path.clone(),
-            format!("expected an object {{ … }} of named fields, found {}", kind(value)),
+            format!(
+                "expected an object {{ … }} of named fields, found {}",
+                kind(value)
+            ),
         )),
         (Value::Object(fields), Value::Object(given)) => {
             if fields.contains_key("version") && !given.contains_key("version") {
                 return Some((
                     at("version"),
-                    "missing: every scenario states its format version, e.g. \"version\": 1"
-                        .into(),
+                    "missing: every scenario states its format version, e.g. \"version\": 1".into(),
                 ));
             }
             fields
@@ -125,7 +127,10 @@ fn choices<T: DeserializeOwned>(text: &str, path: &str, e: &serde_json::Error) -
         return None;
     }
     let mut value: serde_json::Value = serde_json::from_str(text).ok()?;
-    let pointer = format!("/{}", path.replace('.', "/").replace('[', "/").replace(']', ""));
+    let pointer = format!(
+        "/{}",
+        path.replace('.', "/").replace('[', "/").replace(']', "")
+    );
     let slot = value.pointer_mut(&pointer)?;
     let found = kind(slot);
     *slot = serde_json::Value::from("\u{1}");
@@ -174,9 +179,13 @@ mod tests {
     #[test]
     fn arrays_are_not_objects_and_names_say_their_choices() {
         let with = |edit: &dyn Fn(&mut serde_json::Value)| {
-            let mut v: serde_json::Value = serde_json::from_str(&Scenario::default().to_json()).unwrap();
+            let mut v: serde_json::Value =
+                serde_json::from_str(&Scenario::default().to_json()).unwrap();
             edit(&mut v);
-            parse_scenario(&v.to_string()).map(|_| ()).unwrap_err().to_string()
+            parse_scenario(&v.to_string())
+                .map(|_| ())
+                .unwrap_err()
+                .to_string()
         };
         let plant = with(&|v| v["plant"] = serde_json::json!([3, 2, 0.2, 0.075, 9.81]));
         assert!(plant.contains("at `plant`: expected an object"), "{plant}");

@@ -5,29 +5,38 @@ use serde::{Deserialize, Serialize};
 use super::record::StepRecord;
 use super::simulation::Simulation;
 
-/// Closed-loop figures of merit of one run, from its recorded history.
+/// Closed-loop figures of merit of one run, from its recorded history. In JSON a figure that
+/// is not a number is the string `"nan"`, `"inf"` or `"-inf"` ([`figure`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Simulated time covered, s.
+    #[serde(with = "figure")]
     pub simulated_secs: f64,
     /// The window actually used for the windowed figures, s (its end clipped to the run).
-    /// The windowed figures are NaN (`null` in JSON) until the run reaches the window.
+    /// The windowed figures are NaN (`"nan"` in JSON) until the run reaches the window.
+    #[serde(with = "figure::pair")]
     pub window_secs: [f64; 2],
     /// RMS distance to the path over the window, m.
+    #[serde(with = "figure")]
     pub rms_error_m: f64,
     /// Largest distance to the path over the window, m.
+    #[serde(with = "figure")]
     pub max_error_m: f64,
     /// RMS distance from the robot to the path curve (its nearest point, not the clock's or
     /// the governor's point) over the window, m.
+    #[serde(with = "figure")]
     pub path_rms_error_m: f64,
     /// Largest distance to the path curve over the window, m.
+    #[serde(with = "figure")]
     pub path_max_error_m: f64,
     /// How far the desired point is behind the clock at the end, `t − s`, s (0 without the
     /// speed governor).
+    #[serde(with = "figure")]
     pub progress_lag_secs: f64,
     /// The share of the path covered against the clock's, `s / t` at the end, 0–1 (1 without
     /// the speed governor): a governed run that merely slows down scores low here however
     /// small its errors.
+    #[serde(with = "figure")]
     pub progress_share: f64,
     /// First time after which the distance to the path stays below the threshold, s; `None`
     /// if it is above the threshold at the end.
@@ -36,19 +45,25 @@ pub struct Metrics {
     /// above the threshold at the end — the settling time is infinite.
     pub settled: bool,
     /// Largest applied torque on either axis, N·m.
+    #[serde(with = "figure")]
     pub peak_torque_nm: f64,
     /// Share of steps with either torque saturated, 0–1.
+    #[serde(with = "figure")]
     pub saturation_share: f64,
     /// `∫ (τx² + τy²) dt`, N²·m²·s.
+    #[serde(with = "figure")]
     pub torque_energy_n2m2s: f64,
     /// `∫ ‖G − G_d‖² dt` over the whole run, m²·s: the true position against the reference
     /// the controller tracks (soft start included), summed over the steps like
     /// `torque_energy_n2m2s`. Unlike the windowed errors it does not count the soft start's own
     /// distance to the path, so it measures the control, not the reference.
+    #[serde(with = "figure")]
     pub error_energy_m2s: f64,
     /// RMS of the tilt estimation error `‖δ̂ − δ‖` over the window, rad.
+    #[serde(with = "figure")]
     pub tilt_estimate_rms_rad: f64,
     /// Largest `|δ|` of either axis over the whole run, rad.
+    #[serde(with = "figure")]
     pub max_tilt_rad: f64,
     /// Times either pendulum went over the top.
     pub over_top_count: u32,
@@ -151,6 +166,78 @@ impl Metrics {
             over_top_count: monitor.over_top_count.iter().sum(),
             past_horizontal_count: monitor.past_horizontal_count.iter().sum(),
             completed: sim.failure().is_none() && sim.is_done(),
+        }
+    }
+}
+
+/// A figure in JSON and other text formats: a number, or `"nan"`, `"inf"`, `"-inf"` where it is
+/// not one (JSON has no such numbers, and `null` would hide which); read back from those, from
+/// numbers and from `null` (NaN). Binary formats (the Web Workers' wire) keep the `f64` as is.
+pub mod figure {
+    use serde::{Deserializer, Serializer, de};
+
+    /// Writes `v` ([`figure`](self)).
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        match *v {
+            v if v.is_finite() || !s.is_human_readable() => s.serialize_f64(v),
+            v if v.is_nan() => s.serialize_str("nan"),
+            v if v > 0.0 => s.serialize_str("inf"),
+            _ => s.serialize_str("-inf"),
+        }
+    }
+
+    /// Reads a figure ([`figure`](self)).
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        struct Figure;
+        impl de::Visitor<'_> for Figure {
+            type Value = f64;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number, \"nan\", \"inf\" or \"-inf\"")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<f64, E> {
+                Ok(v)
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<f64, E> {
+                Ok(v as f64)
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<f64, E> {
+                Ok(v as f64)
+            }
+            fn visit_unit<E: de::Error>(self) -> Result<f64, E> {
+                Ok(f64::NAN)
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<f64, E> {
+                match v {
+                    "nan" => Ok(f64::NAN),
+                    "inf" => Ok(f64::INFINITY),
+                    "-inf" => Ok(f64::NEG_INFINITY),
+                    _ => Err(E::invalid_value(de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        if d.is_human_readable() {
+            d.deserialize_any(Figure)
+        } else {
+            d.deserialize_f64(Figure)
+        }
+    }
+
+    /// [`figure`](self) for a pair.
+    pub mod pair {
+        use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+        #[derive(Serialize, Deserialize)]
+        struct Figure(#[serde(with = "super")] f64);
+
+        /// Writes both ([`figure`](super)).
+        pub fn serialize<S: Serializer>(v: &[f64; 2], s: S) -> Result<S::Ok, S::Error> {
+            [Figure(v[0]), Figure(v[1])].serialize(s)
+        }
+
+        /// Reads both ([`figure`](super)).
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+            let [a, b] = <[Figure; 2]>::deserialize(d)?;
+            Ok([a.0, b.0])
         }
     }
 }

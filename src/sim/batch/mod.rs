@@ -57,27 +57,13 @@ pub fn threads_for_memory(steps_per_run: f64, wanted: usize) -> usize {
     }
 }
 
-/// Writes a figure that may be NaN or infinite as JSON: a number when finite, otherwise the
-/// string `"nan"`, `"inf"` or `"-inf"` (JSON has no such numbers; `null` would hide which).
-pub fn serialize_figure<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
-    if v.is_finite() {
-        s.serialize_f64(*v)
-    } else if v.is_nan() {
-        s.serialize_str("nan")
-    } else if *v > 0.0 {
-        s.serialize_str("inf")
-    } else {
-        s.serialize_str("-inf")
-    }
-}
-
-/// [`serialize_figure`] for each of a list.
+/// [`crate::metrics::figure`] for each of a list.
 pub fn serialize_figures<S: serde::Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
     use serde::ser::SerializeSeq;
     struct Figure(f64);
     impl Serialize for Figure {
         fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-            serialize_figure(&self.0, s)
+            crate::metrics::figure::serialize(&self.0, s)
         }
     }
     let mut seq = s.serialize_seq(Some(v.len()))?;
@@ -755,7 +741,8 @@ pub trait BatchSpec: Serialize + DeserializeOwned {
 
     /// Parses and checks a spec from JSON.
     fn from_json(text: &str) -> Result<Self, SimError> {
-        let spec: Self = crate::document::parse(text, Self::DOCUMENT, MAX_SPEC_BYTES, &Self::shape())?;
+        let spec: Self =
+            crate::document::parse(text, Self::DOCUMENT, MAX_SPEC_BYTES, &Self::shape())?;
         spec.check()?;
         Ok(spec)
     }

@@ -197,7 +197,7 @@ pub struct MonteCarloRun {
     /// The noise seed used.
     pub noise_seed: u64,
     /// The spec's metric (NaN if cancelled or without a value, see [`Metric::of`]).
-    #[serde(serialize_with = "super::serialize_figure")]
+    #[serde(serialize_with = "crate::metrics::figure::serialize")]
     pub value: f64,
     /// Times a pendulum went over the top.
     pub over_top_count: u32,

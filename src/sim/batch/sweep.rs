@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{
     BatchSpec, Metric, Param, RunOutcome, check_has_effect, check_interval, check_job,
-    check_metric_window,
-    check_total_steps, check_version, csv_float, run_all, run_steps, spec_version, with_duration,
+    check_metric_window, check_total_steps, check_version, csv_float, run_all, run_steps,
+    spec_version, with_duration,
 };
 use crate::error::SimError;
 use crate::scenario::Scenario;

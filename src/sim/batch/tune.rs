@@ -27,8 +27,7 @@ use serde::{Deserialize, Serialize};
 use super::nelder_mead::NelderMead;
 use super::{
     BatchSpec, Param, RunOutcome, check_has_effect, check_interval, check_job, check_total_steps,
-    check_version,
-    run_one, run_steps, spec_version, with_duration,
+    check_version, run_one, run_steps, spec_version, with_duration,
 };
 use crate::error::SimError;
 use crate::metrics::Metrics;
@@ -351,6 +350,7 @@ impl Tuner {
     /// The result so far (final once [`is_finished`](Self::is_finished)).
     pub fn result(&self) -> TuneResult {
         TuneResult {
+            spec: self.spec.clone(),
             params: self.spec.params.iter().map(|b| b.param.clone()).collect(),
             start_params: self.start_params.clone(),
             start_cost: self.start_cost,
@@ -368,15 +368,19 @@ impl Tuner {
 /// The outcome of a search.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TuneResult {
+    /// The spec that produced it (`sphere-lab tune --spec` replays it).
+    pub spec: TuneSpec,
     /// The parameter paths, in the order of the values below.
     pub params: Vec<String>,
     /// Where the search started (the base scenario's values, clamped into the bounds).
     pub start_params: Vec<f64>,
     /// The cost there.
+    #[serde(serialize_with = "crate::metrics::figure::serialize")]
     pub start_cost: f64,
     /// The lowest-cost parameters evaluated.
     pub best_params: Vec<f64>,
     /// Their cost; a run of `best_scenario` gives exactly this.
+    #[serde(serialize_with = "crate::metrics::figure::serialize")]
     pub best_cost: f64,
     /// `(iteration, best cost so far)` after the initial simplex (iteration 0) and each
     /// iteration.
