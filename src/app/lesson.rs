@@ -391,7 +391,7 @@ impl Guide {
         let step = self.current();
         match step.edit {
             None => session.load_preset(step.preset)?,
-            Some(_) => session.load_scenario(step.scenario()?)?,
+            Some(_) => session.load_derived(step.scenario()?, step.preset)?,
         }
         session.comparing = false;
         let diverged = session.run_until(step.stop_check());

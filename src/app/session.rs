@@ -7,7 +7,7 @@ use web_time::Instant;
 
 use super::clock::{self, Clock, MAX_STEPS_PER_FRAME};
 use crate::sim::control::ControllerConfig;
-use crate::sim::presets::preset;
+use crate::sim::presets::{PRESETS, preset};
 use crate::sim::record::Event;
 use crate::sim::scenario::MetricsConfig;
 use crate::sim::world::PushConfig;
@@ -30,8 +30,10 @@ pub struct Run {
     sim: Simulation,
     /// The scenario as edited in the panel; always valid (rejected edits never land here).
     draft: Scenario,
-    /// The preset it came from, if unchanged since.
-    preset: Option<String>,
+    /// The preset it came from, kept through edits (none for a file or a link's scenario).
+    origin: Option<String>,
+    /// Whether it was edited since it came from `origin`.
+    edited: bool,
     /// Number of the run: every restart gets a new one, so views know when to start over.
     id: u64,
     metrics: Metrics,
@@ -46,6 +48,8 @@ pub struct Run {
 impl Run {
     fn new(slot: usize, sim: Simulation, preset: Option<String>, id: u64) -> Self {
         Self {
+            origin: preset,
+            edited: false,
             slot,
             started_with: sim.scenario().clone(),
             edits: Vec::new(),
@@ -53,8 +57,15 @@ impl Run {
             metrics: sim.metrics(),
             metrics_len: sim.records().len(),
             sim,
-            preset,
             id,
+        }
+    }
+
+    /// The run restarted as `sim` (number `id`), from the same origin.
+    fn restarted(&mut self, sim: Simulation, id: u64) -> Self {
+        Self {
+            edited: self.edited,
+            ..Self::new(self.slot, sim, self.origin.take(), id)
         }
     }
 
@@ -70,7 +81,35 @@ impl Run {
 
     /// The preset it came from, if unchanged since.
     pub fn preset(&self) -> Option<&str> {
-        self.preset.as_deref()
+        self.origin.as_deref().filter(|_| !self.edited)
+    }
+
+    /// What the panel says about the scenario: its own description, or, once a preset's
+    /// scenario is edited, what was changed from which preset (the preset's description
+    /// speaks of the preset's run, not this one).
+    pub fn description(&self) -> String {
+        let Some(origin) = self.origin.as_deref().filter(|_| self.edited) else {
+            return self.draft.description.clone();
+        };
+        let Ok(from) = preset(origin) else {
+            return String::new();
+        };
+        let title = PRESETS
+            .iter()
+            .find(|p| p.name == origin)
+            .map_or(origin, |p| p.title);
+        let changes = crate::sim::scenario::changes(&from, &self.draft);
+        if changes.is_empty() {
+            return format!("The scenario of “{title}”, edited back to it.");
+        }
+        let listed: Vec<String> = changes
+            .iter()
+            .map(|c| format!("{} = {} (was {})", c.path, c.now, c.was))
+            .collect();
+        format!(
+            "Changed from “{title}”: {}. What the preset's description says may not hold here.",
+            listed.join("; ")
+        )
     }
 
     /// Number of the run (a new one at every restart).
@@ -229,7 +268,12 @@ impl Session {
 
     /// The preset the edited run came from, if unchanged since.
     pub fn preset_name(&self) -> Option<&str> {
-        self.active.preset.as_deref()
+        self.active.preset()
+    }
+
+    /// What the panel says about the edited run's scenario ([`Run::description`]).
+    pub fn description(&self) -> String {
+        self.active.description()
     }
 
     /// The last rejected edit (field path, message).
@@ -298,25 +342,31 @@ impl Session {
 
     /// Loads the preset `name` into the edited run and restarts it.
     pub fn load_preset(&mut self, name: &str) -> Result<(), SimError> {
-        let scenario = preset(name)?;
-        self.restart_with(scenario)?;
-        self.active.preset = Some(name.to_string());
+        self.load_derived(preset(name)?, name)?;
+        self.active.edited = false;
         Ok(())
     }
 
-    /// Replaces the edited run's scenario (no longer a preset) and restarts at t = 0,
-    /// keeping play/pause.
+    /// Replaces the edited run's scenario (from a file or a link: no preset) and restarts at
+    /// t = 0, keeping play/pause.
     pub fn load_scenario(&mut self, scenario: Scenario) -> Result<(), SimError> {
         self.restart_with(scenario)?;
-        self.active.preset = None;
+        (self.active.origin, self.active.edited) = (None, false);
+        Ok(())
+    }
+
+    /// Replaces the edited run's scenario with `scenario`, an edit of preset `name` (a lesson
+    /// step's), and restarts at t = 0.
+    pub fn load_derived(&mut self, scenario: Scenario, name: &str) -> Result<(), SimError> {
+        self.restart_with(scenario)?;
+        (self.active.origin, self.active.edited) = (Some(name.to_string()), true);
         Ok(())
     }
 
     fn restart_with(&mut self, scenario: Scenario) -> Result<(), SimError> {
         let sim = Simulation::new(scenario)?;
         let id = self.next_run_id();
-        let preset = self.active.preset.take();
-        self.active = Run::new(self.active.slot, sim, preset, id);
+        self.active = self.active.restarted(sim, id);
         self.field_error = None;
         self.view_secs = None;
         self.pause_at = None;
@@ -334,7 +384,7 @@ impl Session {
             };
             // A scenario that ran once starts again.
             if let Ok(sim) = Simulation::new(run.sim.scenario().clone()) {
-                *run = Run::new(run.slot, sim, run.preset.take(), id);
+                *run = run.restarted(sim, id);
             }
         }
         self.field_error = None;
@@ -358,8 +408,9 @@ impl Session {
         }
         self.field_error = None;
         if restarts(self.active.sim.scenario(), &candidate) {
-            if let Err(e) = self.load_scenario(candidate) {
-                self.field_error = Some((path.to_string(), e.to_string()));
+            match self.restart_with(candidate) {
+                Ok(()) => self.active.edited = true,
+                Err(e) => self.field_error = Some((path.to_string(), e.to_string())),
             }
             return;
         }
@@ -374,6 +425,7 @@ impl Session {
                 run.edits
                     .push((step, candidate.controller, candidate.metrics));
                 run.draft = candidate;
+                run.edited = true;
                 run.metrics_len = usize::MAX;
             }
             Err(e) => self.field_error = Some((path.to_string(), e.to_string())),
@@ -583,7 +635,7 @@ impl Session {
             }
             let started_with = run.started_with.clone();
             let draft = run.draft.clone();
-            *run = Run::new(run.slot, sim, run.preset.take(), id);
+            *run = run.restarted(sim, id);
             run.started_with = started_with;
             run.edits = edits;
             run.draft = draft;
@@ -624,7 +676,7 @@ impl Session {
                 run.metrics = sim.metrics();
                 run.sim = sim;
                 run.id = id;
-                run.preset = None;
+                run.edited = true;
                 self.view_secs = None;
                 Ok(())
             }
@@ -727,6 +779,46 @@ mod tests {
 
     fn states(sim: &Simulation) -> Vec<crate::sim::model::State> {
         sim.records().iter().map(|r| r.x).collect()
+    }
+
+    /// An edited preset says what changed from which preset, never the preset's own claims;
+    /// so does a lesson step that edits its preset.
+    #[test]
+    fn an_edited_preset_says_what_changed_not_what_the_preset_claims() {
+        let mut s = session("fig4-7-corrected");
+        let claims = s.draft().description.clone();
+        assert!(!claims.is_empty());
+        assert_eq!(s.description(), claims);
+        s.try_edit("controller.smc.k", |d| d.controller.smc.k[0] = 0.3);
+        assert_eq!(
+            s.preset_name(),
+            None,
+            "an edited preset is no longer the preset"
+        );
+        let said = s.description();
+        assert!(said.starts_with("Changed from “"), "{said}");
+        assert!(
+            said.contains("controller.smc.k[0] = 0.3 (was 0.1)"),
+            "{said}"
+        );
+        assert!(!said.contains(&claims), "{said}");
+        // A restarting edit keeps the origin too.
+        s.try_edit("plant.shell_mass_kg", |d| d.plant.shell_mass_kg = 3.5);
+        assert!(s.description().contains("plant.shell_mass_kg = 3.5"));
+        s.load_preset("fig4-7-corrected").expect("preset");
+        assert_eq!(s.description(), claims);
+        let lesson = &crate::app::lesson::LESSONS[0];
+        for (i, step) in lesson.steps.iter().enumerate() {
+            crate::app::lesson::Guide::open(lesson, i, &mut s).expect("step");
+            let said = s.description();
+            let own = preset(step.preset).expect("preset").description;
+            if step.edit.is_some() {
+                assert!(said.starts_with("Changed from"), "step {}: {said}", i + 1);
+                assert!(!said.contains(&own), "step {}: {said}", i + 1);
+            } else {
+                assert_eq!(said, own, "step {}", i + 1);
+            }
+        }
     }
 
     /// A live push lands in the scenario at the instant it was given: the pushed run equals,

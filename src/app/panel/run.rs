@@ -34,8 +34,9 @@ impl Panel<'_> {
         {
             self.notify(Level::Error, e.to_string());
         }
-        if !self.draft().description.is_empty() {
-            ui.label(RichText::new(&self.draft().description).small());
+        let description = self.session.description();
+        if !description.is_empty() {
+            ui.label(RichText::new(description).small());
         }
     }
 
