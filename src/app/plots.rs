@@ -221,15 +221,54 @@ pub struct Marks {
     pub events: Vec<(f64, Color32)>,
 }
 
-impl Marks {
-    fn draw(&self, plot_ui: &mut PlotUi<'_>) {
-        for &(t, colour) in &self.events {
-            plot_ui.vline(
-                VLine::new("", t)
-                    .color(colour.gamma_multiply(0.7))
-                    .width(1.0),
-            );
+/// Height of an event's tick along a time plot's bottom edge, and how near (in points) the
+/// pointer must be to a tick for its event's line across the plot.
+const EVENT_TICK: f32 = 7.0;
+const EVENT_HOVER: f32 = 4.0;
+
+/// The strokes that mark `events` (x position in points, colour) in a plot's `frame`: a tick
+/// along the bottom edge each, so that the curves stay readable however many there are, and
+/// a line across the plot at the one nearest the pointer's `hover_x` (within
+/// [`EVENT_HOVER`]).
+fn event_strokes(
+    events: impl Iterator<Item = (f32, Color32)>,
+    frame: egui::Rect,
+    hover_x: Option<f32>,
+) -> Vec<([egui::Pos2; 2], Color32)> {
+    let mut strokes = Vec::new();
+    let mut nearest: Option<(f32, f32, Color32)> = None;
+    for (x, colour) in events.filter(|(x, _)| frame.x_range().contains(*x)) {
+        let bottom = egui::pos2(x, frame.bottom());
+        strokes.push(([bottom, bottom - egui::vec2(0.0, EVENT_TICK)], colour));
+        if let Some(h) = hover_x {
+            let d = (x - h).abs();
+            if d <= EVENT_HOVER && nearest.is_none_or(|(best, ..)| d < best) {
+                nearest = Some((d, x, colour));
+            }
         }
+    }
+    if let Some((_, x, colour)) = nearest {
+        strokes.push(([egui::pos2(x, frame.top()), egui::pos2(x, frame.bottom())], colour));
+    }
+    strokes
+}
+
+impl Marks {
+    /// Paints the events over a shown plot ([`event_strokes`]).
+    fn paint_events(&self, ui: &egui::Ui, shown: &egui_plot::PlotResponse<()>) {
+        let frame = *shown.transform.frame();
+        let painter = ui.painter_at(frame);
+        let events = self
+            .events
+            .iter()
+            .map(|&(t, colour)| (shown.transform.position_from_point_x(t), colour));
+        let hover_x = shown.response.hover_pos().map(|p| p.x);
+        for (points, colour) in event_strokes(events, frame, hover_x) {
+            painter.line_segment(points, egui::Stroke::new(2.0, colour));
+        }
+    }
+
+    fn draw(&self, plot_ui: &mut PlotUi<'_>) {
         if let Some(t) = self.cursor_secs {
             plot_ui.vline(
                 VLine::new("view time", t)
@@ -264,7 +303,7 @@ fn time_plot(
 ) {
     let compared = traces.len() > 1;
     let lean = rendering::is_lean(ui.ctx());
-    Plot::new(id)
+    let shown = Plot::new(id)
         .show_background(!lean)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .link_axis(Id::unique("time-axis"), [true, false])
@@ -321,6 +360,7 @@ fn time_plot(
             marks.draw(plot_ui);
             extra(plot_ui);
         });
+    marks.paint_events(ui, &shown);
 }
 
 /// The XY plot: path, reference, robot and estimate, the robot at the view time.
@@ -601,6 +641,30 @@ fn portrait(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn many_events_leave_the_curves_readable() {
+        // 300 events across a 400 × 120 plot: ticks along the bottom edge cover under a tenth
+        // of it; hovering one adds exactly one line across the plot, at the nearest event.
+        let frame = egui::Rect::from_min_size(egui::pos2(10.0, 20.0), egui::vec2(400.0, 120.0));
+        let events = || (0..300).map(|i| (10.0 + i as f32 * 400.0 / 300.0, ORANGE));
+        let inked = |strokes: &[([egui::Pos2; 2], Color32)]| {
+            strokes.iter().map(|(p, _)| (p[1] - p[0]).length() * 2.0).sum::<f32>()
+        };
+        let quiet = event_strokes(events(), frame, None);
+        assert_eq!(quiet.len(), 300);
+        assert!(quiet.iter().all(|(p, _)| p[0].y >= frame.bottom() - EVENT_TICK - 0.01));
+        assert!(inked(&quiet) < 0.1 * frame.area(), "{}", inked(&quiet) / frame.area());
+        let hovered = event_strokes(events(), frame, Some(200.3));
+        assert_eq!(hovered.len(), 301);
+        let line = hovered.last().unwrap().0;
+        assert_eq!((line[0].y, line[1].y), (frame.top(), frame.bottom()));
+        let nearest = events().map(|(x, _)| x).min_by(|a, b| (a - 200.3).abs().total_cmp(&(b - 200.3).abs()));
+        assert_eq!(Some(line[0].x), nearest);
+        // Away from every event, or outside the plot, no line.
+        assert_eq!(event_strokes(events().take(10), frame, Some(300.0)).len(), 10);
+        assert!(event_strokes([(5.0, ORANGE)].into_iter(), frame, Some(5.0)).is_empty());
+    }
 
     #[test]
     fn every_labelled_tick_reads_distinct_and_exact_for_its_step() {
