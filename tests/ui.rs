@@ -1781,6 +1781,9 @@ fn a_phone_gets_the_panel_as_a_drawer() {
     assert!(h.query_by_label("preset").is_none(), "the panel is closed");
     let view = h.state().view3d().rect;
     assert!(view.width() > 300.0 && view.height() > 200.0, "{view:?}");
+    // The small plot's legend is above it, not over its data.
+    let legend = h.get_by_label("— e_x = X − X_d").rect();
+    assert!(legend.bottom() < view.bottom() + 40.0 && legend.top() > view.bottom(), "{legend:?}");
     h.snapshot("phone_views");
     let open = h.get_by_label("Panel ▶");
     assert!(open.rect().height() >= 32.0, "{:?}", open.rect());

@@ -445,8 +445,12 @@ impl Guide {
             );
         });
         let height = (ui.ctx().content_rect().height() * 0.3).max(48.0);
+        // A solid bar, shown whenever the paragraph is longer than the card: on a touch screen
+        // nothing hovers, and a floating bar would never show that there is more to read.
+        ui.spacing_mut().scroll = egui::style::ScrollStyle::solid();
         egui::ScrollArea::vertical()
             .max_height(height)
+            .scroll_bar_visibility(egui::scroll_area::ScrollBarVisibility::VisibleWhenNeeded)
             .show(ui, |ui| {
                 ui.label(&self.paragraph);
                 if !self.is_current(session) {

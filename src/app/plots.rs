@@ -221,6 +221,9 @@ pub struct Marks {
     pub events: Vec<(f64, Color32)>,
 }
 
+/// Below this size (points, either side) a time plot's legend goes above it, not over it.
+const SMALL_PLOT: [f32; 2] = [420.0, 160.0];
+
 /// Height of an event's tick along a time plot's bottom edge, and how near (in points) the
 /// pointer must be to a tick for its event's line across the plot.
 const EVENT_TICK: f32 = 7.0;
@@ -248,7 +251,10 @@ fn event_strokes(
         }
     }
     if let Some((_, x, colour)) = nearest {
-        strokes.push(([egui::pos2(x, frame.top()), egui::pos2(x, frame.bottom())], colour));
+        strokes.push((
+            [egui::pos2(x, frame.top()), egui::pos2(x, frame.bottom())],
+            colour,
+        ));
     }
     strokes
 }
@@ -301,29 +307,58 @@ fn time_plot(
     series: &[Series],
     extra: impl FnOnce(&mut PlotUi<'_>),
 ) {
-    let compared = traces.len() > 1;
-    let lean = rendering::is_lean(ui.ctx());
-    let shown = Plot::new(id)
-        .show_background(!lean)
-        .legend(Legend::default().position(egui_plot::Corner::RightTop))
-        .link_axis(Id::unique("time-axis"), [true, false])
-        .link_cursor(Id::unique("time-axis"), [true, false])
-        .custom_x_axes(vec![
-            AxisHints::new_x()
-                .label("t [s]")
-                .label_spacing(T_LABEL_SPACING..=T_LABEL_SPACING + 20.0)
-                .formatter(tick_label),
-        ])
-        .x_grid_spacer(|input| readable_grid(input, T_LABEL_SPACING))
-        .custom_y_axes(vec![
-            AxisHints::new_y()
-                .label(y_label)
-                .min_thickness(36.0)
-                .label_spacing(Y_LABEL_SPACING..=Y_LABEL_SPACING + 8.0)
-                .formatter(tick_label),
-        ])
-        .y_grid_spacer(|input| readable_grid(input, Y_LABEL_SPACING))
-        .show(ui, |plot_ui| {
+    // Legend (when small) above the plot, whatever the layout around it.
+    ui.vertical(|ui| {
+        let compared = traces.len() > 1;
+        let lean = rendering::is_lean(ui.ctx());
+        // On a small plot (a phone, an embed) the legend would cover much of the data: it goes
+        // above the plot instead, one wrapped line of coloured names.
+        let small = ui.available_width() < SMALL_PLOT[0] || ui.available_height() < SMALL_PLOT[1];
+        if small {
+            ui.horizontal_wrapped(|ui| {
+                ui.spacing_mut().item_spacing.x = 10.0;
+                let mut listed: Vec<String> = Vec::new();
+                for trace in traces {
+                    for &(name, colour, style, _) in series {
+                        if compared && !trace.primary && style != LineStyle::Solid {
+                            continue;
+                        }
+                        let (name, colour) = trace.style(compared, name, colour);
+                        if !listed.contains(&name) {
+                            ui.label(
+                                egui::RichText::new(format!("— {name}"))
+                                    .small()
+                                    .color(colour),
+                            );
+                            listed.push(name);
+                        }
+                    }
+                }
+            });
+        }
+        let mut plot = Plot::new(id)
+            .show_background(!lean)
+            .link_axis(Id::unique("time-axis"), [true, false])
+            .link_cursor(Id::unique("time-axis"), [true, false])
+            .custom_x_axes(vec![
+                AxisHints::new_x()
+                    .label("t [s]")
+                    .label_spacing(T_LABEL_SPACING..=T_LABEL_SPACING + 20.0)
+                    .formatter(tick_label),
+            ])
+            .x_grid_spacer(|input| readable_grid(input, T_LABEL_SPACING))
+            .custom_y_axes(vec![
+                AxisHints::new_y()
+                    .label(y_label)
+                    .min_thickness(36.0)
+                    .label_spacing(Y_LABEL_SPACING..=Y_LABEL_SPACING + 8.0)
+                    .formatter(tick_label),
+            ])
+            .y_grid_spacer(|input| readable_grid(input, Y_LABEL_SPACING));
+        if !small {
+            plot = plot.legend(Legend::default().position(egui_plot::Corner::RightTop));
+        }
+        let shown = plot.show(ui, |plot_ui| {
             let per_column = if lean {
                 LEAN_PIXELS_PER_COLUMN
             } else {
@@ -360,7 +395,8 @@ fn time_plot(
             marks.draw(plot_ui);
             extra(plot_ui);
         });
-    marks.paint_events(ui, &shown);
+        marks.paint_events(ui, &shown);
+    });
 }
 
 /// The XY plot: path, reference, robot and estimate, the robot at the view time.
@@ -649,20 +685,36 @@ mod tests {
         let frame = egui::Rect::from_min_size(egui::pos2(10.0, 20.0), egui::vec2(400.0, 120.0));
         let events = || (0..300).map(|i| (10.0 + i as f32 * 400.0 / 300.0, ORANGE));
         let inked = |strokes: &[([egui::Pos2; 2], Color32)]| {
-            strokes.iter().map(|(p, _)| (p[1] - p[0]).length() * 2.0).sum::<f32>()
+            strokes
+                .iter()
+                .map(|(p, _)| (p[1] - p[0]).length() * 2.0)
+                .sum::<f32>()
         };
         let quiet = event_strokes(events(), frame, None);
         assert_eq!(quiet.len(), 300);
-        assert!(quiet.iter().all(|(p, _)| p[0].y >= frame.bottom() - EVENT_TICK - 0.01));
-        assert!(inked(&quiet) < 0.1 * frame.area(), "{}", inked(&quiet) / frame.area());
+        assert!(
+            quiet
+                .iter()
+                .all(|(p, _)| p[0].y >= frame.bottom() - EVENT_TICK - 0.01)
+        );
+        assert!(
+            inked(&quiet) < 0.1 * frame.area(),
+            "{}",
+            inked(&quiet) / frame.area()
+        );
         let hovered = event_strokes(events(), frame, Some(200.3));
         assert_eq!(hovered.len(), 301);
         let line = hovered.last().unwrap().0;
         assert_eq!((line[0].y, line[1].y), (frame.top(), frame.bottom()));
-        let nearest = events().map(|(x, _)| x).min_by(|a, b| (a - 200.3).abs().total_cmp(&(b - 200.3).abs()));
+        let nearest = events()
+            .map(|(x, _)| x)
+            .min_by(|a, b| (a - 200.3).abs().total_cmp(&(b - 200.3).abs()));
         assert_eq!(Some(line[0].x), nearest);
         // Away from every event, or outside the plot, no line.
-        assert_eq!(event_strokes(events().take(10), frame, Some(300.0)).len(), 10);
+        assert_eq!(
+            event_strokes(events().take(10), frame, Some(300.0)).len(),
+            10
+        );
         assert!(event_strokes([(5.0, ORANGE)].into_iter(), frame, Some(5.0)).is_empty());
     }
 
