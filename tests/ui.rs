@@ -367,6 +367,57 @@ fn the_push_button_pushes_the_robot_now() {
     assert_ne!(moved, plain.records().last().map(|r| r.x));
 }
 
+/// A drag from the robot aims a push (the camera stays put): on release the robot is pushed
+/// towards the floor point under the pointer, harder the farther it is.
+#[test]
+fn dragging_from_the_robot_pushes_it_that_way() {
+    let mut h = wgpu_harness(AppOptions::default());
+    h.run_steps(2);
+    h.state_mut().session_mut().advance(2000);
+    h.run_steps(2);
+    let before = *h.state().view3d().camera();
+    let robot = h.state().view3d().robot_at.expect("the robot is drawn");
+    let drop = robot + egui::vec2(120.0, 30.0);
+    h.drag_at(robot);
+    h.run_steps(1);
+    for i in 1..=6 {
+        h.hover_at(robot + (drop - robot) * (i as f32 / 6.0));
+        h.run_steps(1);
+    }
+    h.drop_at(drop);
+    h.run_steps(2);
+    assert_eq!(
+        *h.state().view3d().camera(),
+        before,
+        "the drag pushed, it did not orbit"
+    );
+    let pushes = h.state().session().draft().world.pushes.clone();
+    assert_eq!(pushes.len(), 1, "{pushes:?}");
+    // Where the drop lands on the floor, seen from the robot, as the camera projects it.
+    let rect = h.state().view3d().rect;
+    let clip = before.clip_from_world(rect.width() / rect.height());
+    let size = glam::vec2(rect.width(), rect.height());
+    let at = |p: egui::Pos2| {
+        let local = p - rect.min;
+        sphere_lab::render::camera::ground_point(clip, glam::vec2(local.x, local.y), size).unwrap()
+    };
+    let robot_xy = h.state().session().simulation().records()[2000].position;
+    let ground = at(drop);
+    let (dx, dy) = (
+        f64::from(ground.x) - robot_xy.x,
+        f64::from(ground.y) - robot_xy.y,
+    );
+    assert!(
+        (pushes[0].heading_rad - dy.atan2(dx)).abs() < 0.05,
+        "{pushes:?} vs ({dx}, {dy})"
+    );
+    assert!(
+        (pushes[0].impulse_ns - (2.0 * dx.hypot(dy)).clamp(0.1, 5.0)).abs() < 0.1,
+        "{pushes:?}"
+    );
+    assert!((pushes[0].time_secs - 2.0).abs() < 1e-9);
+}
+
 /// With the motor modelled the torque plot shows the demand beside what the motor delivers.
 #[test]
 fn the_torque_plot_shows_the_motors_demand_beside_its_torque() {
@@ -1783,7 +1834,10 @@ fn a_phone_gets_the_panel_as_a_drawer() {
     assert!(view.width() > 300.0 && view.height() > 200.0, "{view:?}");
     // The small plot's legend is above it, not over its data.
     let legend = h.get_by_label("— e_x = X − X_d").rect();
-    assert!(legend.bottom() < view.bottom() + 40.0 && legend.top() > view.bottom(), "{legend:?}");
+    assert!(
+        legend.bottom() < view.bottom() + 40.0 && legend.top() > view.bottom(),
+        "{legend:?}"
+    );
     h.snapshot("phone_views");
     let open = h.get_by_label("Panel ▶");
     assert!(open.rect().height() >= 32.0, "{:?}", open.rect());

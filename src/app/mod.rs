@@ -763,10 +763,10 @@ impl SphereLabApp {
         let timing = self.options.frame_timing;
         let (plots, view3d) = (&mut self.plot_data, &mut self.view3d);
         views::runs_ui(ui, &self.session, plots, view3d, layout, timing);
-        if let Some(heading_rad) = self.view3d.push_requested.take() {
+        if let Some((heading_rad, impulse_ns)) = self.view3d.push_requested.take() {
             let push = crate::sim::world::PushConfig {
                 heading_rad,
-                impulse_ns: view3d::LIVE_PUSH_NS,
+                impulse_ns,
                 ..Default::default()
             };
             if let Err(e) = self.session.push_now(push) {

@@ -11,7 +11,7 @@ use web_time::Instant;
 
 use super::panel::COLOURS;
 use super::session::MAX_VARIANTS;
-use crate::render::camera::{OrbitCamera, project};
+use crate::render::camera::{OrbitCamera, ground_point, project};
 use crate::render::geometry::RollingShell;
 use crate::render::gpu::{RenderStats, Renderer, SceneCallback};
 use crate::render::scene::{self, RobotPose, SceneFrame, SceneInput};
@@ -52,13 +52,23 @@ pub struct View3d {
     pub shown: Option<(f64, [f64; 2])>,
     /// CPU time of building each frame's scene, ms (kept when timing frames).
     pub build_ms: Vec<f64>,
-    /// A push asked for with the view's button: its direction on the floor, rad (taken by the
-    /// app, which applies it to the run).
-    pub push_requested: Option<f64>,
+    /// A push asked for with the view's button or by dragging from the robot: its direction
+    /// on the floor, rad, and impulse, N·s (taken by the app, which applies it to the run).
+    pub push_requested: Option<(f64, f64)>,
+    /// Where a drag from the robot (a push being aimed) started, in points.
+    push_drag: Option<egui::Pos2>,
+    /// Where the robot's centre was drawn, in points (where a push drag starts).
+    pub robot_at: Option<egui::Pos2>,
 }
 
 /// The impulse of the 3D view's push button, N·s.
 pub const LIVE_PUSH_NS: f64 = 1.0;
+/// A push dragged from the robot: N·s per metre of floor from the robot to the release point,
+/// and its least and largest impulse, N·s.
+const DRAG_PUSH_NS_PER_M: f64 = 2.0;
+const DRAG_PUSH_NS: (f64, f64) = (0.1, 5.0);
+/// How near the robot's centre (points, beyond its drawn radius) a drag must start to push.
+const DRAG_PUSH_GRAB: f32 = 12.0;
 
 /// A run to show: its simulation, run number, variant slot, and the step shown.
 #[derive(Clone, Copy)]
@@ -155,6 +165,8 @@ impl View3d {
             shown: None,
             build_ms: Vec::new(),
             push_requested: None,
+            push_drag: None,
+            robot_at: None,
         }
     }
 
@@ -208,8 +220,10 @@ impl View3d {
             );
             return;
         }
-        self.camera_input(ui, &response, rect);
         self.floor = floor_of(sim);
+        let rho = sim.scenario().plant.shell_radius_m;
+        let aim = self.push_input(&response, rect, robot_xy, rho);
+        self.camera_input(ui, &response, rect);
         if self.camera.follow {
             // Look at the shell's centre.
             let rho = sim.scenario().plant.shell_radius_m as f32;
@@ -241,7 +255,69 @@ impl View3d {
             },
         ));
         self.labels_ui(ui, rect);
+        if let Some((from, to, impulse)) = aim {
+            let painter = ui.painter_at(rect);
+            let colour = Color32::from_rgb(240, 150, 40);
+            painter.arrow(from, to - from, egui::Stroke::new(3.0, colour));
+            painter.text(
+                to + Vec2::new(8.0, -8.0),
+                Align2::LEFT_BOTTOM,
+                format!("push {impulse:.1} N·s"),
+                FontId::proportional(13.0),
+                colour,
+            );
+        }
         self.overlay_ui(ui, rect, robot_xy);
+    }
+
+    /// The push aimed by a drag from the robot: starts when a primary drag begins on the
+    /// robot (then the drag does not orbit), and on release asks for a push towards the
+    /// floor point under the pointer, [`DRAG_PUSH_NS_PER_M`] per metre from the robot. While
+    /// aiming, returns the arrow to draw (robot, pointer, in points) and its impulse.
+    fn push_input(
+        &mut self,
+        response: &egui::Response,
+        rect: egui::Rect,
+        robot_xy: [f64; 2],
+        rho: f64,
+    ) -> Option<(egui::Pos2, egui::Pos2, f64)> {
+        let size = glam::vec2(rect.width(), rect.height());
+        let clip = self.camera.clip_from_world(rect.width() / rect.height())
+            * glam::Mat4::from_quat(self.floor);
+        let centre = Vec3::new(robot_xy[0] as f32, robot_xy[1] as f32, rho as f32);
+        self.robot_at = project(clip, centre, size).map(|p| rect.min + Vec2::new(p.x, p.y));
+        let Some(at) = self.robot_at else {
+            self.push_drag = None;
+            return None;
+        };
+        let rim = project(clip, centre + Vec3::new(0.0, 0.0, rho as f32), size)
+            .map_or(0.0, |p| (rect.min + Vec2::new(p.x, p.y) - at).length());
+        if response.drag_started_by(egui::PointerButton::Primary)
+            && let Some(origin) = response.interact_pointer_pos()
+            && (origin - at).length() <= rim + DRAG_PUSH_GRAB
+        {
+            self.push_drag = Some(origin);
+        }
+        self.push_drag?;
+        let pointer = response.interact_pointer_pos().or(response.hover_pos());
+        let aimed = pointer.and_then(|p| {
+            let local = p - rect.min;
+            let ground = ground_point(clip, glam::vec2(local.x, local.y), size)?;
+            let (dx, dy) = (
+                f64::from(ground.x) - robot_xy[0],
+                f64::from(ground.y) - robot_xy[1],
+            );
+            let impulse = (DRAG_PUSH_NS_PER_M * dx.hypot(dy)).clamp(DRAG_PUSH_NS.0, DRAG_PUSH_NS.1);
+            Some((p, dy.atan2(dx), impulse))
+        });
+        if response.drag_stopped() || !response.dragged() {
+            self.push_drag = None;
+            if let Some((_, heading, impulse)) = aimed {
+                self.push_requested = Some((heading, impulse));
+            }
+            return None;
+        }
+        aimed.map(|(p, _, impulse)| (at, p, impulse))
     }
 
     /// Draws the first frame's scene once, before the first frame is laid out
@@ -345,7 +421,9 @@ impl View3d {
         let delta = response.drag_delta();
         let to_glam = |v: Vec2| vec2(v.x, v.y);
         let shift = ui.input(|i| i.modifiers.shift);
-        if response.dragged_by(egui::PointerButton::Primary) && !shift {
+        if self.push_drag.is_some() {
+            // Aiming a push: the drag is the push's, not the camera's.
+        } else if response.dragged_by(egui::PointerButton::Primary) && !shift {
             self.camera.orbit(to_glam(delta));
         } else if response.dragged() {
             self.camera.follow = false;
@@ -423,14 +501,15 @@ impl View3d {
         if overlay
             .button("Push")
             .on_hover_text(format!(
-                "Push the robot away from you, {LIVE_PUSH_NS} N·s over 0.1 s, now: the push joins \
-                 the scenario (World → pushes), so replays and links repeat it"
+                "Push the robot away from you, {LIVE_PUSH_NS} N·s over 0.1 s, now (or drag from \
+                 the robot to aim a push: {DRAG_PUSH_NS_PER_M} N·s per metre): the push joins the \
+                 scenario (World → pushes), so replays and links repeat it"
             ))
             .clicked()
         {
             // Away from the viewer: the camera's looking direction on the floor.
             let look = self.floor.inverse() * (self.camera.target - self.camera.eye());
-            self.push_requested = Some(f64::from(look.y.atan2(look.x)));
+            self.push_requested = Some((f64::from(look.y.atan2(look.x)), LIVE_PUSH_NS));
         }
         let drawing = match (self.lean, self.scale < 1.0) {
             (false, _) => "",

@@ -120,9 +120,43 @@ pub fn project(clip_from_world: Mat4, point: Vec3, size_px: Vec2) -> Option<Vec2
     ))
 }
 
+/// The point of the ground (`z = 0` in the frame `clip_from_world` maps from) under the pixel
+/// `screen` of a view of `size_px`; `None` when the ray from the eye misses the ground (the
+/// pixel shows the sky).
+pub fn ground_point(clip_from_world: Mat4, screen: Vec2, size_px: Vec2) -> Option<Vec3> {
+    let ndc = Vec2::new(
+        screen.x / size_px.x * 2.0 - 1.0,
+        1.0 - screen.y / size_px.y * 2.0,
+    );
+    let world = clip_from_world.inverse();
+    let near = world.project_point3(ndc.extend(0.0));
+    let far = world.project_point3(ndc.extend(1.0));
+    let dz = far.z - near.z;
+    let s = -near.z / dz;
+    (dz.abs() > 1e-9 && (0.0..=1.0).contains(&s)).then(|| near + s * (far - near))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_ground_point_projects_back_to_its_pixel() {
+        let camera = OrbitCamera::default();
+        let size = Vec2::new(800.0, 600.0);
+        let m = camera.clip_from_world(size.x / size.y);
+        for point in [
+            Vec3::ZERO,
+            Vec3::new(0.7, -0.3, 0.0),
+            Vec3::new(-1.5, 2.0, 0.0),
+        ] {
+            let pixel = project(m, point, size).unwrap();
+            let back = ground_point(m, pixel, size).unwrap();
+            assert!((back - point).length() < 1e-3, "{point} → {pixel} → {back}");
+        }
+        // Above the horizon the ray never meets the ground.
+        assert_eq!(ground_point(m, Vec2::new(400.0, -5000.0), size), None);
+    }
 
     #[test]
     fn never_flips_or_goes_below_the_ground() {
