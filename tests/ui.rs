@@ -433,6 +433,29 @@ fn the_torque_plot_shows_the_motors_demand_beside_its_torque() {
     assert!(h.query_by_label_contains("τ_x demanded").is_some());
 }
 
+/// The fourth plot can show what the controller's model misses beside what the RBF network
+/// learned of it; on the slope both are there and the learned one follows.
+#[test]
+fn the_fourth_plot_shows_what_the_rbf_network_learned() {
+    let mut h = harness(AppOptions::default());
+    h.run_steps(2);
+    h.state_mut()
+        .session_mut()
+        .load_preset("real-slope")
+        .expect("preset");
+    h.state_mut().session_mut().advance(8000);
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("V₂").is_some());
+    h.get_by_label("unmodelled vs learned (RBF)").click();
+    h.run_steps(3);
+    assert!(h.query_by_label_contains("a_x the model misses").is_some());
+    assert!(h.query_by_label_contains("a_y learned (RBF)").is_some());
+    assert!(
+        h.query_by_label_contains("V₂").is_none(),
+        "it replaced the surfaces"
+    );
+}
+
 /// Without a wgpu render state the view says so and the rest of the app works.
 #[test]
 fn without_a_render_state_the_view_says_so() {

@@ -26,13 +26,14 @@ pub enum View {
 }
 
 /// Each view's name in `show=`.
-pub const VIEWS: [(&str, View); 6] = [
+pub const VIEWS: [(&str, View); 7] = [
     ("3d", View::View3d),
     ("xy", View::Xy),
     ("error", View::Time(TimePlot::Error)),
     ("torque", View::Time(TimePlot::Torque)),
     ("tilt", View::Time(TimePlot::Tilt)),
     ("surface", View::Time(TimePlot::Surface)),
+    ("unmodelled", View::Time(TimePlot::Unmodelled)),
 ];
 
 /// The views shown when `show=` is not given.

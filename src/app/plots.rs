@@ -126,13 +126,20 @@ enum Col {
     /// The controller's torque after its saturation: what the motor is asked for.
     DemandX,
     DemandY,
+    /// What the controller's model misses ([`Simulation::unmodelled_accel`]) and what the
+    /// RBF network learned of it ([`Simulation::learned_accel`]), m/s².
+    MissedX,
+    MissedY,
+    LearnedX,
+    LearnedY,
 }
 
-const COLUMNS: usize = Col::DemandY as usize + 1;
+const COLUMNS: usize = Col::LearnedY as usize + 1;
 
-/// The plotted values of `r`, for a controller saturating at `limit` N·m.
-fn columns_of(r: &StepRecord, limit: f64) -> [f64; COLUMNS] {
+/// The plotted values of `r`, a record of `sim`, whose controller saturates at `limit` N·m.
+fn columns_of(sim: &Simulation, r: &StepRecord, limit: f64) -> [f64; COLUMNS] {
     let (tilt, tilt_hat) = (r.tilt(), r.tilt_hat());
+    let (missed, learned) = (sim.unmodelled_accel(r), sim.learned_accel(r));
     [
         r.path_pos.x,
         r.path_pos.y,
@@ -159,6 +166,10 @@ fn columns_of(r: &StepRecord, limit: f64) -> [f64; COLUMNS] {
         r.error_rate.y,
         r.torque_cmd.x.clamp(-limit, limit),
         r.torque_cmd.y.clamp(-limit, limit),
+        missed.x,
+        missed.y,
+        learned.x,
+        learned.y,
     ]
 }
 
@@ -171,9 +182,9 @@ pub struct PlotData {
 }
 
 impl PlotData {
-    /// Brings the columns up to date with `records` of run number `run`, whose controller
-    /// saturates at `limit` N·m.
-    pub fn sync(&mut self, records: &[StepRecord], run: u64, limit: f64) {
+    /// Brings the columns up to date with the records of `sim`, run number `run`.
+    pub fn sync(&mut self, sim: &Simulation, run: u64) {
+        let (records, limit) = (sim.records(), sim.scenario().controller.torque_limit_nm);
         if run != self.run || records.len() < self.t.len() || self.cols.len() != COLUMNS {
             self.run = run;
             self.t.clear();
@@ -183,7 +194,7 @@ impl PlotData {
         }
         for r in &records[self.t.len()..] {
             self.t.push(r.t_secs);
-            for (col, v) in self.cols.iter_mut().zip(columns_of(r, limit)) {
+            for (col, v) in self.cols.iter_mut().zip(columns_of(sim, r, limit)) {
                 col.push(v);
             }
         }
@@ -474,6 +485,22 @@ pub enum TimePlot {
     Tilt,
     /// The sliding surfaces and V₂.
     Surface,
+    /// What the controller's model misses (slope, resistance, pushes, a wrong robot) against
+    /// what the observer's RBF network learned of it.
+    Unmodelled,
+}
+
+impl TimePlot {
+    /// The plot's name in menus.
+    pub fn label(self) -> &'static str {
+        match self {
+            TimePlot::Error => "path error",
+            TimePlot::Torque => "torque",
+            TimePlot::Tilt => "tilt",
+            TimePlot::Surface => "sliding surfaces",
+            TimePlot::Unmodelled => "unmodelled vs learned (RBF)",
+        }
+    }
 }
 
 /// Draws one time plot.
@@ -532,6 +559,16 @@ pub fn time_plot_ui(
             ];
             time_plot(ui, "surface", "S [m/s], V₂", both, &series, |_| {});
         }
+        TimePlot::Unmodelled => {
+            let series = [
+                ("a_x the model misses", BLUE, solid, Col::MissedX),
+                ("a_x learned (RBF)", BLUE, dashed, Col::LearnedX),
+                ("a_y the model misses", ORANGE, solid, Col::MissedY),
+                ("a_y learned (RBF)", ORANGE, dashed, Col::LearnedY),
+            ];
+            let y_label = "unmodelled accel. [m/s²]";
+            time_plot(ui, "unmodelled", y_label, both, &series, |_| {});
+        }
     }
 }
 
@@ -554,16 +591,32 @@ pub fn plots_ui(
         ui.allocate_ui(egui::vec2(narrow, top_height), |ui| xy_plot(ui, traces));
     });
     let cell = egui::vec2(half, row_height);
-    for row in [
-        [TimePlot::Error, TimePlot::Torque],
-        [TimePlot::Tilt, TimePlot::Surface],
-    ] {
-        ui.horizontal(|ui| {
-            for plot in row {
-                ui.allocate_ui(cell, |ui| time_plot_ui(ui, plot, sim, (traces, marks)));
-            }
+    ui.horizontal(|ui| {
+        for plot in [TimePlot::Error, TimePlot::Torque] {
+            ui.allocate_ui(cell, |ui| time_plot_ui(ui, plot, sim, (traces, marks)));
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.allocate_ui(cell, |ui| {
+            time_plot_ui(ui, TimePlot::Tilt, sim, (traces, marks))
         });
-    }
+        // The fourth plot is the user's choice (kept in egui's memory): the sliding
+        // surfaces, or what the model misses against what the RBF network learned.
+        let id = Id::unique("fourth-plot");
+        let mut fourth = ui.data(|d| d.get_temp(id)).unwrap_or(TimePlot::Surface);
+        ui.allocate_ui(cell, |ui| {
+            ui.vertical(|ui| {
+                ui.horizontal(|ui| {
+                    for choice in [TimePlot::Surface, TimePlot::Unmodelled] {
+                        let text = egui::RichText::new(choice.label()).small();
+                        ui.selectable_value(&mut fourth, choice, text);
+                    }
+                });
+                time_plot_ui(ui, fourth, sim, (traces, marks));
+            });
+        });
+        ui.data_mut(|d| d.insert_temp(id, fourth));
+    });
 }
 
 /// Phase portraits of the running scenario: `e` against `ė` per axis with the edited run's

@@ -53,8 +53,7 @@ pub fn runs_ui(
 ) {
     let runs = session.runs();
     for run in &runs {
-        let limit = run.simulation().scenario().controller.torque_limit_nm;
-        plot_data[run.slot].sync(run.simulation().records(), run.id(), limit);
+        plot_data[run.slot].sync(run.simulation(), run.id());
     }
     let active = session.active().slot;
     let traces: Vec<plots::Trace<'_>> = runs

@@ -127,10 +127,7 @@ fn choices<T: DeserializeOwned>(text: &str, path: &str, e: &serde_json::Error) -
         return None;
     }
     let mut value: serde_json::Value = serde_json::from_str(text).ok()?;
-    let pointer = format!(
-        "/{}",
-        path.replace('.', "/").replace('[', "/").replace(']', "")
-    );
+    let pointer = format!("/{}", path.replace(['.', '['], "/").replace(']', ""));
     let slot = value.pointer_mut(&pointer)?;
     let found = kind(slot);
     *slot = serde_json::Value::from("\u{1}");
