@@ -42,7 +42,7 @@ impl Tool {
 #[derive(Clone, Debug)]
 pub enum Finished {
     Sweep(SweepResult),
-    Tune(TuneResult),
+    Tune(Box<TuneResult>),
     MonteCarlo(MonteCarloResult),
 }
 
@@ -451,7 +451,7 @@ impl Job {
         if over && let Some(work) = self.sliced.take() {
             let finished = match work {
                 Sliced::Runs { runner, finish } => finish(runner.into_results()),
-                Sliced::Tune { tuner, .. } => Finished::Tune(tuner.result()),
+                Sliced::Tune { tuner, .. } => Finished::Tune(Box::new(tuner.result())),
             };
             self.shared.finish(Ok(finished));
         }
@@ -670,7 +670,7 @@ impl Pooled {
             PoolWork::Runs {
                 results, finish, ..
             } => finish(results),
-            PoolWork::Tune { tuner, .. } => Finished::Tune(tuner.result()),
+            PoolWork::Tune { tuner, .. } => Finished::Tune(Box::new(tuner.result())),
         }
     }
 }
@@ -714,7 +714,7 @@ fn run_on_threads(spec: JobSpec, threads: usize, shared: &Shared) -> Result<Fini
                     break;
                 }
             }
-            Ok(Finished::Tune(tuner.result()))
+            Ok(Finished::Tune(Box::new(tuner.result())))
         }
     }
 }

@@ -277,7 +277,7 @@ impl Tools {
         self.job = None;
         match result {
             Ok(Finished::Sweep(r)) => self.sweep_result = Some(r),
-            Ok(Finished::Tune(r)) => self.tune_result = Some(r),
+            Ok(Finished::Tune(r)) => self.tune_result = Some(*r),
             Ok(Finished::MonteCarlo(r)) => self.montecarlo_result = Some(r),
             Err(e) => notices.error(&format!("The {} failed: ", tool.label()), &e),
         }
