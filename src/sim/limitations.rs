@@ -12,7 +12,10 @@
 //!   soon as the path or the start asks for a lean near it;
 //! - eq. 52 and the feedback linearization ask for the clock's acceleration whatever the tilt:
 //!   on a reference that asks for more than the robot holds at the tilt limit
-//!   ([`Feasibility`]) and without the speed governor, the pendulum passes the limit.
+//!   ([`Feasibility`]) and without the speed governor, the pendulum passes the limit;
+//! - a push is an impulse on the shell that the design must catch: whether it does is found by
+//!   running the scenario itself past the push ([`pushes_lost`]), so a push that throws the
+//!   pendulum over the top is said before the run is played, not discovered in it.
 
 use serde::Serialize;
 
@@ -20,7 +23,12 @@ use super::control::ControllerKind;
 use super::feasibility::Feasibility;
 use super::observer::ObserverKind;
 use super::params::InputMap;
+use super::record::EventKind;
 use super::scenario::Scenario;
+use super::simulation::Simulation;
+
+/// How long after a push ends a pendulum that goes over the top counts as thrown by it, s.
+pub const CATCH_SECS: f64 = 3.0;
 
 /// Why a scenario cannot work, and the setting to change.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -70,5 +78,50 @@ pub fn of(scenario: &Scenario, feasibility: &Feasibility) -> Vec<Limitation> {
             ),
         });
     }
+    out.extend(pushes_lost(scenario));
     out
+}
+
+/// The first push the design does not catch: the scenario is run (as it would run) to
+/// [`CATCH_SECS`] past its last push; a pendulum first over the top during a push or within
+/// [`CATCH_SECS`] after it is the push's doing. Nothing when the run goes over before any push
+/// (that is not the push's doing) or a scenario has no pushes.
+pub fn pushes_lost(scenario: &Scenario) -> Vec<Limitation> {
+    let pushes = &scenario.world.pushes;
+    let Some(last_end) = pushes
+        .iter()
+        .map(|p| p.time_secs + p.duration_secs)
+        .reduce(f64::max)
+    else {
+        return Vec::new();
+    };
+    let Ok(mut sim) = Simulation::new(scenario.clone()) else {
+        return Vec::new();
+    };
+    let until = (last_end + CATCH_SECS).min(scenario.duration_secs);
+    let over = |sim: &Simulation| {
+        sim.monitor()
+            .events
+            .iter()
+            .find(|e| matches!(e.kind, EventKind::OverTop { .. }))
+            .map(|e| e.t_secs)
+    };
+    while sim.time() < until && over(&sim).is_none() && matches!(sim.step(), Ok(true)) {}
+    let Some(t_over) = over(&sim) else {
+        return Vec::new();
+    };
+    pushes
+        .iter()
+        .find(|p| (p.time_secs..=p.time_secs + p.duration_secs + CATCH_SECS).contains(&t_over))
+        .map(|p| Limitation {
+            field: "world.pushes",
+            reason: format!(
+                "the push at {} s ({} N·s) throws the pendulum over the top at {t_over:.2} s: \
+                 this design does not catch it. Push less hard, or raise the torque limit or \
+                 the tilt gains.",
+                p.time_secs, p.impulse_ns
+            ),
+        })
+        .into_iter()
+        .collect()
 }

@@ -88,3 +88,52 @@ fn the_rbf_network_learns_the_slopes_pull() {
             .all(|r| off.learned_accel(r).norm() < 1e-12)
     );
 }
+
+/// A push the design cannot catch is said before the run, with when it throws the pendulum
+/// over; one it catches, or the `real-push` preset's, is not.
+#[test]
+fn a_push_that_throws_the_pendulum_over_is_said_before_the_run() {
+    use sphere_lab_sim::world::PushConfig;
+    let with_push = |impulse_ns: f64| {
+        let mut s = preset("robust-circle").unwrap();
+        s.world.pushes = vec![PushConfig {
+            time_secs: 8.0,
+            heading_rad: 0.5,
+            impulse_ns,
+            duration_secs: 0.1,
+        }];
+        Simulation::new(s).unwrap()
+    };
+    let hard = with_push(2.0);
+    let said: Vec<_> = hard
+        .limitations()
+        .iter()
+        .filter(|l| l.field == "world.pushes")
+        .collect();
+    assert_eq!(said.len(), 1, "{:?}", hard.limitations());
+    assert!(
+        said[0].reason.contains("push at 8 s (2 N·s)"),
+        "{}",
+        said[0].reason
+    );
+    // It is what the run does.
+    let mut played = with_push(2.0);
+    let _ = played.run_to_end();
+    assert!(played.metrics().over_top_count > 0);
+    for gentle in [
+        with_push(0.5),
+        Simulation::new(preset("real-push").unwrap()).unwrap(),
+    ] {
+        assert!(
+            gentle
+                .limitations()
+                .iter()
+                .all(|l| l.field != "world.pushes"),
+            "{:?}",
+            gentle.limitations()
+        );
+    }
+    let (held, m) = run("real-push");
+    assert_eq!(m.over_top_count, 0);
+    assert!(held.limitations().is_empty(), "{:?}", held.limitations());
+}
