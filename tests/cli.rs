@@ -547,3 +547,15 @@ fn figures_that_are_not_numbers_are_named_in_json() {
         .collect();
     assert!(nulls.is_empty(), "{nulls:?}");
 }
+
+#[test]
+fn sweep_help_lists_every_metric() {
+    let help = String::from_utf8(sphere_lab(&["sweep", "--help"]).stdout).unwrap();
+    for metric in sphere_lab::sim::batch::Metric::ALL {
+        assert!(
+            help.contains(metric.name()),
+            "sweep --help lacks {}",
+            metric.name()
+        );
+    }
+}

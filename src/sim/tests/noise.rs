@@ -4,9 +4,9 @@
 
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns
 
-use sphere_lab::sim::Simulation;
-use sphere_lab::sim::noise::{MeasurementNoise, NoiseConfig};
-use sphere_lab::sim::presets::preset;
+use sphere_lab_sim::Simulation;
+use sphere_lab_sim::noise::{MeasurementNoise, NoiseConfig};
+use sphere_lab_sim::presets::preset;
 
 #[test]
 fn filtered_noise_std_matches_the_closed_form() {

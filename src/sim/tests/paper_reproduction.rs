@@ -11,11 +11,11 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use sphere_lab::sim::control::ControllerKind;
-use sphere_lab::sim::observer::ObserverKind;
-use sphere_lab::sim::presets::preset;
-use sphere_lab::sim::record::EventKind;
-use sphere_lab::sim::{Metrics, Scenario, Simulation};
+use sphere_lab_sim::control::ControllerKind;
+use sphere_lab_sim::observer::ObserverKind;
+use sphere_lab_sim::presets::preset;
+use sphere_lab_sim::record::EventKind;
+use sphere_lab_sim::{Metrics, Scenario, Simulation};
 
 fn run(s: Scenario) -> Simulation {
     let mut sim = Simulation::new(s).expect("valid preset");

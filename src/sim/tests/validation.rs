@@ -6,11 +6,11 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns
 
 use proptest::prelude::*;
-use sphere_lab::sim::feasibility::{check_tilt_limit, steepest_held_slope};
-use sphere_lab::sim::model::Model;
-use sphere_lab::sim::presets::{PRESETS, preset};
-use sphere_lab::sim::scenario::{MAX_SCENARIO_BYTES, Range};
-use sphere_lab::sim::{Scenario, SimError, Simulation};
+use sphere_lab_sim::feasibility::{check_tilt_limit, steepest_held_slope};
+use sphere_lab_sim::model::Model;
+use sphere_lab_sim::presets::{PRESETS, preset};
+use sphere_lab_sim::scenario::{MAX_SCENARIO_BYTES, Range};
+use sphere_lab_sim::{Scenario, SimError, Simulation};
 
 fn bad_values(range: &Range) -> Vec<f64> {
     let mut v = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300];
@@ -72,7 +72,7 @@ fn cross_field_rules_name_the_field() {
             s.metrics.window_start_secs = 30.0
         }),
         ("controller.smc.zeta.custom", |s| {
-            s.controller.smc.zeta.choice = sphere_lab::sim::control::ZetaChoice::Custom;
+            s.controller.smc.zeta.choice = sphere_lab_sim::control::ZetaChoice::Custom;
             s.controller.smc.zeta.custom = [1.0, 2.0, 1.0];
         }),
         ("name", |s| s.name = "x".repeat(500)),

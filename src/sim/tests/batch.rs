@@ -10,15 +10,15 @@
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use sphere_lab::sim::batch::montecarlo::MonteCarloSpec;
-use sphere_lab::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
-use sphere_lab::sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
-use sphere_lab::sim::batch::{
+use sphere_lab_sim::batch::montecarlo::MonteCarloSpec;
+use sphere_lab_sim::batch::sweep::{Axis, SweepResult, SweepSpec};
+use sphere_lab_sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
+use sphere_lab_sim::batch::{
     BatchSpec, CANCEL_CHECK_STEPS, MAX_BATCH_STEPS, Metric, RunOutcome, SPEC_VERSION, SlicedRunner,
     run_all, run_one, set,
 };
-use sphere_lab::sim::presets::preset;
-use sphere_lab::sim::{Scenario, SimError, Simulation};
+use sphere_lab_sim::presets::preset;
+use sphere_lab_sim::{Scenario, SimError, Simulation};
 
 /// The corrected observer-based SMC with the RBF off and a metrics window inside a 2 s run.
 fn base() -> Scenario {
@@ -446,19 +446,7 @@ fn bad_sweeps_are_rejected_by_field() {
 }
 
 #[test]
-fn every_metric_is_listed_and_progress_is_best_when_highest() {
-    let help = std::process::Command::new(env!("CARGO_BIN_EXE_sphere-lab"))
-        .args(["sweep", "--help"])
-        .output()
-        .unwrap();
-    let help = String::from_utf8(help.stdout).unwrap();
-    for metric in Metric::ALL {
-        assert!(
-            help.contains(metric.name()),
-            "sweep --help lacks {}",
-            metric.name()
-        );
-    }
+fn progress_is_best_when_highest_and_the_cost_counts_it() {
     // A governor share sweep: the slowest cell has the least progress, the best is not it.
     let mut spec = small_sweep();
     spec.base.reference.governor.enabled = true;

@@ -11,8 +11,8 @@
 use approx::assert_relative_eq;
 use nalgebra::Vector2;
 use proptest::prelude::*;
-use sphere_lab::sim::model::{Axis, Model, State, Torque, rk4_step, velocity};
-use sphere_lab::sim::params::{InputMap, RobotParams};
+use sphere_lab_sim::model::{Axis, Model, State, Torque, rk4_step, velocity};
+use sphere_lab_sim::params::{InputMap, RobotParams};
 
 fn paper_model(map: InputMap) -> Model {
     Model::new(RobotParams::default(), map)

@@ -9,17 +9,15 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns
 
 use nalgebra::{Complex, Matrix4};
-use sphere_lab::sim::model::{Model, State, Torque, tilts};
-use sphere_lab::sim::observer::paper::{self, paper_error_eigenvalues};
-use sphere_lab::sim::observer::poles::{self, AxisGain, AxisPoles, sort_complex};
-use sphere_lab::sim::observer::rbf::RbfConfig;
-use sphere_lab::sim::observer::{
-    ModelBasedObserver, Observer, ObserverKind, ObserverStep, measure,
-};
-use sphere_lab::sim::params::{InputMap, RobotParams};
-use sphere_lab::sim::presets::preset;
-use sphere_lab::sim::simulation::observer_gains;
-use sphere_lab::sim::{Scenario, Simulation};
+use sphere_lab_sim::model::{Model, State, Torque, tilts};
+use sphere_lab_sim::observer::paper::{self, paper_error_eigenvalues};
+use sphere_lab_sim::observer::poles::{self, AxisGain, AxisPoles, sort_complex};
+use sphere_lab_sim::observer::rbf::RbfConfig;
+use sphere_lab_sim::observer::{ModelBasedObserver, Observer, ObserverKind, ObserverStep, measure};
+use sphere_lab_sim::params::{InputMap, RobotParams};
+use sphere_lab_sim::presets::preset;
+use sphere_lab_sim::simulation::observer_gains;
+use sphere_lab_sim::{Scenario, Simulation};
 
 /// Jacobian of the X subsystem `[θ, θ̇, α, α̇]` of the full nonlinear model at rest, by central
 /// differences — built independently of `Model::linearize_at_rest`.
@@ -128,7 +126,7 @@ fn observability_ranks_are_four_of_eight_printed_and_full_from_the_model() {
     let lin = Model::new(RobotParams::default(), InputMap::Paper).linearize_at_rest();
     assert_eq!(poles::observability_rank(&lin), 4);
     // Without gravity's pull on the shell (a = 0) the tilt is invisible again.
-    let blind = sphere_lab::sim::model::AxisLinearization { a: 0.0, ..lin };
+    let blind = sphere_lab_sim::model::AxisLinearization { a: 0.0, ..lin };
     assert_eq!(poles::observability_rank(&blind), 2);
 }
 

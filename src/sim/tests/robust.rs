@@ -15,15 +15,15 @@
 
 use std::sync::atomic::{AtomicBool, AtomicUsize};
 
-use sphere_lab::sim::batch::montecarlo::MonteCarloSpec;
-use sphere_lab::sim::batch::{Metric, SPEC_VERSION};
-use sphere_lab::sim::control::ControllerKind;
-use sphere_lab::sim::feasibility::{self, Feasibility};
-use sphere_lab::sim::model::{self, Axis, Model, State, Torque, rk4_step};
-use sphere_lab::sim::params::{InputMap, RobotParams};
-use sphere_lab::sim::presets::preset;
-use sphere_lab::sim::reference::PathShape;
-use sphere_lab::sim::{Metrics, Scenario, SimError, Simulation};
+use sphere_lab_sim::batch::montecarlo::MonteCarloSpec;
+use sphere_lab_sim::batch::{Metric, SPEC_VERSION};
+use sphere_lab_sim::control::ControllerKind;
+use sphere_lab_sim::feasibility::{self, Feasibility};
+use sphere_lab_sim::model::{self, Axis, Model, State, Torque, rk4_step};
+use sphere_lab_sim::params::{InputMap, RobotParams};
+use sphere_lab_sim::presets::preset;
+use sphere_lab_sim::reference::PathShape;
+use sphere_lab_sim::{Metrics, Scenario, SimError, Simulation};
 
 fn run(s: Scenario) -> Simulation {
     let mut sim = Simulation::new(s).expect("valid scenario");
