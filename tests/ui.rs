@@ -600,8 +600,17 @@ fn phase_portraits_tab_draws() {
     h.get_by_label("Phase portraits").click();
     h.run_steps(3);
     h.render().unwrap();
+    // Both axes' portraits with the SMC's sliding lines (their legends), no 3D view.
+    for label in ["S_x = 0: ė = −50 e", "S_y = 0: ė = −50 e"] {
+        assert!(h.query_by_label_contains(label).is_some(), "{label}");
+    }
+    assert!(
+        h.query_by_label("Push").is_none(),
+        "the 3D view is not shown"
+    );
     h.get_by_label("Live").click();
     h.run_steps(2);
+    assert!(h.query_by_label("Push").is_some());
 }
 
 /// Runs frames until the background job is over (at most `max_frames`).

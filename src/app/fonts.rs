@@ -1,7 +1,7 @@
 //! The fonts: egui's Ubuntu-Light and icons as they are, with subsets of Hack (monospace)
 //! and DejaVu Sans (the math fallback) that `scripts/subset-fonts.py` writes. A subset keeps
-//! each glyph it covers exactly as the whole font draws it. In the web module (brotli) Hack
-//! takes 41 kB instead of 126 kB whole, DejaVu Sans 19 kB instead of the earlier subset's 90.
+//! each glyph it covers exactly as the whole font draws it, at a fraction of the whole font's
+//! size in the web module.
 
 use egui::{FontData, FontDefinitions, FontFamily, FontTweak};
 use std::sync::Arc;

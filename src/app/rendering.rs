@@ -1,7 +1,7 @@
 //! Lean rendering for software renderers (SwiftShader in a browser without a usable GPU,
-//! llvmpipe or lavapipe on Linux). There every shaded pixel costs: on two cores an eframe app
-//! that draws one label takes 36 ms a frame on lavapipe at 1280 × 800 with its panel painted,
-//! 3.5 ms without; the thin anti-aliasing strips along every line cost too. The lean look
+//! llvmpipe or lavapipe on Linux). There every shaded pixel costs — a painted panel far more
+//! than the label on it — and so do the thin anti-aliasing strips along every line (the e2e
+//! test reports the frame rates of both looks). The lean look
 //! leaves the panels and the plot areas to the clear colour (the panel colour), draws shapes
 //! without feathering, the plots with fewer points, and the 3D view without multisampling,
 //! with coarser meshes and ribbons, at half resolution while frames miss 40 ms. A GPU keeps
@@ -148,8 +148,7 @@ pub fn is_lean(ctx: &egui::Context) -> bool {
 /// Frame time above which the lean 3D view drops to half resolution, s (25 frames/s).
 const FRAME_BUDGET_SECS: f64 = 0.04;
 /// Frame time below which it goes back to full resolution, s: four times the view's pixels
-/// must still fit the budget (on SwiftShader at 1280 × 800 the full-resolution view costs about
-/// 10 ms a frame, half resolution 3).
+/// must still fit the budget.
 const FRAME_ROOM_SECS: f64 = 0.022;
 /// Frames measured before the resolution may change (start-up frames are slow anyway).
 const SETTLE_FRAMES: u32 = 30;

@@ -19,8 +19,7 @@ use crate::sim::Simulation;
 use crate::sim::model::velocity;
 
 /// Most trail points drawn (the trail is subsampled to fit), and the points of the reference
-/// path's ribbon; fewer when drawn lean, where each of the ribbon's triangles costs (on
-/// SwiftShader the full ribbons took about 4.5 ms a frame).
+/// path's ribbon; fewer when drawn lean, where each of the ribbon's triangles costs.
 const TRAIL_POINTS: usize = 2000;
 const PATH_POINTS: usize = 1500;
 const LEAN_TRAIL_POINTS: usize = 600;
