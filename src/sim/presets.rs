@@ -153,6 +153,16 @@ pub const PRESETS: &[Preset] = &[
         build: motor_robust_circle,
     },
     Preset {
+        name: "motor-robust-figure-eight",
+        title: "Motor: robust figure-eight",
+        build: motor_robust_figure_eight,
+    },
+    Preset {
+        name: "motor-robust-rounded-square",
+        title: "Motor: robust rounded square",
+        build: motor_robust_rounded_square,
+    },
+    Preset {
         name: "real-slope",
         title: "Real: robust circle on a 2° slope",
         build: real_slope,
@@ -512,15 +522,50 @@ fn motor_fig10_11() -> Scenario {
     s
 }
 
-fn motor_robust_circle() -> Scenario {
-    let mut s = motor(robust_circle());
-    s.description = "The robust circle with a real drive instead of the paper's torque map. Watch \
-        the bob: with the paper's map [τ, τ] it trails behind the acceleration (the torque pushes \
-        shell and pendulum alike); with the motor [−2τ, τ] it leans forward into the acceleration, \
-        as in a real pendulum-driven ball, where gravity's pull on the leaning bob is what rolls the \
-        shell. The motor holds less, so the governor runs the circle slower."
-        .into();
+/// The inner tilt loop on the motor drive: `λ_δ` and `γ_δ`, 1/s, and `k_δ`, rad/s². The loop
+/// acts through the nominal `b_δ`, which a plant off by 20 % misses by as much: with the
+/// paper map's 15 and 1 a Monte Carlo of `motor-robust-circle` (±20 %, 100 runs, seed 1) sent
+/// 8 pendulums over the top, with these none (`src/sim/tests/robust.rs` checks it); the
+/// larger switching gain keeps the recovery from a push as quick as it was.
+const MOTOR_TILT_GAIN: f64 = 10.0;
+const MOTOR_TILT_K: f64 = 5.0;
+
+/// The robust design of `base` on the motor drive.
+fn motor_robust(base: Scenario, description: &str) -> Scenario {
+    let mut s = motor(base);
+    s.controller.cascade.tilt_lambda = MOTOR_TILT_GAIN;
+    s.controller.cascade.tilt_gamma = MOTOR_TILT_GAIN;
+    s.controller.cascade.tilt_k = MOTOR_TILT_K;
+    s.description = description.into();
     s
+}
+
+fn motor_robust_circle() -> Scenario {
+    motor_robust(
+        robust_circle(),
+        "The robust circle with a real drive instead of the paper's torque map. Watch the bob: \
+         with the paper's map [τ, τ] it trails behind the acceleration (the torque pushes shell and \
+         pendulum alike); with the motor [−2τ, τ] it leans forward into the acceleration, as in a \
+         real pendulum-driven ball, where gravity's pull on the leaning bob is what rolls the \
+         shell. The motor holds less, so the governor runs the circle slower; the tilt loop is \
+         gentler than on the paper's map, so that a plant 20 % off keeps its pendulum down.",
+    )
+}
+
+fn motor_robust_figure_eight() -> Scenario {
+    motor_robust(
+        robust_figure_eight(),
+        "The robust figure-eight on the motor drive: the governor slows the desired point on the \
+         tight loops to what the drive holds at its 0.8 rad tilt limit.",
+    )
+}
+
+fn motor_robust_rounded_square() -> Scenario {
+    motor_robust(
+        robust_rounded_square(),
+        "The robust rounded square on the motor drive: slower into each corner than on the \
+         paper's map, the pendulum leaning into the turn.",
+    )
 }
 
 /// The real robot's floor: 2° downhill towards 0.5 rad.
@@ -562,8 +607,12 @@ fn real_pushes() -> Vec<PushConfig> {
     }]
 }
 
+/// A `real-…` preset: the robust circle on the motor drive with `edit` applied. It keeps the
+/// paper map's tilt-loop gains, not [`motor_robust`]'s: those hold a plant 20 % off, but let
+/// the 2 N·s push of `real-push` take the path error RMS to 2.5 cm (1.8 cm with these), so
+/// the real family is not yet robust to a wrong robot as `motor-robust-circle` is.
 fn real(description: &str, edit: impl FnOnce(&mut Scenario)) -> Scenario {
-    let mut s = motor_robust_circle();
+    let mut s = motor(robust_circle());
     edit(&mut s);
     s.description = description.into();
     s

@@ -99,6 +99,8 @@ fn every_robust_and_motor_preset_stays_down_and_on_its_path() {
         "motor-map",
         "motor-fig10-11",
         "motor-robust-circle",
+        "motor-robust-figure-eight",
+        "motor-robust-rounded-square",
     ] {
         let s = preset(name).unwrap();
         let limit = s.max_tilt_rad;
@@ -106,10 +108,10 @@ fn every_robust_and_motor_preset_stays_down_and_on_its_path() {
     }
 }
 
-fn monte_carlo_over_tops(spread_percent: f64) -> usize {
+fn monte_carlo_over_tops(name: &str, spread_percent: f64) -> usize {
     let spec = MonteCarloSpec {
         version: SPEC_VERSION,
-        base: preset("robust-circle").unwrap(),
+        base: preset(name).unwrap(),
         runs: 100,
         spread_percent,
         random_noise_seeds: false,
@@ -125,9 +127,41 @@ fn monte_carlo_over_tops(spread_percent: f64) -> usize {
 
 #[test]
 fn monte_carlo_of_the_robust_circle_sends_no_pendulum_over() {
-    assert_eq!(monte_carlo_over_tops(20.0), 0);
-    let at_30 = monte_carlo_over_tops(30.0);
+    assert_eq!(monte_carlo_over_tops("robust-circle", 20.0), 0);
+    let at_30 = monte_carlo_over_tops("robust-circle", 30.0);
     assert!(at_30 <= 2, "{at_30} of 100 runs over the top at ±30 %");
+}
+
+/// On the motor drive: ±20 % sends no pendulum over the top. At ±30 % five of 100 runs still
+/// go over (the aim is two): that figure is held from getting worse, not promised.
+#[test]
+fn monte_carlo_of_the_motor_robust_circle_sends_no_pendulum_over_at_20_percent() {
+    assert_eq!(monte_carlo_over_tops("motor-robust-circle", 20.0), 0);
+    let at_30 = monte_carlo_over_tops("motor-robust-circle", 30.0);
+    assert!(at_30 <= 5, "{at_30} of 100 runs over the top at ±30 %");
+}
+
+/// The motor-drive robust presets on every path shape, at 1 and 1.5 rad/s on the clock, from
+/// (0.5, 0) and (−1, −1): the pendulum stays down and the robot within a centimetre of the path.
+#[test]
+fn the_motor_robust_design_holds_every_shape_rate_and_start() {
+    for name in [
+        "motor-robust-circle",
+        "motor-robust-figure-eight",
+        "motor-robust-rounded-square",
+    ] {
+        for rate in [1.0, 1.5] {
+            for start in [[0.5, 0.0], [-1.0, -1.0]] {
+                let mut s = preset(name).unwrap();
+                s.reference.angular_rate_radps = rate;
+                s.initial.position_m = start;
+                let m = run(s).metrics();
+                let at = format!("{name} at {rate} rad/s from {start:?}");
+                assert_eq!(m.over_top_count, 0, "{at}");
+                assert!(m.path_rms_error_m < 0.01, "{at}: {} m", m.path_rms_error_m);
+            }
+        }
+    }
 }
 
 /// `|δ|` of the tilt that would hold the plant's current acceleration in steady state: the
