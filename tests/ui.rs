@@ -1581,9 +1581,14 @@ fn expected_number(q: Quantity, sim: &Simulation) -> Option<f64> {
 /// is the run's own figure, formatted as shown.
 #[test]
 fn lesson_steps_quote_the_numbers_of_their_runs() {
-    let mut h = linked("lesson=why-printed-fails&step=1");
+    for lesson in lesson::LESSONS {
+        lesson_quotes_its_runs(lesson);
+    }
+}
+
+fn lesson_quotes_its_runs(lesson: &lesson::Lesson) {
+    let mut h = linked(&format!("lesson={}&step=1", lesson.id));
     h.run_steps(2);
-    let lesson = lesson::lesson("why-printed-fails").unwrap();
     let mut seen = Vec::new();
     for (i, step) in lesson.steps.iter().enumerate() {
         let app = h.state();

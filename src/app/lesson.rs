@@ -72,6 +72,15 @@ const fn n(quantity: Quantity, decimals: usize) -> Number {
     }
 }
 
+/// `quantity` in millimetres (from metres).
+const fn mm(quantity: Quantity, decimals: usize) -> Number {
+    Number {
+        quantity,
+        decimals,
+        scale: 1e3,
+    }
+}
+
 /// `quantity` in micrometres (from metres).
 const fn um(quantity: Quantity, decimals: usize) -> Number {
     Number {
@@ -483,13 +492,156 @@ const XY: View = View::Xy;
 const ERROR: View = View::Time(TimePlot::Error);
 const TORQUE: View = View::Time(TimePlot::Torque);
 const TILT: View = View::Time(TimePlot::Tilt);
+const UNMODELLED: View = View::Time(TimePlot::Unmodelled);
 
 /// Every lesson.
-pub const LESSONS: &[Lesson] = &[Lesson {
-    id: "why-printed-fails",
-    title: "Why the paper's design fails, and how it is fixed",
-    steps: WHY_PRINTED_FAILS,
-}];
+pub const LESSONS: &[Lesson] = &[
+    Lesson {
+        id: "why-printed-fails",
+        title: "Why the paper's design fails, and how it is fixed",
+        steps: WHY_PRINTED_FAILS,
+    },
+    Lesson {
+        id: "paper-to-real",
+        title: "From the paper to a real robot",
+        steps: PAPER_TO_REAL,
+    },
+];
+
+const PAPER_TO_REAL: &[Step] = &[
+    Step {
+        title: "A real drive",
+        preset: "motor-robust-circle",
+        edit: None,
+        views: &[THREE_D, XY, TILT],
+        shot: Shot::Follow,
+        stop: Stop::End,
+        speed: 2.0,
+        text: "The paper's torque map [τ, τ] pushes shell and pendulum alike; a real motor sits \
+            between them, [−2τ, τ], and rolls the ball by leaning the bob forward, where gravity \
+            pulls it. That drive holds {0} m/s² at the {1} rad tilt limit, less than the {2} m/s² \
+            the circle asks for, so the speed governor slows the desired point: it ends {3} s \
+            behind the clock, and the robot stays {4} mm from the circle (RMS, 5–20 s).",
+        numbers: &[
+            n(Quantity::Capacity, 2),
+            n(Quantity::TiltLimit, 1),
+            n(Quantity::PeakDemand, 2),
+            n(Quantity::ProgressLag, 1),
+            mm(Quantity::PathRmsError, 2),
+        ],
+    },
+    Step {
+        title: "A slope the model does not know",
+        preset: "real-slope-rbf-off",
+        edit: None,
+        views: &[THREE_D, ERROR, UNMODELLED],
+        shot: Shot::Overview,
+        stop: Stop::End,
+        speed: 2.0,
+        text: "The same robot on a floor falling 2°. Gravity pulls the whole robot downhill, and \
+            the controller's model knows nothing of it: the unmodelled plot shows the \
+            acceleration it misses (solid), which nothing learns here, with the observer's RBF \
+            network off. The robot runs {0} mm from the circle (RMS).",
+        numbers: &[mm(Quantity::PathRmsError, 1)],
+    },
+    Step {
+        title: "What the RBF network is for",
+        preset: "real-slope",
+        edit: None,
+        views: &[THREE_D, ERROR, UNMODELLED],
+        shot: Shot::Overview,
+        stop: Stop::End,
+        speed: 2.0,
+        text: "The same slope with the RBF network on: the observer's residual learns the \
+            acceleration the model misses (dashed, over the solid truth), the controller \
+            subtracts it, and the robot stays {0} mm from the circle (RMS). This is what the \
+            paper's network is for: what the model leaves out.",
+        numbers: &[mm(Quantity::PathRmsError, 2)],
+    },
+    Step {
+        title: "Carpet",
+        preset: "real-carpet",
+        edit: None,
+        views: &[THREE_D, ERROR, TORQUE],
+        shot: Shot::Overview,
+        stop: Stop::End,
+        speed: 2.0,
+        text: "Rolling resistance, a smooth Coulomb law plus a viscous term on the shell's rolling \
+            rate, brakes the robot all the way round. The pendulum leans a little further to \
+            keep it rolling (at most {0} rad), the torque peaks at {1} N·m, and the robot stays \
+            {2} mm from the circle (RMS).",
+        numbers: &[
+            n(Quantity::MaxTilt, 2),
+            n(Quantity::PeakTorque, 2),
+            mm(Quantity::PathRmsError, 1),
+        ],
+    },
+    Step {
+        title: "A motor with limits",
+        preset: "real-motor",
+        edit: None,
+        views: &[THREE_D, TORQUE, ERROR],
+        shot: Shot::Overview,
+        stop: Stop::End,
+        speed: 2.0,
+        text: "A geared motor: its torque falls with speed along a torque–speed line, stops at a \
+            current limit and lags the demand. The torque plot shows what the controller asks \
+            (dashed) beside what the motor delivers; the largest delivered is {0} N·m, and the \
+            robot stays {1} mm from the circle (RMS).",
+        numbers: &[n(Quantity::PeakTorque, 2), mm(Quantity::PathRmsError, 1)],
+    },
+    Step {
+        title: "A 100 Hz controller",
+        preset: "real-digital",
+        edit: None,
+        views: &[THREE_D, TORQUE, TILT],
+        shot: Shot::Follow,
+        stop: Stop::End,
+        speed: 2.0,
+        text: "A microcontroller updates the torque every 10 ms and holds it in between, reads \
+            the shell angles one period late, from 4096-count encoders, and runs the observer at \
+            its own rate. The torque is a staircase; the robot stays {0} mm from the circle \
+            (RMS), the pendulum below {1} rad.",
+        numbers: &[mm(Quantity::PathRmsError, 1), n(Quantity::MaxTilt, 2)],
+    },
+    Step {
+        title: "A push",
+        preset: "real-push",
+        edit: None,
+        views: &[THREE_D, ERROR, TILT],
+        shot: Shot::Follow,
+        stop: Stop::End,
+        speed: 1.0,
+        text: "A 2 N·s push on the shell at 8 s. The tilt loop catches the pendulum (at most {0} \
+            rad, {1} times over the top) and the robot comes back to the circle; over 5–20 s, \
+            push included, it is {2} mm from it (RMS). Try your own: drag from the robot in the \
+            3D view, or press Push.",
+        numbers: &[
+            n(Quantity::MaxTilt, 2),
+            n(Quantity::OverTopCount, 0),
+            mm(Quantity::PathRmsError, 1),
+        ],
+    },
+    Step {
+        title: "Everything at once",
+        preset: "real-robot",
+        edit: None,
+        views: &[THREE_D, XY, ERROR],
+        shot: Shot::Overview,
+        stop: Stop::End,
+        speed: 2.0,
+        text: "Slope, carpet, the limited motor, the 100 Hz controller and the push together: the \
+            pendulum stays below {0} rad ({1} times over the top) and the robot {2} mm from the \
+            circle (RMS), {3} s behind the clock. A plant that is not the model is the next \
+            test: run the Monte Carlo tab on this preset.",
+        numbers: &[
+            n(Quantity::MaxTilt, 2),
+            n(Quantity::OverTopCount, 0),
+            mm(Quantity::PathRmsError, 1),
+            n(Quantity::ProgressLag, 1),
+        ],
+    },
+];
 
 const WHY_PRINTED_FAILS: &[Step] = &[
     Step {

@@ -880,14 +880,20 @@ impl SphereLabApp {
                 }
             }
             if self.guide.is_none() {
-                let first = &lesson::LESSONS[0];
-                let open = ui
-                    .button("▶ Lesson")
-                    .on_hover_text(format!("Guided lesson: {}", first.title));
-                if open.clicked() {
+                let mut chosen = None;
+                ui.menu_button("▶ Lesson", |ui| {
+                    for l in lesson::LESSONS {
+                        if ui.button(l.title).clicked() {
+                            chosen = Some(l.id);
+                        }
+                    }
+                })
+                .response
+                .on_hover_text("Guided lessons");
+                if let Some(id) = chosen {
                     self.tab = Tab::Live;
                     let (session, view3d) = (&mut self.session, &mut self.view3d);
-                    self.guide = open_lesson(first.id, 0, session, view3d, &mut self.notices);
+                    self.guide = open_lesson(id, 0, session, view3d, &mut self.notices);
                 }
             }
         });
