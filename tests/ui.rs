@@ -431,6 +431,8 @@ fn the_torque_plot_shows_the_motors_demand_beside_its_torque() {
     h.state_mut().session_mut().advance(2000);
     h.run_steps(3);
     assert!(h.query_by_label_contains("τ_x demanded").is_some());
+    // The readout under the timeline gives both at the time shown.
+    assert!(h.query_by_label_contains(") (asked (").is_some());
 }
 
 /// The fourth plot can show what the controller's model misses beside what the RBF network

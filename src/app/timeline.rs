@@ -193,8 +193,17 @@ fn readout_ui(ui: &mut egui::Ui, session: &Session) {
     };
     let e = r.position - r.path_pos;
     let tilt = r.tilt();
+    // With the motor modelled the plant receives less than the controller asks for: both.
+    let scenario = run.simulation().scenario();
+    let demanded = if scenario.motor.enabled {
+        let limit = scenario.controller.torque_limit_nm;
+        let [x, y] = [r.torque_cmd.x, r.torque_cmd.y].map(|t| t.clamp(-limit, limit));
+        format!(" (asked ({x:+.3}, {y:+.3}))")
+    } else {
+        String::new()
+    };
     let text = format!(
-        "at {:.3} s: e = ({:+.2e}, {:+.2e}) m · δ = ({:+.3}, {:+.3}) rad · τ = ({:+.3}, {:+.3}) N·m · S = ({:+.2e}, {:+.2e}) m/s",
+        "at {:.3} s: e = ({:+.2e}, {:+.2e}) m · δ = ({:+.3}, {:+.3}) rad · τ = ({:+.3}, {:+.3}){demanded} N·m · S = ({:+.2e}, {:+.2e}) m/s",
         r.t_secs, e.x, e.y, tilt.x, tilt.y, r.torque.x, r.torque.y, r.surface.x, r.surface.y
     );
     // One line whatever the values, so the views above keep their size.
