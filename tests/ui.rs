@@ -1236,7 +1236,7 @@ fn play_from_the_past_replays_then_goes_on() {
     let history: Vec<_> = h.state().session().simulation().records().to_vec();
     h.state_mut().session_mut().seek(0.9);
     h.state_mut().session_mut().set_speed(0.2);
-    h.state_mut().session_mut().clock.playing = true;
+    h.state_mut().session_mut().set_playing(true);
     let mut seen = Vec::new();
     for _ in 0..200 {
         h.run_steps(1);
@@ -1839,7 +1839,7 @@ fn the_panel_says_when_the_simulation_cannot_keep_up() {
     });
     assert_eq!(session.field_error(), None);
     session.set_speed(10.0);
-    session.clock.playing = true;
+    session.set_playing(true);
     h.run_steps(15);
     let pace = h.state().session().pace().unwrap();
     assert!(

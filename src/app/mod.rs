@@ -428,7 +428,7 @@ impl SphereLabApp {
             }
         }
         if let Some(t) = clip.due() {
-            self.session.clock.playing = false;
+            self.session.set_playing(false);
             self.session.seek(t);
         }
     }
@@ -475,8 +475,8 @@ impl SphereLabApp {
     fn host_commands(&mut self) {
         for command in self.platform.take_host_commands() {
             match command {
-                embed::HostCommand::Play => self.session.clock.playing = true,
-                embed::HostCommand::Pause => self.session.clock.playing = false,
+                embed::HostCommand::Play => self.session.set_playing(true),
+                embed::HostCommand::Pause => self.session.set_playing(false),
                 embed::HostCommand::Load(fragment) => self.load_link(&fragment),
             }
         }
@@ -524,7 +524,7 @@ impl SphereLabApp {
                 .push(Level::Error, format!("Link not loaded: {e}"));
         }
         warm_start(&mut self.session, request.view_secs.unwrap_or(0.0));
-        self.session.clock.playing = request.play;
+        self.session.set_playing(request.play);
     }
 
     /// Carries out what the panel and the tools asked for.
@@ -558,15 +558,14 @@ impl SphereLabApp {
         use egui::Key;
         let pressed = |key| ctx.input(|i| i.key_pressed(key));
         let session = &mut self.session;
-        let clock = &mut session.clock;
         if pressed(Key::Space) {
-            clock.playing = !clock.playing;
+            session.toggle_playing();
         }
         if pressed(Key::Plus) || pressed(Key::Equals) {
-            clock.speed = (clock.speed * 2.0).min(*clock::SPEED_RANGE.end());
+            session.set_speed(session.speed() * 2.0);
         }
         if pressed(Key::Minus) {
-            clock.speed = (clock.speed / 2.0).max(*clock::SPEED_RANGE.start());
+            session.set_speed(session.speed() / 2.0);
         }
         if pressed(Key::L) {
             session.looping = !session.looping;
@@ -589,12 +588,12 @@ impl SphereLabApp {
         };
         for (key, delta) in [(Key::ArrowLeft, -step), (Key::ArrowRight, step)] {
             if pressed(key) {
-                session.clock.playing = false;
+                session.set_playing(false);
                 session.seek(session.view_time() + delta);
             }
         }
         if pressed(Key::Home) {
-            session.clock.playing = false;
+            session.set_playing(false);
             session.seek(0.0);
         }
         if pressed(Key::End) {
@@ -665,7 +664,7 @@ impl SphereLabApp {
             eprintln!("closing after {frames} frames");
             if self.options.frame_timing {
                 self.stats
-                    .print(self.session.clock.speed, self.session.view_time());
+                    .print(self.session.speed(), self.session.view_time());
                 self.view3d.print_timing();
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
@@ -998,7 +997,7 @@ impl eframe::App for SphereLabApp {
         }
         self.save_screenshot();
         self.poll_recording(ctx);
-        let playing = self.session.clock.playing;
+        let playing = self.session.is_playing();
         if self
             .tools
             .poll_job(ctx, interval, playing, &mut self.notices)
@@ -1112,7 +1111,7 @@ impl eframe::App for SphereLabApp {
             version: link::SAVED_STATE_VERSION,
             scenario_json: self.session.draft().to_json(),
             preset: self.session.preset_name().map(str::to_string),
-            speed: self.session.clock.speed,
+            speed: self.session.speed(),
         };
         storage.set_string(STORAGE_KEY, state.to_json());
     }

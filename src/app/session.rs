@@ -207,7 +207,7 @@ pub struct Session {
     /// The last rejected edit: field path and the core's message.
     field_error: Option<(String, String)>,
     /// Play, pause and speed.
-    pub clock: Clock,
+    clock: Clock,
     /// Start over at the end instead of pausing.
     pub looping: bool,
     /// Runs started so far (every restart of any run gets a new number).
@@ -284,6 +284,21 @@ impl Session {
     /// Whether the clock runs.
     pub fn is_playing(&self) -> bool {
         self.clock.playing
+    }
+
+    /// Starts or stops the clock.
+    pub fn set_playing(&mut self, playing: bool) {
+        self.clock.playing = playing;
+    }
+
+    /// Starts the clock if it is stopped, stops it if it runs.
+    pub fn toggle_playing(&mut self) {
+        self.clock.playing = !self.clock.playing;
+    }
+
+    /// The playback speed, × real time.
+    pub fn speed(&self) -> f64 {
+        self.clock.speed
     }
 
     /// Sets the playback speed (clamped to [`clock::SPEED_RANGE`]).

@@ -39,7 +39,7 @@ pub fn status_ui(ui: &mut egui::Ui, session: &mut Session, notices: &mut Notices
             notices.remove(i);
         }
         if let Some(t) = events_ui(ui, session) {
-            session.clock.playing = false;
+            session.set_playing(false);
             session.seek(t);
         }
         metrics_ui(ui, session);

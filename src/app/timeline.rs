@@ -64,7 +64,7 @@ pub fn timeline_ui(
         // Room for the latest time, "Go live" and the slow-down on the right.
         let width = (ui.available_width() - 440.0).max(80.0);
         if let Some(t) = track_ui(ui, width, session.events(), now, latest) {
-            session.clock.playing = false;
+            session.set_playing(false);
             session.seek(t);
         }
         ui.monospace(format!("{latest:.3} / {duration:.1} s"))
@@ -112,7 +112,7 @@ pub fn compact_ui(ui: &mut egui::Ui, session: &mut Session) {
             .on_hover_text("Play / pause (Space)")
             .clicked()
         {
-            session.clock.playing = !session.clock.playing;
+            session.toggle_playing();
         }
         if ui.button("↺").on_hover_text("Reset to t = 0 (R)").clicked() {
             session.reset();
@@ -121,7 +121,7 @@ pub fn compact_ui(ui: &mut egui::Ui, session: &mut Session) {
         ui.monospace(format!("{now:.2} s"));
         let width = (ui.available_width() - 8.0).max(40.0);
         if let Some(t) = track_ui(ui, width, session.events(), now, latest) {
-            session.clock.playing = false;
+            session.set_playing(false);
             session.seek(t);
         }
     });

@@ -43,10 +43,13 @@ impl Panel<'_> {
     pub(super) fn simulation_ui(&mut self, ui: &mut egui::Ui) {
         ui.separator();
         ui.horizontal_wrapped(|ui| {
-            let clock = &mut self.session.clock;
-            let label = if clock.playing { "Pause" } else { "Play" };
+            let label = if self.session.is_playing() {
+                "Pause"
+            } else {
+                "Play"
+            };
             if ui.button(label).on_hover_text("Space").clicked() {
-                clock.playing = !clock.playing;
+                self.session.toggle_playing();
             }
             for (text, secs) in [("+1 ms", 0.001), ("+10 ms", 0.01), ("+100 ms", 0.1)] {
                 if ui
@@ -67,15 +70,17 @@ impl Panel<'_> {
             }
         });
         ui.horizontal(|ui| {
-            ui.add(
-                egui::Slider::new(&mut self.session.clock.speed, clock::SPEED_RANGE)
-                    .logarithmic(true)
-                    .suffix("×")
-                    .text("speed"),
-            );
+            let mut speed = self.session.speed();
+            let slider = egui::Slider::new(&mut speed, clock::SPEED_RANGE)
+                .logarithmic(true)
+                .suffix("×")
+                .text("speed");
+            if ui.add(slider).changed() {
+                self.session.set_speed(speed);
+            }
             ui.checkbox(&mut self.session.looping, "loop");
         });
-        let speed = self.session.clock.speed;
+        let speed = self.session.speed();
         if let Some(pace) = self.session.pace().filter(|p| *p < 0.95 * speed) {
             ui.colored_label(
                 ui.visuals().warn_fg_color,
