@@ -168,12 +168,8 @@ pub enum Tab {
     Live,
     /// e vs ė per axis, S_x vs S_y.
     Phase,
-    /// The gain sweep.
-    Sweep,
-    /// Auto-tune.
-    Tune,
-    /// Monte Carlo.
-    MonteCarlo,
+    /// One of the batch tools' tabs.
+    Tool(jobs::Tool),
 }
 
 /// How the app starts: the link's scenario, else the saved state's, else the default
@@ -297,7 +293,7 @@ impl SphereLabApp {
         let mut tab = Tab::Live;
         if let Some(which) = sweep {
             tools.start_benchmark_sweep(session.draft(), which == BenchmarkSweep::RbfOn);
-            tab = Tab::Sweep;
+            tab = Tab::Tool(jobs::Tool::Sweep);
         }
         Self {
             platform,
@@ -868,9 +864,9 @@ impl SphereLabApp {
             let tabs = [
                 (Tab::Live, "Live"),
                 (Tab::Phase, "Phase portraits"),
-                (Tab::Sweep, "Gain sweep"),
-                (Tab::Tune, "Auto-tune"),
-                (Tab::MonteCarlo, "Monte Carlo"),
+                (Tab::Tool(jobs::Tool::Sweep), "Gain sweep"),
+                (Tab::Tool(jobs::Tool::Tune), "Auto-tune"),
+                (Tab::Tool(jobs::Tool::MonteCarlo), "Monte Carlo"),
             ];
             for (tab, title) in tabs {
                 let button = ui.selectable_value(&mut self.tab, tab, title);
@@ -902,9 +898,9 @@ impl SphereLabApp {
             Tab::Live if self.narrow => self.runs_ui(ui, views::Layout::Grid(&NARROW_VIEWS)),
             Tab::Live => self.runs_ui(ui, views::Layout::Full),
             Tab::Phase => self.runs_ui(ui, views::Layout::Phase),
-            Tab::Sweep => tools.sweep_ui(ui, session, actions),
-            Tab::Tune => tools.tune_ui(ui, session, actions),
-            Tab::MonteCarlo => tools.montecarlo_ui(ui, session, actions),
+            Tab::Tool(jobs::Tool::Sweep) => tools.sweep_ui(ui, session, actions),
+            Tab::Tool(jobs::Tool::Tune) => tools.tune_ui(ui, session, actions),
+            Tab::Tool(jobs::Tool::MonteCarlo) => tools.montecarlo_ui(ui, session, actions),
         }
     }
 }
