@@ -529,6 +529,11 @@ fn motor_fig10_11() -> Scenario {
 /// larger switching gain keeps the recovery from a push as quick as it was.
 const MOTOR_TILT_GAIN: f64 = 10.0;
 const MOTOR_TILT_K: f64 = 5.0;
+/// The motor-drive robust design's tilt limit, rad: further from where the drive's `J`
+/// vanishes (±π/3) than the paper map's 0.8, for the robot that is lighter or smaller than the
+/// model. At ±30 % it sends 3 of 100 pendulums over the top where 0.8 sent 5 (seed 1), for a
+/// slower run (the governor holds the desired point to what the drive holds at 0.6 rad).
+const MOTOR_ROBUST_MAX_TILT_RAD: f64 = 0.6;
 
 /// The robust design of `base` on the motor drive.
 fn motor_robust(base: Scenario, description: &str) -> Scenario {
@@ -536,6 +541,7 @@ fn motor_robust(base: Scenario, description: &str) -> Scenario {
     s.controller.cascade.tilt_lambda = MOTOR_TILT_GAIN;
     s.controller.cascade.tilt_gamma = MOTOR_TILT_GAIN;
     s.controller.cascade.tilt_k = MOTOR_TILT_K;
+    s.max_tilt_rad = MOTOR_ROBUST_MAX_TILT_RAD;
     s.description = description.into();
     s
 }
@@ -556,7 +562,7 @@ fn motor_robust_figure_eight() -> Scenario {
     motor_robust(
         robust_figure_eight(),
         "The robust figure-eight on the motor drive: the governor slows the desired point on the \
-         tight loops to what the drive holds at its 0.8 rad tilt limit.",
+         tight loops to what the drive holds at its 0.6 rad tilt limit.",
     )
 }
 

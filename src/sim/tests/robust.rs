@@ -132,13 +132,13 @@ fn monte_carlo_of_the_robust_circle_sends_no_pendulum_over() {
     assert!(at_30 <= 2, "{at_30} of 100 runs over the top at ±30 %");
 }
 
-/// On the motor drive: ±20 % sends no pendulum over the top. At ±30 % five of 100 runs still
+/// On the motor drive: ±20 % sends no pendulum over the top. At ±30 % three of 100 runs still
 /// go over (the aim is two): that figure is held from getting worse, not promised.
 #[test]
 fn monte_carlo_of_the_motor_robust_circle_sends_no_pendulum_over_at_20_percent() {
     assert_eq!(monte_carlo_over_tops("motor-robust-circle", 20.0), 0);
     let at_30 = monte_carlo_over_tops("motor-robust-circle", 30.0);
-    assert!(at_30 <= 5, "{at_30} of 100 runs over the top at ±30 %");
+    assert!(at_30 <= 3, "{at_30} of 100 runs over the top at ±30 %");
 }
 
 /// The motor-drive robust presets on every path shape, at 1 and 1.5 rad/s on the clock, from
