@@ -1,10 +1,8 @@
 //! Files the app offers for download: a PNG of the window and the compared runs as one CSV.
 
-use std::io::Write;
-
 use anyhow::{Context, anyhow};
 
-use crate::sim::export::write_csv;
+use crate::sim::export::{write_header, write_rows};
 use crate::sim::record::StepRecord;
 
 /// PNG encoding of a screenshot.
@@ -27,19 +25,9 @@ pub fn png(image: &egui::ColorImage) -> anyhow::Result<Vec<u8>> {
 /// Every run's history in one CSV, each row led by its variant's name.
 pub fn variants_csv(runs: &[(&str, &[StepRecord])]) -> anyhow::Result<Vec<u8>> {
     let mut out = Vec::new();
-    for (i, (name, records)) in runs.iter().enumerate() {
-        let mut one = Vec::new();
-        write_csv(records, &mut one)?;
-        let text = String::from_utf8_lossy(&one);
-        for (line_no, line) in text.lines().enumerate() {
-            if line_no == 0 {
-                if i == 0 {
-                    writeln!(out, "variant,{line}")?;
-                }
-            } else {
-                writeln!(out, "{name},{line}")?;
-            }
-        }
+    write_header("variant,", &mut out)?;
+    for (name, records) in runs {
+        write_rows(records, &format!("{name},"), &mut out)?;
     }
     Ok(out)
 }

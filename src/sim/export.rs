@@ -7,44 +7,45 @@ use std::io::{self, Write};
 use super::model::{ALPHA, BETA, DALPHA, DBETA, DPHI, DTHETA, PHI, THETA};
 use super::record::StepRecord;
 
-/// The header row.
-pub const CSV_COLUMNS: &[&str] = &[
-    "t",
-    "X",
-    "Y",
-    "Xd",
-    "Yd",
-    "theta",
-    "alpha",
-    "phi",
-    "beta",
-    "dtheta",
-    "dalpha",
-    "dphi",
-    "dbeta",
-    "alpha_hat",
-    "beta_hat",
-    "tau_x",
-    "tau_y",
-    "tau_x_cmd",
-    "tau_y_cmd",
-    "S_x",
-    "S_y",
-    "X_hat",
-    "Y_hat",
-    "X_path",
-    "Y_path",
-    "e_x",
-    "e_y",
-    "delta_x",
-    "delta_y",
-    "delta_x_hat",
-    "delta_y_hat",
-    "V2",
-    "J11",
-    "J22",
-    "progress",
-    "path_distance",
+/// Each column: its header and its value in a record (one table, so that the header and the
+/// rows cannot drift apart).
+const COLUMNS: &[(&str, fn(&StepRecord) -> f64)] = &[
+    ("t", |r| r.t_secs),
+    ("X", |r| r.position.x),
+    ("Y", |r| r.position.y),
+    ("Xd", |r| r.reference_pos.x),
+    ("Yd", |r| r.reference_pos.y),
+    ("theta", |r| r.x[THETA]),
+    ("alpha", |r| r.x[ALPHA]),
+    ("phi", |r| r.x[PHI]),
+    ("beta", |r| r.x[BETA]),
+    ("dtheta", |r| r.x[DTHETA]),
+    ("dalpha", |r| r.x[DALPHA]),
+    ("dphi", |r| r.x[DPHI]),
+    ("dbeta", |r| r.x[DBETA]),
+    ("alpha_hat", |r| r.x_hat[ALPHA]),
+    ("beta_hat", |r| r.x_hat[BETA]),
+    ("tau_x", |r| r.torque.x),
+    ("tau_y", |r| r.torque.y),
+    ("tau_x_cmd", |r| r.torque_cmd.x),
+    ("tau_y_cmd", |r| r.torque_cmd.y),
+    ("S_x", |r| r.surface.x),
+    ("S_y", |r| r.surface.y),
+    ("X_hat", |r| r.position_hat.x),
+    ("Y_hat", |r| r.position_hat.y),
+    ("X_path", |r| r.path_pos.x),
+    ("Y_path", |r| r.path_pos.y),
+    ("e_x", |r| r.error.x),
+    ("e_y", |r| r.error.y),
+    ("delta_x", |r| r.tilt().x),
+    ("delta_y", |r| r.tilt().y),
+    ("delta_x_hat", |r| r.tilt_hat().x),
+    ("delta_y_hat", |r| r.tilt_hat().y),
+    ("V2", |r| r.lyapunov),
+    ("J11", |r| r.j.x),
+    ("J22", |r| r.j.y),
+    ("progress", |r| r.progress_secs),
+    ("path_distance", |r| r.path_distance_m),
 ];
 
 /// `v` in the shortest form that reads back exactly: plain for `1e-5 ≤ |v| < 1e16` (and 0),
@@ -60,54 +61,25 @@ pub fn csv_number(v: f64) -> String {
 /// Writes the header and one row per record. `tau_*` is the torque held over the step that
 /// starts at that row; `Xd, Yd` the reference the controller tracks (soft start included).
 pub fn write_csv(records: &[StepRecord], mut out: impl Write) -> io::Result<()> {
-    writeln!(out, "{}", CSV_COLUMNS.join(","))?;
+    write_header("", &mut out)?;
+    write_rows(records, "", &mut out)
+}
+
+/// The header row, after `lead` (e.g. `"variant,"` for a column of one's own before them).
+pub fn write_header(lead: &str, mut out: impl Write) -> io::Result<()> {
+    let header: Vec<&str> = COLUMNS.iter().map(|(name, _)| *name).collect();
+    writeln!(out, "{lead}{}", header.join(","))
+}
+
+/// One row per record, each after `lead` (the value of the column `write_header` led with).
+pub fn write_rows(records: &[StepRecord], lead: &str, mut out: impl Write) -> io::Result<()> {
     for r in records {
-        let (tilt, tilt_hat) = (r.tilt(), r.tilt_hat());
-        let row = [
-            r.t_secs,
-            r.position.x,
-            r.position.y,
-            r.reference_pos.x,
-            r.reference_pos.y,
-            r.x[THETA],
-            r.x[ALPHA],
-            r.x[PHI],
-            r.x[BETA],
-            r.x[DTHETA],
-            r.x[DALPHA],
-            r.x[DPHI],
-            r.x[DBETA],
-            r.x_hat[ALPHA],
-            r.x_hat[BETA],
-            r.torque.x,
-            r.torque.y,
-            r.torque_cmd.x,
-            r.torque_cmd.y,
-            r.surface.x,
-            r.surface.y,
-            r.position_hat.x,
-            r.position_hat.y,
-            r.path_pos.x,
-            r.path_pos.y,
-            r.error.x,
-            r.error.y,
-            tilt.x,
-            tilt.y,
-            tilt_hat.x,
-            tilt_hat.y,
-            r.lyapunov,
-            r.j.x,
-            r.j.y,
-            r.progress_secs,
-            r.path_distance_m,
-        ];
-        let mut first = true;
-        for v in row {
-            if !first {
+        out.write_all(lead.as_bytes())?;
+        for (i, (_, value)) in COLUMNS.iter().enumerate() {
+            if i > 0 {
                 out.write_all(b",")?;
             }
-            first = false;
-            out.write_all(csv_number(v).as_bytes())?;
+            out.write_all(csv_number(value(r)).as_bytes())?;
         }
         out.write_all(b"\n")?;
     }
