@@ -613,12 +613,24 @@ fn real_pushes() -> Vec<PushConfig> {
     }]
 }
 
+/// The `real-…` family's outer loop `λ = γ`, 1/s, inner `k_δ`, rad/s², and governor lag, m:
+/// a quicker outer loop brings the robot back from the push within 3 s, and a governor that
+/// halves its rate only at 10 cm of lag keeps the run going on the slope, the carpet and the
+/// slow motor together.
+const REAL_OUTER_GAIN: f64 = 3.0;
+const REAL_TILT_K: f64 = 3.0;
+const REAL_GOVERNOR_LAG_M: f64 = 0.1;
+
 /// A `real-…` preset: the robust circle on the motor drive with `edit` applied. It keeps the
-/// paper map's tilt-loop gains, not [`motor_robust`]'s: those hold a plant 20 % off, but let
-/// the 2 N·s push of `real-push` take the path error RMS to 2.5 cm (1.8 cm with these), so
+/// paper map's inner tilt gains, not [`motor_robust`]'s: those hold a plant 20 % off, but let
+/// the 2 N·s push of `real-push` take the path error RMS to 2.5 cm (1.4 cm with these), so
 /// the real family is not yet robust to a wrong robot as `motor-robust-circle` is.
 fn real(description: &str, edit: impl FnOnce(&mut Scenario)) -> Scenario {
     let mut s = motor(robust_circle());
+    s.controller.cascade.lambda = [REAL_OUTER_GAIN; 2];
+    s.controller.cascade.gamma = [REAL_OUTER_GAIN; 2];
+    s.controller.cascade.tilt_k = REAL_TILT_K;
+    s.reference.governor.lag_m = REAL_GOVERNOR_LAG_M;
     edit(&mut s);
     s.description = description.into();
     s

@@ -19,7 +19,7 @@ fn the_robust_design_holds_on_each_real_preset() {
         ("real-motor", 0.01),
         ("real-digital", 0.01),
         ("real-push", 0.02),
-        ("real-robot", 0.03),
+        ("real-robot", 0.02),
     ] {
         let (_, m) = run(name);
         assert!(m.completed && m.over_top_count == 0, "{name}: {m:?}");
@@ -47,7 +47,7 @@ fn on_a_slope_the_rbf_network_earns_its_keep() {
     );
 }
 
-/// After the push at 8 s the robot is back within 2 cm of the path in under 4 s.
+/// After the push at 8 s the robot is back within 2 cm of the path in under 3 s.
 #[test]
 fn after_the_push_the_robot_returns_to_the_path() {
     let (sim, _) = run("real-push");
@@ -60,7 +60,7 @@ fn after_the_push_the_robot_returns_to_the_path() {
         .rev()
         .find(|r| r.path_distance_m >= 0.02)
         .map_or(8.0, |r| r.t_secs);
-    assert!(back < 12.0, "still 2 cm off at {back} s");
+    assert!(back < 11.0, "still 2 cm off at {back} s");
 }
 
 /// The RBF network learns the pull the controller's model misses on the slope: its output
