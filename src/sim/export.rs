@@ -7,9 +7,11 @@ use std::io::{self, Write};
 use super::model::{ALPHA, BETA, DALPHA, DBETA, DPHI, DTHETA, PHI, THETA};
 use super::record::StepRecord;
 
-/// Each column: its header and its value in a record (one table, so that the header and the
-/// rows cannot drift apart).
-const COLUMNS: &[(&str, fn(&StepRecord) -> f64)] = &[
+/// A column: its header and its value in a record.
+type Column = (&'static str, fn(&StepRecord) -> f64);
+
+/// Every column, in order (one table, so that the header and the rows cannot drift apart).
+const COLUMNS: &[Column] = &[
     ("t", |r| r.t_secs),
     ("X", |r| r.position.x),
     ("Y", |r| r.position.y),
