@@ -13,7 +13,7 @@ impl Tools {
         session: &mut Session,
         actions: &mut Vec<Action>,
     ) {
-        ui.label("A grid of runs of the scenario being edited, two parameters varied; colour is the metric (lower is better). Click a cell to load its gains.");
+        ui.label("A grid of runs of the scenario being edited, two parameters varied; colour is the metric (lower is better, but for the path's progress share), the best cell outlined. The cost metric is auto-tune's, which counts progress: a slow governor cannot win it. A parameter the scenario does not use is refused before the run. Click a cell to load its gains.");
         let busy = self.job.is_some();
         ui.horizontal_wrapped(|ui| {
             let s = &mut self.sweep;
