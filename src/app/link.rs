@@ -18,12 +18,19 @@ use crate::sim::scenario::MAX_SCENARIO_BYTES;
 /// Longest fragment read, characters (a base64 scenario of the largest allowed size).
 pub const MAX_FRAGMENT_CHARS: usize = MAX_SCENARIO_BYTES * 4 / 3 + 64;
 
-/// What a link asks for.
+/// What a link asks for: a scenario (and the preset it is, if any) and the options.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinkRequest {
     pub scenario: Scenario,
     /// The preset's name, when the link names one.
     pub preset: Option<String>,
+    pub options: LinkOptions,
+}
+
+/// What a link asks of the app besides its scenario. A new option is a field here, an arm in
+/// [`parse_fragment`] and a line in [`LinkOptions::over`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LinkOptions {
     /// Start playing at once.
     pub play: bool,
     /// Start the benchmark sweep at once (`sweep=bench`, or `sweep=bench-rbf` with the RBF on).
@@ -43,6 +50,26 @@ pub struct LinkRequest {
     pub render_floor: bool,
 }
 
+impl LinkOptions {
+    /// `link`'s options over `self` (the app's own, from its command line or page): switches
+    /// add up, the later instant wins, and what the link names replaces what it does not.
+    pub fn over(self, link: LinkOptions) -> LinkOptions {
+        LinkOptions {
+            play: self.play || link.play,
+            start_sweep: self.start_sweep.or(link.start_sweep),
+            view_secs: match (self.view_secs, link.view_secs) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                (a, b) => a.or(b),
+            },
+            embed: link.embed.or(self.embed),
+            lesson: link.lesson.or(self.lesson),
+            rendering: link.rendering.or(self.rendering),
+            backend: link.backend.or(self.backend),
+            render_floor: self.render_floor || link.render_floor,
+        }
+    }
+}
+
 /// Parses `#preset=NAME&play=1` or `#scenario=BASE64URL(JSON)&play=1`. `Ok(None)` for an
 /// empty fragment.
 pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
@@ -56,11 +83,9 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
     if fragment.is_empty() {
         return Ok(None);
     }
-    let (mut scenario, mut name, mut play, mut start_sweep) = (None, None, false, None);
-    let mut view_secs: Option<f64> = None;
-    let (mut embed, mut views) = (false, None);
-    let (mut lesson, mut step, mut rendering, mut render_floor) = (None, None, None, false);
-    let mut backend = None;
+    let (mut scenario, mut name) = (None, None);
+    let mut o = LinkOptions::default();
+    let (mut embed, mut views, mut lesson, mut step) = (false, None, None, None);
     for pair in fragment.split('&').filter(|p| !p.is_empty()) {
         let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
         match key {
@@ -76,7 +101,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                     .map_err(|_| anyhow!("the link's scenario is not UTF-8 text"))?;
                 scenario = Some(Scenario::from_json(&text)?);
             }
-            "play" => play = matches!(value, "1" | "true" | ""),
+            "play" => o.play = matches!(value, "1" | "true" | ""),
             "embed" => embed = matches!(value, "1" | "true" | ""),
             "show" => views = Some(parse_views(value)?),
             "t" => {
@@ -85,17 +110,17 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                     .ok()
                     .filter(|t| t.is_finite() && *t >= 0.0);
                 let shown: String = value.chars().take(32).collect();
-                view_secs = Some(t.ok_or_else(|| {
+                o.view_secs = Some(t.ok_or_else(|| {
                     anyhow!("the link's t = `{shown}` is not allowed: a time in seconds, 0 or more")
                 })?);
             }
             "lesson" => lesson = Some(lesson::lesson(value)?),
             "step" => step = Some(value.to_string()),
-            "floor" => render_floor = matches!(value, "1" | "true" | ""),
-            "rendering" => rendering = Some(named("rendering", value, &Rendering::NAMES)?),
-            "backend" => backend = Some(named("backend", value, &Backend::NAMES)?),
-            "sweep" if value == "bench" => start_sweep = Some(BenchmarkSweep::RbfOff),
-            "sweep" if value == "bench-rbf" => start_sweep = Some(BenchmarkSweep::RbfOn),
+            "floor" => o.render_floor = matches!(value, "1" | "true" | ""),
+            "rendering" => o.rendering = Some(named("rendering", value, &Rendering::NAMES)?),
+            "backend" => o.backend = Some(named("backend", value, &Backend::NAMES)?),
+            "sweep" if value == "bench" => o.start_sweep = Some(BenchmarkSweep::RbfOff),
+            "sweep" if value == "bench-rbf" => o.start_sweep = Some(BenchmarkSweep::RbfOn),
             other => {
                 let shown: String = other.chars().take(32).collect();
                 bail!(
@@ -104,7 +129,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
             }
         }
     }
-    let lesson = match (lesson, step) {
+    o.lesson = match (lesson, step) {
         (Some(lesson), step) => {
             if scenario.is_some() {
                 bail!("a lesson link loads its own scenarios: drop the preset or scenario part");
@@ -124,22 +149,16 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
             if views.is_some() && !embed {
                 bail!("the link's show = … only applies to an embed: add embed=1");
             }
-            if let Some(t) = view_secs.filter(|t| *t > duration) {
+            if let Some(t) = o.view_secs.filter(|t| *t > duration) {
                 bail!(
                     "the link's t = {t} is not allowed: a time in [0, {duration}] s (the scenario's duration)"
                 );
             }
+            o.embed = embed.then(|| views.unwrap_or_else(|| DEFAULT_VIEWS.to_vec()));
             Ok(Some(LinkRequest {
                 scenario,
                 preset: name,
-                play,
-                start_sweep,
-                view_secs,
-                embed: embed.then(|| views.unwrap_or_else(|| DEFAULT_VIEWS.to_vec())),
-                lesson,
-                rendering,
-                backend,
-                render_floor,
+                options: o,
             }))
         }
         None => Err(anyhow!("the link names neither a preset nor a scenario")),
@@ -234,7 +253,7 @@ mod tests {
         let r = parse_fragment("#preset=fig4-7-corrected&play=1")
             .unwrap()
             .unwrap();
-        assert!(r.play);
+        assert!(r.options.play);
         assert_eq!(r.preset.as_deref(), Some("fig4-7-corrected"));
         let mut s = preset("fig8-9-corrected").unwrap();
         s.controller.smc.lambda = [12.5, 7.0];
@@ -242,18 +261,18 @@ mod tests {
             .unwrap()
             .unwrap();
         assert_eq!(back.scenario, s);
-        assert!(!back.play);
-        assert_eq!(back.start_sweep, None);
-        assert_eq!(back.view_secs, None);
+        assert!(!back.options.play);
+        assert_eq!(back.options.start_sweep, None);
+        assert_eq!(back.options.view_secs, None);
         let at = parse_fragment(&scenario_fragment(&s, true, Some(0.087)))
             .unwrap()
             .unwrap();
-        assert_eq!((at.play, at.view_secs), (true, Some(0.087)));
+        assert_eq!((at.options.play, at.options.view_secs), (true, Some(0.087)));
         let embed = parse_fragment("#embed=1&preset=fig4-7-printed&show=3d,tilt")
             .unwrap()
             .unwrap();
         assert_eq!(
-            embed.embed,
+            embed.options.embed,
             Some(vec![
                 View::View3d,
                 View::Time(crate::app::plots::TimePlot::Tilt)
@@ -263,7 +282,7 @@ mod tests {
         let bench = parse_fragment("#preset=fig4-7-corrected&sweep=bench-rbf")
             .unwrap()
             .unwrap();
-        assert_eq!(bench.start_sweep, Some(BenchmarkSweep::RbfOn));
+        assert_eq!(bench.options.start_sweep, Some(BenchmarkSweep::RbfOn));
     }
 
     #[test]
@@ -271,7 +290,7 @@ mod tests {
         let link = "#preset=fig4-7-corrected&backend=webgl&play=1";
         assert_eq!(backend_of(link), Backend::WebGl);
         let request = parse_fragment(link).unwrap().unwrap();
-        assert_eq!(request.backend, Some(Backend::WebGl));
+        assert_eq!(request.options.backend, Some(Backend::WebGl));
         assert_eq!(backend_of("#preset=fig4-7-corrected"), Backend::Auto);
         assert_eq!(
             backend_of("#backend=vulkan"),

@@ -179,14 +179,8 @@ struct Start {
     scenario: Scenario,
     preset: Option<String>,
     speed: f64,
-    play: bool,
-    view_secs: f64,
-    sweep: Option<BenchmarkSweep>,
-    embed: Option<Vec<embed::View>>,
-    lesson: Option<(&'static str, usize)>,
-    rendering: rendering::Rendering,
-    backend: rendering::Backend,
-    render_floor: bool,
+    /// The app's options with the link's over them.
+    link: link::LinkOptions,
     notices: Notices,
 }
 
@@ -196,28 +190,21 @@ impl Start {
             scenario: default_scenario(),
             preset: Some(DEFAULT_PRESET.to_string()),
             speed: 1.0,
-            play: options.play,
-            view_secs: options.warm_start_secs,
-            sweep: options.start_sweep,
-            embed: None,
-            lesson: None,
-            rendering: options.rendering,
-            backend: rendering::Backend::Auto,
-            render_floor: options.render_floor,
+            link: link::LinkOptions {
+                play: options.play,
+                view_secs: Some(options.warm_start_secs),
+                start_sweep: options.start_sweep,
+                rendering: Some(options.rendering),
+                render_floor: options.render_floor,
+                ..Default::default()
+            },
             notices: Notices::default(),
         };
         let mut chosen = false;
         if let Some(fragment) = options.link.as_deref() {
             match link::parse_fragment(fragment) {
                 Ok(Some(request)) => {
-                    start.play |= request.play;
-                    start.sweep = start.sweep.or(request.start_sweep);
-                    start.view_secs = start.view_secs.max(request.view_secs.unwrap_or(0.0));
-                    start.embed = request.embed;
-                    start.lesson = request.lesson;
-                    start.rendering = request.rendering.unwrap_or(start.rendering);
-                    start.backend = request.backend.unwrap_or_default();
-                    start.render_floor |= request.render_floor;
+                    start.link = start.link.over(request.options);
                     (start.scenario, start.preset) = (request.scenario, request.preset);
                     chosen = true;
                 }
@@ -256,16 +243,13 @@ impl SphereLabApp {
             scenario,
             preset,
             speed,
-            play,
-            view_secs,
-            sweep,
-            embed,
-            lesson,
-            rendering,
-            backend,
-            render_floor,
+            link,
             mut notices,
         } = Start::new(&options, saved);
+        let (rendering, backend) = (
+            link.rendering.unwrap_or_default(),
+            link.backend.unwrap_or_default(),
+        );
         let adapter = rendering::adapter_summary(cc);
         if let Some(unmet) = backend.unmet(rendering::backend_used(cc), &adapter) {
             notices.push(Level::Warning, unmet);
@@ -284,14 +268,15 @@ impl SphereLabApp {
                 (sim, Some(DEFAULT_PRESET.to_string()))
             }
         };
-        let mut session = Session::new(sim, preset, Clock::new(play, speed));
-        warm_start(&mut session, view_secs);
+        let mut session = Session::new(sim, preset, Clock::new(link.play, speed));
+        warm_start(&mut session, link.view_secs.unwrap_or(0.0));
         let mut view3d = view3d::View3d::new(cc, lean);
-        let guide = lesson
+        let guide = link
+            .lesson
             .and_then(|(id, step)| open_lesson(id, step, &mut session, &mut view3d, &mut notices));
         let mut tools = tools::Tools::new(platform.worker_threads(), platform.run_pool());
         let mut tab = Tab::Live;
-        if let Some(which) = sweep {
+        if let Some(which) = link.start_sweep {
             tools.start_benchmark_sweep(session.draft(), which == BenchmarkSweep::RbfOn);
             tab = Tab::Tool(jobs::Tool::Sweep);
         }
@@ -309,7 +294,7 @@ impl SphereLabApp {
             stats: FrameStats::new(options.frame_timing),
             options,
             screenshot: Arc::default(),
-            embed,
+            embed: link.embed,
             host: embed::HostLink::default(),
             clip_form: recording::ClipForm::default(),
             recording: None,
@@ -318,7 +303,7 @@ impl SphereLabApp {
             lean,
             adapter,
             resolution: rendering::Resolution::default(),
-            render_floor,
+            render_floor: link.render_floor,
             narrow: false,
             drawer_open: false,
             drawer_rect: egui::Rect::NOTHING,
@@ -486,20 +471,21 @@ impl SphereLabApp {
             Ok(None) => return,
             Err(e) => return self.notices.error("Link not loaded: ", &e),
         };
-        if request.backend.is_some()
-            || request.rendering.is_some()
-            || request.render_floor
-            || request.start_sweep.is_some()
+        let options = &request.options;
+        if options.backend.is_some()
+            || options.rendering.is_some()
+            || options.render_floor
+            || options.start_sweep.is_some()
         {
             self.notices.push(
                 Level::Warning,
                 "The link's backend, rendering, floor and sweep parts apply when the page opens with it: here they are ignored.",
             );
         }
-        if let Some(views) = request.embed.clone() {
+        if let Some(views) = options.embed.clone() {
             self.embed = Some(views);
         }
-        if let Some((id, step)) = request.lesson {
+        if let Some((id, step)) = options.lesson {
             self.guide = open_lesson(
                 id,
                 step,
@@ -519,8 +505,8 @@ impl SphereLabApp {
                 .notices
                 .push(Level::Error, format!("Link not loaded: {e}"));
         }
-        warm_start(&mut self.session, request.view_secs.unwrap_or(0.0));
-        self.session.set_playing(request.play);
+        warm_start(&mut self.session, request.options.view_secs.unwrap_or(0.0));
+        self.session.set_playing(request.options.play);
     }
 
     /// Carries out what the panel and the tools asked for.
