@@ -796,6 +796,77 @@ mod tests {
         sim.records().iter().map(|r| r.x).collect()
     }
 
+    /// Seeking shows an instant of the history without simulating; going live shows the
+    /// latest again; neither changes the run.
+    #[test]
+    fn seeking_shows_the_past_and_changes_nothing() {
+        let mut s = session("fig4-7-corrected");
+        let _ = s.advance(2000);
+        let before = states(s.simulation());
+        s.seek(0.75);
+        assert!(!s.is_live());
+        assert_eq!(s.view_time(), 0.75);
+        let shown = s.shown_index(s.active());
+        assert!((s.simulation().records()[shown].t_secs - 0.75).abs() < 1e-9);
+        s.seek(1e9);
+        assert!(s.is_live(), "past the end is the latest instant");
+        s.seek(0.3);
+        s.go_live();
+        assert_eq!(s.view_time(), s.latest_time());
+        assert_eq!(states(s.simulation()), before);
+    }
+
+    /// A live gain edit applies from the step it was made at, and the run's history replays
+    /// it exactly: the edited run equals, bit for bit, a fresh run given the same edit at the
+    /// same step.
+    #[test]
+    fn a_live_edit_applies_from_its_step_and_replays_exactly() {
+        let mut s = session("fig4-7-corrected");
+        let _ = s.advance(1000);
+        s.try_edit("controller.smc.k", |d| d.controller.smc.k = [0.3, 0.3]);
+        assert!(s.field_error().is_none());
+        let _ = s.advance(1000);
+        let edited = states(s.simulation());
+        let mut fresh =
+            Simulation::new(preset("fig4-7-corrected").expect("preset")).expect("valid");
+        for _ in 0..1000 {
+            let _ = fresh.step();
+        }
+        let mut controller = fresh.scenario().controller;
+        controller.smc.k = [0.3, 0.3];
+        fresh.set_controller(controller).expect("valid");
+        for _ in 0..1000 {
+            let _ = fresh.step();
+        }
+        assert_eq!(edited, states(&fresh));
+        let replayed = s.active().replay(2000).expect("replays");
+        assert_eq!(states(&replayed), edited);
+    }
+
+    /// Branching at a past instant keeps the history up to it exactly, drops the rest and goes
+    /// on from there with the draft's controller.
+    #[test]
+    fn branching_keeps_the_past_and_goes_on_with_the_current_gains() {
+        let mut s = session("fig4-7-corrected");
+        let _ = s.advance(3000);
+        let original = states(s.simulation());
+        s.seek(1.0);
+        s.try_edit("controller.smc.k", |d| d.controller.smc.k = [0.4, 0.4]);
+        let dropped = s.branch_here().expect("branches");
+        assert!((dropped - 2.0).abs() < 1e-9, "{dropped}");
+        assert!(s.is_live());
+        assert!((s.latest_time() - 1.0).abs() < 1e-9);
+        let kept = states(s.simulation());
+        assert_eq!(kept[..], original[..kept.len()]);
+        let _ = s.advance(500);
+        assert_eq!(s.simulation().scenario().controller.smc.k, [0.4, 0.4]);
+        assert_ne!(
+            states(s.simulation())[1500],
+            original[1500],
+            "the new gains act"
+        );
+    }
+
     /// An edited preset says what changed from which preset, never the preset's own claims;
     /// so does a lesson step that edits its preset.
     #[test]
