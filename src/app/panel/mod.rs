@@ -18,6 +18,7 @@ use super::Action;
 use super::notices::Level;
 use super::session::Session;
 use crate::sim::Scenario;
+use crate::sim::scenario::Field;
 
 fn drag_speed(v: f64) -> f64 {
     (v.abs() * 0.01).clamp(1e-4, 10.0)
@@ -29,6 +30,9 @@ pub struct Panel<'a> {
     session: &'a mut Session,
     actions: &'a mut Vec<Action>,
     shown: &'a mut Vec<String>,
+    /// The draft's field table, built once a frame rather than once per field shown, and
+    /// again after a field's edit (another control's edit shows in the next frame).
+    fields: Option<Vec<(Field, f64)>>,
 }
 
 /// The whole panel; the paths of the fields it shows go to `shown`.
@@ -43,6 +47,7 @@ pub fn panel_ui<'a>(
         session,
         actions,
         shown,
+        fields: None,
     };
     ui.heading("Sphere Lab");
     panel.presets_ui(ui);
@@ -79,11 +84,11 @@ impl Panel<'_> {
     /// shows the core's message below it.
     fn num_at(&mut self, ui: &mut egui::Ui, label: &str, path: &str) {
         self.shown.push(path.to_string());
-        let field = self
-            .draft()
-            .numeric_fields()
-            .into_iter()
-            .find(|(f, _)| f.path == path);
+        let session = &*self.session;
+        let table = self
+            .fields
+            .get_or_insert_with(|| session.draft().numeric_fields());
+        let field = table.iter().find(|(f, _)| f.path == path).cloned();
         let Some((field, mut v)) = field else {
             ui.colored_label(ui.visuals().error_fg_color, format!("no field {path}"));
             return;
@@ -111,6 +116,7 @@ impl Panel<'_> {
                     *field = v;
                 }
             });
+            self.fields = None;
         }
         self.error_below(ui, path);
     }
