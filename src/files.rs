@@ -230,7 +230,6 @@ impl Outputs {
         let _locks = lock_directories(&self.staged);
         let mut state = lock_state();
         let staged = std::mem::take(&mut self.staged);
-        let mut replaced: Vec<&Path> = Vec::new();
         for (i, (target, tmp)) in staged.iter().enumerate() {
             // Between the check and now something else may have appeared there.
             let renamed = check_replaceable(target)
@@ -240,18 +239,13 @@ impl Outputs {
                     let _ = fs::remove_file(tmp);
                 }
                 state.partial.retain(|p| staged.iter().all(|(_, t)| t != p));
-                let shown = |paths: &mut dyn Iterator<Item = &Path>| {
-                    paths
-                        .map(|p| p.display().to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                };
-                let already = if replaced.is_empty() {
+                let targets = |staged: &[(PathBuf, PathBuf)]| listed(staged.iter().map(|(t, _)| t));
+                let already = if i == 0 {
                     "no output was replaced".to_string()
                 } else {
-                    format!("already replaced: {}", shown(&mut replaced.iter().copied()))
+                    format!("already replaced: {}", targets(&staged[..i]))
                 };
-                let left = shown(&mut staged[i..].iter().map(|(t, _)| t.as_path()));
+                let left = targets(&staged[i..]);
                 return Err(e.context(format!(
                     "cannot write {} ({already}; left as they were: {left})",
                     target.display()
@@ -259,7 +253,6 @@ impl Outputs {
             }
             state.partial.retain(|p| p != tmp);
             state.replaced.push(target.clone());
-            replaced.push(target);
         }
         Ok(())
     }
@@ -385,6 +378,12 @@ fn remove_temporary(tmp: &Path) {
     lock_state().partial.retain(|p| p != tmp);
 }
 
+/// `paths`, comma-separated, as messages show them.
+fn listed<'a>(paths: impl IntoIterator<Item = &'a PathBuf>) -> String {
+    let shown: Vec<String> = paths.into_iter().map(|p| p.display().to_string()).collect();
+    shown.join(", ")
+}
+
 /// What the signal handler says and does: removes the temporaries being written and exits
 /// with `code`, saying which outputs (if any) had been replaced.
 fn on_signal(name: &str, code: i32) -> ! {
@@ -395,12 +394,10 @@ fn on_signal(name: &str, code: i32) -> ! {
     if state.replaced.is_empty() {
         eprintln!("{name}: interrupted: no output was written");
     } else {
-        let shown: Vec<String> = state
-            .replaced
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect();
-        eprintln!("{name}: interrupted after writing {}", shown.join(", "));
+        eprintln!(
+            "{name}: interrupted after writing {}",
+            listed(&state.replaced)
+        );
     }
     std::process::exit(code);
 }

@@ -122,6 +122,18 @@ fn a_diverging_run_reports_its_cause_and_still_writes_what_it_has() {
     let error = report["error"].as_str().expect("divergence reported");
     assert!(error.contains("diverged"), "{error}");
     assert!(report["metrics"]["over_top_count"].as_u64().unwrap() > 0);
+    // It diverges before its metrics window: figures that are not numbers are named, as the
+    // README documents ("nan"); only a settling time never reached is null.
+    let m = &report["metrics"];
+    assert_eq!(m["rms_error_m"], "nan", "{m}");
+    assert_eq!(m["settling_time_secs"], serde_json::Value::Null);
+    let nulls: Vec<_> = m
+        .as_object()
+        .unwrap()
+        .iter()
+        .filter(|(k, v)| v.is_null() && *k != "settling_time_secs")
+        .collect();
+    assert!(nulls.is_empty(), "{nulls:?}");
 }
 
 #[test]
@@ -516,36 +528,6 @@ fn bad_batch_arguments_exit_non_zero_naming_the_field() {
         assert!(!stderr.contains("panicked"), "{stderr}");
         assert!(!dir.path().join("out.csv").exists(), "{args:?} left a file");
     }
-}
-
-#[test]
-fn figures_that_are_not_numbers_are_named_in_json() {
-    let dir = tempfile::tempdir().unwrap();
-    let metrics = dir.path().join("m.json");
-    // The printed design diverges before its metrics window: its windowed figures are NaN.
-    let out = sphere_lab(&[
-        "run",
-        "--preset",
-        "fig4-7-printed",
-        "--metrics",
-        metrics.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(3));
-    let report: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(&metrics).unwrap()).unwrap();
-    let m = &report["metrics"];
-    assert_eq!(m["rms_error_m"], "nan", "{m}");
-    assert_eq!(
-        m["settling_time_secs"],
-        serde_json::Value::Null,
-        "never settled: null, as documented"
-    );
-    let values = m.as_object().unwrap();
-    let nulls: Vec<_> = values
-        .iter()
-        .filter(|(k, v)| v.is_null() && *k != "settling_time_secs")
-        .collect();
-    assert!(nulls.is_empty(), "{nulls:?}");
 }
 
 #[test]

@@ -318,23 +318,22 @@ fn small_things_are_said_plainly() {
         dir.path().join("s.csv").to_str().unwrap(),
     ]);
     assert_refused(&out, "sweep.x.min = 1e308 is not allowed");
-    // Integers out of range: one exit code and one message, negative or not.
-    for bins in ["-1", "0"] {
-        let out = sphere_lab(&[
-            "montecarlo",
-            "--preset",
-            "fig4-7-corrected",
-            "--runs",
-            "2",
-            "--spread",
-            "1",
-            "--bins",
-            bins,
-            "--csv",
-            dir.path().join("m.csv").to_str().unwrap(),
-        ]);
-        assert_refused(&out, &format!("--bins = {bins} is not allowed"));
-    }
+    // Integers out of range: one exit code and one message, negative or not (`--bins 0`:
+    // what_the_cli_writes_and_allocates_is_bounded).
+    let out = sphere_lab(&[
+        "montecarlo",
+        "--preset",
+        "fig4-7-corrected",
+        "--runs",
+        "2",
+        "--spread",
+        "1",
+        "--bins",
+        "-1",
+        "--csv",
+        dir.path().join("m.csv").to_str().unwrap(),
+    ]);
+    assert_refused(&out, "--bins = -1 is not allowed");
     // Help that cannot be written is a failure, and unknown arguments are echoed escaped.
     let full = fs::OpenOptions::new()
         .write(true)

@@ -34,6 +34,9 @@ pub struct Run {
     origin: Option<String>,
     /// Whether it was edited since it came from `origin`.
     edited: bool,
+    /// The last [`Run::description`] of an edited draft, with that draft: the panel asks every
+    /// frame, and the diff against the preset is worth doing only when the draft changes.
+    described: std::cell::RefCell<Option<(Scenario, String)>>,
     /// Number of the run: every restart gets a new one, so views know when to start over.
     id: u64,
     metrics: Metrics,
@@ -50,6 +53,7 @@ impl Run {
         Self {
             origin: preset,
             edited: false,
+            described: std::cell::RefCell::default(),
             slot,
             started_with: sim.scenario().clone(),
             edits: Vec::new(),
@@ -91,6 +95,19 @@ impl Run {
         let Some(origin) = self.origin.as_deref().filter(|_| self.edited) else {
             return self.draft.description.clone();
         };
+        let mut described = self.described.borrow_mut();
+        if let Some((draft, text)) = described.as_ref()
+            && *draft == self.draft
+        {
+            return text.clone();
+        }
+        let text = Self::changes_from(origin, &self.draft);
+        *described = Some((self.draft.clone(), text.clone()));
+        text
+    }
+
+    /// "Changed from “title”: …", the fields of `draft` that differ from preset `origin`.
+    fn changes_from(origin: &str, draft: &Scenario) -> String {
         let Ok(from) = preset(origin) else {
             return String::new();
         };
@@ -98,7 +115,7 @@ impl Run {
             .iter()
             .find(|p| p.name == origin)
             .map_or(origin, |p| p.title);
-        let changes = crate::sim::scenario::changes(&from, &self.draft);
+        let changes = crate::sim::scenario::changes(&from, draft);
         if changes.is_empty() {
             return format!("The scenario of “{title}”, edited back to it.");
         }

@@ -269,6 +269,13 @@ impl View3d {
         self.overlay_ui(ui, rect, robot_xy);
     }
 
+    /// Clip space from the floor's frame, for the view's `rect`: what the overlays drawn on the
+    /// floor (ticks, the robot's centre, a push's target) project through.
+    fn floor_clip(&self, rect: egui::Rect) -> glam::Mat4 {
+        self.camera.clip_from_world(rect.width() / rect.height())
+            * glam::Mat4::from_quat(self.floor)
+    }
+
     /// The push aimed by a drag from the robot: starts when a primary drag begins on the
     /// robot (then the drag does not orbit), and on release asks for a push towards the
     /// floor point under the pointer, [`DRAG_PUSH_NS_PER_M`] per metre from the robot. While
@@ -281,8 +288,7 @@ impl View3d {
         rho: f64,
     ) -> Option<(egui::Pos2, egui::Pos2, f64)> {
         let size = glam::vec2(rect.width(), rect.height());
-        let clip = self.camera.clip_from_world(rect.width() / rect.height())
-            * glam::Mat4::from_quat(self.floor);
+        let clip = self.floor_clip(rect);
         let centre = Vec3::new(robot_xy[0] as f32, robot_xy[1] as f32, rho as f32);
         self.robot_at = project(clip, centre, size).map(|p| rect.min + Vec2::new(p.x, p.y));
         let Some(at) = self.robot_at else {
@@ -443,8 +449,7 @@ impl View3d {
     /// Axis names and metre ticks on the ground, drawn by egui over the scene.
     fn labels_ui(&self, ui: &egui::Ui, rect: egui::Rect) {
         // The ticks lie on the floor: project them from its frame.
-        let clip = self.camera.clip_from_world(rect.width() / rect.height())
-            * glam::Mat4::from_quat(self.floor);
+        let clip = self.floor_clip(rect);
         let size = vec2(rect.width(), rect.height());
         let painter = ui.painter_at(rect);
         let weak = ui.visuals().weak_text_color();
