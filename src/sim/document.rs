@@ -58,7 +58,9 @@ pub fn parse<T: DeserializeOwned>(
     // Then the fields, with the path of whatever is wrong, and nothing after the object.
     let de = &mut serde_json::Deserializer::from_str(text);
     let parsed = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
+        // A document cut off inside an object ends its path in `?` (a key never read).
         let path = e.path().to_string();
+        let path = path.trim_end_matches('?').trim_end_matches('.').to_string();
         let inner = e.into_inner();
         match choices::<T>(text, &path, &inner) {
             Some(message) => SimError::Json {
@@ -213,6 +215,9 @@ mod tests {
                 ..
             })
         ));
+        let cut = &ok[..ok.find("\"plant\"").unwrap() + 30];
+        let err = parse_scenario(cut).unwrap_err().to_string();
+        assert!(err.contains("at `plant`") && !err.contains('?'), "{err}");
         for tail in [" garbage", "\0", " {}"] {
             assert!(parse_scenario(&format!("{ok}{tail}")).is_err(), "{tail:?}");
         }
