@@ -565,6 +565,11 @@ fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()>
     writeln!(out, "max |tilt|          {:.4} rad", m.max_tilt_rad)?;
     writeln!(out, "over the top        {}", m.over_top_count)?;
     writeln!(out, "feasibility         {}", report.feasibility.summary())?;
+    writeln!(
+        out,
+        "plant spread        {}",
+        report.feasibility.spread_summary()
+    )?;
     for l in report.limitations {
         writeln!(out, "cannot work         {} ({})", l.reason, l.field)?;
     }

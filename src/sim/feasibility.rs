@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use super::error::SimError;
 use super::model::{Axis, Model};
+use super::params::RobotParams;
 use super::reference::{PathShape, RefSample, Reference, ReferenceConfig};
 use super::scenario::Scenario;
 use super::world::{AxisGravity, World};
@@ -25,6 +26,10 @@ const DEMAND_SAMPLES: usize = 4096;
 const RATE_SAMPLES: usize = 1024;
 /// Grid on which the held acceleration must grow with the tilt up to `δ_max`.
 const MONOTONE_SAMPLES: usize = 64;
+/// Widest plant spread [`held_spread_percent`] reports, % (Monte Carlo's own limit).
+pub const MAX_HELD_SPREAD_PERCENT: f64 = 50.0;
+/// Halvings of the spread's bracket: a resolution of 50 % / 2¹².
+const SPREAD_BISECTIONS: usize = 12;
 
 /// The largest acceleration, m/s², that one axis of `model` holds with `|δ| ≤ max_tilt_rad`.
 /// The held acceleration grows with the tilt up to the limit (see [`check_tilt_limit`]), so
@@ -84,6 +89,20 @@ pub fn capacity_on(model: &Model, world: &World, max_tilt_rad: f64, speed_mps: f
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The capacity of a robot of `params` on `scenario`'s floor: [`capacity`] on the paper's
+/// floor, [`capacity_on`] at the speed `speed_mps()` gives on any other.
+fn floor_capacity(
+    scenario: &Scenario,
+    params: RobotParams,
+    speed_mps: impl FnOnce() -> f64,
+) -> f64 {
+    let model = Model::new(params, scenario.input_map);
+    match World::new(&scenario.world, &params) {
+        None => capacity(&model, scenario.max_tilt_rad),
+        Some(world) => capacity_on(&model, &world, scenario.max_tilt_rad, speed_mps()),
+    }
+}
+
 /// Checks that the held acceleration grows strictly with the tilt on `(0, δ_max]`, so that
 /// every acceleration up to the capacity has exactly one tilt (what the tilt cascade and the
 /// governor rely on). `what` names the model in the message.
@@ -126,17 +145,20 @@ pub struct Feasibility {
     /// For closed paths, the fastest angular rate at which the whole demand stays within the
     /// capacity, rad/s (`None` for the line, whose demand does not grow with a rate).
     pub max_rate_radps: Option<f64>,
+    /// The acceleration the design plans to ask of the robot, m/s²: the governor's share of
+    /// the nominal capacity when it runs, the clock's peak demand when it does not.
+    pub planned_accel_mps2: f64,
+    /// The widest plant spread, % of each nominal mass and length (as Monte Carlo draws
+    /// them), within which every robot holds [`Self::planned_accel_mps2`] at the tilt limit
+    /// with its held acceleration still growing there ([`held_spread_percent`]).
+    pub held_spread_percent: f64,
 }
 
 impl Feasibility {
     /// The figures of `scenario`: the plant's capacity, the demand of its clock reference.
     pub fn of(scenario: &Scenario) -> Self {
-        let plant = Model::new(scenario.plant, scenario.input_map);
         let demand = Demand::of(scenario, &scenario.reference, DEMAND_SAMPLES);
-        let capacity_mps2 = match World::new(&scenario.world, &scenario.plant) {
-            None => capacity(&plant, scenario.max_tilt_rad),
-            Some(world) => capacity_on(&plant, &world, scenario.max_tilt_rad, demand.peak_speed),
-        };
+        let capacity_mps2 = floor_capacity(scenario, scenario.plant, || demand.peak_speed);
         let max_rate_radps = (scenario.reference.shape != PathShape::Line).then(|| {
             // The demand grows with the rate (the soft start's part too): bisect on it.
             let within = |rate: f64| {
@@ -160,9 +182,24 @@ impl Feasibility {
             }
             lo
         });
+        let governor = &scenario.reference.governor;
+        let planned_accel_mps2 = if governor.enabled {
+            let nominal = Model::new(scenario.nominal_params(), scenario.input_map);
+            demand
+                .peak_accel
+                .min(governor.accel_share * capacity(&nominal, scenario.max_tilt_rad))
+        } else {
+            demand.peak_accel
+        };
         Self {
             max_tilt_rad: scenario.max_tilt_rad,
             capacity_mps2,
+            planned_accel_mps2,
+            held_spread_percent: held_spread_percent(
+                scenario,
+                planned_accel_mps2,
+                demand.peak_speed,
+            ),
             peak_accel_mps2: demand.peak_accel,
             peak_accel_t_secs: demand.peak_accel_t,
             peak_jerk_mps3: demand.peak_jerk,
@@ -194,6 +231,76 @@ impl Feasibility {
             self.peak_accel_mps2, self.peak_accel_t_secs, self.capacity_mps2, self.max_tilt_rad
         )
     }
+
+    /// One line on the plant spread the design's plan holds for, for the Monte Carlo tab and
+    /// the command line.
+    pub fn spread_summary(&self) -> String {
+        let planned = self.planned_accel_mps2;
+        if self.held_spread_percent <= 0.0 {
+            return format!(
+                "the nominal robot itself does not hold the planned {planned:.2} m/s² at {:.2} rad",
+                self.max_tilt_rad
+            );
+        }
+        format!(
+            "every robot within ±{:.1} % of the nominal masses and lengths holds the planned \
+             {planned:.2} m/s² at {:.2} rad (a quasi-static bound from the model; Monte Carlo \
+             tests the closed loop)",
+            self.held_spread_percent, self.max_tilt_rad
+        )
+    }
+}
+
+/// The widest spread `p`, %, 0–[`MAX_HELD_SPREAD_PERCENT`], such that every robot whose
+/// masses, shell radius and pendulum length each lie within `±p %` of the nominal robot's can
+/// hold `accel_mps2` with `|δ| ≤ δ_max` on the scenario's floor (at `speed_mps` against its
+/// rolling resistance), its held acceleration still growing with the tilt up to `δ_max`
+/// ([`check_tilt_limit`]). The robots checked are the corners, edges' midpoints and centre
+/// of the spread's box (3⁴ of them). This is a quasi-static bound from the model, not a
+/// proof of the closed loop: within it the path never asks a robot for more than it holds,
+/// beyond it some robot is asked for more; the observer's and the tilt loop's transients are
+/// what Monte Carlo measures.
+pub fn held_spread_percent(scenario: &Scenario, accel_mps2: f64, speed_mps: f64) -> f64 {
+    let nominal = scenario.nominal_params();
+    let holds = |params: RobotParams| {
+        params.pendulum_length_m < params.shell_radius_m
+            && check_tilt_limit(
+                &Model::new(params, scenario.input_map),
+                scenario.max_tilt_rad,
+                "",
+            )
+            .is_ok()
+            && floor_capacity(scenario, params, || speed_mps) >= accel_mps2
+    };
+    let all_hold = |percent: f64| {
+        let s = percent / 100.0;
+        (0..81).all(|k: u32| {
+            let factor = |digit: u32| 1.0 + s * (f64::from((k / 3u32.pow(digit)) % 3) - 1.0);
+            holds(RobotParams {
+                shell_mass_kg: nominal.shell_mass_kg * factor(0),
+                pendulum_mass_kg: nominal.pendulum_mass_kg * factor(1),
+                shell_radius_m: nominal.shell_radius_m * factor(2),
+                pendulum_length_m: nominal.pendulum_length_m * factor(3),
+                gravity_mps2: nominal.gravity_mps2,
+            })
+        })
+    };
+    if !all_hold(0.0) {
+        return 0.0;
+    }
+    if all_hold(MAX_HELD_SPREAD_PERCENT) {
+        return MAX_HELD_SPREAD_PERCENT;
+    }
+    let (mut lo, mut hi) = (0.0, MAX_HELD_SPREAD_PERCENT);
+    for _ in 0..SPREAD_BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if all_hold(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
 
 /// Peak per-axis acceleration and jerk of a clock reference.
@@ -269,6 +376,47 @@ mod tests {
         // At the fastest rate it reports, the path's own peak 2 A ω² meets the capacity.
         let rate = eight.max_rate_radps.unwrap_or_default();
         assert!((2.0 * rate * rate - eight.capacity_mps2).abs() < 1e-2 * eight.capacity_mps2);
+    }
+
+    #[test]
+    fn every_robot_within_the_held_spread_holds_the_plan_and_one_beyond_does_not() {
+        let mut s = Scenario::default();
+        s.max_tilt_rad = 0.8;
+        s.reference.governor.enabled = true;
+        let f = Feasibility::of(&s);
+        let spread = f.held_spread_percent;
+        assert!(
+            spread > 1.0 && spread < MAX_HELD_SPREAD_PERCENT,
+            "{}",
+            f.spread_summary()
+        );
+        let robot = |shell: f64, length: f64| RobotParams {
+            shell_mass_kg: s.plant.shell_mass_kg * shell,
+            pendulum_length_m: s.plant.pendulum_length_m * length,
+            ..s.plant
+        };
+        let holds = |p: RobotParams| capacity(&Model::new(p, s.input_map), 0.8);
+        // A heavier shell on a shorter pendulum holds the least.
+        let within = 0.999 * spread / 100.0;
+        assert!(holds(robot(1.0 + within, 1.0 - within)) >= f.planned_accel_mps2);
+        let beyond = 1.01 * spread / 100.0;
+        let weakest = (0..81).any(|k: u32| {
+            let factor = |d: u32| 1.0 + beyond * (f64::from((k / 3u32.pow(d)) % 3) - 1.0);
+            let p = RobotParams {
+                shell_mass_kg: s.plant.shell_mass_kg * factor(0),
+                pendulum_mass_kg: s.plant.pendulum_mass_kg * factor(1),
+                shell_radius_m: s.plant.shell_radius_m * factor(2),
+                pendulum_length_m: s.plant.pendulum_length_m * factor(3),
+                ..s.plant
+            };
+            holds(p) < f.planned_accel_mps2
+        });
+        assert!(weakest, "no robot 1 % beyond ±{spread} % fails the plan");
+        // The plan is the governor's share of the nominal capacity; a smaller share is held
+        // by a wider spread.
+        assert!((f.planned_accel_mps2 - 0.6 * holds(s.plant)).abs() < 1e-12);
+        s.reference.governor.accel_share = 0.3;
+        assert!(Feasibility::of(&s).held_spread_percent > spread);
     }
 
     #[test]

@@ -531,9 +531,15 @@ const MOTOR_TILT_GAIN: f64 = 10.0;
 const MOTOR_TILT_K: f64 = 5.0;
 /// The motor-drive robust design's tilt limit, rad: further from where the drive's `J`
 /// vanishes (±π/3) than the paper map's 0.8, for the robot that is lighter or smaller than the
-/// model. At ±30 % it sends 3 of 100 pendulums over the top where 0.8 sent 5 (seed 1), for a
-/// slower run (the governor holds the desired point to what the drive holds at 0.6 rad).
+/// model, for a slower run (the governor holds the desired point to what the drive holds at
+/// 0.6 rad).
 const MOTOR_ROBUST_MAX_TILT_RAD: f64 = 0.6;
+/// The motor-drive robust design's rate-observer poles, 1/s (three, per axis). The tilt is seen
+/// only through the pendulum's pull on the shell, and a pendulum shorter than the model's pulls
+/// less: with the default −20 the tilt estimate of such a robot drifts off before the RBF
+/// residual settles. Slightly slower poles leave the residual time to learn; the Monte Carlo
+/// over-tops at ±30 % fall on every seed `src/sim/tests/robust.rs` draws.
+const MOTOR_OBSERVER_POLE: f64 = -19.0;
 
 /// The robust design of `base` on the motor drive.
 fn motor_robust(base: Scenario, description: &str) -> Scenario {
@@ -542,6 +548,9 @@ fn motor_robust(base: Scenario, description: &str) -> Scenario {
     s.controller.cascade.tilt_gamma = MOTOR_TILT_GAIN;
     s.controller.cascade.tilt_k = MOTOR_TILT_K;
     s.max_tilt_rad = MOTOR_ROBUST_MAX_TILT_RAD;
+    for poles in &mut s.observer.poles {
+        poles.rate = [[MOTOR_OBSERVER_POLE, 0.0]; 3];
+    }
     s.description = description.into();
     s
 }

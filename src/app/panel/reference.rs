@@ -44,6 +44,7 @@ impl Panel<'_> {
             ui.visuals().warn_fg_color
         };
         ui.colored_label(color, f.summary());
+        ui.weak(format!("Plant spread: {}.", f.spread_summary()));
         if f.feasible() {
             return;
         }

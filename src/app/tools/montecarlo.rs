@@ -44,6 +44,13 @@ impl Tools {
                 actions.push(save_csv("sphere-lab-montecarlo.csv", r.to_csv()));
             }
         });
+        let f = session.simulation().feasibility();
+        let color = if self.montecarlo.spread_percent > f.held_spread_percent {
+            ui.visuals().warn_fg_color
+        } else {
+            ui.visuals().text_color()
+        };
+        ui.colored_label(color, format!("Before the run: {}.", f.spread_summary()));
         self.job_ui(ui, Tool::MonteCarlo, actions);
         let Some(result) = &self.montecarlo_result else {
             return;

@@ -108,14 +108,14 @@ fn every_robust_and_motor_preset_stays_down_and_on_its_path() {
     }
 }
 
-fn monte_carlo_over_tops(name: &str, spread_percent: f64) -> usize {
+fn monte_carlo_over_tops(name: &str, spread_percent: f64, seed: u64) -> usize {
     let spec = MonteCarloSpec {
         version: SPEC_VERSION,
         base: preset(name).unwrap(),
         runs: 100,
         spread_percent,
         random_noise_seeds: false,
-        seed: 1,
+        seed,
         metric: Metric::PathRmsError,
         duration_secs: 20.0,
     };
@@ -127,18 +127,26 @@ fn monte_carlo_over_tops(name: &str, spread_percent: f64) -> usize {
 
 #[test]
 fn monte_carlo_of_the_robust_circle_sends_no_pendulum_over() {
-    assert_eq!(monte_carlo_over_tops("robust-circle", 20.0), 0);
-    let at_30 = monte_carlo_over_tops("robust-circle", 30.0);
+    assert_eq!(monte_carlo_over_tops("robust-circle", 20.0, 1), 0);
+    let at_30 = monte_carlo_over_tops("robust-circle", 30.0, 1);
     assert!(at_30 <= 2, "{at_30} of 100 runs over the top at ±30 %");
 }
 
-/// On the motor drive: ±20 % sends no pendulum over the top. At ±30 % three of 100 runs still
-/// go over (the aim is two): that figure is held from getting worse, not promised.
+/// On the motor drive: ±20 % sends no pendulum over the top, ±30 % at most two of 100, on two
+/// seeds; and the spread the model says every robot holds the plan for is below ±20 %, so the
+/// feasibility line does not promise more than the Monte Carlo shows.
 #[test]
-fn monte_carlo_of_the_motor_robust_circle_sends_no_pendulum_over_at_20_percent() {
-    assert_eq!(monte_carlo_over_tops("motor-robust-circle", 20.0), 0);
-    let at_30 = monte_carlo_over_tops("motor-robust-circle", 30.0);
-    assert!(at_30 <= 3, "{at_30} of 100 runs over the top at ±30 %");
+fn monte_carlo_of_the_motor_robust_circle_keeps_its_pendulums_down() {
+    for seed in [1, 5] {
+        assert_eq!(monte_carlo_over_tops("motor-robust-circle", 20.0, seed), 0);
+        let at_30 = monte_carlo_over_tops("motor-robust-circle", 30.0, seed);
+        assert!(
+            at_30 <= 2,
+            "{at_30} of 100 runs over the top at ±30 % (seed {seed})"
+        );
+    }
+    let held = Feasibility::of(&preset("motor-robust-circle").unwrap()).held_spread_percent;
+    assert!(held > 5.0 && held < 20.0, "±{held} %");
 }
 
 /// The motor-drive robust presets on every path shape, at 1 and 1.5 rad/s on the clock, from
