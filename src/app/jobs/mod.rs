@@ -510,8 +510,8 @@ fn run_on_threads(spec: JobSpec, threads: usize, shared: &Shared) -> Result<Fini
 mod tests {
     use super::*;
     use crate::sim::batch::sweep::Axis;
-    use crate::sim::batch::wire;
     use crate::sim::batch::tune::{Bound, CostWeights};
+    use crate::sim::batch::wire;
     use crate::sim::batch::{Metric, SPEC_VERSION};
     use crate::sim::presets::preset;
 
