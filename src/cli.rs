@@ -15,7 +15,7 @@ use sphere_lab::sim::batch::montecarlo::{Bin, MonteCarloResult, MonteCarloSpec};
 use sphere_lab::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
 use sphere_lab::sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
 use sphere_lab::sim::batch::{
-    BatchSpec, MAX_SPEC_BYTES, Metric, RunOutcome, SPEC_VERSION, param_paths, run_all,
+    BatchSpec, Digits, MAX_SPEC_BYTES, Metric, RunOutcome, SPEC_VERSION, param_paths, run_all,
     threads_for_memory,
 };
 use sphere_lab::sim::export::write_csv;
@@ -149,12 +149,7 @@ struct SweepArgs {
     /// The vertical axis.
     #[arg(long, value_name = "PARAM:MIN:MAX:STEPS")]
     y: Option<String>,
-    /// The metric per cell (rms_error, max_error, path_rms_error, max_tilt, settling_time,
-    /// peak_torque, torque_energy, error_energy, over_top_count, tilt_estimate_rms,
-    /// progress_share, cost); all lower is better but progress_share. `cost` is tune's, which
-    /// counts progress, so that a governed run cannot score well by slowing down. Default
-    /// rms_error.
-    #[arg(long)]
+    #[arg(long, help = metric_help())]
     metric: Option<String>,
     /// Worker threads (default: the machine's cores).
     #[arg(long, allow_negative_numbers = true)]
@@ -506,6 +501,16 @@ fn given<'a>(files: &[(&'a str, &'a Option<PathBuf>)]) -> Vec<(&'a str, &'a Path
         .collect()
 }
 
+/// `--metric`'s help: every metric of [`Metric::ALL`] by name.
+fn metric_help() -> String {
+    let names = Metric::ALL.map(Metric::name).join(", ");
+    format!(
+        "The metric per cell ({names}); all lower is better but progress_share. `cost` is \
+         tune's, which counts progress, so that a governed run cannot score well by slowing \
+         down. Default rms_error"
+    )
+}
+
 fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()> {
     let m = &report.metrics;
     writeln!(out, "scenario            {}", printable(report.scenario))?;
@@ -520,50 +525,17 @@ fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()>
         "window              {:.1}–{:.1} s",
         m.window_secs[0], m.window_secs[1]
     )?;
-    let windowed = |v: f64| {
-        if v.is_finite() {
-            format!("{v:.6e}")
-        } else {
-            "— (run ends before the window)".into()
-        }
-    };
-    writeln!(out, "RMS error           {} m", windowed(m.rms_error_m))?;
-    writeln!(out, "max error           {} m", windowed(m.max_error_m))?;
-    writeln!(
-        out,
-        "path error RMS      {} m (to the path curve)",
-        windowed(m.path_rms_error_m)
-    )?;
+    for metric in Metric::ALL {
+        let title = metric.facts().title;
+        writeln!(out, "{title:<20}{}", metric.show(m, Digits::Full))?;
+    }
     if m.progress_lag_secs != 0.0 {
         writeln!(
             out,
-            "progress            {:.1} % of the clock's path, {:.3} s behind (governed)",
-            100.0 * m.progress_share,
+            "behind the clock    {:.3} s (governed)",
             m.progress_lag_secs
         )?;
     }
-    match m.settling_time_secs {
-        Some(t) => writeln!(out, "settling time       {t:.3} s")?,
-        None => writeln!(out, "settling time       not settled")?,
-    }
-    writeln!(out, "peak torque         {:.4} N·m", m.peak_torque_nm)?;
-    writeln!(
-        out,
-        "saturation          {:.2} %",
-        100.0 * m.saturation_share
-    )?;
-    writeln!(
-        out,
-        "∫τ² dt              {:.4} N²m²s",
-        m.torque_energy_n2m2s
-    )?;
-    writeln!(
-        out,
-        "tilt estimate RMS   {} rad",
-        windowed(m.tilt_estimate_rms_rad)
-    )?;
-    writeln!(out, "max |tilt|          {:.4} rad", m.max_tilt_rad)?;
-    writeln!(out, "over the top        {}", m.over_top_count)?;
     writeln!(out, "feasibility         {}", report.feasibility.summary())?;
     writeln!(
         out,

@@ -4,6 +4,7 @@ use egui::RichText;
 
 use super::notices::{Level, Notices};
 use super::session::Session;
+use crate::sim::batch::{Digits, Metric};
 use crate::sim::control::ZetaChoice;
 use crate::sim::observer::ObserverKind;
 use crate::sim::record::EventKind;
@@ -103,19 +104,24 @@ fn events_ui(ui: &mut egui::Ui, session: &Session) -> Option<f64> {
     jump
 }
 
+/// The metrics the status bar shows, in its order (the path RMS only with a governor, where
+/// it differs from the RMS error).
+const STATUS_METRICS: [Metric; 10] = [
+    Metric::RmsError,
+    Metric::MaxError,
+    Metric::PathRmsError,
+    Metric::SettlingTime,
+    Metric::PeakTorque,
+    Metric::SaturationShare,
+    Metric::TorqueEnergy,
+    Metric::TiltEstimateRms,
+    Metric::OverTopCount,
+    Metric::MaxTilt,
+];
+
 fn metrics_ui(ui: &mut egui::Ui, session: &Session) {
     let m = session.active().metrics();
     let sim = session.simulation();
-    let settle = m
-        .settling_time_secs
-        .map_or("—".to_string(), |t| format!("{t:.2} s"));
-    let sci = |v: f64, unit: &str| {
-        if v.is_finite() {
-            format!("{v:.3e} {unit}")
-        } else {
-            format!("— (from {:.1} s)", m.window_secs[0])
-        }
-    };
     ui.horizontal_wrapped(|ui| {
         let item = |ui: &mut egui::Ui, name: &str, value: String, tip: &str| {
             // Name and value in one label that does not break: a narrow bar wraps between
@@ -142,72 +148,22 @@ fn metrics_ui(ui: &mut egui::Ui, session: &Session) {
             ui.add(egui::Label::new(job).extend()).on_hover_text(tip);
             ui.separator();
         };
-        item(
-            ui,
-            "RMS",
-            sci(m.rms_error_m, "m"),
-            &format!(
-                "RMS distance to the path over {:.1}–{:.1} s",
-                m.window_secs[0], m.window_secs[1]
-            ),
-        );
-        item(
-            ui,
-            "max",
-            sci(m.max_error_m, "m"),
-            "Largest distance to the path over the window",
-        );
-        if sim.governor().is_some() {
-            item(
-                ui,
-                "path RMS",
-                sci(m.path_rms_error_m, "m"),
-                "RMS distance to the path curve itself (its nearest point, not the governed \
-                 point), over the window",
-            );
+        let governed = sim.governor().is_some();
+        for metric in STATUS_METRICS {
+            if metric == Metric::PathRmsError && !governed {
+                continue;
+            }
+            let facts = metric.facts();
+            let tip = if facts.windowed {
+                format!(
+                    "{} ({:.1}–{:.1} s)",
+                    facts.meaning, m.window_secs[0], m.window_secs[1]
+                )
+            } else {
+                facts.meaning.to_string()
+            };
+            item(ui, facts.short, metric.show(&m, Digits::Brief), &tip);
         }
-        item(
-            ui,
-            "settled",
-            settle,
-            "Time after which the error stays below the threshold",
-        );
-        item(
-            ui,
-            "peak τ",
-            format!("{:.3} N·m", m.peak_torque_nm),
-            "Largest applied torque",
-        );
-        item(
-            ui,
-            "sat.",
-            format!("{:.1} %", 100.0 * m.saturation_share),
-            "Share of steps with a torque at its limit",
-        );
-        item(
-            ui,
-            "∫τ²",
-            format!("{:.3}", m.torque_energy_n2m2s),
-            "∫(τx² + τy²) dt, N²m²s",
-        );
-        item(
-            ui,
-            "δ est. RMS",
-            sci(m.tilt_estimate_rms_rad, "rad"),
-            "RMS tilt estimation error over the window",
-        );
-        item(
-            ui,
-            "over top",
-            m.over_top_count.to_string(),
-            "Times a pendulum went over the top",
-        );
-        item(
-            ui,
-            "max |δ|",
-            format!("{:.2} rad", m.max_tilt_rad),
-            "Largest pendulum tilt so far",
-        );
         if let Some(g) = sim.governor() {
             item(
                 ui,

@@ -15,16 +15,19 @@
 //! Nothing a user types can make a job run without bound: every spec has a `total_steps()`
 //! checked against [`MAX_BATCH_STEPS`], and grids, run counts and iterations are capped.
 
+mod metric;
 pub mod montecarlo;
 mod nelder_mead;
 pub mod sweep;
 pub mod tune;
 pub mod wire;
 
+pub use metric::{Digits, Format, METRICS, Metric, MetricFacts};
+
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use serde::Serialize;
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
 
 use super::error::{SimError, format_value};
 use super::metrics::Metrics;
@@ -75,151 +78,6 @@ pub fn serialize_figures<S: serde::Serializer>(v: &[f64], s: S) -> Result<S::Ok,
 
 /// Scenario fields a job sets itself and that may not be swept, tuned or varied.
 const JOB_FIELDS: [&str; 2] = ["dt_secs", "duration_secs"];
-
-/// A figure of merit of one run, taken from its [`Metrics`]. Lower is better for all but
-/// [`Metric::ProgressShare`] ([`Metric::higher_is_better`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Metric {
-    /// RMS distance to the path over the metrics window, m.
-    #[default]
-    RmsError,
-    /// Largest distance to the path over the metrics window, m.
-    MaxError,
-    /// RMS distance to the path curve over the metrics window, m.
-    PathRmsError,
-    /// Largest `|δ|` of either axis, rad.
-    MaxTilt,
-    /// Settling time, s.
-    SettlingTime,
-    /// Largest applied torque, N·m.
-    PeakTorque,
-    /// `∫ ‖τ‖² dt`, N²·m²·s.
-    TorqueEnergy,
-    /// `∫ ‖G − G_d‖² dt` over the whole run (against the tracked reference), m²·s.
-    ErrorEnergy,
-    /// Times a pendulum went over the top.
-    OverTopCount,
-    /// RMS tilt estimation error over the metrics window, rad.
-    TiltEstimateRms,
-    /// The share of the path covered against the clock's, 0–1 (higher is better).
-    ProgressShare,
-    /// The auto-tune's cost with its default weights ([`tune::CostWeights::cost`]):
-    /// `∫‖e‖² dt + 0.1 s⁻¹·m² · lag + penalties`, whose lag term keeps a slow run from scoring
-    /// well by standing still; infinite for a run that diverged.
-    Cost,
-}
-
-impl Metric {
-    /// Every metric, in declaration order (the order the menus list them).
-    pub const ALL: [Metric; 12] = [
-        Metric::RmsError,
-        Metric::MaxError,
-        Metric::PathRmsError,
-        Metric::MaxTilt,
-        Metric::SettlingTime,
-        Metric::PeakTorque,
-        Metric::TorqueEnergy,
-        Metric::ErrorEnergy,
-        Metric::OverTopCount,
-        Metric::TiltEstimateRms,
-        Metric::ProgressShare,
-        Metric::Cost,
-    ];
-
-    /// The name in JSON, CSV headers and on the command line, e.g. `rms_error`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Metric::RmsError => "rms_error",
-            Metric::MaxError => "max_error",
-            Metric::PathRmsError => "path_rms_error",
-            Metric::MaxTilt => "max_tilt",
-            Metric::SettlingTime => "settling_time",
-            Metric::PeakTorque => "peak_torque",
-            Metric::TorqueEnergy => "torque_energy",
-            Metric::ErrorEnergy => "error_energy",
-            Metric::OverTopCount => "over_top_count",
-            Metric::TiltEstimateRms => "tilt_estimate_rms",
-            Metric::ProgressShare => "progress_share",
-            Metric::Cost => "cost",
-        }
-    }
-
-    /// A label with the unit, for axes and legends.
-    pub fn label(self) -> &'static str {
-        match self {
-            Metric::RmsError => "RMS error, m",
-            Metric::MaxError => "max error, m",
-            Metric::PathRmsError => "path error RMS, m",
-            Metric::MaxTilt => "max |tilt|, rad",
-            Metric::SettlingTime => "settling time, s",
-            Metric::PeakTorque => "peak torque, N·m",
-            Metric::TorqueEnergy => "∫τ² dt, N²·m²·s",
-            Metric::ErrorEnergy => "∫e² dt, m²·s",
-            Metric::OverTopCount => "over the top, count",
-            Metric::TiltEstimateRms => "tilt estimate RMS, rad",
-            Metric::ProgressShare => "path progress, share of the clock's",
-            Metric::Cost => "tune cost (default weights)",
-        }
-    }
-
-    /// Whether a higher value is the better one (only the path's progress share).
-    pub fn higher_is_better(self) -> bool {
-        self == Metric::ProgressShare
-    }
-
-    /// The metric whose [`name`](Self::name) is `name`.
-    pub fn from_name(name: &str) -> Result<Self, SimError> {
-        Self::ALL
-            .into_iter()
-            .find(|m| m.name() == name)
-            .ok_or_else(|| {
-                SimError::invalid(
-                    "metric",
-                    name.chars().take(64).collect::<String>(),
-                    format!("one of {}", Self::ALL.map(Metric::name).join(", ")),
-                )
-            })
-    }
-
-    /// Whether the metric is taken over the metrics window (NaN for a run that ends before it).
-    pub fn is_windowed(self) -> bool {
-        matches!(
-            self,
-            Metric::RmsError | Metric::MaxError | Metric::PathRmsError | Metric::TiltEstimateRms
-        )
-    }
-
-    /// The metric's value, as computed: NaN for a windowed metric of a run that ended before
-    /// the window, `+∞` for the settling time of a run that did not settle. A run that diverged
-    /// gives the value of its history up to the divergence; the caller sees
-    /// `metrics.completed == false` (and [`RunOutcome::error`]).
-    pub fn of(self, m: &Metrics) -> f64 {
-        match self {
-            Metric::RmsError => m.rms_error_m,
-            Metric::MaxError => m.max_error_m,
-            Metric::PathRmsError => m.path_rms_error_m,
-            Metric::MaxTilt => m.max_tilt_rad,
-            Metric::SettlingTime => m.settling_time_secs.unwrap_or(f64::INFINITY),
-            Metric::PeakTorque => m.peak_torque_nm,
-            Metric::TorqueEnergy => m.torque_energy_n2m2s,
-            Metric::ErrorEnergy => m.error_energy_m2s,
-            Metric::OverTopCount => f64::from(m.over_top_count),
-            Metric::TiltEstimateRms => m.tilt_estimate_rms_rad,
-            Metric::ProgressShare => m.progress_share,
-            Metric::Cost if !m.completed => f64::INFINITY,
-            Metric::Cost => tune::CostWeights::default().cost_of(m, m.simulated_secs),
-        }
-    }
-}
-
-impl std::str::FromStr for Metric {
-    type Err = SimError;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::from_name(s)
-    }
-}
 
 /// One numeric scenario parameter that a job varies, by its path in
 /// [`Scenario::numeric_fields_mut`] (e.g. `controller.smc.lambda[0]`), or an axis pair:
