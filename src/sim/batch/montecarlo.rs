@@ -9,7 +9,6 @@
 //! mismatch. A draw that puts the pendulum outside the shell is drawn again from the same
 //! stream. Gravity is not varied.
 
-use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, AtomicUsize};
 
 use rand::Rng;
@@ -18,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{
     BatchSpec, Metric, RunOutcome, check_job, check_metric_window, check_total_steps,
-    check_version, csv_float, run_all, run_steps, spec_version, with_duration,
+    check_version, csv_float, csv_table, run_all, run_steps, spec_version, with_duration,
 };
 use crate::error::SimError;
 use crate::params::RobotParams;
@@ -336,29 +335,22 @@ impl MonteCarloResult {
     /// CSV: one row per run with the drawn plant, the metric (named in the header), the over-
     /// the-top count and the flags.
     pub fn to_csv(&self) -> String {
-        let mut out = format!(
-            "run,shell_mass_kg,pendulum_mass_kg,shell_radius_m,pendulum_length_m,noise_seed,{},\
-             over_top_count,diverged,completed\n",
-            self.spec.metric.name()
-        );
-        for r in &self.runs {
-            let p = &r.plant;
-            // Writing to a String cannot fail.
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{},{},{},{},{},{}",
-                r.index,
-                csv_float(p.shell_mass_kg),
-                csv_float(p.pendulum_mass_kg),
-                csv_float(p.shell_radius_m),
-                csv_float(p.pendulum_length_m),
-                r.noise_seed,
-                csv_float(r.value),
-                r.over_top_count,
-                r.diverged,
-                r.completed
-            );
-        }
-        out
+        csv_table(
+            &self.runs,
+            &[
+                ("run", &|r: &&MonteCarloRun| r.index.to_string()),
+                ("shell_mass_kg", &|r| csv_float(r.plant.shell_mass_kg)),
+                ("pendulum_mass_kg", &|r| csv_float(r.plant.pendulum_mass_kg)),
+                ("shell_radius_m", &|r| csv_float(r.plant.shell_radius_m)),
+                ("pendulum_length_m", &|r| {
+                    csv_float(r.plant.pendulum_length_m)
+                }),
+                ("noise_seed", &|r| r.noise_seed.to_string()),
+                (self.spec.metric.name(), &|r| csv_float(r.value)),
+                ("over_top_count", &|r| r.over_top_count.to_string()),
+                ("diverged", &|r| r.diverged.to_string()),
+                ("completed", &|r| r.completed.to_string()),
+            ],
+        )
     }
 }

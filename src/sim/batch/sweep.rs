@@ -1,14 +1,13 @@
 //! Parameter sweeps: one metric over a grid of two scenario parameters.
 
-use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, AtomicUsize};
 
 use serde::{Deserialize, Serialize};
 
 use super::{
     BatchSpec, Metric, Param, RunOutcome, check_has_effect, check_interval, check_job,
-    check_metric_window, check_total_steps, check_version, csv_float, run_all, run_steps,
-    spec_version, with_duration,
+    check_metric_window, check_total_steps, check_version, csv_float, csv_table, run_all,
+    run_steps, spec_version, with_duration,
 };
 use crate::error::SimError;
 use crate::scenario::Scenario;
@@ -277,25 +276,20 @@ impl SweepResult {
     /// CSV: a header `x_param,y_param,metric,completed` with the parameter paths and the
     /// metric's name, then one row per cell in row-major order, full precision.
     pub fn to_csv(&self) -> String {
-        let mut out = format!(
-            "{},{},{},completed\n",
-            self.spec.x.param,
-            self.spec.y.param,
-            self.spec.metric.name()
-        );
         let nx = self.x_values.len();
-        for (i, (v, done)) in self.values.iter().zip(&self.completed).enumerate() {
-            let (xv, yv) = (self.x_values[i % nx], self.y_values[i / nx]);
-            // Writing to a String cannot fail.
-            let _ = writeln!(
-                out,
-                "{},{},{},{done}",
-                csv_float(xv),
-                csv_float(yv),
-                csv_float(*v)
-            );
-        }
-        out
+        let cells =
+            (0..self.values.len()).map(|i| (self.x_values[i % nx], self.y_values[i / nx], i));
+        csv_table(
+            cells,
+            &[
+                (&self.spec.x.param, &|&(x, _, _)| csv_float(x)),
+                (&self.spec.y.param, &|&(_, y, _)| csv_float(y)),
+                (self.spec.metric.name(), &|&(_, _, i)| {
+                    csv_float(self.values[i])
+                }),
+                ("completed", &|&(_, _, i)| self.completed[i].to_string()),
+            ],
+        )
     }
 }
 

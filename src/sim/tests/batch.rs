@@ -102,6 +102,7 @@ fn a_sweep_cell_equals_the_individual_run_bit_for_bit() {
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 6);
+    assert!(rows.iter().all(|r| r.len() == 4 && r[3] == "true"));
     assert_eq!(rows[4][..2], ["50", "40"]);
     assert_eq!(rows[4][2].parse::<f64>().unwrap(), result.value(1, 1));
 }
@@ -269,6 +270,14 @@ fn monte_carlo_is_deterministic_and_reloads_its_runs() {
     let csv = one.to_csv();
     assert_eq!(csv.lines().count(), 7);
     assert!(csv.starts_with("run,shell_mass_kg,"));
+    let header = csv.lines().next().unwrap().split(',').count();
+    assert_eq!(header, 10);
+    for line in csv.lines() {
+        assert_eq!(line.split(',').count(), header, "{line}");
+    }
+    let run_4: Vec<&str> = csv.lines().nth(5).unwrap().split(',').collect();
+    assert_eq!(run_4[0], "4");
+    assert_eq!(run_4[6].parse::<f64>().unwrap(), one.runs[4].value);
 }
 
 #[test]
