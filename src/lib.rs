@@ -17,7 +17,7 @@
 //!   D, J, the linearization, the observer gains and the feasibility figures all follow from
 //!   the active map.
 //! - Tilt limit `δ_max` (`max_tilt_rad`): the feasibility check, the speed governor
-//!   ([`sim::governor`]) and the tilt cascade keep within it.
+//!   ([`sim::reference::governor`]) and the tilt cascade keep within it.
 //! - 3D view ([`render`]): right-handed world frame with X and Y on the ground as in the plots,
 //!   Z up, the ground at z = 0; the shell's orientation comes from rolling without slipping on
 //!   `(Ẋ, Ẏ)` (NOTES §7), not from θ and φ.

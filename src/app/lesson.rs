@@ -405,7 +405,7 @@ impl Guide {
         session.comparing = false;
         let diverged = session.run_until(step.stop_check());
         let sim = session.simulation();
-        self.paragraph = step.paragraph(sim, &Metrics::compute(sim));
+        self.paragraph = step.paragraph(sim, &sim.metrics());
         self.run = session.active().id();
         session.replay_to_latest(step.speed);
         Ok(diverged)

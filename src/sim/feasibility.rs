@@ -11,83 +11,21 @@
 
 use serde::Serialize;
 
-use super::error::SimError;
-use super::model::{Axis, Model};
+use super::capacity::{capacity, capacity_on, check_tilt_limit};
+use super::model::Model;
 use super::params::RobotParams;
 use super::reference::{PathShape, RefSample, Reference, ReferenceConfig};
 use super::scenario::Scenario;
-use super::world::{AxisGravity, World};
+use super::world::World;
 
-/// Default tilt limit `δ_max`, rad: well below the horizontal.
-pub const DEFAULT_MAX_TILT_RAD: f64 = 1.0;
 /// Samples of the reference per feasibility check (one period past the soft start).
 const DEMAND_SAMPLES: usize = 4096;
 /// Samples per trial rate while bisecting for the fastest feasible rate.
 const RATE_SAMPLES: usize = 1024;
-/// Grid on which the held acceleration must grow with the tilt up to `δ_max`.
-const MONOTONE_SAMPLES: usize = 64;
 /// Widest plant spread [`held_spread_percent`] reports, % (Monte Carlo's own limit).
 pub const MAX_HELD_SPREAD_PERCENT: f64 = 50.0;
 /// Halvings of the spread's bracket: a resolution of 50 % / 2¹².
 const SPREAD_BISECTIONS: usize = 12;
-
-/// The largest acceleration, m/s², that one axis of `model` holds with `|δ| ≤ max_tilt_rad`.
-/// The held acceleration grows with the tilt up to the limit (see [`check_tilt_limit`]), so
-/// this is its size at the limit.
-pub fn capacity(model: &Model, max_tilt_rad: f64) -> f64 {
-    model.held_accel(Axis::X, max_tilt_rad).abs()
-}
-
-/// The steepest floor, rad, on which one axis of `model` can stand still with `|δ| ≤
-/// max_tilt_rad`, the floor falling along that axis (a diagonal slope shares its pull
-/// between the axes): the largest `σ` for which some tilt within the limit holds `s̈ = 0`.
-pub fn steepest_held_slope(model: &Model, max_tilt_rad: f64) -> f64 {
-    let g = model.params.gravity_mps2;
-    let holds = |slope: f64| {
-        let gravity = AxisGravity {
-            normal: g * crate::math::cos(slope),
-            along: g * crate::math::sin(slope),
-        };
-        let a = model.held_shell_accel_on(max_tilt_rad, gravity, 0.0);
-        let b = model.held_shell_accel_on(-max_tilt_rad, gravity, 0.0);
-        a.min(b) < 0.0 && a.max(b) > 0.0
-    };
-    let (mut lo, mut hi) = (0.0, 0.999 * std::f64::consts::FRAC_PI_2);
-    if holds(hi) {
-        return hi;
-    }
-    for _ in 0..48 {
-        let mid = 0.5 * (lo + hi);
-        if holds(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
-}
-
-/// The largest acceleration, m/s², that `model` holds with `|δ| ≤ max_tilt_rad` in every
-/// direction along both axes on the floor of `world`, against a rolling resistance at
-/// `speed_mps`: the smaller of uphill and downhill, of X and Y. Zero or less means the robot
-/// cannot climb its floor at that speed.
-pub fn capacity_on(model: &Model, world: &World, max_tilt_rad: f64, speed_mps: f64) -> f64 {
-    let rho = model.radius();
-    // The resistance's size while rolling at `speed_mps` (W3), as a force on the shell.
-    let resisting = rho * world.resistance(rho, -speed_mps.max(0.0) / rho).abs();
-    Axis::BOTH
-        .iter()
-        .map(|&axis| {
-            let gravity = world.gravity(axis);
-            let held = |delta: f64, force: f64| model.held_shell_accel_on(delta, gravity, force);
-            let ends = |force: f64| [held(max_tilt_rad, force), held(-max_tilt_rad, force)];
-            // Towards +ξ the resistance pulls back, towards −ξ forwards.
-            let forwards = ends(-resisting).into_iter().fold(f64::MIN, f64::max);
-            let backwards = ends(resisting).into_iter().fold(f64::MAX, f64::min);
-            rho * forwards.min(-backwards)
-        })
-        .fold(f64::INFINITY, f64::min)
-}
 
 /// The capacity of a robot of `params` on `scenario`'s floor: [`capacity`] on the paper's
 /// floor, [`capacity_on`] at the speed `speed_mps()` gives on any other.
@@ -101,31 +39,6 @@ fn floor_capacity(
         None => capacity(&model, scenario.max_tilt_rad),
         Some(world) => capacity_on(&model, &world, scenario.max_tilt_rad, speed_mps()),
     }
-}
-
-/// Checks that the held acceleration grows strictly with the tilt on `(0, δ_max]`, so that
-/// every acceleration up to the capacity has exactly one tilt (what the tilt cascade and the
-/// governor rely on). `what` names the model in the message.
-pub fn check_tilt_limit(model: &Model, max_tilt_rad: f64, what: &str) -> Result<(), SimError> {
-    let mut previous = 0.0;
-    for k in 1..=MONOTONE_SAMPLES {
-        let delta = max_tilt_rad * k as f64 / MONOTONE_SAMPLES as f64;
-        let held = model.held_accel(Axis::X, delta).abs();
-        // NaN (a degenerate model) counts as not growing.
-        if held.partial_cmp(&previous) != Some(std::cmp::Ordering::Greater) {
-            return Err(SimError::InvalidParameter {
-                field: "max_tilt_rad".into(),
-                value: format!("{max_tilt_rad}"),
-                allowed: format!(
-                    "a tilt up to which the {what} model's held acceleration grows with the \
-                     tilt (it stops growing at δ ≈ {:.3} rad)",
-                    delta
-                ),
-            });
-        }
-        previous = held;
-    }
-    Ok(())
 }
 
 /// The robot's capacity at the tilt limit beside the reference's demand over a run.

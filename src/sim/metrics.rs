@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::record::StepRecord;
-use super::simulation::Simulation;
+use super::record::{EventMonitor, StepRecord};
+use super::scenario::MetricsConfig;
 
 /// Closed-loop figures of merit of one run, from its recorded history. In JSON a figure that
 /// is not a number is the string `"nan"`, `"inf"` or `"-inf"` ([`figure`]).
@@ -100,11 +100,16 @@ impl Metrics {
         }
     }
 
-    /// The figures of `sim`'s history so far.
-    pub fn compute(sim: &Simulation) -> Self {
-        let records = sim.records();
-        let config = sim.scenario().metrics;
-        let dt = sim.scenario().dt_secs;
+    /// The figures of a run's history `records` at step `dt_secs`, with the tilt crossings its
+    /// `monitor` counted, over `config`'s window; `completed` when it ran to its end.
+    pub fn compute(
+        records: &[StepRecord],
+        monitor: &EventMonitor,
+        config: &MetricsConfig,
+        dt_secs: f64,
+        completed: bool,
+    ) -> Self {
+        let dt = dt_secs;
         let end = records.last().map_or(0.0, |r| r.t_secs);
         let window = [config.window_start_secs, config.window_end_secs.min(end)];
         let in_window =
@@ -135,7 +140,6 @@ impl Metrics {
         };
         let steps = records.len().saturating_sub(1).max(1);
         let applied = &records[..records.len().saturating_sub(1)];
-        let monitor = sim.monitor();
         Self {
             simulated_secs: end,
             window_secs: window,
@@ -165,7 +169,7 @@ impl Metrics {
             max_tilt_rad: records.iter().map(|r| r.tilt().amax()).fold(0.0, f64::max),
             over_top_count: monitor.over_top_count.iter().sum(),
             past_horizontal_count: monitor.past_horizontal_count.iter().sum(),
-            completed: sim.failure().is_none() && sim.is_done(),
+            completed,
         }
     }
 }
@@ -239,5 +243,83 @@ pub mod figure {
             let [a, b] = <[Figure; 2]>::deserialize(d)?;
             Ok([a.0, b.0])
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector2;
+
+    use super::*;
+    use crate::model::{ALPHA, State};
+    use crate::record::StepFlags;
+
+    /// A record at `t` with the robot `error` m from the path in X, the X tilt `tilt` (shell at
+    /// rest, estimate exact) and torque `torque` on X.
+    fn record(t: f64, error: f64, tilt: f64, torque: f64) -> StepRecord {
+        let mut x = State::zeros();
+        x[ALPHA] = tilt;
+        StepRecord {
+            t_secs: t,
+            x,
+            x_hat: x,
+            position: Vector2::new(error, 0.0),
+            position_hat: Vector2::new(error, 0.0),
+            reference_pos: Vector2::zeros(),
+            reference_vel: Vector2::zeros(),
+            path_pos: Vector2::zeros(),
+            progress_secs: t,
+            path_distance_m: error,
+            error: Vector2::new(error, 0.0),
+            error_rate: Vector2::zeros(),
+            surface: Vector2::zeros(),
+            lyapunov: 0.0,
+            torque_cmd: Vector2::new(torque, 0.0),
+            torque: Vector2::new(torque, 0.0),
+            d: Vector2::zeros(),
+            j: Vector2::zeros(),
+            flags: StepFlags::default(),
+        }
+    }
+
+    #[test]
+    fn figures_of_a_synthetic_history() {
+        // 0.1 s steps: the error is 0.3 m until 1.0 s, then 0.004 m; the torque 2 N·m, then 1.
+        let records: Vec<StepRecord> = (0..=30)
+            .map(|k| {
+                let t = 0.1 * f64::from(k);
+                let late = t > 1.0 + 1e-9;
+                let error = if late { 0.004 } else { 0.3 };
+                let torque = if late { 1.0 } else { 2.0 };
+                record(t, error, 0.01 * f64::from(k), torque)
+            })
+            .collect();
+        let config = MetricsConfig {
+            window_start_secs: 2.0,
+            window_end_secs: 20.0,
+            settle_threshold_m: 0.01,
+        };
+        let m = Metrics::compute(&records, &EventMonitor::default(), &config, 0.1, true);
+        assert_eq!(m.simulated_secs, 3.0);
+        assert_eq!(m.window_secs, [2.0, 3.0]);
+        assert!((m.rms_error_m - 0.004).abs() < 1e-15);
+        assert!((m.max_error_m - 0.004).abs() < 1e-15);
+        assert!((m.path_rms_error_m - 0.004).abs() < 1e-15);
+        assert_eq!(m.settling_time_secs, Some(records[11].t_secs));
+        assert_eq!(m.peak_torque_nm, 2.0);
+        // ∫τ² dt over the 30 steps applied: 11 at 4 N²m², 19 at 1 N²m², 0.1 s each.
+        assert!((m.torque_energy_n2m2s - (11.0 * 4.0 + 19.0) * 0.1).abs() < 1e-12);
+        assert!((m.max_tilt_rad - 0.3).abs() < 1e-15);
+        assert_eq!(m.tilt_estimate_rms_rad, 0.0);
+        assert_eq!(m.progress_share, 1.0);
+        assert!(m.completed);
+        // A window that begins after the run gives no windowed figures.
+        let late = MetricsConfig {
+            window_start_secs: 5.0,
+            ..config
+        };
+        let m = Metrics::compute(&records, &EventMonitor::default(), &late, 0.1, false);
+        assert!(m.rms_error_m.is_nan() && m.max_error_m.is_nan());
+        assert!(!m.completed);
     }
 }

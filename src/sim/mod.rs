@@ -4,12 +4,12 @@
 #![warn(missing_docs)]
 
 pub mod batch;
+pub mod capacity;
 pub mod control;
 pub mod document;
 pub mod error;
 pub mod export;
 pub mod feasibility;
-pub mod governor;
 pub mod hardware;
 pub mod limitations;
 pub mod math;

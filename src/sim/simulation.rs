@@ -5,10 +5,10 @@ use std::sync::OnceLock;
 
 use nalgebra::Vector2;
 
+use super::capacity;
 use super::control::{self, ControlInput, Controller, ControllerConfig};
 use super::error::SimError;
-use super::feasibility::{self, Feasibility};
-use super::governor::Governor;
+use super::feasibility::Feasibility;
 use super::hardware::{Motor, Sampler};
 use super::metrics::Metrics;
 use super::model::{self, Axis, Model, State, Torque, rk4_step};
@@ -20,6 +20,7 @@ use super::observer::{
 use super::path_distance::PathDistance;
 use super::record::{EventKind, EventMonitor, StepFlags, StepRecord};
 use super::reference::Reference;
+use super::reference::governor::Governor;
 use super::scenario::Scenario;
 use super::world::World;
 
@@ -142,7 +143,7 @@ impl Simulation {
         let total_steps = (scenario.duration_secs / scenario.dt_secs).round() as u64;
         let reference = Reference::new(scenario.reference, position, velocity);
         let governor = scenario.reference.governor.enabled.then(|| {
-            let capacity = feasibility::capacity(&nominal, scenario.max_tilt_rad);
+            let capacity = capacity::capacity(&nominal, scenario.max_tilt_rad);
             Governor::new(scenario.reference.governor, &reference, capacity)
         });
         let mut sim = Self {
@@ -361,7 +362,13 @@ impl Simulation {
 
     /// Metrics of the history so far.
     pub fn metrics(&self) -> Metrics {
-        Metrics::compute(self)
+        Metrics::compute(
+            &self.history,
+            &self.monitor,
+            &self.scenario.metrics,
+            self.scenario.dt_secs,
+            self.failure.is_none() && self.is_done(),
+        )
     }
 
     /// `y = C x` (eq. 22) with the current position noise on θ and φ.

@@ -4,7 +4,7 @@
 use egui::RichText;
 
 use super::Panel;
-use crate::sim::feasibility;
+use crate::sim::capacity;
 use crate::sim::model::{Model, State};
 use crate::sim::params::InputMap;
 use crate::sim::world::{MAX_PUSHES, PushConfig};
@@ -44,7 +44,7 @@ impl Panel<'_> {
         self.num_at(ui, "rolling C_rr", "world.rolling_coulomb");
         self.num_at(ui, "rolling c_v", "world.rolling_viscous_nspm");
         let draft = self.draft();
-        let steepest = feasibility::steepest_held_slope(
+        let steepest = capacity::steepest_held_slope(
             &Model::new(draft.plant, draft.input_map),
             draft.max_tilt_rad,
         );
@@ -119,9 +119,9 @@ impl Panel<'_> {
             "at rest J = diag({:.3}, {:.3}) m/s² per N·m; holds {:.2} m/s² at the tilt limit {:.2} rad, {:.2} m/s² with the pendulum horizontal",
             j.x,
             j.y,
-            feasibility::capacity(&model, tilt_limit),
+            capacity::capacity(&model, tilt_limit),
             tilt_limit,
-            feasibility::capacity(&model, std::f64::consts::FRAC_PI_2)
+            capacity::capacity(&model, std::f64::consts::FRAC_PI_2)
         ));
         if map == InputMap::Motor {
             ui.weak(WHY_MOTOR_IS_LIMITED);

@@ -87,7 +87,7 @@ struct TiltMap {
 
 impl TiltMap {
     /// `model`'s held acceleration must grow with the tilt on `(0, δ_max]`
-    /// ([`crate::feasibility::check_tilt_limit`]).
+    /// ([`crate::capacity::check_tilt_limit`]).
     fn new(model: &Model, max_tilt_rad: f64) -> Self {
         let held = |delta: f64| model.held_accel(Axis::X, delta).abs();
         let capacity = held(max_tilt_rad);

@@ -13,7 +13,6 @@ use serde::{Deserialize, Serialize};
 
 use super::control::ControllerConfig;
 use super::error::SimError;
-use super::feasibility::DEFAULT_MAX_TILT_RAD;
 use super::hardware::{MotorConfig, SamplingConfig};
 use super::noise::NoiseConfig;
 use super::observer::ObserverConfig;
@@ -29,6 +28,8 @@ pub const MAX_STEPS: f64 = 600_000.0;
 pub const MAX_SCENARIO_BYTES: usize = 256 * 1024;
 /// Largest `|p| · dt` of an observer pole: RK4 is accurate well inside its stability limit.
 pub const MAX_POLE_STEP: f64 = 0.5;
+/// Default tilt limit `δ_max`, rad: well below the horizontal.
+pub const DEFAULT_MAX_TILT_RAD: f64 = 1.0;
 
 /// Initial conditions of the plant and of the observer's estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]

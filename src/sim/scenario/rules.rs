@@ -3,9 +3,9 @@
 //! robot can stand on, …). Each error names the field, its value and what is allowed.
 
 use super::{MAX_POLE_STEP, MAX_STEPS, SCENARIO_VERSION, Scenario};
+use crate::capacity::check_tilt_limit;
 use crate::control::{ControllerKind, ZetaChoice};
 use crate::error::{SimError, format_value};
-use crate::feasibility::check_tilt_limit;
 use crate::hardware::{ENCODER_COUNTS, MAX_DELAY_PERIODS};
 use crate::model::Model;
 use crate::params::InputMap;
@@ -209,7 +209,7 @@ impl Scenario {
             return Ok(());
         }
         let model = Model::new(self.plant, self.input_map);
-        let steepest = crate::feasibility::steepest_held_slope(&model, self.max_tilt_rad);
+        let steepest = crate::capacity::steepest_held_slope(&model, self.max_tilt_rad);
         if self.world.slope_rad >= steepest {
             return Err(SimError::invalid(
                 "world.slope_rad",

@@ -17,8 +17,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize};
 
 use sphere_lab_sim::batch::montecarlo::MonteCarloSpec;
 use sphere_lab_sim::batch::{Metric, SPEC_VERSION};
+use sphere_lab_sim::capacity;
 use sphere_lab_sim::control::ControllerKind;
-use sphere_lab_sim::feasibility::{self, Feasibility};
+use sphere_lab_sim::feasibility::Feasibility;
 use sphere_lab_sim::model::{self, Axis, Model, State, Torque, rk4_step};
 use sphere_lab_sim::params::{InputMap, RobotParams};
 use sphere_lab_sim::presets::preset;
@@ -267,7 +268,7 @@ fn feasibility_agrees_with_a_held_tilt_on_the_model() {
                 (simulated - formula).abs() < 2e-3 * formula.abs().max(0.1),
                 "{map:?} at {delta} rad: simulated {simulated}, formula {formula}"
             );
-            assert_eq!(feasibility::capacity(&model, delta), formula.abs());
+            assert_eq!(capacity::capacity(&model, delta), formula.abs());
         }
     }
     // Through the scenario: the motor holds less than the paper's map at the same limit.

@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns
 
 use proptest::prelude::*;
-use sphere_lab_sim::feasibility::{check_tilt_limit, steepest_held_slope};
+use sphere_lab_sim::capacity::{check_tilt_limit, steepest_held_slope};
 use sphere_lab_sim::model::Model;
 use sphere_lab_sim::presets::{PRESETS, preset};
 use sphere_lab_sim::scenario::{MAX_SCENARIO_BYTES, Range};

@@ -4,8 +4,10 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::governor::GovernorConfig;
+pub mod governor;
+
 use crate::math;
+use governor::GovernorConfig;
 
 /// Shape of the reference path.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

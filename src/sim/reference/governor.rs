@@ -28,8 +28,8 @@
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
-use super::model::rk4_step;
-use super::reference::{PathShape, RefSample, Reference};
+use super::{PathShape, RefSample, Reference};
+use crate::model::rk4_step;
 
 /// Samples of the path's acceleration over one period, for the look-ahead table.
 const TABLE_SAMPLES: usize = 720;
