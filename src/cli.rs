@@ -92,7 +92,7 @@ struct WindowArgs {
     /// Full or lean drawing; auto draws lean on a software renderer.
     #[cfg(feature = "app")]
     #[arg(long, value_enum, default_value = "auto")]
-    rendering: sphere_lab::app::rendering::Rendering,
+    rendering: sphere_lab::app::platform::lean::Rendering,
     /// Draw only one label every frame: what eframe and wgpu alone reach (for
     /// --frame-timing).
     #[cfg(feature = "app")]

@@ -11,5 +11,5 @@ fn main() -> std::process::ExitCode {
 #[cfg(target_arch = "wasm32")]
 fn main() {
     #[cfg(feature = "app")]
-    sphere_lab::app::web::start();
+    sphere_lab::app::platform::web::start();
 }

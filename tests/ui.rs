@@ -9,7 +9,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use sphere_lab::app::lesson::{self, Class, Quantity};
 use sphere_lab::app::platform::Desktop;
-use sphere_lab::app::rendering::Rendering;
+use sphere_lab::app::platform::lean::Rendering;
 use sphere_lab::app::{AppOptions, SphereLabApp};
 use sphere_lab::sim::Simulation;
 use sphere_lab::sim::feasibility::Feasibility;
@@ -1398,7 +1398,7 @@ impl sphere_lab::app::platform::Platform for Saves {
 
 /// Records a 2 s clip of the 3D view at 30 frames/s from the history; returns the file.
 fn record_clip() -> Vec<u8> {
-    use sphere_lab::app::recording::{ClipSpec, Framing};
+    use sphere_lab::app::share::clips::{ClipSpec, Framing};
     let saves = Saves::default();
     let files = std::sync::Arc::clone(&saves.0);
     let options = AppOptions {

@@ -7,9 +7,9 @@
 use anyhow::{anyhow, bail};
 use glam::Vec3;
 
-use super::embed::View;
-use super::plots::TimePlot;
 use super::session::Session;
+use super::share::embed::View;
+use super::views::plots::TimePlot;
 use crate::render::camera::OrbitCamera;
 use crate::sim::control::ZetaChoice;
 use crate::sim::feasibility::Feasibility;

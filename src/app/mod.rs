@@ -4,56 +4,38 @@
 //! [`SphereLabApp`] is the shell: it owns the [`session::Session`] (the runs, the draft, the
 //! clock), the platform, the notices, the windows and the frame statistics. Each frame it
 //! hands the session to the panel sections ([`panel`]), the tools ([`tools`]) and the views
-//! ([`plots`], [`view3d`]); what they need from outside the session comes back as
+//! ([`views::plots`], [`views::view3d`]); what they need from outside the session comes back as
 //! [`Action`]s, which only the shell carries out.
 
-pub mod clock;
-pub mod decimate;
-mod diagnostics;
-pub mod embed;
-mod export;
-mod fonts;
-pub mod jobs;
 pub mod lesson;
-pub mod link;
 pub mod notices;
 mod panel;
 pub mod platform;
-pub mod plots;
-pub mod recording;
-pub mod rendering;
 pub mod session;
-mod status;
-mod timeline;
+pub mod share;
 pub mod tools;
-pub mod view3d;
-mod views;
-#[cfg(target_arch = "wasm32")]
-pub mod web;
-mod windows;
-#[cfg(target_arch = "wasm32")]
-pub mod workers;
+pub mod views;
 
 use std::sync::{Arc, Mutex};
 
 use crate::sim::batch::BatchSpec;
 use crate::sim::presets::preset;
 use crate::sim::{Scenario, SimError, Simulation};
-use clock::Clock;
-use diagnostics::{FrameStats, Markers};
-use link::{STORAGE_KEY, SavedState};
 use notices::{Level, Notice, Notices};
 use platform::Platform;
+use platform::diagnostics::{FrameStats, Markers};
+use session::clock::Clock;
 use session::{MAX_VARIANTS, Session};
+use share::link::{STORAGE_KEY, SavedState};
 
 /// Below this width, points, the panel becomes a drawer over the views (phones).
 pub const NARROW_WIDTH: f32 = 700.0;
 /// Height of buttons and fields in the narrow layout, points (a finger's size).
 const TOUCH_TARGET: f32 = 32.0;
 /// The narrow layout's views: the 3D view above the tracking error.
-const NARROW_VIEWS: [embed::View; 2] = [
-    embed::View::View3d,
-    embed::View::Time(plots::TimePlot::Error),
+const NARROW_VIEWS: [share::embed::View; 2] = [
+    share::embed::View::View3d,
+    share::embed::View::Time(views::plots::TimePlot::Error),
 ];
 
 /// Preset loaded when nothing else is asked for.
@@ -80,7 +62,7 @@ pub struct AppOptions {
     /// a drag would (frame timing while scrubbing).
     pub scrub: bool,
     /// Full or lean drawing, or lean on a software renderer only (a link may say).
-    pub rendering: rendering::Rendering,
+    pub rendering: platform::lean::Rendering,
     /// Draw only one label, every frame: the frame rate of eframe and wgpu alone on this
     /// machine, the floor that Sphere Lab's own is measured against (a link may say).
     pub render_floor: bool,
@@ -129,27 +111,27 @@ pub struct SphereLabApp {
     paste: Option<String>,
     /// The field paths the panel showed in the last frame.
     panel_fields: Vec<String>,
-    view3d: view3d::View3d,
+    view3d: views::view3d::View3d,
     /// The plots' columns of each compare slot (each follows its run by number).
-    plot_data: [plots::PlotData; MAX_VARIANTS],
+    plot_data: [views::plots::PlotData; MAX_VARIANTS],
     tools: tools::Tools,
     stats: FrameStats,
     options: AppOptions,
     /// Where a requested screenshot arrives (filled by eframe after the frame is drawn).
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
     /// Embed mode's views (`None`: the full app), and what the host page was told.
-    embed: Option<Vec<embed::View>>,
-    host: embed::HostLink,
+    embed: Option<Vec<share::embed::View>>,
+    host: share::embed::HostLink,
     /// The clip form, the clip being recorded, and where its frames arrive.
-    clip_form: recording::ClipForm,
-    recording: Option<recording::Recording>,
+    clip_form: share::clips::ClipForm,
+    recording: Option<share::clips::Recording>,
     clip_frame: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
     /// The lesson open, if one.
     guide: Option<lesson::Guide>,
-    /// Drawn lean ([`rendering`]), and the 3D view's resolution then; the backend and adapter.
+    /// Drawn lean ([`platform::lean`]), and the 3D view's resolution then; the backend and adapter.
     lean: bool,
     adapter: String,
-    resolution: rendering::Resolution,
+    resolution: platform::lean::Resolution,
     /// Draw only the floor's label ([`AppOptions::render_floor`]).
     render_floor: bool,
     /// The narrow layout's style is applied, and its drawer (the panel) is open.
@@ -169,7 +151,7 @@ pub enum Tab {
     /// e vs ė per axis, S_x vs S_y.
     Phase,
     /// One of the batch tools' tabs.
-    Tool(jobs::Tool),
+    Tool(tools::jobs::Tool),
 }
 
 /// How the app starts: the link's scenario, else the saved state's, else the default
@@ -180,7 +162,7 @@ struct Start {
     preset: Option<String>,
     speed: f64,
     /// The app's options with the link's over them.
-    link: link::LinkOptions,
+    link: share::link::LinkOptions,
     notices: Notices,
 }
 
@@ -190,7 +172,7 @@ impl Start {
             scenario: default_scenario(),
             preset: Some(DEFAULT_PRESET.to_string()),
             speed: 1.0,
-            link: link::LinkOptions {
+            link: share::link::LinkOptions {
                 play: options.play,
                 view_secs: Some(options.warm_start_secs),
                 start_sweep: options.start_sweep,
@@ -202,7 +184,7 @@ impl Start {
         };
         let mut chosen = false;
         if let Some(fragment) = options.link.as_deref() {
-            match link::parse_fragment(fragment) {
+            match share::link::parse_fragment(fragment) {
                 Ok(Some(request)) => {
                     start.link = start.link.over(request.options);
                     (start.scenario, start.preset) = (request.scenario, request.preset);
@@ -237,7 +219,7 @@ impl SphereLabApp {
         platform: Box<dyn Platform>,
         options: AppOptions,
     ) -> Self {
-        cc.egui_ctx.set_fonts(fonts::definitions());
+        cc.egui_ctx.set_fonts(platform::fonts::definitions());
         let saved = cc.storage.and_then(|s| s.get_string(STORAGE_KEY));
         let Start {
             scenario,
@@ -250,12 +232,12 @@ impl SphereLabApp {
             link.rendering.unwrap_or_default(),
             link.backend.unwrap_or_default(),
         );
-        let adapter = rendering::adapter_summary(cc);
-        if let Some(unmet) = backend.unmet(rendering::backend_used(cc), &adapter) {
+        let adapter = platform::lean::adapter_summary(cc);
+        if let Some(unmet) = backend.unmet(platform::lean::backend_used(cc), &adapter) {
             notices.push(Level::Warning, unmet);
         }
-        let lean = rendering.is_lean(rendering::software_adapter(cc));
-        rendering::set_look(&cc.egui_ctx, lean);
+        let lean = rendering.is_lean(platform::lean::software_adapter(cc));
+        platform::lean::set_look(&cc.egui_ctx, lean);
         let (sim, preset) = match Simulation::new(scenario) {
             Ok(sim) => (sim, preset),
             Err(e) => {
@@ -270,7 +252,7 @@ impl SphereLabApp {
         };
         let mut session = Session::new(sim, preset, Clock::new(link.play, speed));
         warm_start(&mut session, link.view_secs.unwrap_or(0.0));
-        let mut view3d = view3d::View3d::new(cc, lean);
+        let mut view3d = views::view3d::View3d::new(cc, lean);
         let guide = link
             .lesson
             .and_then(|(id, step)| open_lesson(id, step, &mut session, &mut view3d, &mut notices));
@@ -278,7 +260,7 @@ impl SphereLabApp {
         let mut tab = Tab::Live;
         if let Some(which) = link.start_sweep {
             tools.start_benchmark_sweep(session.draft(), which == BenchmarkSweep::RbfOn);
-            tab = Tab::Tool(jobs::Tool::Sweep);
+            tab = Tab::Tool(tools::jobs::Tool::Sweep);
         }
         Self {
             platform,
@@ -295,14 +277,14 @@ impl SphereLabApp {
             options,
             screenshot: Arc::default(),
             embed: link.embed,
-            host: embed::HostLink::default(),
-            clip_form: recording::ClipForm::default(),
+            host: share::embed::HostLink::default(),
+            clip_form: share::clips::ClipForm::default(),
             recording: None,
             clip_frame: Arc::default(),
             guide,
             lean,
             adapter,
-            resolution: rendering::Resolution::default(),
+            resolution: platform::lean::Resolution::default(),
             render_floor: link.render_floor,
             narrow: false,
             drawer_open: false,
@@ -322,7 +304,7 @@ impl SphereLabApp {
     }
 
     /// The 3D view (camera, rect, whether it has a GPU).
-    pub fn view3d(&self) -> &view3d::View3d {
+    pub fn view3d(&self) -> &views::view3d::View3d {
         &self.view3d
     }
 
@@ -358,13 +340,13 @@ impl SphereLabApp {
     }
 
     /// The clip being recorded, if any.
-    pub fn recording(&self) -> Option<&recording::Recording> {
+    pub fn recording(&self) -> Option<&share::clips::Recording> {
         self.recording.as_ref()
     }
 
     /// Starts recording `spec` (checked against the history).
-    pub fn start_recording(&mut self, spec: recording::ClipSpec) -> anyhow::Result<()> {
-        self.recording = Some(recording::Recording::start(
+    pub fn start_recording(&mut self, spec: share::clips::ClipSpec) -> anyhow::Result<()> {
+        self.recording = Some(share::clips::Recording::start(
             spec,
             self.session.latest_time(),
         )?);
@@ -381,7 +363,7 @@ impl SphereLabApp {
         let image = self.clip_frame.lock().ok().and_then(|mut s| s.take());
         if let Some(image) = image {
             let ppp = ctx.pixels_per_point();
-            let crop = (clip.spec().framing == recording::Framing::View3d).then(|| {
+            let crop = (clip.spec().framing == share::clips::Framing::View3d).then(|| {
                 let r = self.view3d.rect;
                 egui::Rect::from_min_max(
                     (r.min.to_vec2() * ppp).to_pos2(),
@@ -419,7 +401,7 @@ impl SphereLabApp {
         if let Some(image) = image {
             let name = self.session.preset_name().unwrap_or("scenario");
             let name = format!("sphere-lab-{name}.png");
-            let saved = export::png(&image)
+            let saved = share::downloads::png(&image)
                 .and_then(|bytes| self.platform.save_file(&name, "image/png", &bytes));
             self.notices.saved(saved);
         }
@@ -456,9 +438,9 @@ impl SphereLabApp {
     fn host_commands(&mut self) {
         for command in self.platform.take_host_commands() {
             match command {
-                embed::HostCommand::Play => self.session.set_playing(true),
-                embed::HostCommand::Pause => self.session.set_playing(false),
-                embed::HostCommand::Load(fragment) => self.load_link(&fragment),
+                share::embed::HostCommand::Play => self.session.set_playing(true),
+                share::embed::HostCommand::Pause => self.session.set_playing(false),
+                share::embed::HostCommand::Load(fragment) => self.load_link(&fragment),
             }
         }
     }
@@ -466,7 +448,7 @@ impl SphereLabApp {
     /// Loads a link fragment as the address would (scenario, play, instant, the embed's
     /// views); a bad one is reported and changes nothing.
     fn load_link(&mut self, fragment: &str) {
-        let request = match link::parse_fragment(fragment) {
+        let request = match share::link::parse_fragment(fragment) {
             Ok(Some(request)) => request,
             Ok(None) => return,
             Err(e) => return self.notices.error("Link not loaded: ", &e),
@@ -524,7 +506,8 @@ impl SphereLabApp {
                 Action::Screenshot => self.request_screenshot(ctx),
                 Action::CopyLink => {
                     let view = self.link_view_secs();
-                    let fragment = link::scenario_fragment(self.session.draft(), false, view);
+                    let fragment =
+                        share::link::scenario_fragment(self.session.draft(), false, view);
                     ctx.copy_text(format!("{}#{fragment}", self.platform.link_base()));
                     self.notices
                         .push(Level::Info, "Link copied to the clipboard.");
@@ -601,7 +584,7 @@ impl SphereLabApp {
         if self
             .recording
             .as_mut()
-            .is_some_and(recording::Recording::drawn)
+            .is_some_and(share::clips::Recording::drawn)
         {
             capture_into(ctx, &self.clip_frame);
         }
@@ -660,12 +643,12 @@ impl SphereLabApp {
     /// Whether the 3D view is among the views shown.
     fn shows_3d(&self) -> bool {
         match &self.embed {
-            Some(views) => views.contains(&embed::View::View3d),
+            Some(views) => views.contains(&share::embed::View::View3d),
             None => !self.render_floor && self.tab == Tab::Live,
         }
     }
 
-    /// Whether the app is drawn lean ([`rendering`]).
+    /// Whether the app is drawn lean ([`platform::lean`]).
     pub fn is_lean(&self) -> bool {
         self.lean
     }
@@ -758,7 +741,7 @@ impl SphereLabApp {
 
     /// Embed mode: the preset's title and a link to the full app on top, the chosen views,
     /// play/pause/reset and the timeline below.
-    fn embed_ui(&mut self, ui: &mut egui::Ui, views: &[embed::View]) {
+    fn embed_ui(&mut self, ui: &mut egui::Ui, views: &[share::embed::View]) {
         egui::Panel::top("embed-title").show(ui, |ui| {
             ui.horizontal(|ui| {
                 let preset_title = self
@@ -781,7 +764,7 @@ impl SphereLabApp {
             });
         });
         egui::Panel::bottom("embed-timeline").show(ui, |ui| {
-            timeline::compact_ui(ui, &mut self.session);
+            views::timeline::compact_ui(ui, &mut self.session);
         });
         if self.guide.is_some() {
             egui::CentralPanel::default().show(ui, |ui| self.lesson_ui(ui, false));
@@ -791,7 +774,7 @@ impl SphereLabApp {
         }
     }
 
-    /// Sends the embedding page what it is owed this frame ([`embed`]).
+    /// Sends the embedding page what it is owed this frame ([`share::embed`]).
     fn tell_host(&mut self, ctx: &egui::Context) {
         let session = &self.session;
         let error = session
@@ -800,7 +783,7 @@ impl SphereLabApp {
             .map(ToString::to_string)
             .or_else(|| self.notices.latest_error().map(str::to_string));
         let size = ctx.content_rect().size();
-        let report = embed::Report {
+        let report = share::embed::Report {
             run: session.active().id(),
             preset: session.preset_name(),
             scenario: &session.draft().name,
@@ -840,7 +823,7 @@ impl SphereLabApp {
                 let t = view.map_or(String::new(), |t| format!("&t={t}"));
                 format!("preset={name}{t}")
             }
-            None => link::scenario_fragment(session.draft(), false, view),
+            None => share::link::scenario_fragment(session.draft(), false, view),
         }
     }
 
@@ -850,9 +833,9 @@ impl SphereLabApp {
             let tabs = [
                 (Tab::Live, "Live"),
                 (Tab::Phase, "Phase portraits"),
-                (Tab::Tool(jobs::Tool::Sweep), "Gain sweep"),
-                (Tab::Tool(jobs::Tool::Tune), "Auto-tune"),
-                (Tab::Tool(jobs::Tool::MonteCarlo), "Monte Carlo"),
+                (Tab::Tool(tools::jobs::Tool::Sweep), "Gain sweep"),
+                (Tab::Tool(tools::jobs::Tool::Tune), "Auto-tune"),
+                (Tab::Tool(tools::jobs::Tool::MonteCarlo), "Monte Carlo"),
             ];
             for (tab, title) in tabs {
                 let button = ui.selectable_value(&mut self.tab, tab, title);
@@ -884,9 +867,9 @@ impl SphereLabApp {
             Tab::Live if self.narrow => self.runs_ui(ui, views::Layout::Grid(&NARROW_VIEWS)),
             Tab::Live => self.runs_ui(ui, views::Layout::Full),
             Tab::Phase => self.runs_ui(ui, views::Layout::Phase),
-            Tab::Tool(jobs::Tool::Sweep) => tools.sweep_ui(ui, session, actions),
-            Tab::Tool(jobs::Tool::Tune) => tools.tune_ui(ui, session, actions),
-            Tab::Tool(jobs::Tool::MonteCarlo) => tools.montecarlo_ui(ui, session, actions),
+            Tab::Tool(tools::jobs::Tool::Sweep) => tools.sweep_ui(ui, session, actions),
+            Tab::Tool(tools::jobs::Tool::Tune) => tools.tune_ui(ui, session, actions),
+            Tab::Tool(tools::jobs::Tool::MonteCarlo) => tools.montecarlo_ui(ui, session, actions),
         }
     }
 }
@@ -907,7 +890,7 @@ fn open_lesson(
     id: &str,
     step: usize,
     session: &mut Session,
-    view3d: &mut view3d::View3d,
+    view3d: &mut views::view3d::View3d,
     notices: &mut Notices,
 ) -> Option<lesson::Guide> {
     let lesson = match lesson::lesson(id) {
@@ -961,7 +944,7 @@ fn unreachable_default() -> Simulation {
 
 impl eframe::App for SphereLabApp {
     fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
-        rendering::clear_colour(visuals, self.lean)
+        platform::lean::clear_colour(visuals, self.lean)
     }
 
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
@@ -983,7 +966,7 @@ impl eframe::App for SphereLabApp {
         if self
             .tools
             .poll_job(ctx, interval, playing, &mut self.notices)
-            == Some(jobs::Tool::Sweep)
+            == Some(tools::jobs::Tool::Sweep)
             && let Some(result) = &self.tools.sweep_result
         {
             // For the browser test, which compares it with the native sweep of the same spec.
@@ -1029,7 +1012,7 @@ impl eframe::App for SphereLabApp {
         if !self.narrow {
             self.drawer_rect = egui::Rect::NOTHING;
         }
-        status::status_ui(ui, &mut self.session, &mut self.notices);
+        views::status::status_ui(ui, &mut self.session, &mut self.notices);
         if self.narrow {
             egui::Panel::top("drawer-bar").show(ui, |ui| {
                 let label = if self.drawer_open {
@@ -1059,7 +1042,12 @@ impl eframe::App for SphereLabApp {
         }
         if matches!(self.tab, Tab::Live | Tab::Phase) && !drawer {
             egui::Panel::bottom("timeline").show(ui, |ui| {
-                timeline::timeline_ui(ui, &mut self.session, &mut self.clip_form, &mut actions);
+                views::timeline::timeline_ui(
+                    ui,
+                    &mut self.session,
+                    &mut self.clip_form,
+                    &mut actions,
+                );
                 let latest = self.session.latest_time();
                 if let Some(clip) = self.clip_form.ui(ui, latest, &mut self.recording) {
                     self.recording = Some(clip);
@@ -1078,8 +1066,8 @@ impl eframe::App for SphereLabApp {
             }
         });
         let ctx = ui.ctx().clone();
-        windows::help_ui(&ctx, &mut self.show_help);
-        if let Some(text) = windows::paste_ui(&ctx, &mut self.paste)
+        views::windows::help_ui(&ctx, &mut self.show_help);
+        if let Some(text) = views::windows::paste_ui(&ctx, &mut self.paste)
             && self.load_scenario_text("the pasted scenario", &text)
         {
             self.paste = None;
@@ -1090,7 +1078,7 @@ impl eframe::App for SphereLabApp {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         let state = SavedState {
-            version: link::SAVED_STATE_VERSION,
+            version: share::link::SAVED_STATE_VERSION,
             scenario_json: self.session.draft().to_json(),
             preset: self.session.preset_name().map(str::to_string),
             speed: self.session.speed(),

@@ -1,7 +1,8 @@
 //! Export and share: the link, CSV, PNG and JSON out; a scenario file in; the metrics window.
 
 use super::{Panel, slot_name};
-use crate::app::{Action, export};
+use crate::app::Action;
+use crate::app::share::downloads;
 use crate::sim::export::write_csv;
 
 impl Panel<'_> {
@@ -50,7 +51,7 @@ impl Panel<'_> {
                 self.actions.push(Action::Save {
                     name: "sphere-lab-compare.csv".into(),
                     mime: "text/csv",
-                    bytes: export::variants_csv(&runs),
+                    bytes: downloads::variants_csv(&runs),
                 });
             }
             if ui.button("Save JSON").clicked() {

@@ -3,8 +3,8 @@
 use egui::RichText;
 
 use super::Panel;
-use crate::app::clock;
 use crate::app::notices::Level;
+use crate::app::session::clock;
 use crate::sim::presets::PRESETS;
 
 impl Panel<'_> {

@@ -1,7 +1,9 @@
 //! The tools tabs: gain sweep (heatmap), auto-tune (cost per iteration, start vs best) and
 //! Monte Carlo (histogram). Each form builds a core spec from the scenario being edited;
 //! the core validates it and names the field of any mistake. One job runs at a time, in the
-//! background ([`super::jobs`]).
+//! background ([`super::tools::jobs`]).
+
+pub mod jobs;
 
 mod heatmap;
 mod montecarlo;
@@ -9,7 +11,6 @@ mod sweep;
 mod tune;
 
 use super::Action;
-use super::jobs::{Finished, Job, JobReport, JobSpec, PoolFactory, Tool};
 use super::notices::{Level, Notices};
 use super::session::Session;
 use crate::sim::Scenario;
@@ -17,6 +18,7 @@ use crate::sim::batch::montecarlo::{MonteCarloResult, MonteCarloSpec};
 use crate::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
 use crate::sim::batch::tune::{Bound, CostWeights, TuneResult, TuneSpec};
 use crate::sim::batch::{Metric, SPEC_VERSION, param_paths, set};
+use jobs::{Finished, Job, JobReport, JobSpec, PoolFactory, Tool};
 
 /// The frame interval sliced work aims to keep (30 frames per second), s.
 const TARGET_FRAME_SECS: f64 = 1.0 / 30.0;
@@ -247,7 +249,7 @@ impl Tools {
     ) -> Option<Tool> {
         let job = self.job.as_mut()?;
         // A software renderer's frames need both cores while the live view plays.
-        let lean = super::rendering::is_lean(ctx);
+        let lean = super::platform::lean::is_lean(ctx);
         job.pace(last_interval_secs, lean && playing);
         let started = web_time::Instant::now();
         job.advance(slice_budget(last_interval_secs, self.last_slice_secs));

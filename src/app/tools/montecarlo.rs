@@ -6,9 +6,9 @@ use egui_plot::{Bar, BarChart, Plot, PlotPoint};
 
 use super::{Tools, count, metric_ui, number, save_csv};
 use crate::app::Action;
-use crate::app::jobs::{JobSpec, Tool};
 use crate::app::notices::Level;
 use crate::app::session::Session;
+use crate::app::tools::jobs::{JobSpec, Tool};
 use crate::sim::batch::montecarlo::{Bin, MonteCarloResult};
 
 impl Tools {

@@ -2,8 +2,8 @@
 
 use super::{Tools, apply_params, count, heatmap, metric_ui, number, param_ui, save_csv};
 use crate::app::Action;
-use crate::app::jobs::Tool;
 use crate::app::session::Session;
+use crate::app::tools::jobs::Tool;
 
 impl Tools {
     /// The sweep form, its job and its heatmap; a click on a cell loads its gains.

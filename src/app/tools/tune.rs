@@ -6,8 +6,8 @@ use egui_plot::{Legend, Line, Plot, PlotPoints};
 
 use super::{Tools, apply_params, count, number, param_ui};
 use crate::app::Action;
-use crate::app::jobs::{JobSpec, Tool};
 use crate::app::session::Session;
+use crate::app::tools::jobs::{JobSpec, Tool};
 use crate::sim::batch::tune::{Bound, TuneResult};
 
 impl Tools {

@@ -2,8 +2,8 @@
 
 use egui::RichText;
 
-use super::notices::{Level, Notices};
-use super::session::Session;
+use crate::app::notices::{Level, Notices};
+use crate::app::session::Session;
 use crate::sim::batch::{Digits, Metric};
 use crate::sim::control::ZetaChoice;
 use crate::sim::observer::ObserverKind;

@@ -3,8 +3,8 @@
 
 use web_time::Instant;
 
-use super::jobs::JobReport;
-use super::platform::Platform;
+use crate::app::platform::Platform;
+use crate::app::tools::jobs::JobReport;
 
 /// Frame counts and, when timing, the CPU time and interval of every frame.
 #[derive(Debug, Default)]

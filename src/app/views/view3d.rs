@@ -9,8 +9,8 @@ use egui::{Align2, Color32, FontId, Sense, Stroke, StrokeKind, Vec2};
 use glam::{Vec3, vec2};
 use web_time::Instant;
 
-use super::panel::COLOURS;
-use super::session::MAX_VARIANTS;
+use crate::app::panel::COLOURS;
+use crate::app::session::MAX_VARIANTS;
 use crate::render::camera::{OrbitCamera, ground_point, project};
 use crate::render::geometry::RollingShell;
 use crate::render::gpu::{RenderStats, Renderer, SceneCallback};
@@ -45,7 +45,7 @@ pub struct View3d {
     /// The target's resolution as a share of the view's pixels per axis (lean drawing
     /// lowers it when frames are slow).
     pub scale: f32,
-    /// Drawn lean ([`super::rendering`]): said in the legend.
+    /// Drawn lean ([`crate::app::platform::lean`]): said in the legend.
     pub lean: bool,
     /// The time and position of the edited run's robot as last drawn, s and m.
     pub shown: Option<(f64, [f64; 2])>,
@@ -186,9 +186,9 @@ impl View3d {
 
     /// Prints the scene build and GPU upload times per frame (`--frame-timing`).
     pub fn print_timing(&mut self) {
-        super::diagnostics::print_timing("3D scene build", &mut self.build_ms);
+        crate::app::platform::diagnostics::print_timing("3D scene build", &mut self.build_ms);
         if let Some(mut prepare) = self.render_stats().and_then(|s| s.prepare_ms.lock().ok()) {
-            super::diagnostics::print_timing("3D upload and encoding", &mut prepare);
+            crate::app::platform::diagnostics::print_timing("3D upload and encoding", &mut prepare);
         }
     }
 

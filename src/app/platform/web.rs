@@ -6,10 +6,10 @@ use wasm_bindgen::prelude::*;
 use std::cell::RefCell;
 use std::rc::Rc;
 
-use super::embed::HostCommand;
-use super::link;
-use super::platform::{OpenedFile, Platform};
-use super::{AppOptions, SphereLabApp};
+use super::{OpenedFile, Platform};
+use crate::app::share::embed::HostCommand;
+use crate::app::share::link;
+use crate::app::{AppOptions, SphereLabApp};
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
 
 /// The page: `document.body.dataset` markers, downloads, the file picker, and the messages
@@ -107,7 +107,7 @@ impl Platform for Browser {
             .unwrap_or_default()
     }
 
-    fn run_pool(&self) -> Option<super::jobs::PoolFactory> {
+    fn run_pool(&self) -> Option<crate::app::tools::jobs::PoolFactory> {
         self.ctx.clone().and_then(super::workers::factory)
     }
 

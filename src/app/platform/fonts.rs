@@ -15,7 +15,7 @@ pub fn definitions() -> FontDefinitions {
     };
     add(
         "Hack",
-        FontData::from_static(include_bytes!("../../assets/fonts/Hack-subset.ttf")),
+        FontData::from_static(include_bytes!("../../../assets/fonts/Hack-subset.ttf")),
     );
     add(
         "Ubuntu-Light",
@@ -31,7 +31,9 @@ pub fn definitions() -> FontDefinitions {
     );
     add(
         "DejaVuSans",
-        FontData::from_static(include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf")),
+        FontData::from_static(include_bytes!(
+            "../../../assets/fonts/DejaVuSans-subset.ttf"
+        )),
     );
     let family = |first: &[&str]| {
         first

@@ -12,7 +12,7 @@ use anyhow::bail;
 use serde_json::json;
 use web_time::Instant;
 
-use super::plots::TimePlot;
+use crate::app::views::plots::TimePlot;
 
 /// A view an embed can show.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,12 +1,18 @@
 //! The runs' views at the view time: the full layout (3D view, XY plot, four time plots),
 //! the phase portraits, or chosen views (an embed's, a lesson step's) in a grid.
 
-use super::embed::{self, View};
-use super::panel;
-use super::plots::{self, PlotData};
-use super::session::{self, MAX_VARIANTS, Session};
-use super::timeline;
-use super::view3d::{self, View3d};
+pub mod decimate;
+pub mod plots;
+pub(super) mod status;
+pub(super) mod timeline;
+pub mod view3d;
+pub(super) mod windows;
+
+use crate::app::panel;
+use crate::app::session::{self, MAX_VARIANTS, Session};
+use crate::app::share::embed::{self, View};
+use plots::PlotData;
+use view3d::View3d;
 
 /// How the views are laid out.
 #[derive(Clone, Copy, Debug, PartialEq)]

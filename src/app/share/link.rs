@@ -7,10 +7,10 @@ use base64::Engine;
 use base64::engine::general_purpose::URL_SAFE_NO_PAD;
 use serde::{Deserialize, Serialize};
 
-use super::BenchmarkSweep;
-use super::embed::{DEFAULT_VIEWS, View, parse_views};
-use super::lesson;
-use super::rendering::{Backend, Rendering};
+use crate::app::BenchmarkSweep;
+use crate::app::lesson;
+use crate::app::platform::lean::{Backend, Rendering};
+use crate::app::share::embed::{DEFAULT_VIEWS, View, parse_views};
 use crate::sim::Scenario;
 use crate::sim::presets::preset;
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
@@ -235,7 +235,7 @@ impl SavedState {
         }
         let scenario =
             Scenario::from_json(&saved.scenario_json).context("the saved scenario is invalid")?;
-        let speed = if crate::app::clock::SPEED_RANGE.contains(&saved.speed) {
+        let speed = if crate::app::session::clock::SPEED_RANGE.contains(&saved.speed) {
             saved.speed
         } else {
             1.0
@@ -275,7 +275,7 @@ mod tests {
             embed.options.embed,
             Some(vec![
                 View::View3d,
-                View::Time(crate::app::plots::TimePlot::Tilt)
+                View::Time(crate::app::views::plots::TimePlot::Tilt)
             ])
         );
         assert_eq!(parse_fragment("").unwrap(), None);

@@ -11,7 +11,8 @@ use egui_plot::{
     Points, VLine,
 };
 
-use super::{decimate, rendering};
+use super::decimate;
+use crate::app::platform::lean;
 use crate::sim::Simulation;
 use crate::sim::control::ControllerKind;
 use crate::sim::record::StepRecord;
@@ -321,7 +322,7 @@ fn time_plot(
     // Legend (when small) above the plot, whatever the layout around it.
     ui.vertical(|ui| {
         let compared = traces.len() > 1;
-        let lean = rendering::is_lean(ui.ctx());
+        let lean = lean::is_lean(ui.ctx());
         // On a small plot (a phone, an embed) the legend would cover much of the data: it goes
         // above the plot instead, one wrapped line of coloured names.
         let small = ui.available_width() < SMALL_PLOT[0] || ui.available_height() < SMALL_PLOT[1];
@@ -413,7 +414,7 @@ fn time_plot(
 /// The XY plot: path, reference, robot and estimate, the robot at the view time.
 pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
     let compared = traces.len() > 1;
-    let lean = rendering::is_lean(ui.ctx());
+    let lean = lean::is_lean(ui.ctx());
     let most = xy_points(lean);
     let pairs = |data: &PlotData, x: Col, y: Col| -> Vec<[f64; 2]> {
         decimate::xy_points(data.col(x), data.col(y), most)
@@ -686,7 +687,7 @@ fn portrait(
     extra: impl FnOnce(&mut PlotUi<'_>, [f64; 4]),
 ) {
     let compared = traces.len() > 1;
-    let lean = rendering::is_lean(ui.ctx());
+    let lean = lean::is_lean(ui.ctx());
     let most = xy_points(lean);
     Plot::new(id)
         .show_background(!lean)

@@ -1,5 +1,13 @@
 //! What differs between the browser and the desktop, behind one small trait.
 
+pub(super) mod diagnostics;
+pub(super) mod fonts;
+pub mod lean;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
+#[cfg(target_arch = "wasm32")]
+pub mod workers;
+
 /// A scenario file the user chose to open: its name and text.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OpenedFile {
@@ -30,14 +38,14 @@ pub trait Platform {
     }
     /// Makes the workers of a background job when there are no threads (the browser's Web
     /// Workers).
-    fn run_pool(&self) -> Option<super::jobs::PoolFactory> {
+    fn run_pool(&self) -> Option<crate::app::tools::jobs::PoolFactory> {
         None
     }
-    /// Sends a message to the page that embeds the app ([`super::embed`]); nothing embeds
+    /// Sends a message to the page that embeds the app ([`crate::app::share::embed`]); nothing embeds
     /// the desktop app.
     fn post_to_host(&self, _message: &serde_json::Value) {}
     /// The host page's commands since the last call.
-    fn take_host_commands(&self) -> Vec<super::embed::HostCommand> {
+    fn take_host_commands(&self) -> Vec<crate::app::share::embed::HostCommand> {
         Vec::new()
     }
 }

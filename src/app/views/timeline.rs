@@ -4,10 +4,10 @@
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 
-use super::Action;
-use super::notices::Level;
-use super::recording::ClipForm;
-use super::session::Session;
+use crate::app::Action;
+use crate::app::notices::Level;
+use crate::app::session::Session;
+use crate::app::share::clips::ClipForm;
 use crate::sim::record::{Event, EventKind};
 
 /// Height of the track, points.

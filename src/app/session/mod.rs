@@ -3,15 +3,17 @@
 //! status bar borrow it; the app shell owns it beside the platform, the windows and the
 //! frame statistics.
 
+pub mod clock;
+
 use web_time::Instant;
 
-use super::clock::{self, Clock, MAX_STEPS_PER_FRAME};
 use crate::sim::control::ControllerConfig;
 use crate::sim::presets::{PRESETS, preset};
 use crate::sim::record::Event;
 use crate::sim::scenario::MetricsConfig;
 use crate::sim::world::PushConfig;
 use crate::sim::{Metrics, Scenario, SimError, Simulation};
+use clock::{Clock, MAX_STEPS_PER_FRAME};
 
 /// Around an event, playback slowed down near events runs slow for this long either side,
 /// s of simulated time.
