@@ -10,6 +10,7 @@ use egui_kittest::kittest::Queryable;
 use sphere_lab::app::lesson::{self, Class, Quantity};
 use sphere_lab::app::platform::Desktop;
 use sphere_lab::app::platform::lean::Rendering;
+use sphere_lab::app::platform::marks::marked;
 use sphere_lab::app::{AppOptions, SphereLabApp};
 use sphere_lab::sim::Simulation;
 use sphere_lab::sim::feasibility::Feasibility;
@@ -661,7 +662,7 @@ fn sweep_runs_and_a_cell_loads_its_gains() {
     assert_eq!(result.value(2, 1).to_bits(), alone.to_bits());
     // Click the top-right cell.
     h.run_steps(2);
-    let rect = h.state().tools().heatmap_rect;
+    let rect = marked(&h.ctx, "heatmap");
     let cell = egui::pos2(
         rect.max.x - rect.width() / 6.0,
         rect.min.y + rect.height() / 4.0,
@@ -793,8 +794,9 @@ fn monte_carlo_runs_from_its_tab() {
     assert!(h.query_by_label_contains("over the top").is_some());
     // Clicking a bar loads that bin's representative run, plant and all.
     h.run_steps(2);
-    let (middle, run) = h.state().tools().histogram_bars[0];
-    let run = run.expect("the first bin holds the smallest value, so it is not empty");
+    let middle = marked(&h.ctx, "histogramBar0").center();
+    // The tab's 20 bins: the first holds the smallest value, so it is not empty.
+    let run = result.histogram(20)[0].representative_run.unwrap();
     h.hover_at(middle);
     h.run_steps(1);
     h.drag_at(middle);

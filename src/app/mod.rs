@@ -137,10 +137,6 @@ pub struct SphereLabApp {
     /// The narrow layout's style is applied, and its drawer (the panel) is open.
     narrow: bool,
     drawer_open: bool,
-    /// Where the drawer's button was drawn (for the browser test's marker).
-    drawer_rect: egui::Rect,
-    /// Where the Live tab's button was drawn (for the browser test's marker).
-    live_tab_rect: egui::Rect,
 }
 
 /// What the central area shows.
@@ -288,8 +284,6 @@ impl SphereLabApp {
             render_floor: link.render_floor,
             narrow: false,
             drawer_open: false,
-            drawer_rect: egui::Rect::NOTHING,
-            live_tab_rect: egui::Rect::NOTHING,
         }
     }
 
@@ -608,12 +602,7 @@ impl SphereLabApp {
             view3d: self.view3d.rect,
             lean: self.lean,
             adapter: &self.adapter,
-            buttons: [
-                ("clipToggle", self.clip_form.toggle_rect),
-                ("clipRecord", self.clip_form.record_rect),
-                ("drawerToggle", self.drawer_rect),
-                ("liveTab", self.live_tab_rect),
-            ],
+            ctx,
             drawer: match (self.narrow, self.drawer_open) {
                 (false, _) => "",
                 (true, false) => "closed",
@@ -840,7 +829,7 @@ impl SphereLabApp {
             for (tab, title) in tabs {
                 let button = ui.selectable_value(&mut self.tab, tab, title);
                 if tab == Tab::Live {
-                    self.live_tab_rect = button.rect;
+                    platform::marks::mark(ui.ctx(), "liveTab", button.rect);
                 }
             }
             if self.guide.is_none() {
@@ -1010,7 +999,7 @@ impl eframe::App for SphereLabApp {
         }
         self.fit_width(ui.ctx());
         if !self.narrow {
-            self.drawer_rect = egui::Rect::NOTHING;
+            platform::marks::mark(ui.ctx(), "drawerToggle", egui::Rect::NOTHING);
         }
         views::status::status_ui(ui, &mut self.session, &mut self.notices);
         if self.narrow {
@@ -1021,7 +1010,7 @@ impl eframe::App for SphereLabApp {
                     "Panel ▶"
                 };
                 let button = ui.button(label);
-                self.drawer_rect = button.rect;
+                platform::marks::mark(ui.ctx(), "drawerToggle", button.rect);
                 if button.clicked() {
                     self.drawer_open = !self.drawer_open;
                 }

@@ -3,7 +3,7 @@
 
 use web_time::Instant;
 
-use crate::app::platform::Platform;
+use crate::app::platform::{Platform, marks};
 use crate::app::tools::jobs::JobReport;
 
 /// Frame counts and, when timing, the CPU time and interval of every frame.
@@ -118,8 +118,8 @@ pub struct Markers<'a> {
     pub lean: bool,
     /// The graphics backend and adapter.
     pub adapter: &'a str,
-    /// Buttons a test clicks, by marker name: their centres ("" when not shown).
-    pub buttons: [(&'static str, egui::Rect); 4],
+    /// Where the buttons a test clicks were drawn ([`marks::BUTTONS`]).
+    pub ctx: &'a egui::Context,
     /// The narrow layout's drawer: "open", "closed", or "" in the wide layout.
     pub drawer: &'a str,
 }
@@ -153,7 +153,8 @@ impl Markers<'_> {
                 ),
             );
         }
-        for (name, rect) in self.buttons {
+        for name in marks::BUTTONS {
+            let rect = marks::marked(self.ctx, name);
             let centre = if rect.is_positive() {
                 format!("{:.0},{:.0}", rect.center().x, rect.center().y)
             } else {

@@ -3,6 +3,7 @@
 pub(super) mod diagnostics;
 pub(super) mod fonts;
 pub mod lean;
+pub mod marks;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 #[cfg(target_arch = "wasm32")]

@@ -6,6 +6,7 @@
 use std::io::Write;
 use std::sync::{Arc, Mutex};
 
+use crate::app::platform::marks;
 use anyhow::{Context, bail};
 
 /// Most frames in a clip.
@@ -251,10 +252,6 @@ pub struct ClipForm {
     pub spec: ClipSpec,
     /// Why the last start was refused.
     pub error: Option<String>,
-    /// Where the toggle and the Record button were drawn (for the browser test's markers;
-    /// nothing when hidden).
-    pub toggle_rect: egui::Rect,
-    pub record_rect: egui::Rect,
 }
 
 impl Default for ClipForm {
@@ -263,8 +260,6 @@ impl Default for ClipForm {
             open: false,
             spec: ClipSpec::default(),
             error: None,
-            toggle_rect: egui::Rect::NOTHING,
-            record_rect: egui::Rect::NOTHING,
         }
     }
 }
@@ -278,7 +273,7 @@ impl ClipForm {
         latest_secs: f64,
         recording: &mut Option<Recording>,
     ) -> Option<Recording> {
-        self.record_rect = egui::Rect::NOTHING;
+        marks::mark(ui.ctx(), "clipRecord", egui::Rect::NOTHING);
         if let Some(clip) = recording {
             let mut cancel = false;
             ui.horizontal(|ui| {
@@ -323,7 +318,7 @@ impl ClipForm {
             let record = ui
                 .button("Record")
                 .on_hover_text("Each frame drawn at its own instant of the history, then saved");
-            self.record_rect = record.rect;
+            marks::mark(ui.ctx(), "clipRecord", record.rect);
             if record.clicked() {
                 match Recording::start(*spec, latest_secs) {
                     Ok(clip) => {

@@ -77,11 +77,6 @@ pub struct Tools {
     pub montecarlo_result: Option<MonteCarloResult>,
     /// How the last finished job went.
     pub last_run: Option<JobReport>,
-    /// Where the heatmap's cells were drawn (for tests).
-    pub heatmap_rect: egui::Rect,
-    /// Where each histogram bar's middle was drawn, with the run a click on it loads (for
-    /// tests).
-    pub histogram_bars: Vec<(egui::Pos2, Option<u32>)>,
     /// Wall time of the last slice of sliced work, s.
     last_slice_secs: f64,
 }
@@ -142,8 +137,6 @@ impl Default for Tools {
             tune_result: None,
             montecarlo_result: None,
             last_run: None,
-            heatmap_rect: egui::Rect::NOTHING,
-            histogram_bars: Vec::new(),
             last_slice_secs: 0.0,
         }
     }

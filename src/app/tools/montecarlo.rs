@@ -7,6 +7,7 @@ use egui_plot::{Bar, BarChart, Plot, PlotPoint};
 use super::{Tools, count, metric_ui, number, save_csv};
 use crate::app::Action;
 use crate::app::notices::Level;
+use crate::app::platform::marks;
 use crate::app::session::Session;
 use crate::app::tools::jobs::{JobSpec, Tool};
 use crate::sim::batch::montecarlo::{Bin, MonteCarloResult};
@@ -62,7 +63,10 @@ impl Tools {
             100.0 * result.share_diverged()
         ));
         let (clicked, bars) = histogram_ui(ui, result, self.histogram_bins.clamp(1, 200));
-        self.histogram_bars = bars;
+        for (i, middle) in bars.into_iter().enumerate() {
+            let rect = egui::Rect::from_center_size(middle, egui::Vec2::ZERO);
+            marks::mark(ui.ctx(), &format!("histogramBar{i}"), rect);
+        }
         if let Some(i) = clicked {
             let value = result.runs.get(i as usize).map_or(f64::NAN, |r| r.value);
             let loaded = result
@@ -94,12 +98,12 @@ fn bar_shape(b: &Bin) -> (f64, f64) {
 }
 
 /// The histogram of the metric in `bins` bins: the run a click loads, and where each bar's
-/// middle was drawn with the run it loads.
+/// middle was drawn.
 fn histogram_ui(
     ui: &mut egui::Ui,
     result: &MonteCarloResult,
     bins: usize,
-) -> (Option<u32>, Vec<(egui::Pos2, Option<u32>)>) {
+) -> (Option<u32>, Vec<egui::Pos2>) {
     let bins = result.histogram(bins);
     let mut clicked = None;
     let mut bar_centres = Vec::new();
@@ -122,7 +126,7 @@ fn histogram_ui(
                 .iter()
                 .map(|b| {
                     let middle = PlotPoint::new(bar_shape(b).0, 0.5 * f64::from(b.count));
-                    (plot_ui.screen_from_plot(middle), b.representative_run)
+                    plot_ui.screen_from_plot(middle)
                 })
                 .collect();
             if plot_ui.response().clicked()

@@ -2,6 +2,7 @@
 
 use super::{Tools, apply_params, count, heatmap, metric_ui, number, param_ui, save_csv};
 use crate::app::Action;
+use crate::app::platform::marks;
 use crate::app::session::Session;
 use crate::app::tools::jobs::Tool;
 
@@ -47,7 +48,7 @@ impl Tools {
             return;
         };
         let (clicked, rect) = heatmap::heatmap_ui(ui, result, self.log_scale);
-        self.heatmap_rect = rect;
+        marks::mark(ui.ctx(), "heatmap", rect);
         if let Some((x, y)) = clicked {
             let values = [
                 (result.spec.x.param.clone(), x),

@@ -6,6 +6,7 @@ use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 
 use crate::app::Action;
 use crate::app::notices::Level;
+use crate::app::platform::marks;
 use crate::app::session::Session;
 use crate::app::share::clips::ClipForm;
 use crate::sim::record::{Event, EventKind};
@@ -88,10 +89,10 @@ pub fn timeline_ui(
         );
     });
     ui.horizontal(|ui| {
-        clip.toggle_rect = ui
+        let toggle = ui
             .toggle_value(&mut clip.open, "Record clip…")
-            .on_hover_text("An animated PNG of the 3D view or the window between two instants")
-            .rect;
+            .on_hover_text("An animated PNG of the 3D view or the window between two instants");
+        marks::mark(ui.ctx(), "clipToggle", toggle.rect);
         readout_ui(ui, session);
     });
     if !session.is_live() {
