@@ -11,12 +11,11 @@ pub mod lesson;
 pub mod notices;
 mod panel;
 pub mod platform;
+mod screen;
 pub mod session;
 pub mod share;
 pub mod tools;
 pub mod views;
-
-use std::sync::{Arc, Mutex};
 
 use crate::sim::batch::BatchSpec;
 use crate::sim::presets::preset;
@@ -24,14 +23,11 @@ use crate::sim::{Scenario, SimError, Simulation};
 use notices::{Level, Notice, Notices};
 use platform::Platform;
 use platform::diagnostics::{FrameStats, Markers};
+use screen::Tab;
 use session::clock::Clock;
 use session::{MAX_VARIANTS, Session};
 use share::link::{STORAGE_KEY, SavedState};
 
-/// Below this width, points, the panel becomes a drawer over the views (phones).
-pub const NARROW_WIDTH: f32 = 700.0;
-/// Height of buttons and fields in the narrow layout, points (a finger's size).
-const TOUCH_TARGET: f32 = 32.0;
 /// The narrow layout's views: the 3D view above the tracking error.
 const NARROW_VIEWS: [share::embed::View; 2] = [
     share::embed::View::View3d,
@@ -105,7 +101,8 @@ pub struct SphereLabApp {
     platform: Box<dyn Platform>,
     session: Session,
     notices: Notices,
-    tab: Tab,
+    /// The tab, and the narrow layout with its drawer.
+    screen: screen::Screen,
     show_help: bool,
     /// The paste box's text, while it is open.
     paste: Option<String>,
@@ -117,37 +114,16 @@ pub struct SphereLabApp {
     tools: tools::Tools,
     stats: FrameStats,
     options: AppOptions,
-    /// Where a requested screenshot arrives (filled by eframe after the frame is drawn).
-    screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
-    /// Embed mode's views (`None`: the full app), and what the host page was told.
-    embed: Option<Vec<share::embed::View>>,
-    host: share::embed::HostLink,
-    /// The clip form, the clip being recorded, and where its frames arrive.
-    clip_form: share::clips::ClipForm,
-    recording: Option<share::clips::Recording>,
-    clip_frame: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+    /// Embed mode (`None`: the full app).
+    embed: Option<share::embed::Embed>,
+    /// Screenshots and clips.
+    capture: share::clips::Capture,
     /// The lesson open, if one.
     guide: Option<lesson::Guide>,
-    /// Drawn lean ([`platform::lean`]), and the 3D view's resolution then; the backend and adapter.
-    lean: bool,
-    adapter: String,
-    resolution: platform::lean::Resolution,
+    /// Lean or full drawing, the adapter ([`platform::lean`]).
+    look: platform::lean::Look,
     /// Draw only the floor's label ([`AppOptions::render_floor`]).
     render_floor: bool,
-    /// The narrow layout's style is applied, and its drawer (the panel) is open.
-    narrow: bool,
-    drawer_open: bool,
-}
-
-/// What the central area shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Tab {
-    /// 3D view and time plots.
-    Live,
-    /// e vs ė per axis, S_x vs S_y.
-    Phase,
-    /// One of the batch tools' tabs.
-    Tool(tools::jobs::Tool),
 }
 
 /// How the app starts: the link's scenario, else the saved state's, else the default
@@ -228,12 +204,10 @@ impl SphereLabApp {
             link.rendering.unwrap_or_default(),
             link.backend.unwrap_or_default(),
         );
-        let adapter = platform::lean::adapter_summary(cc);
-        if let Some(unmet) = backend.unmet(platform::lean::backend_used(cc), &adapter) {
+        let (look, unmet) = platform::lean::Look::new(cc, rendering, backend);
+        if let Some(unmet) = unmet {
             notices.push(Level::Warning, unmet);
         }
-        let lean = rendering.is_lean(platform::lean::software_adapter(cc));
-        platform::lean::set_look(&cc.egui_ctx, lean);
         let (sim, preset) = match Simulation::new(scenario) {
             Ok(sim) => (sim, preset),
             Err(e) => {
@@ -248,21 +222,21 @@ impl SphereLabApp {
         };
         let mut session = Session::new(sim, preset, Clock::new(link.play, speed));
         warm_start(&mut session, link.view_secs.unwrap_or(0.0));
-        let mut view3d = views::view3d::View3d::new(cc, lean);
+        let mut view3d = views::view3d::View3d::new(cc, look.lean);
         let guide = link
             .lesson
             .and_then(|(id, step)| open_lesson(id, step, &mut session, &mut view3d, &mut notices));
         let mut tools = tools::Tools::new(platform.worker_threads(), platform.run_pool());
-        let mut tab = Tab::Live;
+        let mut screen = screen::Screen::default();
         if let Some(which) = link.start_sweep {
             tools.start_benchmark_sweep(session.draft(), which == BenchmarkSweep::RbfOn);
-            tab = Tab::Tool(tools::jobs::Tool::Sweep);
+            screen.tab = Tab::Tool(tools::jobs::Tool::Sweep);
         }
         Self {
             platform,
             session,
             notices,
-            tab,
+            screen,
             show_help: false,
             paste: None,
             panel_fields: Vec::new(),
@@ -271,19 +245,11 @@ impl SphereLabApp {
             tools,
             stats: FrameStats::new(options.frame_timing),
             options,
-            screenshot: Arc::default(),
-            embed: link.embed,
-            host: share::embed::HostLink::default(),
-            clip_form: share::clips::ClipForm::default(),
-            recording: None,
-            clip_frame: Arc::default(),
+            embed: link.embed.map(share::embed::Embed::new),
+            capture: share::clips::Capture::default(),
             guide,
-            lean,
-            adapter,
-            resolution: platform::lean::Resolution::default(),
+            look,
             render_floor: link.render_floor,
-            narrow: false,
-            drawer_open: false,
         }
     }
 
@@ -330,69 +296,40 @@ impl SphereLabApp {
 
     /// Asks for a PNG of the window; it is saved when it arrives (a frame or two later).
     pub fn request_screenshot(&self, ctx: &egui::Context) {
-        capture_into(ctx, &self.screenshot);
+        self.capture.request_screenshot(ctx);
     }
 
     /// The clip being recorded, if any.
     pub fn recording(&self) -> Option<&share::clips::Recording> {
-        self.recording.as_ref()
+        self.capture.recording()
     }
 
     /// Starts recording `spec` (checked against the history).
     pub fn start_recording(&mut self, spec: share::clips::ClipSpec) -> anyhow::Result<()> {
-        self.recording = Some(share::clips::Recording::start(
-            spec,
-            self.session.latest_time(),
-        )?);
-        Ok(())
+        self.capture.start(spec, self.session.latest_time())
     }
 
-    /// Before the frame is drawn: takes a captured clip frame, saves the finished clip, and
-    /// shows the instant of the next frame due.
+    /// Before the frame is drawn: saves a finished clip, or says why it stopped.
     fn poll_recording(&mut self, ctx: &egui::Context) {
-        let Some(clip) = &mut self.recording else {
-            return;
-        };
-        ctx.request_repaint();
-        let image = self.clip_frame.lock().ok().and_then(|mut s| s.take());
-        if let Some(image) = image {
-            let ppp = ctx.pixels_per_point();
-            let crop = (clip.spec().framing == share::clips::Framing::View3d).then(|| {
-                let r = self.view3d.rect;
-                egui::Rect::from_min_max(
-                    (r.min.to_vec2() * ppp).to_pos2(),
-                    (r.max.to_vec2() * ppp).to_pos2(),
-                )
-            });
-            match clip.add(&image, crop) {
-                Ok(None) => {}
-                Ok(Some(file)) => {
-                    self.recording = None;
-                    let name = self.session.preset_name().unwrap_or("scenario");
-                    let saved = self.platform.save_file(
-                        &format!("sphere-lab-{name}-clip.png"),
-                        "image/apng",
-                        &file,
-                    );
-                    self.notices.saved(saved);
-                    return;
-                }
-                Err(e) => {
-                    self.recording = None;
-                    self.notices.error("The clip stopped: ", &e);
-                    return;
-                }
+        match self.capture.poll(ctx, self.view3d.rect, &mut self.session) {
+            None => {}
+            Some(share::clips::ClipDone::Saved(file)) => {
+                let name = self.session.preset_name().unwrap_or("scenario");
+                let saved = self.platform.save_file(
+                    &format!("sphere-lab-{name}-clip.png"),
+                    "image/apng",
+                    &file,
+                );
+                self.notices.saved(saved);
             }
-        }
-        if let Some(t) = clip.due() {
-            self.session.set_playing(false);
-            self.session.seek(t);
+            Some(share::clips::ClipDone::Failed(e)) => {
+                self.notices.error("The clip stopped: ", &e);
+            }
         }
     }
 
     fn save_screenshot(&mut self) {
-        let image = self.screenshot.lock().ok().and_then(|mut s| s.take());
-        if let Some(image) = image {
+        if let Some(image) = self.capture.take_screenshot() {
             let name = self.session.preset_name().unwrap_or("scenario");
             let name = format!("sphere-lab-{name}.png");
             let saved = share::downloads::png(&image)
@@ -459,7 +396,10 @@ impl SphereLabApp {
             );
         }
         if let Some(views) = options.embed.clone() {
-            self.embed = Some(views);
+            match &mut self.embed {
+                Some(embed) => embed.views = views,
+                None => self.embed = Some(share::embed::Embed::new(views)),
+            }
         }
         if let Some((id, step)) = options.lesson {
             self.guide = open_lesson(
@@ -575,13 +515,7 @@ impl SphereLabApp {
 
     fn finish_frame(&mut self, ctx: &egui::Context) {
         // The frame due was drawn at its instant: capture it.
-        if self
-            .recording
-            .as_mut()
-            .is_some_and(share::clips::Recording::drawn)
-        {
-            capture_into(ctx, &self.clip_frame);
-        }
+        self.capture.frame_drawn(ctx);
         self.stats.end(self.session.view_time());
         let sim = self.session.simulation();
         let error = sim
@@ -600,14 +534,10 @@ impl SphereLabApp {
             job: self.tools.job.as_ref().map_or("", |j| j.tool.label()),
             last_job: self.tools.last_run,
             view3d: self.view3d.rect,
-            lean: self.lean,
-            adapter: &self.adapter,
+            lean: self.look.lean,
+            adapter: &self.look.adapter,
             ctx,
-            drawer: match (self.narrow, self.drawer_open) {
-                (false, _) => "",
-                (true, false) => "closed",
-                (true, true) => "open",
-            },
+            drawer: self.screen.drawer_marker(),
         }
         .publish(self.platform.as_ref());
         let frames = self.stats.frames;
@@ -632,41 +562,19 @@ impl SphereLabApp {
     /// Whether the 3D view is among the views shown.
     fn shows_3d(&self) -> bool {
         match &self.embed {
-            Some(views) => views.contains(&share::embed::View::View3d),
-            None => !self.render_floor && self.tab == Tab::Live,
+            Some(embed) => embed.views.contains(&share::embed::View::View3d),
+            None => !self.render_floor && self.screen.tab == Tab::Live,
         }
     }
 
     /// Whether the app is drawn lean ([`platform::lean`]).
     pub fn is_lean(&self) -> bool {
-        self.lean
-    }
-
-    /// Switches between the wide layout and the narrow one (the panel as a drawer, the 3D
-    /// view above one plot, finger-sized controls) when the window's width crosses
-    /// [`NARROW_WIDTH`].
-    fn fit_width(&mut self, ctx: &egui::Context) {
-        let narrow = ctx.content_rect().width() < NARROW_WIDTH;
-        if narrow == self.narrow {
-            return;
-        }
-        self.narrow = narrow;
-        ctx.all_styles_mut(|style| {
-            let spacing = &mut style.spacing;
-            let defaults = egui::style::Spacing::default();
-            if narrow {
-                spacing.interact_size.y = TOUCH_TARGET;
-                spacing.button_padding = egui::vec2(10.0, 8.0);
-            } else {
-                spacing.interact_size.y = defaults.interact_size.y;
-                spacing.button_padding = defaults.button_padding;
-            }
-        });
+        self.look.lean
     }
 
     /// Whether the narrow layout (phones) is on, and its drawer open.
     pub fn narrow_layout(&self) -> (bool, bool) {
-        (self.narrow, self.drawer_open)
+        (self.screen.narrow(), self.screen.drawer())
     }
 
     /// The lesson open, if one.
@@ -784,7 +692,10 @@ impl SphereLabApp {
                 session.is_playing(),
             ),
         };
-        for message in self.host.messages(&report) {
+        let Some(embed) = &mut self.embed else {
+            return;
+        };
+        for message in embed.host.messages(&report) {
             self.platform.post_to_host(&message);
         }
     }
@@ -827,7 +738,7 @@ impl SphereLabApp {
                 (Tab::Tool(tools::jobs::Tool::MonteCarlo), "Monte Carlo"),
             ];
             for (tab, title) in tabs {
-                let button = ui.selectable_value(&mut self.tab, tab, title);
+                let button = ui.selectable_value(&mut self.screen.tab, tab, title);
                 if tab == Tab::Live {
                     platform::marks::mark(ui.ctx(), "liveTab", button.rect);
                 }
@@ -844,16 +755,18 @@ impl SphereLabApp {
                 .response
                 .on_hover_text("Guided lessons");
                 if let Some(id) = chosen {
-                    self.tab = Tab::Live;
+                    self.screen.tab = Tab::Live;
                     let (session, view3d) = (&mut self.session, &mut self.view3d);
                     self.guide = open_lesson(id, 0, session, view3d, &mut self.notices);
                 }
             }
         });
         let (tools, session) = (&mut self.tools, &mut self.session);
-        match self.tab {
+        match self.screen.tab {
             Tab::Live if self.guide.is_some() => self.lesson_ui(ui, true),
-            Tab::Live if self.narrow => self.runs_ui(ui, views::Layout::Grid(&NARROW_VIEWS)),
+            Tab::Live if self.screen.narrow() => {
+                self.runs_ui(ui, views::Layout::Grid(&NARROW_VIEWS))
+            }
             Tab::Live => self.runs_ui(ui, views::Layout::Full),
             Tab::Phase => self.runs_ui(ui, views::Layout::Phase),
             Tab::Tool(tools::jobs::Tool::Sweep) => tools.sweep_ui(ui, session, actions),
@@ -861,16 +774,6 @@ impl SphereLabApp {
             Tab::Tool(tools::jobs::Tool::MonteCarlo) => tools.montecarlo_ui(ui, session, actions),
         }
     }
-}
-
-/// Asks for a capture of the window as drawn this frame, into `slot`.
-fn capture_into(ctx: &egui::Context, slot: &Arc<Mutex<Option<Arc<egui::ColorImage>>>>) {
-    let slot = Arc::clone(slot);
-    ctx.request_screenshot(move |image| {
-        if let Ok(mut slot) = slot.lock() {
-            *slot = Some(image);
-        }
-    });
 }
 
 /// Opens the lesson `id` at `step` (from 0) in `session`, framing `view3d`; what goes wrong
@@ -933,21 +836,24 @@ fn unreachable_default() -> Simulation {
 
 impl eframe::App for SphereLabApp {
     fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
-        platform::lean::clear_colour(visuals, self.lean)
+        platform::lean::clear_colour(visuals, self.look.lean)
     }
 
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
-        if self.stats.frames == 0 && self.lean && self.shows_3d() {
+        if self.stats.frames == 0 && self.look.lean && self.shows_3d() {
             // A software renderer compiles the 3D view's pipelines at their first draw: drawn
             // now, they compile while the first frame is laid out.
             let dark = ctx.global_style().visuals.dark_mode;
             views::warm_up(&self.session, &mut self.view3d, dark);
         }
         let interval = self.stats.begin();
-        if self.lean {
-            let scale = self.resolution.update(interval);
+        if let Some(scale) = self.look.scale(interval) {
             // A clip is drawn at full resolution, whatever the machine's speed.
-            self.view3d.scale = if self.recording.is_some() { 1.0 } else { scale };
+            self.view3d.scale = if self.capture.recording().is_some() {
+                1.0
+            } else {
+                scale
+            };
         }
         self.save_screenshot();
         self.poll_recording(ctx);
@@ -990,34 +896,18 @@ impl eframe::App for SphereLabApp {
             return;
         }
         let mut actions = Vec::new();
-        if let Some(views) = self.embed.clone() {
+        if let Some(views) = self.embed.as_ref().map(|e| e.views.clone()) {
             self.embed_ui(ui, &views);
             let ctx = ui.ctx().clone();
             self.tell_host(&ctx);
             self.finish_frame(&ctx);
             return;
         }
-        self.fit_width(ui.ctx());
-        if !self.narrow {
-            platform::marks::mark(ui.ctx(), "drawerToggle", egui::Rect::NOTHING);
-        }
+        self.screen.fit_width(ui.ctx());
         views::status::status_ui(ui, &mut self.session, &mut self.notices);
-        if self.narrow {
-            egui::Panel::top("drawer-bar").show(ui, |ui| {
-                let label = if self.drawer_open {
-                    "◀ Views"
-                } else {
-                    "Panel ▶"
-                };
-                let button = ui.button(label);
-                platform::marks::mark(ui.ctx(), "drawerToggle", button.rect);
-                if button.clicked() {
-                    self.drawer_open = !self.drawer_open;
-                }
-            });
-        }
-        let drawer = self.narrow && self.drawer_open;
-        if !self.narrow {
+        self.screen.drawer_bar_ui(ui);
+        let drawer = self.screen.drawer();
+        if !self.screen.narrow() {
             egui::Panel::left("panel")
                 .resizable(true)
                 .default_size(330.0)
@@ -1029,18 +919,11 @@ impl eframe::App for SphereLabApp {
                     });
                 });
         }
-        if matches!(self.tab, Tab::Live | Tab::Phase) && !drawer {
+        if matches!(self.screen.tab, Tab::Live | Tab::Phase) && !drawer {
             egui::Panel::bottom("timeline").show(ui, |ui| {
-                views::timeline::timeline_ui(
-                    ui,
-                    &mut self.session,
-                    &mut self.clip_form,
-                    &mut actions,
-                );
-                let latest = self.session.latest_time();
-                if let Some(clip) = self.clip_form.ui(ui, latest, &mut self.recording) {
-                    self.recording = Some(clip);
-                }
+                let clip = &mut self.capture.form;
+                views::timeline::timeline_ui(ui, &mut self.session, clip, &mut actions);
+                self.capture.ui(ui, self.session.latest_time());
             });
         }
         egui::CentralPanel::default().show(ui, |ui| {

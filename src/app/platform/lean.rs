@@ -153,6 +153,43 @@ const FRAME_ROOM_SECS: f64 = 0.022;
 /// Frames measured before the resolution may change (start-up frames are slow anyway).
 const SETTLE_FRAMES: u32 = 30;
 
+/// How this window is drawn: lean or full, on which adapter, and the lean 3D view's
+/// resolution.
+pub struct Look {
+    /// Drawn lean.
+    pub lean: bool,
+    /// The graphics backend and adapter ([`adapter_summary`]).
+    pub adapter: String,
+    resolution: Resolution,
+}
+
+impl Look {
+    /// The look `rendering` asks for on the adapter eframe gave `cc`, installed in its
+    /// context; why `backend` was not met, if it was not.
+    pub fn new(
+        cc: &eframe::CreationContext<'_>,
+        rendering: Rendering,
+        backend: Backend,
+    ) -> (Self, Option<String>) {
+        let adapter = adapter_summary(cc);
+        let unmet = backend.unmet(backend_used(cc), &adapter);
+        let lean = rendering.is_lean(software_adapter(cc));
+        set_look(&cc.egui_ctx, lean);
+        let look = Self {
+            lean,
+            adapter,
+            resolution: Resolution::default(),
+        };
+        (look, unmet)
+    }
+
+    /// The lean 3D view's resolution after a frame `interval_secs` long ([`Resolution`]);
+    /// `None` when drawn in full.
+    pub fn scale(&mut self, interval_secs: f64) -> Option<f32> {
+        self.lean.then(|| self.resolution.update(interval_secs))
+    }
+}
+
 /// The lean 3D view's resolution: half when the frames miss the budget, full again when
 /// there is room. Frames longer than a quarter second (a paused app waking up) do not count.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -6,8 +6,10 @@
 use std::io::Write;
 use std::sync::{Arc, Mutex};
 
-use crate::app::platform::marks;
 use anyhow::{Context, bail};
+
+use crate::app::platform::marks;
+use crate::app::session::Session;
 
 /// Most frames in a clip.
 pub const MAX_FRAMES: u32 = 1800;
@@ -241,6 +243,116 @@ fn cropped(
         }
     }
     Ok((pixels, [x1 - x0, y1 - y0]))
+}
+
+/// A frame captured after it was drawn (eframe fills it a frame or two later).
+type Slot = Arc<Mutex<Option<Arc<egui::ColorImage>>>>;
+
+/// Captures of the window: screenshots, and clips of the history with their form.
+#[derive(Default)]
+pub struct Capture {
+    /// The clip form under the timeline.
+    pub form: ClipForm,
+    /// The clip being recorded.
+    recording: Option<Recording>,
+    /// Where a requested screenshot arrives.
+    screenshot: Slot,
+    /// Where the recording's frames arrive.
+    clip_frame: Slot,
+}
+
+/// What a clip gave this frame.
+pub enum ClipDone {
+    /// The finished clip, an animated PNG.
+    Saved(Vec<u8>),
+    /// The clip stopped with this error.
+    Failed(anyhow::Error),
+}
+
+impl Capture {
+    /// Asks for a PNG of the window as drawn this frame ([`Capture::take_screenshot`]).
+    pub fn request_screenshot(&self, ctx: &egui::Context) {
+        capture_into(ctx, &self.screenshot);
+    }
+
+    /// The screenshot asked for, once it has arrived.
+    pub fn take_screenshot(&self) -> Option<Arc<egui::ColorImage>> {
+        self.screenshot.lock().ok().and_then(|mut s| s.take())
+    }
+
+    /// The clip being recorded, if any.
+    pub fn recording(&self) -> Option<&Recording> {
+        self.recording.as_ref()
+    }
+
+    /// Starts recording `spec` (checked against the history up to `latest_secs`).
+    pub fn start(&mut self, spec: ClipSpec, latest_secs: f64) -> anyhow::Result<()> {
+        self.recording = Some(Recording::start(spec, latest_secs)?);
+        Ok(())
+    }
+
+    /// Before the frame is drawn: takes a captured clip frame in (cropped to `view3d`, in
+    /// points, when the clip frames the 3D view), and shows the instant of the next frame due
+    /// by pausing `session` there. The finished clip, or why it stopped.
+    pub fn poll(
+        &mut self,
+        ctx: &egui::Context,
+        view3d: egui::Rect,
+        session: &mut Session,
+    ) -> Option<ClipDone> {
+        let clip = self.recording.as_mut()?;
+        ctx.request_repaint();
+        let image = self.clip_frame.lock().ok().and_then(|mut s| s.take());
+        if let Some(image) = image {
+            let ppp = ctx.pixels_per_point();
+            let crop = (clip.spec().framing == Framing::View3d).then(|| {
+                egui::Rect::from_min_max(
+                    (view3d.min.to_vec2() * ppp).to_pos2(),
+                    (view3d.max.to_vec2() * ppp).to_pos2(),
+                )
+            });
+            match clip.add(&image, crop) {
+                Ok(None) => {}
+                Ok(Some(file)) => {
+                    self.recording = None;
+                    return Some(ClipDone::Saved(file));
+                }
+                Err(e) => {
+                    self.recording = None;
+                    return Some(ClipDone::Failed(e));
+                }
+            }
+        }
+        if let Some(t) = clip.due() {
+            session.set_playing(false);
+            session.seek(t);
+        }
+        None
+    }
+
+    /// After the frame is drawn: captures it when it was the frame a clip was waiting for.
+    pub fn frame_drawn(&mut self, ctx: &egui::Context) {
+        if self.recording.as_mut().is_some_and(Recording::drawn) {
+            capture_into(ctx, &self.clip_frame);
+        }
+    }
+
+    /// The clip form, or the running recording's progress and Cancel, under the timeline.
+    pub fn ui(&mut self, ui: &mut egui::Ui, latest_secs: f64) {
+        if let Some(clip) = self.form.ui(ui, latest_secs, &mut self.recording) {
+            self.recording = Some(clip);
+        }
+    }
+}
+
+/// Asks for a capture of the window as drawn this frame, into `slot`.
+fn capture_into(ctx: &egui::Context, slot: &Slot) {
+    let slot = Arc::clone(slot);
+    ctx.request_screenshot(move |image| {
+        if let Ok(mut slot) = slot.lock() {
+            *slot = Some(image);
+        }
+    });
 }
 
 /// The clip form under the timeline: the span, the frame rate and the framing, and the

@@ -88,6 +88,24 @@ impl HostCommand {
 /// Most `sphere-lab:time` messages per second.
 const TIME_MESSAGES_PER_SEC: f64 = 4.0;
 
+/// Embed mode: the views a host page asked for, and what it was told.
+pub struct Embed {
+    /// The views shown, in a grid.
+    pub views: Vec<View>,
+    /// What the host was last told.
+    pub host: HostLink,
+}
+
+impl Embed {
+    /// Embed mode with `views`.
+    pub fn new(views: Vec<View>) -> Self {
+        Self {
+            views,
+            host: HostLink::default(),
+        }
+    }
+}
+
 /// What was last told to the host, so that each message goes once.
 #[derive(Default)]
 pub struct HostLink {
