@@ -730,14 +730,9 @@ impl SphereLabApp {
     /// The central area's tabs and the chosen one.
     fn central_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
         ui.horizontal_wrapped(|ui| {
-            let tabs = [
-                (Tab::Live, "Live"),
-                (Tab::Phase, "Phase portraits"),
-                (Tab::Tool(tools::jobs::Tool::Sweep), "Gain sweep"),
-                (Tab::Tool(tools::jobs::Tool::Tune), "Auto-tune"),
-                (Tab::Tool(tools::jobs::Tool::MonteCarlo), "Monte Carlo"),
-            ];
-            for (tab, title) in tabs {
+            let views = [(Tab::Live, "Live"), (Tab::Phase, "Phase portraits")];
+            let tools = tools::jobs::Tool::ALL.map(|tool| (Tab::Tool(tool), tool.title()));
+            for (tab, title) in views.into_iter().chain(tools) {
                 let button = ui.selectable_value(&mut self.screen.tab, tab, title);
                 if tab == Tab::Live {
                     platform::marks::mark(ui.ctx(), "liveTab", button.rect);
@@ -769,9 +764,7 @@ impl SphereLabApp {
             }
             Tab::Live => self.runs_ui(ui, views::Layout::Full),
             Tab::Phase => self.runs_ui(ui, views::Layout::Phase),
-            Tab::Tool(tools::jobs::Tool::Sweep) => tools.sweep_ui(ui, session, actions),
-            Tab::Tool(tools::jobs::Tool::Tune) => tools.tune_ui(ui, session, actions),
-            Tab::Tool(tools::jobs::Tool::MonteCarlo) => tools.montecarlo_ui(ui, session, actions),
+            Tab::Tool(tool) => tools.ui(tool, ui, session, actions),
         }
     }
 }
@@ -862,7 +855,7 @@ impl eframe::App for SphereLabApp {
             .tools
             .poll_job(ctx, interval, playing, &mut self.notices)
             == Some(tools::jobs::Tool::Sweep)
-            && let Some(result) = &self.tools.sweep_result
+            && let Some(result) = &self.tools.sweep.result
         {
             // For the browser test, which compares it with the native sweep of the same spec.
             self.platform.set_marker("sweepCsv", &result.to_csv());

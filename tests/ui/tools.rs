@@ -12,7 +12,7 @@ fn sweep_runs_and_a_cell_loads_its_gains() {
     h.get_by_label("Gain sweep").click();
     h.run_steps(2);
     {
-        let s = &mut h.state_mut().tools_mut().sweep;
+        let s = &mut h.state_mut().tools_mut().sweep.spec;
         (s.x.steps, s.y.steps, s.duration_secs) = (3, 2, 2.0);
         s.metric = sphere_lab::sim::batch::Metric::PeakTorque;
     }
@@ -23,7 +23,8 @@ fn sweep_runs_and_a_cell_loads_its_gains() {
     let result = h
         .state()
         .tools()
-        .sweep_result
+        .sweep
+        .result
         .clone()
         .expect("a sweep result");
     assert_eq!(result.values.len(), 6);
@@ -66,8 +67,8 @@ fn bad_sweep_input_is_named_and_nothing_runs() {
         ("sweep.duration_secs", |s| s.duration_secs = -1.0),
     ];
     for (field, spoil) in cases {
-        let good = h.state().tools().sweep.clone();
-        spoil(&mut h.state_mut().tools_mut().sweep);
+        let good = h.state().tools().sweep.spec.clone();
+        spoil(&mut h.state_mut().tools_mut().sweep.spec);
         h.get_by_label("Run sweep").click();
         h.run_steps(2);
         assert!(
@@ -78,7 +79,7 @@ fn bad_sweep_input_is_named_and_nothing_runs() {
             h.query_by_label_contains(field).is_some(),
             "{field}: the message names the field"
         );
-        h.state_mut().tools_mut().sweep = good;
+        h.state_mut().tools_mut().sweep.spec = good;
     }
 }
 
@@ -90,7 +91,7 @@ fn a_sweep_is_cancelled_promptly() {
     h.get_by_label("Gain sweep").click();
     h.run_steps(2);
     {
-        let s = &mut h.state_mut().tools_mut().sweep;
+        let s = &mut h.state_mut().tools_mut().sweep.spec;
         (s.x.steps, s.y.steps) = (40, 40);
     }
     h.get_by_label("Run sweep").click();
@@ -105,7 +106,7 @@ fn a_sweep_is_cancelled_promptly() {
         "cancel took {:?}",
         started.elapsed()
     );
-    assert!(h.state().tools().sweep_result.is_none());
+    assert!(h.state().tools().sweep.result.is_none());
 }
 
 /// Auto-tune from the printed gains on the corrected design lowers the cost; "Apply best"
@@ -117,7 +118,7 @@ fn auto_tune_lowers_the_cost_and_applies_the_best() {
     h.get_by_label("Auto-tune").click();
     h.run_steps(2);
     {
-        let t = &mut h.state_mut().tools_mut().tune;
+        let t = &mut h.state_mut().tools_mut().tune.spec;
         t.params.truncate(1);
         t.max_iterations = 4;
         t.duration_secs = 3.0;
@@ -129,7 +130,8 @@ fn auto_tune_lowers_the_cost_and_applies_the_best() {
     let result = h
         .state()
         .tools()
-        .tune_result
+        .tune
+        .result
         .clone()
         .expect("a tune result");
     assert!(result.best_cost <= result.start_cost, "{result:?}");
@@ -154,7 +156,7 @@ fn monte_carlo_runs_from_its_tab() {
     h.get_by_label("Monte Carlo").click();
     h.run_steps(2);
     {
-        let m = &mut h.state_mut().tools_mut().montecarlo;
+        let m = &mut h.state_mut().tools_mut().montecarlo.spec;
         (m.runs, m.duration_secs, m.spread_percent) = (6, 2.0, 20.0);
         m.metric = sphere_lab::sim::batch::Metric::PeakTorque;
     }
@@ -163,7 +165,7 @@ fn monte_carlo_runs_from_its_tab() {
     h.run_steps(1);
     finish_job(&mut h, 2000);
     let error = format!("{:?}", h.state().tools().error);
-    let result = h.state().tools().montecarlo_result.clone().expect(&error);
+    let result = h.state().tools().montecarlo.result.clone().expect(&error);
     assert_eq!(result.runs.len(), 6);
     assert!(h.query_by_label_contains("over the top").is_some());
     // Clicking a bar loads that bin's representative run, plant and all.
@@ -183,7 +185,7 @@ fn monte_carlo_runs_from_its_tab() {
         expected.plant
     );
     assert_eq!(h.state().session().simulation().time(), 0.0);
-    h.state_mut().tools_mut().montecarlo.runs = 0;
+    h.state_mut().tools_mut().montecarlo.spec.runs = 0;
     h.run_steps(1);
     h.get_by_label("Run Monte Carlo").click();
     h.run_steps(2);
@@ -220,14 +222,14 @@ fn sliced_jobs_match_threaded_ones() {
             .build_eframe(move |cc| SphereLabApp::new(cc, platform, options));
         h.run_steps(2);
         {
-            let s = &mut h.state_mut().tools_mut().sweep;
+            let s = &mut h.state_mut().tools_mut().sweep.spec;
             (s.x.steps, s.y.steps, s.duration_secs) = (2, 2, 2.0);
             s.metric = sphere_lab::sim::batch::Metric::PeakTorque;
         }
         h.state_mut().run_sweep();
         finish_job(&mut h, 5000);
         let report = h.state().tools().last_run.unwrap();
-        (h.state().tools().sweep_result.clone().unwrap(), report)
+        (h.state().tools().sweep.result.clone().unwrap(), report)
     };
     let (sliced, report) = run(Box::new(NoThreads));
     let (threaded, threaded_report) = run(Box::<Desktop>::default());

@@ -14,11 +14,14 @@ use super::Action;
 use super::notices::{Level, Notices};
 use super::session::Session;
 use crate::sim::Scenario;
-use crate::sim::batch::montecarlo::{MonteCarloResult, MonteCarloSpec};
-use crate::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
-use crate::sim::batch::tune::{Bound, CostWeights, TuneResult, TuneSpec};
+use crate::sim::batch::montecarlo::MonteCarloSpec;
+use crate::sim::batch::sweep::{Axis, SweepSpec};
+use crate::sim::batch::tune::{Bound, CostWeights, TuneSpec};
 use crate::sim::batch::{Metric, SPEC_VERSION, param_paths, set};
 use jobs::{Finished, Job, JobReport, JobSpec, PoolFactory, Tool};
+use montecarlo::MonteCarloTab;
+use sweep::SweepTab;
+use tune::TuneTab;
 
 /// The frame interval sliced work aims to keep (30 frames per second), s.
 const TARGET_FRAME_SECS: f64 = 1.0 / 30.0;
@@ -50,31 +53,48 @@ pub fn slice_budget(last_interval_secs: f64, last_slice_secs: f64) -> f64 {
     }
 }
 
+/// One tool's tab: it owns its form, its last result and how it draws them; [`Tools`] runs
+/// its jobs.
+trait ToolTab {
+    /// The tool.
+    const TOOL: Tool;
+    /// What the tab does, above its form.
+    const ABOUT: &'static str;
+    /// The form on the scenario being edited; a job to start when its button was clicked
+    /// (disabled while `busy`: one job runs at a time).
+    fn form_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &Session,
+        busy: bool,
+        actions: &mut Vec<Action>,
+    ) -> Option<JobSpec>;
+    /// The last result, under the job's line; `running` is this tool's job, while it runs.
+    fn result_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        running: Option<&Job>,
+        session: &mut Session,
+        actions: &mut Vec<Action>,
+    );
+}
+
 /// The forms and results of the tools.
 pub struct Tools {
     /// Worker threads for jobs (0: in `pool`, or sliced on the frame loop).
     threads: usize,
     /// Makes the Web Workers of a job (the web build); `None` once they failed.
     pool: Option<PoolFactory>,
-    /// The sweep form (its `base` is set from the draft when it runs).
-    pub sweep: SweepSpec,
-    /// The auto-tune form.
-    pub tune: TuneSpec,
-    /// The Monte Carlo form.
-    pub montecarlo: MonteCarloSpec,
-    /// Colour the heatmap by log₁₀ of the metric.
-    log_scale: bool,
-    histogram_bins: usize,
+    /// The sweep tab.
+    pub sweep: SweepTab,
+    /// The auto-tune tab.
+    pub tune: TuneTab,
+    /// The Monte Carlo tab.
+    pub montecarlo: MonteCarloTab,
     /// The running job, if any (one at a time).
     pub job: Option<Job>,
     /// The last rejected spec: which tool and the core's message.
     pub error: Option<(Tool, String)>,
-    /// The last sweep's result.
-    pub sweep_result: Option<SweepResult>,
-    /// The last auto-tune's result.
-    pub tune_result: Option<TuneResult>,
-    /// The last Monte Carlo's result.
-    pub montecarlo_result: Option<MonteCarloResult>,
     /// How the last finished job went.
     pub last_run: Option<JobReport>,
     /// Wall time of the last slice of sliced work, s.
@@ -92,34 +112,37 @@ impl Default for Tools {
         Self {
             threads: 0,
             pool: None,
-            sweep: SweepSpec {
+            sweep: SweepTab::new(SweepSpec {
                 version: SPEC_VERSION,
                 base: Default::default(),
                 x: axis("controller.smc.lambda", 5.0, 80.0),
                 y: axis("controller.smc.gamma", 1.0, 60.0),
                 metric: Metric::RmsError,
                 duration_secs: 20.0,
+            }),
+            tune: TuneTab {
+                spec: TuneSpec {
+                    version: SPEC_VERSION,
+                    base: Default::default(),
+                    params: vec![
+                        Bound {
+                            param: "controller.smc.lambda".into(),
+                            min: 1.0,
+                            max: 100.0,
+                        },
+                        Bound {
+                            param: "controller.smc.gamma".into(),
+                            min: 0.5,
+                            max: 100.0,
+                        },
+                    ],
+                    cost: CostWeights::default(),
+                    max_iterations: 60,
+                    duration_secs: 20.0,
+                },
+                result: None,
             },
-            tune: TuneSpec {
-                version: SPEC_VERSION,
-                base: Default::default(),
-                params: vec![
-                    Bound {
-                        param: "controller.smc.lambda".into(),
-                        min: 1.0,
-                        max: 100.0,
-                    },
-                    Bound {
-                        param: "controller.smc.gamma".into(),
-                        min: 0.5,
-                        max: 100.0,
-                    },
-                ],
-                cost: CostWeights::default(),
-                max_iterations: 60,
-                duration_secs: 20.0,
-            },
-            montecarlo: MonteCarloSpec {
+            montecarlo: MonteCarloTab::new(MonteCarloSpec {
                 version: SPEC_VERSION,
                 base: Default::default(),
                 runs: 100,
@@ -128,14 +151,9 @@ impl Default for Tools {
                 seed: 1,
                 metric: Metric::RmsError,
                 duration_secs: 20.0,
-            },
-            log_scale: true,
-            histogram_bins: 20,
+            }),
             job: None,
             error: None,
-            sweep_result: None,
-            tune_result: None,
-            montecarlo_result: None,
             last_run: None,
             last_slice_secs: 0.0,
         }
@@ -201,19 +219,16 @@ impl Tools {
     /// The sweep of the performance figures: 20 × 20 runs of 20 s of `draft` with the RBF
     /// off or on, λ (both axes) 5–80 by γ (both axes) 1–60.
     pub fn start_benchmark_sweep(&mut self, draft: &Scenario, rbf: bool) {
-        let s = &mut self.sweep;
+        let s = &mut self.sweep.spec;
         (s.x.steps, s.y.steps, s.duration_secs) = (20, 20, 20.0);
-        let mut spec = s.clone();
-        spec.base = draft.clone();
-        spec.base.observer.rbf.enabled = rbf;
-        self.start_job(JobSpec::Sweep(spec));
+        let mut draft = draft.clone();
+        draft.observer.rbf.enabled = rbf;
+        self.start_job(self.sweep.job(&draft));
     }
 
     /// Runs the sweep form on `draft` (the "Run sweep" button).
     pub fn run_sweep(&mut self, draft: &Scenario) {
-        let mut spec = self.sweep.clone();
-        spec.base = draft.clone();
-        self.start_job(JobSpec::Sweep(spec));
+        self.start_job(self.sweep.job(draft));
     }
 
     /// Starts `spec` as the background job (replacing none: one at a time).
@@ -271,12 +286,48 @@ impl Tools {
         self.last_run = Some(job.report());
         self.job = None;
         match result {
-            Ok(Finished::Sweep(r)) => self.sweep_result = Some(r),
-            Ok(Finished::Tune(r)) => self.tune_result = Some(*r),
-            Ok(Finished::MonteCarlo(r)) => self.montecarlo_result = Some(r),
+            Ok(Finished::Sweep(r)) => self.sweep.result = Some(r),
+            Ok(Finished::Tune(r)) => self.tune.result = Some(*r),
+            Ok(Finished::MonteCarlo(r)) => self.montecarlo.result = Some(r),
             Err(e) => notices.error(&format!("The {} failed: ", tool.label()), &e),
         }
         Some(tool)
+    }
+
+    /// The tab of `tool`: its form, the job's line and its last result.
+    pub fn ui(
+        &mut self,
+        tool: Tool,
+        ui: &mut egui::Ui,
+        session: &mut Session,
+        actions: &mut Vec<Action>,
+    ) {
+        match tool {
+            Tool::Sweep => self.tab_ui(ui, session, actions, |t| &mut t.sweep),
+            Tool::Tune => self.tab_ui(ui, session, actions, |t| &mut t.tune),
+            Tool::MonteCarlo => self.tab_ui(ui, session, actions, |t| &mut t.montecarlo),
+        }
+    }
+
+    fn tab_ui<T: ToolTab>(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &mut Session,
+        actions: &mut Vec<Action>,
+        tab: fn(&mut Self) -> &mut T,
+    ) {
+        ui.label(T::ABOUT);
+        let busy = self.job.is_some();
+        if let Some(spec) = tab(self).form_ui(ui, session, busy, actions) {
+            self.start_job(spec);
+        }
+        self.job_ui(ui, T::TOOL, actions);
+        // Lent to the tab while it draws, so that the tab may borrow itself at the same time.
+        let running = self.job.take_if(|j| j.tool == T::TOOL);
+        tab(self).result_ui(ui, running.as_ref(), session, actions);
+        if running.is_some() {
+            self.job = running;
+        }
     }
 
     /// Progress bar, ETA and cancel of the running job (and how the last one went), and the

@@ -4,56 +4,89 @@
 use egui::Color32;
 use egui_plot::{Bar, BarChart, Plot, PlotPoint};
 
-use super::{Tools, count, metric_ui, number, save_csv};
+use super::{ToolTab, count, metric_ui, number, save_csv};
 use crate::app::Action;
 use crate::app::notices::Level;
 use crate::app::platform::marks;
 use crate::app::session::Session;
-use crate::app::tools::jobs::{JobSpec, Tool};
-use crate::sim::batch::montecarlo::{Bin, MonteCarloResult};
+use crate::app::tools::jobs::{Job, JobSpec, Tool};
+use crate::sim::batch::montecarlo::{Bin, MonteCarloResult, MonteCarloSpec};
 
-impl Tools {
-    /// The Monte Carlo form, its job and the histogram.
-    pub fn montecarlo_ui(
+/// The Monte Carlo tab: its form, its last result and the histogram's bins.
+pub struct MonteCarloTab {
+    /// The form (its `base` is set from the draft when it runs).
+    pub spec: MonteCarloSpec,
+    /// The last Monte Carlo's result.
+    pub result: Option<MonteCarloResult>,
+    /// Bins of the histogram.
+    bins: usize,
+}
+
+impl MonteCarloTab {
+    pub(super) fn new(spec: MonteCarloSpec) -> Self {
+        Self {
+            spec,
+            result: None,
+            bins: 20,
+        }
+    }
+}
+
+impl ToolTab for MonteCarloTab {
+    const TOOL: Tool = Tool::MonteCarlo;
+    const ABOUT: &'static str = "Runs of the scenario being edited with the plant's masses, radius and pendulum length each drawn within ±spread of nominal (the controller and observer keep the nominal model). Click a bar to load a run from it.";
+
+    /// The form, and the spread the model says every robot holds the plan for.
+    fn form_ui(
         &mut self,
         ui: &mut egui::Ui,
-        session: &mut Session,
+        session: &Session,
+        busy: bool,
         actions: &mut Vec<Action>,
-    ) {
-        ui.label("Runs of the scenario being edited with the plant's masses, radius and pendulum length each drawn within ±spread of nominal (the controller and observer keep the nominal model). Click a bar to load a run from it.");
-        let busy = self.job.is_some();
+    ) -> Option<JobSpec> {
+        let mut start = None;
         ui.horizontal_wrapped(|ui| {
-            let m = &mut self.montecarlo;
+            let m = &mut self.spec;
             count(ui, "runs", &mut m.runs);
             number(ui, "spread [%]", &mut m.spread_percent);
             ui.checkbox(&mut m.random_noise_seeds, "random noise seeds");
             count(ui, "seed", &mut m.seed);
             metric_ui(ui, "mc-metric", &mut m.metric);
             number(ui, "duration [s]", &mut m.duration_secs);
-            count(ui, "bins", &mut self.histogram_bins);
+            count(ui, "bins", &mut self.bins);
             if ui
                 .add_enabled(!busy, egui::Button::new("Run Monte Carlo"))
                 .clicked()
             {
-                let mut spec = self.montecarlo.clone();
+                let mut spec = self.spec.clone();
                 spec.base = session.draft().clone();
-                self.start_job(JobSpec::MonteCarlo(spec));
+                start = Some(JobSpec::MonteCarlo(spec));
             }
-            if let Some(r) = &self.montecarlo_result
+            if let Some(r) = &self.result
                 && ui.button("Export CSV").clicked()
             {
                 actions.push(save_csv("sphere-lab-montecarlo.csv", r.to_csv()));
             }
         });
         let f = session.simulation().feasibility();
-        let color = if self.montecarlo.spread_percent > f.held_spread_percent {
+        let color = if self.spec.spread_percent > f.held_spread_percent {
             ui.visuals().warn_fg_color
         } else {
             ui.visuals().text_color()
         };
         ui.colored_label(color, format!("Before the run: {}.", f.spread_summary()));
-        self.job_ui(ui, Tool::MonteCarlo, actions);
-        let Some(result) = &self.montecarlo_result else {
+        start
+    }
+
+    /// The shares over the top and diverged, and the histogram.
+    fn result_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        _running: Option<&Job>,
+        session: &mut Session,
+        actions: &mut Vec<Action>,
+    ) {
+        let Some(result) = &self.result else {
             return;
         };
         ui.label(format!(
@@ -62,7 +95,7 @@ impl Tools {
             100.0 * result.share_over_top(),
             100.0 * result.share_diverged()
         ));
-        let (clicked, bars) = histogram_ui(ui, result, self.histogram_bins.clamp(1, 200));
+        let (clicked, bars) = histogram_ui(ui, result, self.bins.clamp(1, 200));
         for (i, middle) in bars.into_iter().enumerate() {
             let rect = egui::Rect::from_center_size(middle, egui::Vec2::ZERO);
             marks::mark(ui.ctx(), &format!("histogramBar{i}"), rect);

@@ -1,23 +1,53 @@
 //! The gain sweep tab: a grid of runs over two parameters, drawn as a heatmap.
 
-use super::{Tools, apply_params, count, heatmap, metric_ui, number, param_ui, save_csv};
+use super::{ToolTab, apply_params, count, heatmap, metric_ui, number, param_ui, save_csv};
 use crate::app::Action;
 use crate::app::platform::marks;
 use crate::app::session::Session;
-use crate::app::tools::jobs::Tool;
+use crate::app::tools::jobs::{Job, JobSpec, Tool};
+use crate::sim::Scenario;
+use crate::sim::batch::sweep::{SweepResult, SweepSpec};
 
-impl Tools {
-    /// The sweep form, its job and its heatmap; a click on a cell loads its gains.
-    pub fn sweep_ui(
+/// The sweep tab: its form, its last result and the heatmap's colour scale.
+pub struct SweepTab {
+    /// The form (its `base` is set from the draft when it runs).
+    pub spec: SweepSpec,
+    /// The last sweep's result.
+    pub result: Option<SweepResult>,
+    /// Colour the heatmap by log₁₀ of the metric.
+    log_scale: bool,
+}
+
+impl SweepTab {
+    pub(super) fn new(spec: SweepSpec) -> Self {
+        Self {
+            spec,
+            result: None,
+            log_scale: true,
+        }
+    }
+
+    /// The form's spec on `draft`.
+    pub(super) fn job(&self, draft: &Scenario) -> JobSpec {
+        let mut spec = self.spec.clone();
+        spec.base = draft.clone();
+        JobSpec::Sweep(spec)
+    }
+}
+
+impl ToolTab for SweepTab {
+    const TOOL: Tool = Tool::Sweep;
+    const ABOUT: &'static str = "A grid of runs of the scenario being edited, two parameters varied; colour is the metric (lower is better, but for the path's progress share), the best cell outlined. The cost metric is auto-tune's, which counts progress: a slow governor cannot win it. A parameter the scenario does not use is refused before the run. Click a cell to load its gains.";
+
+    fn form_ui(
         &mut self,
         ui: &mut egui::Ui,
-        session: &mut Session,
+        session: &Session,
+        busy: bool,
         actions: &mut Vec<Action>,
-    ) {
-        ui.label("A grid of runs of the scenario being edited, two parameters varied; colour is the metric (lower is better, but for the path's progress share), the best cell outlined. The cost metric is auto-tune's, which counts progress: a slow governor cannot win it. A parameter the scenario does not use is refused before the run. Click a cell to load its gains.");
-        let busy = self.job.is_some();
+    ) -> Option<JobSpec> {
         ui.horizontal_wrapped(|ui| {
-            let s = &mut self.sweep;
+            let s = &mut self.spec;
             for (name, axis) in [("x", &mut s.x), ("y", &mut s.y)] {
                 ui.group(|ui| {
                     param_ui(ui, &format!("sweep-{name}"), name, &mut axis.param);
@@ -27,24 +57,34 @@ impl Tools {
                 });
             }
         });
+        let mut start = None;
         ui.horizontal_wrapped(|ui| {
-            metric_ui(ui, "sweep-metric", &mut self.sweep.metric);
-            number(ui, "duration [s]", &mut self.sweep.duration_secs);
+            metric_ui(ui, "sweep-metric", &mut self.spec.metric);
+            number(ui, "duration [s]", &mut self.spec.duration_secs);
             ui.checkbox(&mut self.log_scale, "log colour");
             if ui
                 .add_enabled(!busy, egui::Button::new("Run sweep"))
                 .clicked()
             {
-                self.run_sweep(session.draft());
+                start = Some(self.job(session.draft()));
             }
-            if let Some(r) = &self.sweep_result
+            if let Some(r) = &self.result
                 && ui.button("Export CSV").clicked()
             {
                 actions.push(save_csv("sphere-lab-sweep.csv", r.to_csv()));
             }
         });
-        self.job_ui(ui, Tool::Sweep, actions);
-        let Some(result) = &self.sweep_result else {
+        start
+    }
+
+    fn result_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        _running: Option<&Job>,
+        session: &mut Session,
+        actions: &mut Vec<Action>,
+    ) {
+        let Some(result) = &self.result else {
             return;
         };
         let (clicked, rect) = heatmap::heatmap_ui(ui, result, self.log_scale);

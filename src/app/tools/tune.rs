@@ -4,38 +4,34 @@
 use egui::Color32;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
-use super::{Tools, apply_params, count, number, param_ui};
+use super::{ToolTab, apply_params, count, number, param_ui};
 use crate::app::Action;
 use crate::app::session::Session;
-use crate::app::tools::jobs::{JobSpec, Tool};
-use crate::sim::batch::tune::{Bound, TuneResult};
+use crate::app::tools::jobs::{Job, JobSpec, Tool};
+use crate::sim::batch::tune::{Bound, TuneResult, TuneSpec};
 
-impl Tools {
-    /// The auto-tune form, its job, the result table ("Apply best") and the cost plot.
-    pub fn tune_ui(&mut self, ui: &mut egui::Ui, session: &mut Session, actions: &mut Vec<Action>) {
-        ui.label("Nelder–Mead search for the lowest cost J = w_e ∫‖e‖² dt + w_τ ∫‖τ‖² dt + p_top · over-tops + p_div (if diverged), starting from the scenario being edited.");
-        self.tune_form_ui(ui, session);
-        self.job_ui(ui, Tool::Tune, actions);
-        let live = self
-            .job
-            .as_ref()
-            .filter(|j| j.tool == Tool::Tune)
-            .map(super::Job::history);
-        let history = live.or_else(|| self.tune_result.as_ref().map(|r| r.history.clone()));
-        if let Some(result) = &self.tune_result
-            && let Some(values) = result_ui(ui, result)
-        {
-            apply_params(session, actions, &values);
-        }
-        if let Some(history) = history.filter(|h| !h.is_empty()) {
-            cost_plot_ui(ui, &history);
-        }
-    }
+/// The auto-tune tab: its form and its last result.
+pub struct TuneTab {
+    /// The form (its `base` is set from the draft when it runs).
+    pub spec: TuneSpec,
+    /// The last auto-tune's result.
+    pub result: Option<TuneResult>,
+}
+
+impl ToolTab for TuneTab {
+    const TOOL: Tool = Tool::Tune;
+    const ABOUT: &'static str = "Nelder–Mead search for the lowest cost J = w_e ∫‖e‖² dt + w_τ ∫‖τ‖² dt + p_top · over-tops + p_div (if diverged), starting from the scenario being edited.";
 
     /// The parameters with their bounds, the cost weights and "Run auto-tune".
-    fn tune_form_ui(&mut self, ui: &mut egui::Ui, session: &Session) {
+    fn form_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &Session,
+        busy: bool,
+        _actions: &mut Vec<Action>,
+    ) -> Option<JobSpec> {
         let mut remove = None;
-        for (i, bound) in self.tune.params.iter_mut().enumerate() {
+        for (i, bound) in self.spec.params.iter_mut().enumerate() {
             ui.horizontal(|ui| {
                 param_ui(
                     ui,
@@ -55,34 +51,56 @@ impl Tools {
             });
         }
         if let Some(i) = remove {
-            self.tune.params.remove(i);
+            self.spec.params.remove(i);
         }
-        let busy = self.job.is_some();
+        let mut start = None;
         ui.horizontal_wrapped(|ui| {
             if ui.button("+ parameter").clicked() {
-                self.tune.params.push(Bound {
+                self.spec.params.push(Bound {
                     param: "controller.smc.k".into(),
                     min: 0.0,
                     max: 2.0,
                 });
             }
-            let c = &mut self.tune.cost;
+            let c = &mut self.spec.cost;
             number(ui, "w_e", &mut c.error_weight);
             number(ui, "w_τ", &mut c.torque_weight);
             number(ui, "w_s (lag)", &mut c.lag_weight);
             number(ui, "p_top", &mut c.over_top_penalty);
             number(ui, "p_div", &mut c.divergence_penalty);
-            count(ui, "iterations", &mut self.tune.max_iterations);
-            number(ui, "duration [s]", &mut self.tune.duration_secs);
+            count(ui, "iterations", &mut self.spec.max_iterations);
+            number(ui, "duration [s]", &mut self.spec.duration_secs);
             if ui
                 .add_enabled(!busy, egui::Button::new("Run auto-tune"))
                 .clicked()
             {
-                let mut spec = self.tune.clone();
+                let mut spec = self.spec.clone();
                 spec.base = session.draft().clone();
-                self.start_job(JobSpec::Tune(spec));
+                start = Some(JobSpec::Tune(spec));
             }
         });
+        start
+    }
+
+    /// The result table ("Apply best") and the best cost per iteration, live while the
+    /// tune runs.
+    fn result_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        running: Option<&Job>,
+        session: &mut Session,
+        actions: &mut Vec<Action>,
+    ) {
+        let live = running.map(Job::history);
+        let history = live.or_else(|| self.result.as_ref().map(|r| r.history.clone()));
+        if let Some(result) = &self.result
+            && let Some(values) = result_ui(ui, result)
+        {
+            apply_params(session, actions, &values);
+        }
+        if let Some(history) = history.filter(|h| !h.is_empty()) {
+            cost_plot_ui(ui, &history);
+        }
     }
 }
 

@@ -33,6 +33,18 @@ pub enum Tool {
 }
 
 impl Tool {
+    /// Every tool, in the order of their tabs.
+    pub const ALL: [Tool; 3] = [Tool::Sweep, Tool::Tune, Tool::MonteCarlo];
+
+    /// Its tab's title.
+    pub fn title(self) -> &'static str {
+        match self {
+            Self::Sweep => "Gain sweep",
+            Self::Tune => "Auto-tune",
+            Self::MonteCarlo => "Monte Carlo",
+        }
+    }
+
     /// Its name in messages and test markers.
     pub fn label(self) -> &'static str {
         match self {
