@@ -29,8 +29,11 @@
 //!   `src/sim`. It never touches the screen: it does not depend on egui, wgpu or web-sys.
 //! - [`app`] (feature `app`): the eframe application, natively and in the browser. Its shell
 //!   ([`app::SphereLabApp`]) owns a [`app::session::Session`] (the runs, the draft, the clock)
-//!   and hands it each frame to the panel sections, the tools and the views, which ask for
-//!   anything outside it (files, dialogs, notices) by [`app::Action`].
+//!   and sub-states that own their own (capture, look, screen, embed, the lesson), and hands the
+//!   session each frame to the panel sections, the tools ([`app::tools`]) and the views
+//!   ([`app::views`]), which ask for anything outside it (files, dialogs, notices) by
+//!   [`app::Action`]. Links, embeds, downloads and clips are in [`app::share`]; what differs
+//!   between desktop and browser in [`app::platform`].
 //! - [`files`] (native): writing outputs atomically without clobbering what is not ours,
 //!   bounded reads, printable echoes — for the command line and the desktop app.
 //! - [`render`] (feature `app`): the 3D view: geometry, meshes, orbit camera, the per-frame
