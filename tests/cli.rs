@@ -541,3 +541,47 @@ fn sweep_help_lists_every_metric() {
         );
     }
 }
+
+/// A scenario file with a drawn path runs from the command line with the metrics the library
+/// gives the same scenario.
+#[test]
+fn a_drawn_path_runs_from_a_scenario_file() {
+    use sphere_lab::sim::{Scenario, Simulation};
+    let dir = tempfile::tempdir().unwrap();
+    let mut scenario = sphere_lab::sim::presets::preset("robust-drawn").unwrap();
+    scenario.duration_secs = 8.0;
+    let (config, metrics) = (dir.path().join("drawn.json"), dir.path().join("m.json"));
+    fs::write(&config, scenario.to_json()).unwrap();
+    let out = sphere_lab(&[
+        "run",
+        "--config",
+        config.to_str().unwrap(),
+        "--metrics",
+        metrics.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(&metrics).unwrap()).unwrap();
+    let back: Scenario = Scenario::from_json(&fs::read_to_string(&config).unwrap()).unwrap();
+    let mut sim = Simulation::new(back).unwrap();
+    sim.run_to_end().unwrap();
+    let expected = sim.metrics();
+    assert_eq!(
+        report["metrics"]["path_rms_error_m"]
+            .as_f64()
+            .unwrap()
+            .to_bits(),
+        expected.path_rms_error_m.to_bits()
+    );
+    assert_eq!(
+        report["metrics"]["max_tilt_rad"]
+            .as_f64()
+            .unwrap()
+            .to_bits(),
+        expected.max_tilt_rad.to_bits()
+    );
+}

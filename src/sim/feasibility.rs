@@ -77,7 +77,7 @@ impl Feasibility {
             let within = |rate: f64| {
                 let config = ReferenceConfig {
                     angular_rate_radps: rate,
-                    ..scenario.reference
+                    ..scenario.reference.clone()
                 };
                 Demand::of(scenario, &config, RATE_SAMPLES).peak_accel <= capacity_mps2
             };
@@ -229,7 +229,11 @@ impl Demand {
     /// the soft start if that comes first: after the soft start the demand repeats.
     fn of(scenario: &Scenario, config: &ReferenceConfig, samples: usize) -> Self {
         let init = &scenario.initial;
-        let reference = Reference::new(*config, init.position_m.into(), init.velocity_mps.into());
+        let reference = Reference::new(
+            config.clone(),
+            init.position_m.into(),
+            init.velocity_mps.into(),
+        );
         let soft = if config.soft_start {
             config.soft_start_secs
         } else {

@@ -29,6 +29,11 @@ pub fn exp(x: f64) -> f64 {
     libm::exp(x)
 }
 
+/// `atan2(y, x)`, rad.
+pub fn atan2(y: f64, x: f64) -> f64 {
+    libm::atan2(y, x)
+}
+
 /// `ln x`.
 pub fn ln(x: f64) -> f64 {
     libm::log(x)

@@ -378,6 +378,7 @@ mod tests {
             size_m: 1.2,
             angular_rate_radps: 0.8,
             line_heading_rad: 0.3,
+            drawn: crate::reference::drawn::HAND_LOOP.to_vec(),
             ..ReferenceConfig::default()
         };
         Reference::new(config, Vector2::zeros(), Vector2::zeros())

@@ -13,7 +13,7 @@ use super::feasibility::Feasibility;
 use super::hardware::{MotorConfig, SamplingConfig};
 use super::observer::{ObserverConfig, ObserverKind};
 use super::params::{InputMap, ParamMismatch};
-use super::reference::PathShape;
+use super::reference::{PathShape, drawn};
 use super::scenario::Scenario;
 use super::world::{PushConfig, WorldConfig};
 
@@ -126,6 +126,11 @@ pub const PRESETS: &[Preset] = &[
         name: "robust-rounded-square",
         title: "Robust: rounded square",
         build: robust_rounded_square,
+    },
+    Preset {
+        name: "robust-drawn",
+        title: "Robust: a path drawn by hand",
+        build: robust_drawn,
     },
     Preset {
         name: "robust-fig10-11",
@@ -461,6 +466,17 @@ fn robust_rounded_square() -> Scenario {
         "The robust design on the rounded square: the governor slows down before each corner \
          (up to 2.25 m/s² per axis at 1 rad/s on the clock) and speeds up on the sides.",
     )
+}
+
+fn robust_drawn() -> Scenario {
+    let mut s = robust(
+        PathShape::Drawn,
+        "The robust design on a loop drawn by hand: the stroke is smoothed into a curve whose \
+         jerk is continuous, one lap every 2π/ω seconds in the direction it was drawn. Draw \
+         your own with “draw a path” on the XY plot (end near the start).",
+    );
+    s.reference.drawn = drawn::HAND_LOOP.to_vec();
+    s
 }
 
 fn robust_fig10_11() -> Scenario {

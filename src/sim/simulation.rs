@@ -141,7 +141,7 @@ impl Simulation {
         };
         let j_at_rest = nominal.output_dynamics(&State::zeros()).j;
         let total_steps = (scenario.duration_secs / scenario.dt_secs).round() as u64;
-        let reference = Reference::new(scenario.reference, position, velocity);
+        let reference = Reference::new(scenario.reference.clone(), position, velocity);
         let governor = scenario.reference.governor.enabled.then(|| {
             let capacity = capacity::capacity(&nominal, scenario.max_tilt_rad);
             Governor::new(scenario.reference.governor, &reference, capacity)

@@ -1,6 +1,7 @@
-//! The time plots, the phase portraits and compare mode.
+//! The time plots, the XY plot and drawing on it, the phase portraits and compare mode.
 
 use super::*;
+use sphere_lab::sim::reference::{PathShape, drawn};
 
 /// With the motor modelled the torque plot shows the demand beside what the motor delivers.
 #[test]
@@ -129,4 +130,65 @@ fn phase_portraits_tab_draws() {
     h.get_by_label("Live").click();
     h.run_steps(2);
     assert!(h.query_by_label("Push").is_some());
+}
+
+/// Draws `points` (fractions of the XY plot's width and height) as one drag with "draw a
+/// path" on.
+fn draw_on_xy(h: &mut Harness<'_, SphereLabApp>, points: &[(f32, f32)]) {
+    h.get_by_label("draw a path").click();
+    h.run_steps(2);
+    let rect = marked(&h.ctx, "xyPlot");
+    assert!(rect.is_positive(), "the XY plot is drawn");
+    let at = |(x, y): (f32, f32)| rect.min + egui::vec2(x * rect.width(), y * rect.height());
+    h.drag_at(at(points[0]));
+    h.run_steps(1);
+    for &p in &points[1..] {
+        h.hover_at(at(p));
+        h.run_steps(1);
+    }
+    h.drop_at(at(points[points.len() - 1]));
+    h.run_steps(2);
+}
+
+/// A loop drawn on the XY plot becomes the drawn path the robot follows (a closed stroke,
+/// thinned to 64 points, in the plot's metres); an open stroke leaves the path and says why.
+#[test]
+fn a_loop_drawn_on_the_xy_plot_becomes_the_path() {
+    let mut h = harness(AppOptions::default());
+    h.run_steps(3);
+    let open: Vec<(f32, f32)> = (0..=10).map(|i| (0.2 + 0.05 * i as f32, 0.5)).collect();
+    draw_on_xy(&mut h, &open);
+    assert!(
+        notice_texts(&h).join("\n").contains("Not a loop"),
+        "{:?}",
+        notice_texts(&h)
+    );
+    assert_ne!(
+        h.state().session().draft().reference.shape,
+        PathShape::Drawn
+    );
+    let ring: Vec<(f32, f32)> = (0..=40)
+        .map(|i| {
+            let a = std::f32::consts::TAU * i as f32 / 40.0 * 0.97;
+            (0.5 + 0.25 * a.sin(), 0.5 - 0.25 * a.cos())
+        })
+        .collect();
+    draw_on_xy(&mut h, &ring);
+    let draft = h.state().session().draft().clone();
+    assert_eq!(
+        draft.reference.shape,
+        PathShape::Drawn,
+        "{:?}",
+        notice_texts(&h)
+    );
+    assert_eq!(draft.reference.drawn.len(), 64);
+    assert!(drawn::is_closed(&draft.reference.drawn));
+    // The run restarted on it: the desired point goes round the drawn loop.
+    let sim = h.state().session().simulation();
+    assert_eq!(sim.scenario().reference.drawn, draft.reference.drawn);
+    assert!(
+        notice_texts(&h)
+            .join("\n")
+            .contains("Drew a loop of 64 points")
+    );
 }

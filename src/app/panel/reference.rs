@@ -3,7 +3,7 @@
 use egui::RichText;
 
 use super::Panel;
-use crate::sim::reference::PathShape;
+use crate::sim::reference::{PathShape, drawn};
 
 impl Panel<'_> {
     pub(super) fn reference_ui(&mut self, ui: &mut egui::Ui) {
@@ -18,12 +18,29 @@ impl Panel<'_> {
                     }
                 }
             });
-        if shape == PathShape::Line {
-            self.num_at(ui, "line speed", "reference.line_speed_mps");
-            self.num_at(ui, "heading", "reference.line_heading_rad");
-        } else {
-            self.num_at(ui, "size A", "reference.size_m");
-            self.num_at(ui, "rate ω", "reference.angular_rate_radps");
+        match shape {
+            PathShape::Line => {
+                self.num_at(ui, "line speed", "reference.line_speed_mps");
+                self.num_at(ui, "heading", "reference.line_heading_rad");
+            }
+            PathShape::Drawn => {
+                let points = &self.draft().reference.drawn;
+                let text = if drawn::check(points).is_ok() {
+                    format!(
+                        "{} points, {:.2} m a lap; “draw a path” on the XY plot draws another",
+                        points.len(),
+                        drawn::perimeter(points)
+                    )
+                } else {
+                    "Draw a loop on the XY plot: “draw a path” (end near the start).".to_string()
+                };
+                ui.weak(text);
+                self.num_at(ui, "rate ω", "reference.angular_rate_radps");
+            }
+            _ => {
+                self.num_at(ui, "size A", "reference.size_m");
+                self.num_at(ui, "rate ω", "reference.angular_rate_radps");
+            }
         }
         self.switch_at(ui, "soft start", "reference.soft_start");
         if self.draft().reference.soft_start {

@@ -48,7 +48,8 @@ fn shown<'a>(
     (at(active), others.map(|r| at(r)).collect())
 }
 
-/// Every shown run's views at the view time, laid out as `layout` says.
+/// Every shown run's views at the view time, laid out as `layout` says; what was drawn on
+/// the XY plot.
 pub fn runs_ui(
     ui: &mut egui::Ui,
     session: &Session,
@@ -56,7 +57,7 @@ pub fn runs_ui(
     view3d: &mut View3d,
     layout: Layout<'_>,
     timing: bool,
-) {
+) -> Option<plots::Stroke> {
     let runs = session.runs();
     for run in &runs {
         plot_data[run.slot].sync(run.simulation(), run.id());
@@ -75,7 +76,7 @@ pub fn runs_ui(
     let sim = session.simulation();
     if layout == Layout::Phase {
         plots::phase_ui(ui, sim, &traces);
-        return;
+        return None;
     }
     let marks = plots::Marks {
         cursor_secs: (!session.is_live()).then(|| session.view_time()),
@@ -84,10 +85,9 @@ pub fn runs_ui(
     };
     let (main, others) = shown(session, &runs);
     let Layout::Grid(views) = layout else {
-        plots::plots_ui(ui, sim, (&traces, &marks), |ui| {
+        return plots::plots_ui(ui, sim, (&traces, &marks), |ui| {
             view3d.view3d_ui(ui, main, &others, timing);
         });
-        return;
     };
     // As many columns as keep the cells about as wide as they are high.
     let n = views.len().max(1);
@@ -98,12 +98,13 @@ pub fn runs_ui(
         (full.x / columns as f32 - 4.0).max(40.0),
         (full.y / rows as f32 - 4.0).max(40.0),
     );
+    let mut stroke = None;
     for row in views.chunks(columns) {
         ui.horizontal(|ui| {
             for view in row {
                 ui.allocate_ui(cell, |ui| match view {
                     embed::View::View3d => view3d.view3d_ui(ui, main, &others, timing),
-                    embed::View::Xy => plots::xy_plot(ui, &traces),
+                    embed::View::Xy => stroke = plots::xy_plot(ui, &traces),
                     embed::View::Time(plot) => {
                         plots::time_plot_ui(ui, *plot, sim, (&traces, &marks));
                     }
@@ -111,4 +112,5 @@ pub fn runs_ui(
             }
         });
     }
+    stroke
 }

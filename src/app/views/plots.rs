@@ -12,10 +12,11 @@ use egui_plot::{
 };
 
 use super::decimate;
-use crate::app::platform::lean;
+use crate::app::platform::{lean, marks};
 use crate::sim::Simulation;
 use crate::sim::control::ControllerKind;
 use crate::sim::record::StepRecord;
+use crate::sim::reference::drawn;
 
 const BLUE: Color32 = Color32::from_rgb(70, 130, 230);
 const ORANGE: Color32 = Color32::from_rgb(240, 150, 40);
@@ -411,16 +412,49 @@ fn time_plot(
     });
 }
 
-/// The XY plot: path, reference, robot and estimate, the robot at the view time.
-pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
+/// What was drawn on the XY plot this frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Stroke {
+    /// A loop, thinned to [`drawn::STROKE_POINTS`] points, m: the new drawn path.
+    Loop(Vec<[f64; 2]>),
+    /// A stroke that does not end near its start.
+    Open,
+}
+
+/// The XY plot's drawing: whether a stroke may be drawn, and the one being drawn.
+#[derive(Clone, Debug, Default)]
+struct Drawing {
+    on: bool,
+    stroke: Vec<[f64; 2]>,
+}
+
+fn drawing_id() -> egui::Id {
+    egui::Id::unique("sphere-lab-xy-drawing")
+}
+
+/// The XY plot: path, reference, robot and estimate, the robot at the view time. With "draw
+/// a path" on, a drag draws a stroke instead of panning; the stroke is given back when it
+/// ends.
+pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) -> Option<Stroke> {
+    ui.vertical(|ui| xy_plot_column(ui, traces)).inner
+}
+
+/// [`xy_plot`]'s toggle above its plot.
+fn xy_plot_column(ui: &mut egui::Ui, traces: &[Trace<'_>]) -> Option<Stroke> {
+    let mut drawing: Drawing = ui.data(|d| d.get_temp(drawing_id())).unwrap_or_default();
+    ui.toggle_value(&mut drawing.on, "draw a path")
+        .on_hover_text("Drag a loop on the plot: the robot follows it (end near the start)");
+    let mut finished = None;
     let compared = traces.len() > 1;
     let lean = lean::is_lean(ui.ctx());
     let most = xy_points(lean);
     let pairs = |data: &PlotData, x: Col, y: Col| -> Vec<[f64; 2]> {
         decimate::xy_points(data.col(x), data.col(y), most)
     };
-    Plot::new("xy")
+    let shown = Plot::new("xy")
         .show_background(!lean)
+        .allow_drag(!drawing.on)
+        .allow_boxed_zoom(!drawing.on)
         .data_aspect(1.0)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .x_axis_label("X [m]")
@@ -472,7 +506,44 @@ pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) {
                     plot_ui.points(Points::new(name, vec![now]).radius(4.0).color(colour));
                 }
             }
+            if drawing.on {
+                finished = draw_ui(plot_ui, &mut drawing);
+            }
         });
+    marks::mark(ui.ctx(), "xyPlot", shown.response.rect);
+    ui.data_mut(|d| d.insert_temp(drawing_id(), drawing));
+    finished
+}
+
+/// Follows a drag on the plot as a stroke and draws it; the stroke when the drag ends.
+fn draw_ui(plot_ui: &mut egui_plot::PlotUi<'_>, drawing: &mut Drawing) -> Option<Stroke> {
+    let response = plot_ui.response().clone();
+    if response.drag_started() {
+        drawing.stroke.clear();
+    }
+    if response.dragged()
+        && let Some(p) = plot_ui.pointer_coordinate()
+        && drawing.stroke.last() != Some(&[p.x, p.y])
+    {
+        drawing.stroke.push([p.x, p.y]);
+    }
+    if drawing.stroke.len() > 1 {
+        plot_ui.line(
+            Line::new("drawn", PlotPoints::new(drawing.stroke.clone()))
+                .color(Color32::from_rgb(200, 60, 200))
+                .width(2.0),
+        );
+    }
+    if !response.drag_stopped() || drawing.stroke.len() < 2 {
+        return None;
+    }
+    let stroke = std::mem::take(&mut drawing.stroke);
+    drawing.on = false;
+    Some(if drawn::is_closed(&stroke) {
+        Stroke::Loop(drawn::thin(&stroke, drawn::STROKE_POINTS))
+    } else {
+        Stroke::Open
+    })
 }
 
 /// The time plots.
@@ -573,13 +644,15 @@ pub fn time_plot_ui(
     }
 }
 
-/// The plot area: XY path beside the 3D view on top, four time plots below.
+/// The plot area: XY path beside the 3D view on top, four time plots below; what was drawn
+/// on the XY plot.
 pub fn plots_ui(
     ui: &mut egui::Ui,
     sim: &Simulation,
     (traces, marks): (&[Trace<'_>], &Marks),
     top_left: impl FnOnce(&mut egui::Ui),
-) {
+) -> Option<Stroke> {
+    let mut stroke = None;
     let full = ui.available_size();
     let top_height = (full.y * 0.46).max(120.0);
     let row_height = ((full.y - top_height) / 2.0 - 8.0).max(80.0);
@@ -589,7 +662,9 @@ pub fn plots_ui(
     let narrow = (full.x - wide - 12.0).max(80.0);
     ui.horizontal(|ui| {
         ui.allocate_ui(egui::vec2(wide, top_height), top_left);
-        ui.allocate_ui(egui::vec2(narrow, top_height), |ui| xy_plot(ui, traces));
+        stroke = ui
+            .allocate_ui(egui::vec2(narrow, top_height), |ui| xy_plot(ui, traces))
+            .inner;
     });
     let cell = egui::vec2(half, row_height);
     ui.horizontal(|ui| {
@@ -618,6 +693,7 @@ pub fn plots_ui(
         });
         ui.data_mut(|d| d.insert_temp(id, fourth));
     });
+    stroke
 }
 
 /// Phase portraits of the running scenario: `e` against `ė` per axis with the edited run's

@@ -81,7 +81,7 @@ impl Governor {
     /// A governor for `reference` that lets the path use `config.accel_share` of
     /// `capacity_mps2` (the nominal robot's capacity at the tilt limit).
     pub fn new(config: GovernorConfig, reference: &Reference, capacity_mps2: f64) -> Self {
-        let path = *reference.config();
+        let path = reference.config();
         let (ahead, period_secs) = match path.shape {
             PathShape::Line => (Vec::new(), 0.0),
             _ => {

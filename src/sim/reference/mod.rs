@@ -4,6 +4,7 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
+pub mod drawn;
 pub mod governor;
 
 use crate::math;
@@ -23,15 +24,18 @@ pub enum PathShape {
     /// A square of half-side `A` with rounded corners, traversed clockwise like the circle:
     /// `X_d = A (9 sin ωt + sin 3ωt)/8`, `Y_d = A (9 cos ωt − cos 3ωt)/8`.
     RoundedSquare,
+    /// A loop drawn by hand ([`ReferenceConfig::drawn`]), one lap every `2π/ω` ([`drawn`]).
+    Drawn,
 }
 
 impl PathShape {
     /// Every shape, in declaration order (the order the menus list them).
-    pub const ALL: [PathShape; 4] = [
+    pub const ALL: [PathShape; 5] = [
         PathShape::Circle,
         PathShape::FigureEight,
         PathShape::Line,
         PathShape::RoundedSquare,
+        PathShape::Drawn,
     ];
 
     /// Short name for the user interface.
@@ -41,12 +45,13 @@ impl PathShape {
             PathShape::FigureEight => "figure-eight",
             PathShape::Line => "straight line",
             PathShape::RoundedSquare => "rounded square",
+            PathShape::Drawn => "drawn (on the XY plot)",
         }
     }
 }
 
 /// The reference the controller tracks.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReferenceConfig {
     /// Shape of the path. Paper: the circle of eq. 61.
@@ -65,6 +70,10 @@ pub struct ReferenceConfig {
     pub soft_start_secs: f64,
     /// Advance along the path by a governed progress instead of the clock.
     pub governor: GovernorConfig,
+    /// The stroke of a drawn path, m: 3–1024 points, closed by the chord back to the first
+    /// ([`drawn`]). Kept when another shape is chosen, so that the drawing comes back.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub drawn: Vec<[f64; 2]>,
 }
 
 impl Default for ReferenceConfig {
@@ -78,6 +87,7 @@ impl Default for ReferenceConfig {
             soft_start: false,
             soft_start_secs: 5.0,
             governor: GovernorConfig::default(),
+            drawn: Vec::new(),
         }
     }
 }
@@ -95,18 +105,27 @@ pub struct RefSample {
     pub jerk: Vector2<f64>,
 }
 
-/// A term `amp · sin(k ω t + phase)` and its derivatives, `k` a small whole multiple.
+/// A term `amp · sin(k ω t + phase)` and its derivatives, `k ≥ 1` a whole multiple.
 #[derive(Clone, Copy, Debug)]
 struct Harmonic {
     amp: f64,
     multiple: usize,
-    phase: f64,
+    /// `(sin, cos)` of the phase.
+    phase: (f64, f64),
 }
 
 impl Harmonic {
+    fn new(amp: f64, multiple: usize, phase: f64) -> Self {
+        Self {
+            amp,
+            multiple,
+            phase: math::sin_cos(phase),
+        }
+    }
+
     /// `[f, f', f'', f''']` at `t`, given `(sin, cos)` of `k ω t` and `k ω`.
     fn derivatives(&self, (sin_kwt, cos_kwt): (f64, f64), w: f64) -> [f64; 4] {
-        let (sin_p, cos_p) = math::sin_cos(self.phase);
+        let (sin_p, cos_p) = self.phase;
         let s = sin_kwt * cos_p + cos_kwt * sin_p;
         let c = cos_kwt * cos_p - sin_kwt * sin_p;
         let a = self.amp;
@@ -114,12 +133,22 @@ impl Harmonic {
     }
 }
 
-/// `(sin, cos)` of `ω t`, `2 ω t`, `3 ω t` from one evaluation.
-fn multiples(wt: f64) -> [(f64, f64); 3] {
+/// Most harmonics of any path (a drawn one's).
+const MAX_MULTIPLE: usize = 16;
+
+/// `(sin, cos)` of `k ω t` for `k = 1…count` from one evaluation: the first three by the
+/// double- and triple-angle forms, the rest by the angle sum.
+fn multiples(wt: f64, count: usize) -> [(f64, f64); MAX_MULTIPLE] {
+    let mut out = [(0.0, 0.0); MAX_MULTIPLE];
     let (s1, c1) = math::sin_cos(wt);
     let (s2, c2) = (2.0 * s1 * c1, c1 * c1 - s1 * s1);
     let (s3, c3) = (s2 * c1 + c2 * s1, c2 * c1 - s2 * s1);
-    [(s1, c1), (s2, c2), (s3, c3)]
+    out[..3].copy_from_slice(&[(s1, c1), (s2, c2), (s3, c3)]);
+    for k in 3..count.min(MAX_MULTIPLE) {
+        let (s, c) = out[k - 1];
+        out[k] = (s * c1 + c * s1, c * c1 - s * s1);
+    }
+    out
 }
 
 const QUARTER: f64 = std::f64::consts::FRAC_PI_2;
@@ -128,8 +157,12 @@ const QUARTER: f64 = std::f64::consts::FRAC_PI_2;
 #[derive(Clone, Debug)]
 pub struct Reference {
     config: ReferenceConfig,
+    /// The closed path's centre, m (a drawn path's; the others' is the origin).
+    centre: [f64; 2],
     /// Harmonics of each coordinate (closed paths; empty for the line).
     harmonics: [Vec<Harmonic>; 2],
+    /// The largest multiple among them.
+    max_multiple: usize,
     start_pos: Vector2<f64>,
     start_vel: Vector2<f64>,
 }
@@ -139,23 +172,33 @@ impl Reference {
     /// matter only for the soft start.
     pub fn new(config: ReferenceConfig, start_pos: Vector2<f64>, start_vel: Vector2<f64>) -> Self {
         let a = config.size_m;
-        let h = |amp: f64, multiple: usize, phase: f64| Harmonic {
-            amp,
-            multiple,
-            phase,
+        let h = Harmonic::new;
+        let (centre, harmonics) = match config.shape {
+            PathShape::Circle => ([0.0; 2], [vec![h(a, 1, 0.0)], vec![h(a, 1, QUARTER)]]),
+            PathShape::FigureEight => ([0.0; 2], [vec![h(a, 1, 0.0)], vec![h(a / 2.0, 2, 0.0)]]),
+            PathShape::RoundedSquare => (
+                [0.0; 2],
+                [
+                    vec![h(9.0 * a / 8.0, 1, 0.0), h(a / 8.0, 3, 0.0)],
+                    vec![h(9.0 * a / 8.0, 1, QUARTER), h(-a / 8.0, 3, QUARTER)],
+                ],
+            ),
+            PathShape::Drawn if drawn::check(&config.drawn).is_ok() => drawn::fit(&config.drawn),
+            // The scenario's validation refuses a drawn path without a stroke; should one get
+            // this far it is a point.
+            PathShape::Drawn | PathShape::Line => ([0.0; 2], [Vec::new(), Vec::new()]),
         };
-        let harmonics = match config.shape {
-            PathShape::Circle => [vec![h(a, 1, 0.0)], vec![h(a, 1, QUARTER)]],
-            PathShape::FigureEight => [vec![h(a, 1, 0.0)], vec![h(a / 2.0, 2, 0.0)]],
-            PathShape::RoundedSquare => [
-                vec![h(9.0 * a / 8.0, 1, 0.0), h(a / 8.0, 3, 0.0)],
-                vec![h(9.0 * a / 8.0, 1, QUARTER), h(-a / 8.0, 3, QUARTER)],
-            ],
-            PathShape::Line => [Vec::new(), Vec::new()],
-        };
+        let max_multiple = harmonics
+            .iter()
+            .flatten()
+            .map(|h| h.multiple)
+            .max()
+            .unwrap_or(0);
         Self {
             config,
+            centre,
             harmonics,
+            max_multiple,
             start_pos,
             start_vel,
         }
@@ -193,7 +236,9 @@ impl Reference {
             d[1] = [v * t * sin, v * sin, 0.0, 0.0];
         } else {
             let w = self.config.angular_rate_radps;
-            let trig = multiples(w * t);
+            let trig = multiples(w * t, self.max_multiple);
+            d[0][0] = self.centre[0];
+            d[1][0] = self.centre[1];
             for (coord, terms) in d.iter_mut().zip(&self.harmonics) {
                 for term in terms {
                     let k = term.multiple;
@@ -271,6 +316,7 @@ mod tests {
                     angular_rate_radps: 0.7,
                     line_heading_rad: 0.4,
                     soft_start_secs: 3.0,
+                    drawn: drawn::HAND_LOOP.to_vec(),
                     ..ReferenceConfig::default()
                 })
             })
@@ -316,7 +362,7 @@ mod tests {
     fn soft_start_matches_both_ends() {
         for config in all_configs().into_iter().filter(|c| c.soft_start) {
             let (p0, v0) = (Vector2::new(0.5, -0.2), Vector2::new(0.1, 0.3));
-            let r = Reference::new(config, p0, v0);
+            let r = Reference::new(config.clone(), p0, v0);
             let start = r.sample(0.0);
             assert_relative_eq!(start.pos, p0, epsilon = 1e-15);
             assert_relative_eq!(start.vel, v0, epsilon = 1e-15);

@@ -9,6 +9,7 @@ use crate::error::{SimError, format_value};
 use crate::hardware::{ENCODER_COUNTS, MAX_DELAY_PERIODS};
 use crate::model::Model;
 use crate::params::InputMap;
+use crate::reference::{PathShape, drawn};
 use crate::world::MAX_PUSHES;
 
 /// `text` (the field `field`) has at most `max` characters.
@@ -48,7 +49,8 @@ impl Scenario {
         }
         // The rules that tie fields together, in the order they are reported.
         type Rule = fn(&Scenario) -> Result<(), SimError>;
-        let rules: [Rule; 13] = [
+        let rules: [Rule; 14] = [
+            Self::check_drawn_path,
             Self::check_pendulum_inside,
             Self::check_nominal_pendulum_inside,
             Self::check_rbf_nodes,
@@ -64,6 +66,22 @@ impl Scenario {
             Self::check_sampling,
         ];
         rules.iter().try_for_each(|rule| rule(self))
+    }
+
+    /// A drawn path has a stroke to follow ([`drawn::check`]); a stroke kept for another
+    /// shape is checked too, so that nothing unusable is saved with the scenario.
+    fn check_drawn_path(&self) -> Result<(), SimError> {
+        let points = &self.reference.drawn;
+        if self.reference.shape != PathShape::Drawn && points.is_empty() {
+            return Ok(());
+        }
+        drawn::check(points).map_err(|allowed| {
+            let value = match points.len() {
+                0 => "no points (draw a loop on the XY plot)".to_string(),
+                n => format!("{n} points"),
+            };
+            SimError::invalid("reference.drawn", value, allowed)
+        })
     }
 
     /// The pendulum lies inside the shell: h < ρ.

@@ -23,7 +23,7 @@ use sphere_lab_sim::feasibility::Feasibility;
 use sphere_lab_sim::model::{self, Axis, Model, State, Torque, rk4_step};
 use sphere_lab_sim::params::{InputMap, RobotParams};
 use sphere_lab_sim::presets::preset;
-use sphere_lab_sim::reference::PathShape;
+use sphere_lab_sim::reference::{PathShape, drawn};
 use sphere_lab_sim::{Metrics, Scenario, SimError, Simulation};
 
 fn run(s: Scenario) -> Simulation {
@@ -39,6 +39,7 @@ fn robust(shape: PathShape, rate: f64, start: [f64; 2]) -> Scenario {
     s.controller.kind = ControllerKind::TiltCascade;
     s.reference.governor.enabled = true;
     s.reference.shape = shape;
+    s.reference.drawn = drawn::HAND_LOOP.to_vec();
     s.reference.angular_rate_radps = rate;
     s.initial.position_m = start;
     s
@@ -93,6 +94,7 @@ fn run_lenient(s: Scenario) -> Metrics {
 fn every_robust_and_motor_preset_stays_down_and_on_its_path() {
     for name in [
         "robust-circle",
+        "robust-drawn",
         "robust-figure-eight",
         "robust-rounded-square",
         "robust-fig10-11",

@@ -225,3 +225,34 @@ proptest! {
         prop_assert!(m.peak_torque_nm.is_finite());
     }
 }
+
+/// A drawn path needs a stroke of 3–1024 finite points within 50 m of the origin, a loop of
+/// at least 10 cm: one point, a million, a NaN, a kilometre's stroke and none at all are each
+/// refused by name.
+#[test]
+fn bad_drawn_paths_are_refused_by_name() {
+    let base = preset("robust-drawn").unwrap();
+    base.validate().unwrap();
+    let stroke = |points: Vec<[f64; 2]>| {
+        let mut s = base.clone();
+        s.reference.drawn = points;
+        s
+    };
+    let mut nan = base.reference.drawn.clone();
+    nan[5][1] = f64::NAN;
+    let kilometre: Vec<[f64; 2]> = (0..10).map(|i| [100.0 * f64::from(i), 0.0]).collect();
+    for (what, s) in [
+        ("one point", stroke(vec![[0.0, 0.0]])),
+        ("a million points", stroke(vec![[0.1, 0.2]; 1_000_000])),
+        ("a NaN", stroke(nan)),
+        ("a kilometre", stroke(kilometre)),
+        ("no points", stroke(Vec::new())),
+    ] {
+        let err = s.validate().expect_err(what);
+        assert!(err.to_string().contains("reference.drawn"), "{what}: {err}");
+        assert!(Simulation::new(s).is_err(), "{what}");
+    }
+    // Through JSON too: a document with a NaN in the stroke does not load.
+    let json = base.to_json().replacen("-0.003", "1e999", 1);
+    assert!(Scenario::from_json(&json).is_err());
+}
