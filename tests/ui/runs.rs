@@ -191,4 +191,8 @@ fn a_loop_drawn_on_the_xy_plot_becomes_the_path() {
             .join("\n")
             .contains("Drew a loop of 64 points")
     );
+    // The drawing travels in a share link.
+    let fragment = sphere_lab::app::share::link::scenario_fragment(&draft, false, None);
+    let opened = linked(&fragment);
+    assert_eq!(opened.state().session().draft().reference, draft.reference);
 }
