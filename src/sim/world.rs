@@ -163,10 +163,16 @@ impl World {
 
     /// The pushes' mean force `[F_X, F_Y]` over the step from `t_secs` to `t_secs + dt_secs`, N.
     pub fn push_over(&self, t_secs: f64, dt_secs: f64) -> [f64; 2] {
-        self.pushes.iter().fold([0.0; 2], |[x, y], p| {
-            let [ix, iy] = p.impulse_between(t_secs, t_secs + dt_secs);
-            [x + ix / dt_secs, y + iy / dt_secs]
-        })
+        let acting = |p: &&PushConfig| {
+            t_secs < p.time_secs + p.duration_secs && t_secs + dt_secs > p.time_secs
+        };
+        self.pushes
+            .iter()
+            .filter(acting)
+            .fold([0.0; 2], |[x, y], p| {
+                let [ix, iy] = p.impulse_between(t_secs, t_secs + dt_secs);
+                [x + ix / dt_secs, y + iy / dt_secs]
+            })
     }
 
     /// `Q_s` of W3 per axis in state `x` with the push force `push` (`[F_X, F_Y]`, N), N·m.

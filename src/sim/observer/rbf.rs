@@ -56,6 +56,8 @@ pub struct RbfNetwork<const D: usize, const O: usize> {
     basis: Vec<f64>,
     filtered: Vec<f64>,
     config: RbfConfig,
+    /// The filter's `1 − e^(−p dt)` for the last `dt` adapted over: `(dt, value)`.
+    filter_gain: (f64, f64),
 }
 
 impl<const D: usize, const O: usize> RbfNetwork<D, O> {
@@ -76,6 +78,7 @@ impl<const D: usize, const O: usize> RbfNetwork<D, O> {
             basis: vec![0.0; n],
             filtered: vec![0.0; n],
             config,
+            filter_gain: (f64::NAN, f64::NAN),
         }
     }
 
@@ -109,7 +112,12 @@ impl<const D: usize, const O: usize> RbfNetwork<D, O> {
     /// One step of the adaptation law with output errors `errors` over `dt` seconds.
     pub fn adapt(&mut self, errors: &[f64; O], dt: f64) {
         let regressor = if self.config.filter {
-            let alpha = 1.0 - math::exp(-self.config.filter_pole_radps * dt);
+            // dt is the same step after step: its exponential is computed once.
+            if self.filter_gain.0 != dt {
+                let gain = 1.0 - math::exp(-self.config.filter_pole_radps * dt);
+                self.filter_gain = (dt, gain);
+            }
+            let alpha = self.filter_gain.1;
             for (f, b) in self.filtered.iter_mut().zip(&self.basis) {
                 *f += alpha * (b - *f);
             }
