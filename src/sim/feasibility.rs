@@ -297,8 +297,10 @@ mod tests {
 
     #[test]
     fn every_robot_within_the_held_spread_holds_the_plan_and_one_beyond_does_not() {
-        let mut s = Scenario::default();
-        s.max_tilt_rad = 0.8;
+        let mut s = Scenario {
+            max_tilt_rad: 0.8,
+            ..Scenario::default()
+        };
         s.reference.governor.enabled = true;
         let f = Feasibility::of(&s);
         let spread = f.held_spread_percent;
