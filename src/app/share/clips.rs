@@ -357,6 +357,7 @@ fn capture_into(ctx: &egui::Context, slot: &Slot) {
 
 /// The clip form under the timeline: the span, the frame rate and the framing, and the
 /// recording's progress.
+#[derive(Default)]
 pub struct ClipForm {
     /// Shown.
     pub open: bool,
@@ -364,16 +365,6 @@ pub struct ClipForm {
     pub spec: ClipSpec,
     /// Why the last start was refused.
     pub error: Option<String>,
-}
-
-impl Default for ClipForm {
-    fn default() -> Self {
-        Self {
-            open: false,
-            spec: ClipSpec::default(),
-            error: None,
-        }
-    }
 }
 
 impl ClipForm {

@@ -162,7 +162,7 @@ fn metrics_ui(ui: &mut egui::Ui, session: &Session) {
             } else {
                 facts.meaning.to_string()
             };
-            item(ui, facts.short, metric.show(&m, Digits::Brief), &tip);
+            item(ui, facts.short, metric.show(m, Digits::Brief), &tip);
         }
         if let Some(g) = sim.governor() {
             item(
