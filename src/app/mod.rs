@@ -624,25 +624,19 @@ impl SphereLabApp {
         let timing = self.options.frame_timing;
         let (plots, view3d) = (&mut self.plot_data, &mut self.view3d);
         let stroke = views::runs_ui(ui, &self.session, plots, view3d, layout, timing);
-        match stroke {
-            Some(views::plots::Stroke::Loop(points)) => {
-                let n = points.len();
-                self.session.try_edit("reference.drawn", |d| {
-                    d.reference.shape = crate::sim::reference::PathShape::Drawn;
-                    d.reference.drawn = points;
-                });
-                if self.session.field_error().is_none() {
-                    self.notices.push(
-                        Level::Info,
-                        format!("Drew a loop of {n} points: the robot follows it."),
-                    );
-                }
+        if let Some(views::plots::Stroke { points, open }) = stroke {
+            self.session.try_edit("reference.drawn", |d| {
+                d.reference.shape = crate::sim::reference::PathShape::Drawn;
+                d.reference.drawn = points;
+            });
+            if self.session.field_error().is_none() {
+                let how = if open {
+                    "an open stroke: the robot follows it there and back"
+                } else {
+                    "a loop: the robot follows it round"
+                };
+                self.notices.push(Level::Info, format!("Drew {how}."));
             }
-            Some(views::plots::Stroke::Open) => self.notices.push(
-                Level::Warning,
-                "Not a loop: end the stroke near where it began, and the robot follows it.",
-            ),
-            None => {}
         }
         if let Some((heading_rad, impulse_ns)) = self.view3d.push_requested.take() {
             let push = crate::sim::world::PushConfig {

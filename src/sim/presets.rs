@@ -473,7 +473,7 @@ fn robust_drawn() -> Scenario {
         PathShape::Drawn,
         "The robust design on a loop drawn by hand: the stroke is smoothed into a curve whose \
          jerk is continuous, one lap every 2π/ω seconds in the direction it was drawn. Draw \
-         your own with “draw a path” on the XY plot (end near the start).",
+         your own with “draw a path” on the XY plot.",
     );
     s.reference.drawn = drawn::HAND_LOOP.to_vec();
     s

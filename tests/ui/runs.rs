@@ -151,25 +151,21 @@ fn draw_on_xy(h: &mut Harness<'_, SphereLabApp>, points: &[(f32, f32)]) {
 }
 
 /// A loop drawn on the XY plot becomes the drawn path the robot follows (a closed stroke,
-/// thinned to 64 points, in the plot's metres); an open stroke leaves the path and says why.
+/// thinned to 64 points, in the plot's metres); an open stroke is followed there and back.
 #[test]
 fn a_loop_drawn_on_the_xy_plot_becomes_the_path() {
     let mut h = harness(AppOptions::default());
     h.run_steps(3);
     let open: Vec<(f32, f32)> = (0..=10).map(|i| (0.2 + 0.05 * i as f32, 0.5)).collect();
     draw_on_xy(&mut h, &open);
-    assert!(
-        notice_texts(&h).join("\n").contains("Not a loop"),
-        "{:?}",
-        notice_texts(&h)
-    );
-    assert_ne!(
-        h.state().session().draft().reference.shape,
-        PathShape::Drawn
-    );
+    let there = h.state().session().draft().reference.clone();
+    assert_eq!(there.shape, PathShape::Drawn, "{:?}", notice_texts(&h));
+    assert_eq!(there.drawn.len(), 2 * 64 - 2, "to the end and back");
+    assert_eq!(there.drawn[64], there.drawn[62]);
+    assert!(notice_texts(&h).join("\n").contains("there and back"));
     let ring: Vec<(f32, f32)> = (0..=40)
         .map(|i| {
-            let a = std::f32::consts::TAU * i as f32 / 40.0 * 0.97;
+            let a = std::f32::consts::TAU * i as f32 / 40.0;
             (0.5 + 0.25 * a.sin(), 0.5 - 0.25 * a.cos())
         })
         .collect();
@@ -186,11 +182,7 @@ fn a_loop_drawn_on_the_xy_plot_becomes_the_path() {
     // The run restarted on it: the desired point goes round the drawn loop.
     let sim = h.state().session().simulation();
     assert_eq!(sim.scenario().reference.drawn, draft.reference.drawn);
-    assert!(
-        notice_texts(&h)
-            .join("\n")
-            .contains("Drew a loop of 64 points")
-    );
+    assert!(notice_texts(&h).join("\n").contains("Drew a loop"));
     // The drawing travels in a share link.
     let fragment = sphere_lab::app::share::link::scenario_fragment(&draft, false, None);
     let opened = linked(&fragment);

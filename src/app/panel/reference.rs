@@ -32,7 +32,7 @@ impl Panel<'_> {
                         drawn::perimeter(points)
                     )
                 } else {
-                    "Draw a loop on the XY plot: “draw a path” (end near the start).".to_string()
+                    "Draw a path on the XY plot with “draw a path”.".to_string()
                 };
                 ui.weak(text);
                 self.num_at(ui, "rate ω", "reference.angular_rate_radps");

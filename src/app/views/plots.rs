@@ -412,13 +412,15 @@ fn time_plot(
     });
 }
 
-/// What was drawn on the XY plot this frame.
+/// What was drawn on the XY plot this frame: the new drawn path, m. A stroke that ends near
+/// its start is a loop; any other is followed there and back ([`drawn::there_and_back`]).
+/// Either is thinned to [`drawn::STROKE_POINTS`] points.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Stroke {
-    /// A loop, thinned to [`drawn::STROKE_POINTS`] points, m: the new drawn path.
-    Loop(Vec<[f64; 2]>),
-    /// A stroke that does not end near its start.
-    Open,
+pub struct Stroke {
+    /// The loop's points.
+    pub points: Vec<[f64; 2]>,
+    /// Drawn open, and followed there and back.
+    pub open: bool,
 }
 
 /// The XY plot's drawing: whether a stroke may be drawn, and the one being drawn.
@@ -443,7 +445,9 @@ pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) -> Option<Stroke> {
 fn xy_plot_column(ui: &mut egui::Ui, traces: &[Trace<'_>]) -> Option<Stroke> {
     let mut drawing: Drawing = ui.data(|d| d.get_temp(drawing_id())).unwrap_or_default();
     ui.toggle_value(&mut drawing.on, "draw a path")
-        .on_hover_text("Drag a loop on the plot: the robot follows it (end near the start)");
+        .on_hover_text(
+            "Drag on the plot: the robot follows a loop round, an open stroke there and back",
+        );
     let mut finished = None;
     let compared = traces.len() > 1;
     let lean = lean::is_lean(ui.ctx());
@@ -520,6 +524,11 @@ fn draw_ui(plot_ui: &mut egui_plot::PlotUi<'_>, drawing: &mut Drawing) -> Option
     let response = plot_ui.response().clone();
     if response.drag_started() {
         drawing.stroke.clear();
+        // From where the button went down, not from where the drag was first seen.
+        if let Some(origin) = plot_ui.ctx().input(|i| i.pointer.press_origin()) {
+            let p = plot_ui.plot_from_screen(origin);
+            drawing.stroke.push([p.x, p.y]);
+        }
     }
     if response.dragged()
         && let Some(p) = plot_ui.pointer_coordinate()
@@ -539,10 +548,15 @@ fn draw_ui(plot_ui: &mut egui_plot::PlotUi<'_>, drawing: &mut Drawing) -> Option
     }
     let stroke = std::mem::take(&mut drawing.stroke);
     drawing.on = false;
-    Some(if drawn::is_closed(&stroke) {
-        Stroke::Loop(drawn::thin(&stroke, drawn::STROKE_POINTS))
-    } else {
-        Stroke::Open
+    let open = !drawn::is_closed(&stroke);
+    let thin = drawn::thin(&stroke, drawn::STROKE_POINTS);
+    Some(Stroke {
+        points: if open {
+            drawn::there_and_back(&thin)
+        } else {
+            thin
+        },
+        open,
     })
 }
 

@@ -174,6 +174,15 @@ pub fn thin(stroke: &[[f64; 2]], count: usize) -> Vec<[f64; 2]> {
     out
 }
 
+/// The loop that follows the open stroke `points` to its end and back along it: the points,
+/// then the inner ones in reverse (the chord from the second point closes it).
+pub fn there_and_back(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let inner = points
+        .get(1..points.len().saturating_sub(1))
+        .unwrap_or_default();
+    points.iter().chain(inner.iter().rev()).copied().collect()
+}
+
 /// Whether `stroke` ends near where it began: within a fifth of its extent.
 pub fn is_closed(stroke: &[[f64; 2]]) -> bool {
     let (Some(&first), Some(&last)) = (stroke.first(), stroke.last()) else {
@@ -240,6 +249,11 @@ mod tests {
             vec![[0.0, 0.0], [0.25, 0.0], [0.5, 0.0], [0.75, 0.0], [1.0, 0.0]]
         );
         assert!(!is_closed(&stroke));
+        let back = there_and_back(&thin);
+        assert_eq!(back.len(), 8);
+        assert_eq!(back[5], [0.75, 0.0]);
+        assert_eq!(back[7], [0.25, 0.0]);
+        assert!(check(&back).is_ok());
         let mut ring = stroke.clone();
         ring.extend([[1.0, 1.0], [0.0, 1.0], [0.0, 0.1]]);
         assert!(is_closed(&ring));

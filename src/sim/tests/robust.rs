@@ -318,3 +318,23 @@ fn bad_tilt_limits_and_governor_settings_are_rejected_by_name() {
     s.controller.cascade.tilt_lambda = f64::NAN;
     assert_eq!(rejected_field(&s), "controller.cascade.tilt_lambda");
 }
+
+/// An open stroke, followed there and back (a half-ellipse out and back, and a straight line),
+/// keeps the pendulum down and the robot within a centimetre of the path: the governor slows
+/// for the turn at each end.
+#[test]
+fn an_open_stroke_is_followed_there_and_back() {
+    let arc: Vec<[f64; 2]> = (0..64)
+        .map(|i| {
+            let a = std::f64::consts::PI * f64::from(i) / 63.0;
+            [a.cos(), 0.8 * a.sin() - 0.3]
+        })
+        .collect();
+    let line: Vec<[f64; 2]> = (0..64).map(|i| [-1.0 + f64::from(i) / 31.5, 0.2]).collect();
+    for (name, stroke) in [("half-ellipse", arc), ("line", line)] {
+        let mut s = preset("robust-drawn").unwrap();
+        s.reference.drawn = drawn::there_and_back(&stroke);
+        let limit = s.max_tilt_rad;
+        assert_kept_down(name, &run(s).metrics(), limit);
+    }
+}
