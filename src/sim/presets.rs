@@ -539,10 +539,9 @@ fn motor_fig10_11() -> Scenario {
 }
 
 /// The inner tilt loop on the motor drive: `λ_δ` and `γ_δ`, 1/s, and `k_δ`, rad/s². The loop
-/// acts through the nominal `b_δ`, which a plant off by 20 % misses by as much: with the
-/// paper map's 15 and 1 a Monte Carlo of `motor-robust-circle` (±20 %, 100 runs, seed 1) sent
-/// 8 pendulums over the top, with these none (`src/sim/tests/robust.rs` checks it); the
-/// larger switching gain keeps the recovery from a push as quick as it was.
+/// acts through the nominal `b_δ`, which a plant off by 20 % misses by as much, so its linear
+/// gains are gentler than the paper map's (`src/sim/tests/robust.rs` checks the Monte Carlo);
+/// the larger switching gain keeps the recovery from a push as quick.
 const MOTOR_TILT_GAIN: f64 = 10.0;
 const MOTOR_TILT_K: f64 = 5.0;
 /// The motor-drive robust design's tilt limit, rad: further from where the drive's `J`
@@ -647,9 +646,9 @@ const REAL_TILT_K: f64 = 3.0;
 const REAL_GOVERNOR_LAG_M: f64 = 0.1;
 
 /// A `real-…` preset: the robust circle on the motor drive with `edit` applied. It keeps the
-/// paper map's inner tilt gains, not [`motor_robust`]'s: those hold a plant 20 % off, but let
-/// the 2 N·s push of `real-push` take the path error RMS to 2.5 cm (1.4 cm with these), so
-/// the real family is not yet robust to a wrong robot as `motor-robust-circle` is.
+/// paper map's inner tilt gains, not [`motor_robust`]'s: those hold a plant 20 % off but let
+/// the 2 N·s push of `real-push` throw the robot too far off the circle, so the real family is
+/// not yet robust to a wrong robot as `motor-robust-circle` is.
 fn real(description: &str, edit: impl FnOnce(&mut Scenario)) -> Scenario {
     let mut s = motor(robust_circle());
     s.controller.cascade.lambda = [REAL_OUTER_GAIN; 2];
