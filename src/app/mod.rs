@@ -624,6 +624,8 @@ impl SphereLabApp {
         let timing = self.options.frame_timing;
         let (plots, view3d) = (&mut self.plot_data, &mut self.view3d);
         let stroke = views::runs_ui(ui, &self.session, plots, view3d, layout, timing);
+        let on_floor = self.view3d.stroke_drawn.take();
+        let stroke = stroke.or_else(|| on_floor.map(|s| views::plots::Stroke::new(&s)));
         if let Some(views::plots::Stroke { points, open }) = stroke {
             self.session.try_edit("reference.drawn", |d| {
                 d.reference.shape = crate::sim::reference::PathShape::Drawn;

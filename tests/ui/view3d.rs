@@ -1,6 +1,7 @@
 //! The 3D view: its image, orbiting, pushes by drag and by button, and rendering at any size.
 
 use super::*;
+use sphere_lab::sim::reference::{PathShape, drawn};
 
 /// The 3D area of the rendered frame.
 fn view3d_image(h: &mut Harness<'_, SphereLabApp>) -> image::RgbaImage {
@@ -239,4 +240,39 @@ fn any_size_renders() {
         }
     }
     assert!(time(&h) > 0.0);
+}
+
+/// With "Draw a path" on, a drag draws on the floor instead of orbiting: a loop dragged
+/// round the view's middle becomes the drawn path.
+#[test]
+fn a_loop_drawn_on_the_floor_becomes_the_path() {
+    let mut h = wgpu_harness(AppOptions::default());
+    h.run_steps(2);
+    h.get_by_label("Draw a path").click();
+    h.run_steps(2);
+    let before = *h.state().view3d().camera();
+    let rect = h.state().view3d().rect;
+    let centre = rect.center() + egui::vec2(0.0, rect.height() * 0.15);
+    let at = |i: usize| {
+        let a = std::f32::consts::TAU * i as f32 / 24.0;
+        centre + 0.25 * rect.height() * egui::vec2(a.sin(), -a.cos())
+    };
+    h.drag_at(at(0));
+    h.run_steps(1);
+    for i in 1..=24 {
+        h.hover_at(at(i));
+        h.run_steps(1);
+    }
+    h.drop_at(at(24));
+    h.run_steps(2);
+    assert_eq!(
+        *h.state().view3d().camera(),
+        before,
+        "the drag drew, it did not orbit"
+    );
+    let reference = &h.state().session().draft().reference;
+    assert_eq!(reference.shape, PathShape::Drawn, "{:?}", notice_texts(&h));
+    assert_eq!(reference.drawn.len(), 64);
+    assert!(drawn::is_closed(&reference.drawn));
+    assert!(!h.state().view3d().draw, "drawing ends with the stroke");
 }

@@ -423,6 +423,22 @@ pub struct Stroke {
     pub open: bool,
 }
 
+impl Stroke {
+    /// The path drawn as `stroke` (m, in the order drawn).
+    pub fn new(stroke: &[[f64; 2]]) -> Self {
+        let open = !drawn::is_closed(stroke);
+        let thin = drawn::thin(stroke, drawn::STROKE_POINTS);
+        Self {
+            points: if open {
+                drawn::there_and_back(&thin)
+            } else {
+                thin
+            },
+            open,
+        }
+    }
+}
+
 /// The XY plot's drawing: whether a stroke may be drawn, and the one being drawn.
 #[derive(Clone, Debug, Default)]
 struct Drawing {
@@ -548,16 +564,7 @@ fn draw_ui(plot_ui: &mut egui_plot::PlotUi<'_>, drawing: &mut Drawing) -> Option
     }
     let stroke = std::mem::take(&mut drawing.stroke);
     drawing.on = false;
-    let open = !drawn::is_closed(&stroke);
-    let thin = drawn::thin(&stroke, drawn::STROKE_POINTS);
-    Some(Stroke {
-        points: if open {
-            drawn::there_and_back(&thin)
-        } else {
-            thin
-        },
-        open,
-    })
+    Some(Stroke::new(&stroke))
 }
 
 /// The time plots.

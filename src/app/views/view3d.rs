@@ -58,6 +58,12 @@ pub struct View3d {
     push_drag: Option<egui::Pos2>,
     /// Where the robot's centre was drawn, in points (where a push drag starts).
     pub robot_at: Option<egui::Pos2>,
+    /// Drags draw a path on the floor instead of orbiting or pushing.
+    pub draw: bool,
+    /// The floor points of the stroke being drawn, m.
+    stroke: Vec<[f64; 2]>,
+    /// A stroke drawn on the floor, m (taken by the app, which makes it the path).
+    pub stroke_drawn: Option<Vec<[f64; 2]>>,
 }
 
 /// The impulse of the 3D view's push button, N·s.
@@ -164,6 +170,9 @@ impl View3d {
             shown: None,
             build_ms: Vec::new(),
             push_requested: None,
+            draw: false,
+            stroke: Vec::new(),
+            stroke_drawn: None,
             push_drag: None,
             robot_at: None,
         }
@@ -221,7 +230,12 @@ impl View3d {
         }
         self.floor = floor_of(sim);
         let rho = sim.scenario().plant.shell_radius_m;
-        let aim = self.push_input(&response, rect, robot_xy, rho);
+        let aim = if self.draw {
+            self.draw_input(&response, rect);
+            None
+        } else {
+            self.push_input(&response, rect, robot_xy, rho)
+        };
         self.camera_input(ui, &response, rect);
         if self.camera.follow {
             // Look at the shell's centre.
@@ -254,6 +268,7 @@ impl View3d {
             },
         ));
         self.labels_ui(ui, rect);
+        self.paint_stroke(ui, rect);
         if let Some((from, to, impulse)) = aim {
             let painter = ui.painter_at(rect);
             let colour = Color32::from_rgb(240, 150, 40);
@@ -274,6 +289,48 @@ impl View3d {
     fn floor_clip(&self, rect: egui::Rect) -> glam::Mat4 {
         self.camera.clip_from_world(rect.width() / rect.height())
             * glam::Mat4::from_quat(self.floor)
+    }
+
+    /// With [`Self::draw`] on, a primary drag draws a stroke on the floor; on release it is
+    /// [`Self::stroke_drawn`] and drawing ends.
+    fn draw_input(&mut self, response: &egui::Response, rect: egui::Rect) {
+        if response.drag_started_by(egui::PointerButton::Primary) {
+            self.stroke.clear();
+        }
+        let size = glam::vec2(rect.width(), rect.height());
+        let clip = self.floor_clip(rect);
+        if response.dragged_by(egui::PointerButton::Primary)
+            && let Some(p) = response.interact_pointer_pos()
+            && let Some(ground) =
+                ground_point(clip, glam::vec2(p.x - rect.min.x, p.y - rect.min.y), size)
+        {
+            let point = [f64::from(ground.x), f64::from(ground.y)];
+            if self.stroke.last() != Some(&point) {
+                self.stroke.push(point);
+            }
+        }
+        if response.drag_stopped() && self.stroke.len() > 1 {
+            self.stroke_drawn = Some(std::mem::take(&mut self.stroke));
+            self.draw = false;
+        }
+    }
+
+    /// The stroke being drawn, on the floor.
+    fn paint_stroke(&self, ui: &egui::Ui, rect: egui::Rect) {
+        if self.stroke.len() < 2 {
+            return;
+        }
+        let size = glam::vec2(rect.width(), rect.height());
+        let clip = self.floor_clip(rect);
+        let points: Vec<egui::Pos2> = self
+            .stroke
+            .iter()
+            .filter_map(|p| project(clip, Vec3::new(p[0] as f32, p[1] as f32, 0.0), size))
+            .map(|p| rect.min + Vec2::new(p.x, p.y))
+            .collect();
+        let colour = Color32::from_rgb(200, 60, 200);
+        ui.painter_at(rect)
+            .add(egui::Shape::line(points, egui::Stroke::new(3.0, colour)));
     }
 
     /// The push aimed by a drag from the robot: starts when a primary drag begins on the
@@ -426,8 +483,8 @@ impl View3d {
         let delta = response.drag_delta();
         let to_glam = |v: Vec2| vec2(v.x, v.y);
         let shift = ui.input(|i| i.modifiers.shift);
-        if self.push_drag.is_some() {
-            // Aiming a push: the drag is the push's, not the camera's.
+        if self.push_drag.is_some() || self.draw {
+            // Aiming a push or drawing: the drag is theirs, not the camera's.
         } else if response.dragged_by(egui::PointerButton::Primary) && !shift {
             self.camera.orbit(to_glam(delta));
         } else if response.dragged() {
@@ -484,7 +541,7 @@ impl View3d {
         let mut overlay = ui.new_child(
             egui::UiBuilder::new()
                 .max_rect(rect.shrink(6.0))
-                .layout(egui::Layout::left_to_right(egui::Align::Min)),
+                .layout(egui::Layout::left_to_right(egui::Align::Min).with_main_wrap(true)),
         );
         overlay
             .checkbox(&mut self.camera.follow, "Follow")
@@ -515,6 +572,11 @@ impl View3d {
             let look = self.floor.inverse() * (self.camera.target - self.camera.eye());
             self.push_requested = Some((f64::from(look.y.atan2(look.x)), LIVE_PUSH_NS));
         }
+        overlay
+            .toggle_value(&mut self.draw, "Draw a path")
+            .on_hover_text(
+                "Drag on the floor: the robot follows a loop round, an open stroke there and back",
+            );
         let drawing = match (self.lean, self.scale < 1.0) {
             (false, _) => "",
             (true, false) => " · lean drawing (software renderer)",
