@@ -77,7 +77,7 @@ impl Scenario {
         }
         drawn::check(points).map_err(|allowed| {
             let value = match points.len() {
-                0 => "no points (draw a loop on the XY plot)".to_string(),
+                0 => "no points (draw a path on the XY plot or the 3D view's floor)".to_string(),
                 n => format!("{n} points"),
             };
             SimError::invalid("reference.drawn", value, allowed)
