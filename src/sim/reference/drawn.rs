@@ -23,8 +23,9 @@ pub const MAX_EXTENT_M: f64 = 50.0;
 pub const MIN_PERIMETER_M: f64 = 0.1;
 /// Points the panel keeps of a stroke, evenly spaced along it.
 pub const STROKE_POINTS: usize = 64;
-/// Harmonics of the series `K`.
+/// Harmonics of the series `K` (at most the [`Reference`](super::Reference)'s multiples).
 const HARMONICS: usize = 16;
+const _: () = assert!(HARMONICS <= super::MAX_MULTIPLE);
 /// Harmonic at which the taper has fallen to `1/e`, `K₀`.
 const TAPER_HARMONIC: f64 = 10.0;
 /// Points of the evenly resampled loop the coefficients come from.
