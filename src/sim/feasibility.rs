@@ -51,8 +51,9 @@ pub struct Feasibility {
     /// Peak demanded acceleration `|G̈_d|` per axis of the reference on the clock (soft start
     /// included) over the run, m/s².
     pub peak_accel_mps2: f64,
-    /// When that peak is reached, s.
-    pub peak_accel_t_secs: f64,
+    /// When that peak is reached, s (`None` in drive mode, where a full stick reversal
+    /// reaches it whenever it comes).
+    pub peak_accel_t_secs: Option<f64>,
     /// Peak demanded jerk per axis, m/s³.
     pub peak_jerk_mps3: f64,
     /// For closed paths, the fastest angular rate at which the whole demand stays within the
@@ -72,7 +73,7 @@ impl Feasibility {
     pub fn of(scenario: &Scenario) -> Self {
         let demand = Demand::of(scenario, &scenario.reference, DEMAND_SAMPLES);
         let capacity_mps2 = floor_capacity(scenario, scenario.plant, || demand.peak_speed);
-        let max_rate_radps = (scenario.reference.shape != PathShape::Line).then(|| {
+        let max_rate_radps = scenario.reference.shape.is_closed().then(|| {
             // The demand grows with the rate (the soft start's part too): bisect on it.
             let within = |rate: f64| {
                 let config = ReferenceConfig {
@@ -114,7 +115,8 @@ impl Feasibility {
                 demand.peak_speed,
             ),
             peak_accel_mps2: demand.peak_accel,
-            peak_accel_t_secs: demand.peak_accel_t,
+            peak_accel_t_secs: (scenario.reference.shape != PathShape::Driven)
+                .then_some(demand.peak_accel_t),
             peak_jerk_mps3: demand.peak_jerk,
             max_rate_radps,
         }
@@ -139,9 +141,13 @@ impl Feasibility {
                 None => "not feasible".to_string(),
             }
         };
+        let when = match self.peak_accel_t_secs {
+            Some(t) => format!("t = {t:.2} s"),
+            None => "a full stick reversal".to_string(),
+        };
         format!(
-            "demands up to {:.2} m/s² per axis (t = {:.2} s); holds {:.2} m/s² at {:.2} rad: {verdict}",
-            self.peak_accel_mps2, self.peak_accel_t_secs, self.capacity_mps2, self.max_tilt_rad
+            "demands up to {:.2} m/s² per axis ({when}); holds {:.2} m/s² at {:.2} rad: {verdict}",
+            self.peak_accel_mps2, self.capacity_mps2, self.max_tilt_rad
         )
     }
 
@@ -228,6 +234,17 @@ impl Demand {
     /// Samples the reference from 0 to the end of the run, or to one period of the path past
     /// the soft start if that comes first: after the soft start the demand repeats.
     fn of(scenario: &Scenario, config: &ReferenceConfig, samples: usize) -> Self {
+        if config.shape == PathShape::Driven {
+            // Whatever the stick does, the drive's bounds (D2) hold and a full reversal
+            // meets the acceleration's.
+            let (peak_accel, peak_jerk, peak_speed) = scenario.drive().bounds();
+            return Self {
+                peak_speed,
+                peak_accel,
+                peak_accel_t: 0.0,
+                peak_jerk,
+            };
+        }
         let init = &scenario.initial;
         let reference = Reference::new(
             config.clone(),
@@ -239,9 +256,10 @@ impl Demand {
         } else {
             0.0
         };
-        let period = match config.shape {
-            PathShape::Line => 0.0,
-            _ => std::f64::consts::TAU / config.angular_rate_radps,
+        let period = if config.shape.is_closed() {
+            std::f64::consts::TAU / config.angular_rate_radps
+        } else {
+            0.0
         };
         let span = scenario.duration_secs.min(soft + period);
         let mut out = Self {

@@ -50,6 +50,8 @@ struct Proof {
 enum Search {
     /// A straight line through the origin with this unit direction: the distance is exact.
     Line(Vector2<f64>),
+    /// No path (drive mode): the distance to the desired point.
+    Point,
     Closed(Chords),
 }
 
@@ -84,6 +86,8 @@ impl PathDistance {
         let search = if config.shape == PathShape::Line {
             let (sin, cos) = math::sin_cos(config.line_heading_rad);
             Search::Line(Vector2::new(cos, sin))
+        } else if config.shape == PathShape::Driven {
+            Search::Point
         } else {
             let period_secs = std::f64::consts::TAU / config.angular_rate_radps;
             let span = period_secs / SEGMENTS as f64;
@@ -137,6 +141,7 @@ impl PathDistance {
                 let p = point;
                 return (p.x * dir.y - p.y * dir.x).abs();
             }
+            Search::Point => return (point - near.pos).norm(),
             Search::Closed(chords) => chords,
         };
         let span = chords.span();
@@ -425,7 +430,7 @@ mod tests {
     /// of progress the search starts from.
     #[test]
     fn matches_brute_force_on_every_closed_shape() {
-        for shape in PathShape::ALL.into_iter().filter(|&s| s != PathShape::Line) {
+        for shape in PathShape::ALL.into_iter().filter(|s| s.is_closed()) {
             let reference = reference(shape);
             let mut search = PathDistance::new(&reference);
             for point in points() {

@@ -5,6 +5,8 @@
 //! model-based observer, a soft-start reference, the J guard and an acceleration clip —
 //! and keep the paper's gains otherwise.
 
+use std::f64::consts::FRAC_1_SQRT_2;
+
 use super::control::{
     ControllerConfig, ControllerKind, SmcGains, Zeta, ZetaChoice, safety::SafetyConfig,
 };
@@ -13,6 +15,7 @@ use super::feasibility::Feasibility;
 use super::hardware::{MotorConfig, SamplingConfig};
 use super::observer::{ObserverConfig, ObserverKind};
 use super::params::{InputMap, ParamMismatch};
+use super::reference::drive::DriveCommand;
 use super::reference::{PathShape, drawn};
 use super::scenario::Scenario;
 use super::world::{PushConfig, WorldConfig};
@@ -131,6 +134,11 @@ pub const PRESETS: &[Preset] = &[
         name: "robust-drawn",
         title: "Robust: a path drawn by hand",
         build: robust_drawn,
+    },
+    Preset {
+        name: "robust-drive",
+        title: "Robust: drive it yourself",
+        build: robust_drive,
     },
     Preset {
         name: "robust-fig10-11",
@@ -476,6 +484,34 @@ fn robust_drawn() -> Scenario {
          your own with “draw a path” on the XY plot.",
     );
     s.reference.drawn = drawn::HAND_LOOP.to_vec();
+    s
+}
+
+/// The robust design in drive mode, with a short drive recorded so that it moves when played.
+fn robust_drive() -> Scenario {
+    let mut s = robust(
+        PathShape::Driven,
+        "The robust design steered by hand: arrow keys or WASD, a gamepad's stick, or the \
+         joystick on a touch screen set the desired point's velocity (up to 0.5 m/s). The \
+         command passes through a third-order filter whose bandwidth keeps the desired point's \
+         acceleration within half of what the robot holds at the 0.8 rad tilt limit, whatever \
+         the stick does, so no input throws the pendulum over the top. A short drive is \
+         recorded; take the stick to drive on from where you are.",
+    );
+    s.reference.governor.enabled = false;
+    s.reference.soft_start = false;
+    s.initial.position_m = [0.0; 2];
+    s.set_duration(60.0);
+    let moves = [
+        (0.5, [0.0, 1.0]),
+        (4.0, [1.0, 0.0]),
+        (7.0, [0.0, -1.0]),
+        (10.0, [-FRAC_1_SQRT_2, FRAC_1_SQRT_2]),
+        (13.0, [0.0, 0.0]),
+    ];
+    s.reference.drive.commands = moves
+        .map(|(time_secs, stick)| DriveCommand { time_secs, stick })
+        .to_vec();
     s
 }
 

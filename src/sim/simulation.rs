@@ -20,7 +20,9 @@ use super::observer::{
 use super::path_distance::PathDistance;
 use super::record::{EventKind, EventMonitor, StepFlags, StepRecord};
 use super::reference::Reference;
+use super::reference::drive::{Drive, DriveCommand, MAX_COMMANDS};
 use super::reference::governor::Governor;
+use super::reference::PathShape;
 use super::scenario::Scenario;
 use super::world::World;
 
@@ -42,6 +44,8 @@ pub struct Simulation {
     j_at_rest: Vector2<f64>,
     /// The speed governor, when the reference has one.
     governor: Option<Governor>,
+    /// The stick's desired point, in drive mode.
+    drive: Option<Drive>,
     /// The nearest-point search over the path, for the distance to it.
     path_distance: PathDistance,
     /// The floor and pushes when they are not the paper's (eqs. W1–W4).
@@ -146,7 +150,9 @@ impl Simulation {
             let capacity = capacity::capacity(&nominal, scenario.max_tilt_rad);
             Governor::new(scenario.reference.governor, &reference, capacity)
         });
+        let drive = (scenario.reference.shape == PathShape::Driven).then(|| scenario.drive());
         let mut sim = Self {
+            drive,
             path_distance: PathDistance::new(&reference),
             world: World::new(&scenario.world, &scenario.plant),
             motor: Motor::new(&scenario.motor, scenario.input_map, scenario.dt_secs),
@@ -311,6 +317,10 @@ impl Simulation {
         if let Some(governor) = &mut self.governor {
             governor.advance(dt, distance);
         }
+        let t = self.time();
+        if let Some(drive) = &mut self.drive {
+            drive.advance(t, dt, &self.scenario.reference.drive.commands);
+        }
         self.step += 1;
         if let Some(cause) = self
             .divergence(&x_next, "plant")
@@ -331,6 +341,55 @@ impl Simulation {
         self.y = y_end;
         self.sample();
         Ok(self.step < self.total_steps)
+    }
+
+    /// Moves drive mode's stick now, from the current step on: the move joins the scenario's
+    /// commands, so a replay of the scenario repeats it exactly, and takes over from any
+    /// recorded moves later than now (a replayed drive goes on as the stick says). A stick no
+    /// longer than 1; repeating the stick in force records nothing.
+    pub fn steer(&mut self, stick: [f64; 2]) -> Result<(), SimError> {
+        if self.drive.is_none() {
+            return Err(SimError::invalid(
+                "reference.shape",
+                "not driven",
+                "the driven shape (the stick steers nothing else)",
+            ));
+        }
+        let [x, y] = stick;
+        if !(x.is_finite() && y.is_finite() && (x * x + y * y).sqrt() <= 1.0 + 1e-9) {
+            return Err(SimError::invalid(
+                "reference.drive.commands",
+                format!("a stick [{x}, {y}]"),
+                "sticks no longer than 1",
+            ));
+        }
+        let time_secs = self.time();
+        let commands = &mut self.scenario.reference.drive.commands;
+        let taken = commands.partition_point(|c| c.time_secs <= time_secs);
+        let in_force = commands[..taken].last().map_or([0.0; 2], |c| c.stick);
+        let replaces = commands[..taken].last().map(|c| c.time_secs) == Some(time_secs);
+        if taken >= MAX_COMMANDS && !replaces && stick != in_force {
+            return Err(SimError::invalid(
+                "reference.drive.commands",
+                format!("{taken} stick moves"),
+                format!("at most {MAX_COMMANDS} stick moves a run"),
+            ));
+        }
+        commands.truncate(taken);
+        if stick == in_force {
+            return Ok(());
+        }
+        match commands.last_mut() {
+            // A second move within the step replaces the first.
+            Some(last) if last.time_secs == time_secs => last.stick = stick,
+            _ => commands.push(DriveCommand { time_secs, stick }),
+        }
+        Ok(())
+    }
+
+    /// The stick's desired point, in drive mode.
+    pub fn drive(&self) -> Option<&Drive> {
+        self.drive.as_ref()
     }
 
     /// Applies new controller settings from the current step on (the history keeps the old
@@ -392,9 +451,18 @@ impl Simulation {
         );
         dynamics.d += residual;
         let progress_secs = self.governor.as_ref().map_or(t, Governor::progress_secs);
-        let raw = self.reference.path(progress_secs);
-        let path = self.governor.as_ref().map_or(raw, |g| g.governed(&raw));
-        let reference = self.reference.blend(t, path);
+        let (raw, path, reference) = match &self.drive {
+            // The scenario's rules keep the soft start and the governor off a driven run.
+            Some(drive) => {
+                let point = drive.sample();
+                (point, point, point)
+            }
+            None => {
+                let raw = self.reference.path(progress_secs);
+                let path = self.governor.as_ref().map_or(raw, |g| g.governed(&raw));
+                (raw, path, self.reference.blend(t, path))
+            }
+        };
         let position = model::position(&self.x, self.plant.radius());
         // The robot follows the desired point: the search starts at its progress.
         let path_distance_m = self.path_distance.distance(position, progress_secs, &raw);

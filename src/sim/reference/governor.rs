@@ -83,7 +83,8 @@ impl Governor {
     pub fn new(config: GovernorConfig, reference: &Reference, capacity_mps2: f64) -> Self {
         let path = reference.config();
         let (ahead, period_secs) = match path.shape {
-            PathShape::Line => (Vec::new(), 0.0),
+            // The scenario's rules keep the governor off a driven run.
+            PathShape::Line | PathShape::Driven => (Vec::new(), 0.0),
             _ => {
                 let period = std::f64::consts::TAU / path.angular_rate_radps;
                 (

@@ -5,6 +5,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 pub mod drawn;
+pub mod drive;
 pub mod governor;
 
 use crate::math;
@@ -26,16 +27,19 @@ pub enum PathShape {
     RoundedSquare,
     /// A loop drawn by hand ([`ReferenceConfig::drawn`]), one lap every `2π/ω` ([`drawn`]).
     Drawn,
+    /// No path: the desired point follows a stick ([`ReferenceConfig::drive`], [`drive`]).
+    Driven,
 }
 
 impl PathShape {
     /// Every shape, in declaration order (the order the menus list them).
-    pub const ALL: [PathShape; 5] = [
+    pub const ALL: [PathShape; 6] = [
         PathShape::Circle,
         PathShape::FigureEight,
         PathShape::Line,
         PathShape::RoundedSquare,
         PathShape::Drawn,
+        PathShape::Driven,
     ];
 
     /// Short name for the user interface.
@@ -46,7 +50,13 @@ impl PathShape {
             PathShape::Line => "straight line",
             PathShape::RoundedSquare => "rounded square",
             PathShape::Drawn => "drawn (on the XY plot)",
+            PathShape::Driven => "driven (keys, gamepad, touch)",
         }
+    }
+
+    /// Whether the shape is a closed loop, one lap every `2π/ω`.
+    pub fn is_closed(self) -> bool {
+        !matches!(self, PathShape::Line | PathShape::Driven)
     }
 }
 
@@ -74,6 +84,9 @@ pub struct ReferenceConfig {
     /// ([`drawn`]). Kept when another shape is chosen, so that the drawing comes back.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub drawn: Vec<[f64; 2]>,
+    /// Drive mode's top speed, acceleration share and stick moves ([`drive`]).
+    #[serde(skip_serializing_if = "drive::DriveConfig::is_default")]
+    pub drive: drive::DriveConfig,
 }
 
 impl Default for ReferenceConfig {
@@ -88,6 +101,7 @@ impl Default for ReferenceConfig {
             soft_start_secs: 5.0,
             governor: GovernorConfig::default(),
             drawn: Vec::new(),
+            drive: drive::DriveConfig::default(),
         }
     }
 }
@@ -185,8 +199,10 @@ impl Reference {
             ),
             PathShape::Drawn if drawn::check(&config.drawn).is_ok() => drawn::fit(&config.drawn),
             // The scenario's validation refuses a drawn path without a stroke; should one get
-            // this far it is a point.
-            PathShape::Drawn | PathShape::Line => ([0.0; 2], [Vec::new(), Vec::new()]),
+            // this far it is a point. A driven run's desired point is its [`drive::Drive`]'s.
+            PathShape::Drawn | PathShape::Line | PathShape::Driven => {
+                ([0.0; 2], [Vec::new(), Vec::new()])
+            }
         };
         let max_multiple = harmonics
             .iter()

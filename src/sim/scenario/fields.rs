@@ -260,6 +260,20 @@ impl<'a> Table<'a> {
             &mut r.governor.lag_m,
         );
         self.field(
+            "reference.drive.max_speed_mps",
+            Range::above(0.0, 5.0),
+            "m/s",
+            "Drive mode: speed of the desired point at full stick",
+            &mut r.drive.max_speed_mps,
+        );
+        self.field(
+            "reference.drive.accel_share",
+            Range::above(0.0, 1.0),
+            "",
+            "Drive mode: share of the capacity at the tilt limit the desired point may ask for, whatever the stick does",
+            &mut r.drive.accel_share,
+        );
+        self.field(
             "reference.governor.bandwidth_radps",
             Range::above(0.0, 100.0),
             "rad/s",

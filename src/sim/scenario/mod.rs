@@ -160,7 +160,14 @@ impl Scenario {
     /// The default scenario as a JSON value: the shape of every scenario document (which
     /// parts are objects, [`super::document::parse`]).
     pub fn shape() -> serde_json::Value {
-        serde_json::to_value(Self::default()).unwrap_or_default()
+        let mut s = Self::default();
+        // One element of each list of objects, the shape of all its elements.
+        s.world.pushes.push(Default::default());
+        s.reference.drive.commands.push(super::reference::drive::DriveCommand {
+            time_secs: 0.0,
+            stick: [0.0; 2],
+        });
+        serde_json::to_value(s).unwrap_or_default()
     }
 
     /// The scenario as pretty-printed JSON, as [`Scenario::from_json`] reads it.
@@ -179,5 +186,23 @@ impl Scenario {
     /// The nominal parameters the observer and controller believe.
     pub fn nominal_params(&self) -> RobotParams {
         self.plant.scaled(&self.nominal_mismatch)
+    }
+
+    /// The acceleration the desired point may ask for in drive mode, m/s²: the drive's share
+    /// of the nominal robot's capacity at the tilt limit (the controller's model, like the
+    /// speed governor's).
+    pub fn drive_accel_limit_mps2(&self) -> f64 {
+        let nominal = super::model::Model::new(self.nominal_params(), self.input_map);
+        self.reference.drive.accel_share * super::capacity::capacity(&nominal, self.max_tilt_rad)
+    }
+
+    /// Drive mode's desired point at the start of the run ([`super::reference::drive`]).
+    pub fn drive(&self) -> super::reference::drive::Drive {
+        super::reference::drive::Drive::new(
+            &self.reference.drive,
+            self.drive_accel_limit_mps2(),
+            self.initial.position_m.into(),
+            self.initial.velocity_mps.into(),
+        )
     }
 }

@@ -49,8 +49,9 @@ impl Scenario {
         }
         // The rules that tie fields together, in the order they are reported.
         type Rule = fn(&Scenario) -> Result<(), SimError>;
-        let rules: [Rule; 14] = [
+        let rules: [Rule; 15] = [
             Self::check_drawn_path,
+            Self::check_drive,
             Self::check_pendulum_inside,
             Self::check_nominal_pendulum_inside,
             Self::check_rbf_nodes,
@@ -82,6 +83,35 @@ impl Scenario {
             };
             SimError::invalid("reference.drawn", value, allowed)
         })
+    }
+
+    /// Drive mode's stick moves are in order and in range ([`crate::reference::drive::DriveConfig::check_commands`]);
+    /// a driven run has no path for a soft start to blend into or a governor to pace.
+    fn check_drive(&self) -> Result<(), SimError> {
+        let r = &self.reference;
+        r.drive.check_commands().map_err(|allowed| {
+            let n = r.drive.commands.len();
+            SimError::invalid("reference.drive.commands", format!("{n} stick moves"), allowed)
+        })?;
+        if r.shape != PathShape::Driven {
+            return Ok(());
+        }
+        if r.governor.enabled {
+            return Err(SimError::invalid(
+                "reference.governor.enabled",
+                "on",
+                "off in drive mode (the stick sets the speed, and the drive limits the \
+                 acceleration to reference.drive.accel_share of the capacity)",
+            ));
+        }
+        if r.soft_start {
+            return Err(SimError::invalid(
+                "reference.soft_start",
+                "on",
+                "off in drive mode (the desired point starts at the robot)",
+            ));
+        }
+        Ok(())
     }
 
     /// The pendulum lies inside the shell: h < ρ.
