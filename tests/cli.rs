@@ -542,46 +542,41 @@ fn sweep_help_lists_every_metric() {
     }
 }
 
-/// A scenario file with a drawn path runs from the command line with the metrics the library
-/// gives the same scenario.
+/// A scenario file with a drawn path, or a recorded drive, runs from the command line with
+/// the metrics the library gives for it.
 #[test]
-fn a_drawn_path_runs_from_a_scenario_file() {
+fn a_drawn_path_and_a_drive_run_from_a_scenario_file() {
     use sphere_lab::sim::{Scenario, Simulation};
     let dir = tempfile::tempdir().unwrap();
-    let mut scenario = sphere_lab::sim::presets::preset("robust-drawn").unwrap();
-    scenario.duration_secs = 8.0;
-    let (config, metrics) = (dir.path().join("drawn.json"), dir.path().join("m.json"));
-    fs::write(&config, scenario.to_json()).unwrap();
-    let out = sphere_lab(&[
-        "run",
-        "--config",
-        config.to_str().unwrap(),
-        "--metrics",
-        metrics.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(&metrics).unwrap()).unwrap();
-    let back: Scenario = Scenario::from_json(&fs::read_to_string(&config).unwrap()).unwrap();
-    let mut sim = Simulation::new(back).unwrap();
-    sim.run_to_end().unwrap();
-    let expected = sim.metrics();
-    assert_eq!(
-        report["metrics"]["path_rms_error_m"]
-            .as_f64()
-            .unwrap()
-            .to_bits(),
-        expected.path_rms_error_m.to_bits()
-    );
-    assert_eq!(
-        report["metrics"]["max_tilt_rad"]
-            .as_f64()
-            .unwrap()
-            .to_bits(),
-        expected.max_tilt_rad.to_bits()
-    );
+    for name in ["robust-drawn", "robust-drive"] {
+        let mut scenario = sphere_lab::sim::presets::preset(name).unwrap();
+        scenario.duration_secs = 8.0;
+        let (config, metrics) = (dir.path().join("s.json"), dir.path().join("m.json"));
+        fs::write(&config, scenario.to_json()).unwrap();
+        let out = sphere_lab(&[
+            "run",
+            "--config",
+            config.to_str().unwrap(),
+            "--metrics",
+            metrics.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(&metrics).unwrap()).unwrap();
+        let back: Scenario = Scenario::from_json(&fs::read_to_string(&config).unwrap()).unwrap();
+        let mut sim = Simulation::new(back).unwrap();
+        sim.run_to_end().unwrap();
+        let expected = sim.metrics();
+        for (key, value) in [
+            ("path_rms_error_m", expected.path_rms_error_m),
+            ("max_tilt_rad", expected.max_tilt_rad),
+        ] {
+            let got = report["metrics"][key].as_f64().unwrap();
+            assert_eq!(got.to_bits(), value.to_bits(), "{name}: {key}");
+        }
+    }
 }

@@ -124,6 +124,8 @@ pub struct SphereLabApp {
     look: platform::lean::Look,
     /// Draw only the floor's label ([`AppOptions::render_floor`]).
     render_floor: bool,
+    /// Drive mode's stick: keys, gamepad, the on-screen joystick.
+    steering: views::steering::Steering,
 }
 
 /// How the app starts: the link's scenario, else the saved state's, else the default
@@ -250,6 +252,7 @@ impl SphereLabApp {
             guide,
             look,
             render_floor: link.render_floor,
+            steering: Default::default(),
         }
     }
 
@@ -450,7 +453,8 @@ impl SphereLabApp {
         }
     }
 
-    fn keyboard(&mut self, ctx: &egui::Context) {
+    /// The keys' commands; `driving`: the arrow keys steer (drive mode), not the timeline.
+    fn keyboard(&mut self, ctx: &egui::Context, driving: bool) {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
@@ -486,7 +490,7 @@ impl SphereLabApp {
             0.01
         };
         for (key, delta) in [(Key::ArrowLeft, -step), (Key::ArrowRight, step)] {
-            if pressed(key) {
+            if pressed(key) && !driving {
                 session.set_playing(false);
                 session.seek(session.view_time() + delta);
             }
@@ -567,6 +571,11 @@ impl SphereLabApp {
         }
     }
 
+    /// Drive mode's stick (the UI tests inject a gamepad here).
+    pub fn steering_mut(&mut self) -> &mut views::steering::Steering {
+        &mut self.steering
+    }
+
     /// Whether the app is drawn lean ([`platform::lean`]).
     pub fn is_lean(&self) -> bool {
         self.look.lean
@@ -639,6 +648,9 @@ impl SphereLabApp {
                 };
                 self.notices.push(Level::Info, format!("Drew {how}."));
             }
+        }
+        if self.session.simulation().drive().is_some() && self.shows_3d() {
+            self.steering.joystick_ui(ui, self.view3d.rect);
         }
         if let Some((heading_rad, impulse_ns)) = self.view3d.push_requested.take() {
             let push = crate::sim::world::PushConfig {
@@ -878,7 +890,16 @@ impl eframe::App for SphereLabApp {
             self.platform
                 .set_marker("sweepSpec", &result.spec.to_json());
         }
-        self.keyboard(ctx);
+        self.steering.read_gamepad(self.platform.gamepad_stick());
+        let driving = self
+            .steering
+            .drive(ctx, &mut self.session)
+            .unwrap_or_else(|e| {
+                self.notices
+                    .push(Level::Warning, format!("Not steered: {e}"));
+                true
+            });
+        self.keyboard(ctx, driving);
         self.poll_opened(ctx);
         self.host_commands();
         if self.options.scrub {

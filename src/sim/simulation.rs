@@ -19,10 +19,10 @@ use super::observer::{
 };
 use super::path_distance::PathDistance;
 use super::record::{EventKind, EventMonitor, StepFlags, StepRecord};
+use super::reference::PathShape;
 use super::reference::Reference;
 use super::reference::drive::{Drive, DriveCommand, MAX_COMMANDS};
 use super::reference::governor::Governor;
-use super::reference::PathShape;
 use super::scenario::Scenario;
 use super::world::World;
 

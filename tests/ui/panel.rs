@@ -221,7 +221,7 @@ fn every_panel_field_is_in_the_cores_table_and_back() {
         h.run_steps(2);
     }
     let mut shown = BTreeSet::new();
-    let configurations: [fn(&mut sphere_lab::sim::Scenario); 5] = [
+    let configurations: [fn(&mut sphere_lab::sim::Scenario); 6] = [
         |d| {
             d.controller.kind = ControllerKind::Smc;
             d.controller.smc.zeta.choice = ZetaChoice::Custom;
@@ -235,6 +235,11 @@ fn every_panel_field_is_in_the_cores_table_and_back() {
             d.reference.shape = PathShape::Line;
         },
         |d| d.controller.kind = ControllerKind::FeedbackLinearization,
+        |d| {
+            d.reference.shape = PathShape::Driven;
+            d.reference.governor.enabled = false;
+            d.reference.soft_start = false;
+        },
         |d| d.noise.enabled = true,
         |d| {
             d.input_map = sphere_lab::sim::params::InputMap::Motor;

@@ -13,8 +13,15 @@ impl Panel<'_> {
             .show_ui(ui, |ui| {
                 for s in PathShape::ALL {
                     if ui.selectable_label(s == shape, s.label()).clicked() {
-                        self.session
-                            .try_edit("reference.shape", |d| d.reference.shape = s);
+                        self.session.try_edit("reference.shape", |d| {
+                            d.reference.shape = s;
+                            if s == PathShape::Driven {
+                                // The stick sets the pace and the drive bounds the
+                                // acceleration; the desired point starts at the robot.
+                                d.reference.governor.enabled = false;
+                                d.reference.soft_start = false;
+                            }
+                        });
                     }
                 }
             });
@@ -36,6 +43,11 @@ impl Panel<'_> {
                 };
                 ui.weak(text);
                 self.num_at(ui, "rate ω", "reference.angular_rate_radps");
+            }
+            PathShape::Driven => {
+                self.drive_ui(ui);
+                self.feasibility_ui(ui);
+                return;
             }
             _ => {
                 self.num_at(ui, "size A", "reference.size_m");
@@ -80,7 +92,9 @@ impl Panel<'_> {
                     });
                 }
             }
-            if !self.draft().reference.governor.enabled
+            let paced = self.draft().reference.shape != PathShape::Driven;
+            if paced
+                && !self.draft().reference.governor.enabled
                 && ui
                     .button("use the speed governor")
                     .on_hover_text("Let the desired point slow down where the path asks too much")
@@ -88,6 +102,41 @@ impl Panel<'_> {
             {
                 self.session.try_edit("reference.governor.enabled", |d| {
                     d.reference.governor.enabled = true
+                });
+            }
+        });
+    }
+
+    /// Drive mode: how to steer, the top speed and acceleration share, the moves recorded.
+    fn drive_ui(&mut self, ui: &mut egui::Ui) {
+        ui.weak(
+            "Steer with the arrow keys or WASD, a gamepad's stick, or the joystick in the 3D \
+             view's corner: up is +Y, right +X.",
+        );
+        self.num_at(ui, "top speed", "reference.drive.max_speed_mps");
+        self.num_at(ui, "acceleration share", "reference.drive.accel_share");
+        let drive = self
+            .session
+            .simulation()
+            .drive()
+            .map(|d| (d.bounds(), d.bandwidth_radps()));
+        if let Some(((accel, _, _), bandwidth)) = drive {
+            ui.weak(format!(
+                "The desired point asks for at most {accel:.2} m/s² whatever the stick does \
+                 (filter bandwidth {bandwidth:.2} rad/s)."
+            ));
+        }
+        let moves = self.draft().reference.drive.commands.len();
+        ui.horizontal_wrapped(|ui| {
+            ui.label(format!("{moves} stick moves recorded"));
+            if moves > 0
+                && ui
+                    .button("forget them")
+                    .on_hover_text("Start over without the recorded drive")
+                    .clicked()
+            {
+                self.session.try_edit("reference.drive.commands", |d| {
+                    d.reference.drive.commands.clear()
                 });
             }
         });

@@ -49,6 +49,11 @@ pub trait Platform {
     fn take_host_commands(&self) -> Vec<crate::app::share::embed::HostCommand> {
         Vec::new()
     }
+    /// The first connected gamepad's left stick, axes in `[−1, 1]` with +Y down as gamepads
+    /// report it (drive mode); `None` without one.
+    fn gamepad_stick(&self) -> Option<[f64; 2]> {
+        None
+    }
 }
 
 #[cfg(not(target_arch = "wasm32"))]

@@ -126,6 +126,20 @@ impl Platform for Browser {
         }
     }
 
+    fn gamepad_stick(&self) -> Option<[f64; 2]> {
+        // The Gamepad API: the first connected pad's axes 0 and 1 (the standard mapping's left
+        // stick). Slots of pads that went away hold null.
+        let pads = web_sys::window()?.navigator().get_gamepads().ok()?;
+        pads.iter()
+            .filter_map(|pad| pad.dyn_into::<web_sys::Gamepad>().ok())
+            .find(web_sys::Gamepad::connected)
+            .and_then(|pad| {
+                let axes = pad.axes();
+                let axis = |i| axes.get(i).as_f64().filter(|v| v.is_finite());
+                Some([axis(0)?, axis(1)?])
+            })
+    }
+
     fn take_host_commands(&self) -> Vec<HostCommand> {
         std::mem::take(&mut *self.host_commands.borrow_mut())
     }

@@ -721,6 +721,41 @@ impl Session {
         }
     }
 
+    /// Moves drive mode's stick now, on every shown run that is driven (compared runs get the
+    /// same drive): at each one's latest instant, so it joins the scenario it started with
+    /// and replays, branches and links repeat it. Nothing happens while the view is in the
+    /// past. Whether any run took the move.
+    pub fn steer(&mut self, stick: [f64; 2]) -> Result<bool, SimError> {
+        if self.view_secs.is_some() {
+            return Ok(false);
+        }
+        let shown = if self.comparing { self.others.len() } else { 0 };
+        let mut steered = false;
+        for run in std::iter::once(&mut self.active).chain(&mut self.others[..shown]) {
+            if run.sim.drive().is_none() {
+                continue;
+            }
+            let moves = |sim: &Simulation| {
+                let commands = &sim.scenario().reference.drive.commands;
+                (commands.len(), commands.last().copied())
+            };
+            let before = moves(&run.sim);
+            run.sim.steer(stick)?;
+            steered = true;
+            if moves(&run.sim) != before {
+                let commands = &run.sim.scenario().reference.drive.commands;
+                run.started_with
+                    .reference
+                    .drive
+                    .commands
+                    .clone_from(commands);
+                run.draft.reference.drive.commands.clone_from(commands);
+                run.edited = true;
+            }
+        }
+        Ok(steered)
+    }
+
     /// Recomputes the metrics of runs that moved: every frame when paused, at most five
     /// times a second while playing.
     pub fn refresh_metrics(&mut self) {
@@ -958,6 +993,45 @@ mod tests {
         assert_ne!(pushed, states(&plain));
         // Before the push the run is what it was (to the last bits of a different code path).
         assert!((pushed[1500] - states(&plain)[1500]).amax() < 1e-12);
+    }
+
+    /// A live drive lands in the scenario: the driven run equals, bit for bit, a fresh run of
+    /// the scenario it started with and of the draft (what a share link carries), in compare
+    /// mode the other driven run gets the same moves, and the past is not steered.
+    #[test]
+    fn a_live_drive_replays_exactly() {
+        let mut s = session("robust-drive");
+        let scenario = preset("robust-drive").expect("preset");
+        assert!(s.add_variant(scenario, None).is_ok());
+        let _ = s.advance(1000);
+        assert!(s.steer([1.0, 0.0]).expect("steer"));
+        let _ = s.advance(700);
+        assert!(s.steer([0.0, -0.5]).expect("steer"));
+        let _ = s.advance(1300);
+        assert!(s.draft().reference.drive.commands.len() >= 2);
+        assert_eq!(
+            s.preset_name(),
+            None,
+            "a driven preset is no longer the preset"
+        );
+        let driven = states(s.simulation());
+        let mut fresh = Simulation::new(s.active().started_with.clone()).expect("valid");
+        let mut link = Simulation::new(s.draft().clone()).expect("valid");
+        for _ in 0..3000 {
+            let _ = fresh.step();
+            let _ = link.step();
+        }
+        assert_eq!(driven, states(&fresh));
+        assert_eq!(driven, states(&link));
+        let other = &s.others[0];
+        assert_eq!(
+            other.draft.reference.drive.commands,
+            s.draft().reference.drive.commands
+        );
+        s.seek(1.0);
+        let before = s.draft().clone();
+        assert!(!s.steer([-1.0, 0.0]).expect("steer"));
+        assert_eq!(*s.draft(), before);
     }
 
     #[test]

@@ -4,6 +4,7 @@
 pub mod decimate;
 pub mod plots;
 pub(super) mod status;
+pub mod steering;
 pub(super) mod timeline;
 pub mod view3d;
 pub(super) mod windows;

@@ -430,9 +430,11 @@ impl View3d {
         } else {
             PATH_POINTS
         };
+        // A driven run has no path: the trail shows where it went.
+        let points = if sim.drive().is_some() { 0 } else { points };
         frame.set_path(
             run,
-            (0..=points).map(|i| {
+            (0..=points).filter(|_| points > 0).map(|i| {
                 let p = reference.path(duration * i as f64 / points as f64).pos;
                 [p.x, p.y]
             }),

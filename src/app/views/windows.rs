@@ -3,11 +3,15 @@
 use egui::RichText;
 
 /// Every key the app answers to, with what it does.
-pub const KEYS: [(&str, &str); 12] = [
+pub const KEYS: [(&str, &str); 13] = [
     ("Space", "play / pause"),
     (".", "step 1 ms"),
     (",", "step 100 ms"),
     ("← / →", "timeline: 10 ms back / on (shift: 100 ms)"),
+    (
+        "arrows, WASD",
+        "drive mode: steer the desired point (a gamepad's stick and the 3D view's joystick too)",
+    ),
     ("Home", "timeline: the start"),
     ("End", "timeline: the latest instant (live)"),
     ("R", "reset to t = 0"),

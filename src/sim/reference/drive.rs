@@ -27,8 +27,9 @@ use super::RefSample;
 use crate::math;
 use crate::model::rk4_step;
 
-/// Most stick changes a run may hold.
-pub const MAX_COMMANDS: usize = 4096;
+/// Most stick moves a run may hold (with the longest drawn path, a scenario stays within
+/// its size limit).
+pub const MAX_COMMANDS: usize = 1024;
 
 /// The stick from an instant on.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -76,7 +77,9 @@ impl DriveConfig {
     pub fn check_commands(&self) -> Result<(), String> {
         let n = self.commands.len();
         if n > MAX_COMMANDS {
-            return Err(format!("at most {MAX_COMMANDS} stick moves (there are {n})"));
+            return Err(format!(
+                "at most {MAX_COMMANDS} stick moves (there are {n})"
+            ));
         }
         let mut previous = 0.0;
         for (i, c) in self.commands.iter().enumerate() {
@@ -257,7 +260,10 @@ mod tests {
         }
         assert!(peak_accel <= accel * (1.0 + 1e-9), "{peak_accel} > {accel}");
         assert!(peak_jerk <= jerk * (1.0 + 1e-9), "{peak_jerk} > {jerk}");
-        assert!(at_reversal_peak > accel * (1.0 - 1e-3), "{at_reversal_peak}");
+        assert!(
+            at_reversal_peak > accel * (1.0 - 1e-3),
+            "{at_reversal_peak}"
+        );
     }
 
     /// A command applies from the step it names, however the steps fall.
@@ -279,7 +285,12 @@ mod tests {
         config.commands = vec![command(1.0, [0.5, 0.5]), command(0.5, [0.0, 0.0])];
         assert!(config.check_commands().unwrap_err().contains("command 1"));
         config.commands = vec![command(0.0, [1.0, 1.0])];
-        assert!(config.check_commands().unwrap_err().contains("no longer than 1"));
+        assert!(
+            config
+                .check_commands()
+                .unwrap_err()
+                .contains("no longer than 1")
+        );
         config.commands = vec![command(0.0, [f64::NAN, 0.0])];
         assert!(config.check_commands().is_err());
         config.commands = vec![command(0.0, [0.0, 0.0]); MAX_COMMANDS + 1];

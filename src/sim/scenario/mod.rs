@@ -163,10 +163,13 @@ impl Scenario {
         let mut s = Self::default();
         // One element of each list of objects, the shape of all its elements.
         s.world.pushes.push(Default::default());
-        s.reference.drive.commands.push(super::reference::drive::DriveCommand {
-            time_secs: 0.0,
-            stick: [0.0; 2],
-        });
+        s.reference
+            .drive
+            .commands
+            .push(super::reference::drive::DriveCommand {
+                time_secs: 0.0,
+                stick: [0.0; 2],
+            });
         serde_json::to_value(s).unwrap_or_default()
     }
 

@@ -91,7 +91,11 @@ impl Scenario {
         let r = &self.reference;
         r.drive.check_commands().map_err(|allowed| {
             let n = r.drive.commands.len();
-            SimError::invalid("reference.drive.commands", format!("{n} stick moves"), allowed)
+            SimError::invalid(
+                "reference.drive.commands",
+                format!("{n} stick moves"),
+                allowed,
+            )
         })?;
         if r.shape != PathShape::Driven {
             return Ok(());

@@ -5,10 +5,10 @@
 
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns
 
+use sphere_lab_sim::presets::preset;
 use sphere_lab_sim::reference::PathShape;
 use sphere_lab_sim::reference::drive::{DriveCommand, MAX_COMMANDS};
 use sphere_lab_sim::{Scenario, SimError, Simulation};
-use sphere_lab_sim::presets::preset;
 
 /// The robust drive preset with nothing recorded, `secs` long.
 fn undriven(secs: f64) -> Scenario {
@@ -67,7 +67,10 @@ fn no_stick_throws_the_robust_design_over() {
         .map(|w| ((w[1].reference_vel - w[0].reference_vel) / dt).norm())
         .fold(0.0, f64::max);
     assert!(peak <= limit * (1.0 + 1e-9), "asked {peak} m/s² of {limit}");
-    assert!(peak > 0.5 * limit, "the reversals use the limit: {peak} of {limit}");
+    assert!(
+        peak > 0.5 * limit,
+        "the reversals use the limit: {peak} of {limit}"
+    );
     let m = sim.metrics();
     assert!(m.completed, "{m:?}");
     assert_eq!(m.over_top_count, 0, "{m:?}");
@@ -77,7 +80,10 @@ fn no_stick_throws_the_robust_design_over() {
         .skip(1000)
         .map(|r| r.path_distance_m)
         .fold(0.0, f64::max);
-    assert!(worst < 0.1, "the robot fell {worst} m behind the desired point");
+    assert!(
+        worst < 0.1,
+        "the robot fell {worst} m behind the desired point"
+    );
     // The desired point went somewhere, though the moves mostly undo each other.
     let travelled: f64 = records
         .windows(2)
@@ -197,12 +203,10 @@ fn bad_sticks_and_drives_are_refused_by_name() {
     );
     // Moves kept on another shape are checked too.
     let mut s = preset("robust-circle").unwrap();
-    s.reference.drive.commands = vec![
-        DriveCommand {
-            time_secs: f64::NAN,
-            stick: [0.0, 0.0],
-        },
-    ];
+    s.reference.drive.commands = vec![DriveCommand {
+        time_secs: f64::NAN,
+        stick: [0.0, 0.0],
+    }];
     assert_eq!(field(&s).as_deref(), Some("reference.drive.commands"));
     assert_eq!(
         undriven(2.0).reference.shape,
@@ -225,4 +229,46 @@ fn the_drive_preset_goes_where_its_stick_points() {
     let m = sim.metrics();
     assert_eq!(m.over_top_count, 0, "{m:?}");
     assert!(m.path_rms_error_m < 0.02, "{m:?}");
+}
+
+/// The largest scenario a user can make (the longest drawn path, the most stick moves and
+/// pushes, every number at its longest) is within the size a scenario file and a share link
+/// may have, and reads back as it was.
+#[test]
+fn the_largest_drive_fits_a_scenario_file() {
+    use sphere_lab_sim::reference::drawn;
+    use sphere_lab_sim::scenario::MAX_SCENARIO_BYTES;
+    use sphere_lab_sim::world::{MAX_PUSHES, PushConfig};
+    // Numbers whose shortest round-trip form has 17 significant digits.
+    let long = |v: f64| v + v * f64::EPSILON * 3.0;
+    let mut s = undriven(60.0);
+    s.reference.drawn = (0..drawn::MAX_POINTS)
+        .map(|i| {
+            [
+                long(-0.123_456_789 * (i % 7) as f64 - 1.0),
+                long(0.1 * i as f64 / 77.0),
+            ]
+        })
+        .collect();
+    s.reference.drive.commands = (0..MAX_COMMANDS)
+        .map(|i| DriveCommand {
+            time_secs: long(0.01 + 0.05 * i as f64),
+            stick: [long(-0.35), long(0.35)],
+        })
+        .collect();
+    s.world.pushes = (0..MAX_PUSHES)
+        .map(|i| PushConfig {
+            time_secs: long(1.0 + i as f64),
+            heading_rad: long(-1.1),
+            ..PushConfig::default()
+        })
+        .collect();
+    s.validate().unwrap();
+    let text = s.to_json();
+    assert!(
+        text.len() <= MAX_SCENARIO_BYTES,
+        "{} bytes of at most {MAX_SCENARIO_BYTES}",
+        text.len()
+    );
+    assert_eq!(Scenario::from_json(&text).unwrap(), s);
 }

@@ -63,7 +63,10 @@ fn assert_kept_down(name: &str, m: &Metrics, max_tilt_rad: f64) {
 #[test]
 fn every_path_shape_keeps_the_pendulum_down() {
     // Drive mode has no path (tests/drive.rs drives it).
-    for shape in PathShape::ALL.into_iter().filter(|&s| s != PathShape::Driven) {
+    for shape in PathShape::ALL
+        .into_iter()
+        .filter(|&s| s != PathShape::Driven)
+    {
         for rate in [1.0, 1.5] {
             for start in [[0.5, 0.0], [-1.0, -1.0]] {
                 let s = robust(shape, rate, start);
