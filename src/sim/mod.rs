@@ -5,6 +5,7 @@
 
 pub mod batch;
 pub mod capacity;
+pub mod challenge;
 pub mod control;
 pub mod document;
 pub mod error;
