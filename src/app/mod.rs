@@ -34,6 +34,9 @@ const NARROW_VIEWS: [share::embed::View; 2] = [
     share::embed::View::Time(views::plots::TimePlot::Error),
 ];
 
+/// Wall time a challenge's check may take of each frame, s.
+const CHECK_BUDGET_SECS: f64 = 0.008;
+
 /// Preset loaded when nothing else is asked for.
 pub const DEFAULT_PRESET: &str = "fig4-7-corrected";
 
@@ -94,6 +97,11 @@ pub enum Action {
     Screenshot,
     /// Copy the share link of the draft to the clipboard.
     CopyLink,
+    /// Copy the link of this fragment (a challenge's) to the clipboard; `what` names it.
+    CopyFragment {
+        fragment: String,
+        what: &'static str,
+    },
 }
 
 /// The application shell.
@@ -223,6 +231,12 @@ impl SphereLabApp {
             }
         };
         let mut session = Session::new(sim, preset, Clock::new(link.play, speed));
+        if let Some(challenge) = link.challenge {
+            let answer = session.draft().clone();
+            if let Err(e) = session.open_challenge(*challenge, Some(answer)) {
+                notices.push(Level::Error, format!("Challenge not opened: {e}"));
+            }
+        }
         warm_start(&mut session, link.view_secs.unwrap_or(0.0));
         let mut view3d = views::view3d::View3d::new(cc, look.lean);
         let guide = link
@@ -415,9 +429,16 @@ impl SphereLabApp {
             return;
         }
         self.guide = None;
-        let loaded = match &request.preset {
-            Some(name) => self.session.load_preset(name),
-            None => self.session.load_scenario(request.scenario),
+        let challenge = request.options.challenge;
+        if challenge.is_none() {
+            self.session.leave_challenge();
+        }
+        let loaded = match (&request.preset, challenge) {
+            (_, Some(challenge)) => self
+                .session
+                .open_challenge(*challenge, Some(request.scenario)),
+            (Some(name), None) => self.session.load_preset(name),
+            (None, None) => self.session.load_scenario(request.scenario),
         };
         if let Err(e) = loaded {
             return self
@@ -443,11 +464,20 @@ impl SphereLabApp {
                 Action::Screenshot => self.request_screenshot(ctx),
                 Action::CopyLink => {
                     let view = self.link_view_secs();
-                    let fragment =
-                        share::link::scenario_fragment(self.session.draft(), false, view);
+                    let draft = self.session.draft();
+                    // In a challenge, the challenge with the answer so far.
+                    let fragment = match self.session.attempt() {
+                        Some(a) => share::link::challenge_fragment(&a.challenge, Some(draft)),
+                        None => share::link::scenario_fragment(draft, false, view),
+                    };
                     ctx.copy_text(format!("{}#{fragment}", self.platform.link_base()));
                     self.notices
                         .push(Level::Info, "Link copied to the clipboard.");
+                }
+                Action::CopyFragment { fragment, what } => {
+                    ctx.copy_text(format!("{}#{fragment}", self.platform.link_base()));
+                    self.notices
+                        .push(Level::Info, format!("{what} copied to the clipboard."));
                 }
             }
         }
@@ -571,6 +601,33 @@ impl SphereLabApp {
         }
     }
 
+    /// Advances a challenge's check; when it has finished, says the verdict and, in an
+    /// embed, posts it to the host page (`sphere-lab:result`, [`share::embed`]).
+    fn challenge_check(&mut self, ctx: &egui::Context) {
+        let Some(attempt) = self.session.attempt() else {
+            return;
+        };
+        if attempt.progress().is_none() {
+            return;
+        }
+        let title = attempt.challenge.title.clone();
+        ctx.request_repaint();
+        let Some((answer, verdict)) = self.session.advance_check(CHECK_BUDGET_SECS) else {
+            return;
+        };
+        let level = if verdict.passed {
+            Level::Info
+        } else {
+            Level::Warning
+        };
+        self.notices
+            .push(level, format!("“{title}”: {}", verdict.summary()));
+        if self.embed.is_some() {
+            let message = share::embed::result_message(&title, answer, verdict);
+            self.platform.post_to_host(&message);
+        }
+    }
+
     /// Drive mode's stick (the UI tests inject a gamepad here).
     pub fn steering_mut(&mut self) -> &mut views::steering::Steering {
         &mut self.steering
@@ -666,7 +723,12 @@ impl SphereLabApp {
 
     /// Embed mode: the preset's title and a link to the full app on top, the chosen views,
     /// play/pause/reset and the timeline below.
-    fn embed_ui(&mut self, ui: &mut egui::Ui, views: &[share::embed::View]) {
+    fn embed_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        views: &[share::embed::View],
+        actions: &mut Vec<Action>,
+    ) {
         egui::Panel::top("embed-title").show(ui, |ui| {
             ui.horizontal(|ui| {
                 let preset_title = self
@@ -691,6 +753,18 @@ impl SphereLabApp {
         egui::Panel::bottom("embed-timeline").show(ui, |ui| {
             views::timeline::compact_ui(ui, &mut self.session);
         });
+        if self.session.attempt().is_some() {
+            // A challenge in an embed: the panel, to answer it, beside the views.
+            egui::Panel::left("embed-panel")
+                .resizable(true)
+                .default_size(300.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        let fields = &mut self.panel_fields;
+                        panel::panel_ui(ui, &mut self.session, actions, fields);
+                    });
+                });
+        }
         if self.guide.is_some() {
             egui::CentralPanel::default().show(ui, |ui| self.lesson_ui(ui, false));
         } else {
@@ -742,6 +816,9 @@ impl SphereLabApp {
             return guide.fragment();
         }
         let session = &self.session;
+        if let Some(attempt) = session.attempt() {
+            return share::link::challenge_fragment(&attempt.challenge, Some(session.draft()));
+        }
         let view = self.link_view_secs();
         let unchanged = session
             .preset_name()
@@ -908,6 +985,7 @@ impl eframe::App for SphereLabApp {
             let t = self.session.latest_time() * (1.0 - (phase - 1.0).abs());
             self.session.seek(t);
         }
+        self.challenge_check(ctx);
         let frame_secs = f64::from(ctx.input(|i| i.unstable_dt));
         if let Some(e) = self.session.tick(frame_secs) {
             self.notices.diverged(&e);
@@ -927,8 +1005,9 @@ impl eframe::App for SphereLabApp {
         }
         let mut actions = Vec::new();
         if let Some(views) = self.embed.as_ref().map(|e| e.views.clone()) {
-            self.embed_ui(ui, &views);
+            self.embed_ui(ui, &views, &mut actions);
             let ctx = ui.ctx().clone();
+            self.perform(&ctx, actions);
             self.tell_host(&ctx);
             self.finish_frame(&ctx);
             return;

@@ -76,6 +76,7 @@ impl Panel<'_> {
                 self.actions.push(Action::Paste);
             }
         });
+        self.challenges_ui(ui);
         ui.label(egui::RichText::new("metrics").strong());
         self.num_at(ui, "window from", "metrics.window_start_secs");
         self.num_at(ui, "window to", "metrics.window_end_secs");

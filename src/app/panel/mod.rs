@@ -2,6 +2,7 @@
 //! field table and asking the app shell, by [`Action`]s, for what lies outside the session
 //! (files, dialogs, the clipboard, notices).
 
+mod challenge;
 mod compare;
 mod controller;
 mod export;
@@ -50,6 +51,7 @@ pub fn panel_ui<'a>(
         fields: None,
     };
     ui.heading("Sphere Lab");
+    panel.challenge_card_ui(ui);
     panel.presets_ui(ui);
     panel.simulation_ui(ui);
     type Section<'a> = fn(&mut Panel<'a>, &mut egui::Ui);
@@ -94,20 +96,25 @@ impl Panel<'_> {
             return;
         };
         let speed = drag_speed(v);
+        let locked = self.locked(path);
         let changed = ui
-            .horizontal(|ui| {
-                let name = ui.label(label);
-                let mut value = egui::DragValue::new(&mut v).speed(speed).max_decimals(6);
-                if !field.unit.is_empty() {
-                    value = value.suffix(format!(" {}", field.unit));
-                }
-                ui.add(value)
-                    .labelled_by(name.id)
-                    .on_hover_ui(|ui| {
-                        ui.label(field.doc);
-                        ui.weak(format!("{path} — allowed: {}", field.range));
-                    })
-                    .changed()
+            .add_enabled_ui(!locked, |ui| {
+                ui.horizontal(|ui| {
+                    let name = ui.label(label);
+                    let mut value = egui::DragValue::new(&mut v).speed(speed).max_decimals(6);
+                    if !field.unit.is_empty() {
+                        value = value.suffix(format!(" {}", field.unit));
+                    }
+                    ui.add(value)
+                        .labelled_by(name.id)
+                        .on_hover_ui(|ui| {
+                            ui.label(field.doc);
+                            ui.weak(format!("{path} — allowed: {}", field.range));
+                        })
+                        .on_disabled_hover_text(format!("{path}: locked by the challenge"))
+                        .changed()
+                })
+                .inner
             })
             .inner;
         if changed {
@@ -134,7 +141,13 @@ impl Panel<'_> {
             ui.colored_label(ui.visuals().error_fg_color, format!("no switch {path}"));
             return;
         };
-        if ui.checkbox(&mut on, label).on_hover_text(doc).changed() {
+        let locked = self.locked(path);
+        let toggled = ui
+            .add_enabled(!locked, egui::Checkbox::new(&mut on, label))
+            .on_hover_text(doc)
+            .on_disabled_hover_text(format!("{path}: locked by the challenge"))
+            .changed();
+        if toggled {
             self.session.try_edit(path, |s| {
                 if let Some(v) = s.switch_mut(path) {
                     *v = on;

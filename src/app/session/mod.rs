@@ -3,10 +3,12 @@
 //! status bar borrow it; the app shell owns it beside the platform, the windows and the
 //! frame statistics.
 
+pub mod attempt;
 pub mod clock;
 
 use web_time::Instant;
 
+use crate::sim::challenge::{Challenge, Verdict};
 use crate::sim::control::ControllerConfig;
 use crate::sim::presets::{PRESETS, preset};
 use crate::sim::record::Event;
@@ -227,6 +229,8 @@ pub struct Session {
     field_error: Option<(String, String)>,
     /// Play, pause and speed.
     clock: Clock,
+    /// The challenge being answered: its locked fields stay as it has them.
+    attempt: Option<attempt::Attempt>,
     /// Start over at the end instead of pausing.
     pub looping: bool,
     /// Runs started so far (every restart of any run gets a new number).
@@ -259,6 +263,7 @@ impl Session {
             comparing: false,
             field_error: None,
             clock,
+            attempt: None,
             looping: false,
             runs_started: 0,
             metrics_at: None,
@@ -398,6 +403,15 @@ impl Session {
     }
 
     fn restart_with(&mut self, scenario: Scenario) -> Result<(), SimError> {
+        let scenario = match &mut self.attempt {
+            // A scenario loaded during a challenge brings only its allowed fields.
+            Some(attempt) => {
+                let answer = attempt.challenge.answer(&scenario)?;
+                attempt.clear_verdict();
+                answer
+            }
+            None => scenario,
+        };
         let sim = Simulation::new(scenario)?;
         let id = self.next_run_id();
         self.active = self.active.restarted(sim, id);
@@ -405,6 +419,49 @@ impl Session {
         self.view_secs = None;
         self.pause_at = None;
         Ok(())
+    }
+
+    /// Opens `challenge`: its scenario, or the allowed fields of `answer` over it (a link that
+    /// carries a student's answer), becomes the edited run's.
+    pub fn open_challenge(
+        &mut self,
+        challenge: Challenge,
+        answer: Option<Scenario>,
+    ) -> Result<(), SimError> {
+        let start = match &answer {
+            Some(answer) => challenge.answer(answer)?,
+            None => challenge.scenario.clone(),
+        };
+        let previous = self.attempt.replace(attempt::Attempt::new(challenge));
+        if let Err(e) = self.load_scenario(start) {
+            self.attempt = previous;
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Leaves the challenge: every field can be edited again.
+    pub fn leave_challenge(&mut self) {
+        self.attempt = None;
+    }
+
+    /// The challenge being answered.
+    pub fn attempt(&self) -> Option<&attempt::Attempt> {
+        self.attempt.as_ref()
+    }
+
+    /// Starts checking the draft against the challenge.
+    pub fn check_challenge(&mut self) -> Result<(), SimError> {
+        let draft = &self.active.draft;
+        self.attempt
+            .as_mut()
+            .map_or(Ok(()), |attempt| attempt.check(draft))
+    }
+
+    /// Advances a running check for at most `budget_secs`; its answer and verdict when it
+    /// has just finished.
+    pub fn advance_check(&mut self, budget_secs: f64) -> Option<&(Scenario, Verdict)> {
+        self.attempt.as_mut()?.advance(budget_secs)
     }
 
     /// Restarts every run at t = 0.
@@ -434,6 +491,24 @@ impl Session {
         edit(&mut candidate);
         if candidate == self.active.draft {
             return;
+        }
+        if let Some(attempt) = &mut self.attempt {
+            // Only the allowed fields of an edit count.
+            match attempt.challenge.answer(&candidate) {
+                Ok(merged) if merged == self.active.draft => {
+                    let title = &attempt.challenge.title;
+                    let message = format!("locked by the challenge “{title}”");
+                    self.field_error = Some((path.to_string(), message));
+                    return;
+                }
+                Ok(merged) => candidate = merged,
+                Err(e) => {
+                    let field = e.field().unwrap_or(path).to_string();
+                    self.field_error = Some((field, e.to_string()));
+                    return;
+                }
+            }
+            attempt.clear_verdict();
         }
         if let Err(e) = candidate.validate() {
             let field = e.field().unwrap_or(path).to_string();
@@ -1032,6 +1107,51 @@ mod tests {
         let before = s.draft().clone();
         assert!(!s.steer([-1.0, 0.0]).expect("steer"));
         assert_eq!(*s.draft(), before);
+    }
+
+    /// Runs a started check to its verdict.
+    fn verdict(s: &mut Session) -> Verdict {
+        s.check_challenge().expect("checkable");
+        loop {
+            if let Some((_, v)) = s.advance_check(0.05) {
+                return v.clone();
+            }
+        }
+    }
+
+    /// A challenge keeps its locked fields whatever is edited or loaded, takes the allowed
+    /// ones, and its check passes or fails with the answer; leaving it unlocks everything.
+    #[test]
+    fn a_challenge_locks_what_it_does_not_allow_and_checks_the_answer() {
+        let mut s = session("fig4-7-corrected");
+        let c = crate::sim::challenge::shipped("settle-in-3-s").expect("shipped");
+        s.open_challenge(c.clone(), None).expect("opens");
+        s.try_edit("plant.shell_mass_kg", |d| d.plant.shell_mass_kg = 5.0);
+        let (field, message) = s.field_error().expect("refused").clone();
+        assert_eq!(field, "plant.shell_mass_kg");
+        assert!(message.starts_with("locked by the challenge"), "{message}");
+        assert_eq!(s.draft().plant, c.scenario.plant);
+        assert!(!verdict(&mut s).passed);
+        // A pasted scenario brings only its allowed fields.
+        let mut pasted = c.scenario.clone();
+        pasted.plant.shell_mass_kg = 5.0;
+        pasted.reference.soft_start_secs = 3.3;
+        s.load_scenario(pasted).expect("loads");
+        assert_eq!(s.draft().plant, c.scenario.plant);
+        assert_eq!(s.draft().reference.soft_start_secs, 3.3);
+        assert!(s.attempt().expect("open").verdict().is_none());
+        assert!(verdict(&mut s).passed);
+        s.try_edit("reference.soft_start_secs", |d| {
+            d.reference.soft_start_secs = 5.0
+        });
+        assert!(s.field_error().is_none());
+        assert!(
+            s.attempt().expect("open").verdict().is_none(),
+            "the answer changed"
+        );
+        s.leave_challenge();
+        s.try_edit("plant.shell_mass_kg", |d| d.plant.shell_mass_kg = 5.0);
+        assert_eq!(s.draft().plant.shell_mass_kg, 5.0);
     }
 
     #[test]

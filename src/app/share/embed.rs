@@ -4,7 +4,10 @@
 //! To the host: `sphere-lab:ready` (`preset`, `scenario`) once a scenario runs, again after
 //! each load; `sphere-lab:size` (`width`, `height` in CSS pixels) when the frame's size
 //! changes; `sphere-lab:error` (`message`) for each new error; `sphere-lab:time` (`t`,
-//! `latest`, `playing`) at most four times a second while the time shown moves. From the
+//! `latest`, `playing`) at most four times a second while the time shown moves;
+//! `sphere-lab:result` (`challenge`, its title; `passed`; `metrics`, each bound's metric name
+//! and its worst value over the runs checked; `scenario`, the answer checked) after each check
+//! of a challenge ([`crate::sim::challenge`]). From the
 //! host: `sphere-lab:load` (`fragment`, a link fragment such as `preset=fig4-7-corrected`),
 //! `sphere-lab:play`, `sphere-lab:pause`.
 
@@ -83,6 +86,27 @@ impl HostCommand {
             _ => None,
         }
     }
+}
+
+/// The `sphere-lab:result` message of a challenge's check: its title, whether it passed, each
+/// bound's metric and worst value (null when not a number), and the scenario checked.
+pub fn result_message(
+    challenge: &str,
+    answer: &crate::sim::Scenario,
+    verdict: &crate::sim::challenge::Verdict,
+) -> serde_json::Value {
+    let metrics: serde_json::Map<String, serde_json::Value> = verdict
+        .bounds
+        .iter()
+        .map(|b| (b.bound.metric.name().to_string(), json!(b.value)))
+        .collect();
+    json!({
+        "type": "sphere-lab:result",
+        "challenge": challenge,
+        "passed": verdict.passed,
+        "metrics": metrics,
+        "scenario": answer,
+    })
 }
 
 /// Most `sphere-lab:time` messages per second.

@@ -12,11 +12,13 @@ use crate::app::lesson;
 use crate::app::platform::lean::{Backend, Rendering};
 use crate::app::share::embed::{DEFAULT_VIEWS, View, parse_views};
 use crate::sim::Scenario;
+use crate::sim::challenge::{self, Challenge, MAX_CHALLENGE_BYTES};
 use crate::sim::presets::preset;
 use crate::sim::scenario::MAX_SCENARIO_BYTES;
 
-/// Longest fragment read, characters (a base64 scenario of the largest allowed size).
-pub const MAX_FRAGMENT_CHARS: usize = MAX_SCENARIO_BYTES * 4 / 3 + 64;
+/// Longest fragment read, characters: a base64 challenge and a base64 scenario (a student's
+/// answer) of the largest allowed sizes.
+pub const MAX_FRAGMENT_CHARS: usize = (MAX_CHALLENGE_BYTES + MAX_SCENARIO_BYTES) * 4 / 3 + 64;
 
 /// What a link asks for: a scenario (and the preset it is, if any) and the options.
 #[derive(Clone, Debug, PartialEq)]
@@ -48,6 +50,9 @@ pub struct LinkOptions {
     pub backend: Option<Backend>,
     /// Draw only one label (`floor=1`): the frame rate of eframe and wgpu alone.
     pub render_floor: bool,
+    /// A challenge to answer (`challenge=NAME` of a shipped one, or `challenge=BASE64URL(JSON)`);
+    /// the link's scenario, if any, is then the answer so far.
+    pub challenge: Option<Box<Challenge>>,
 }
 
 impl LinkOptions {
@@ -66,6 +71,7 @@ impl LinkOptions {
             rendering: link.rendering.or(self.rendering),
             backend: link.backend.or(self.backend),
             render_floor: self.render_floor || link.render_floor,
+            challenge: link.challenge.or(self.challenge),
         }
     }
 }
@@ -93,13 +99,13 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
                 scenario = Some(preset(value)?);
                 name = Some(value.to_string());
             }
-            "scenario" => {
-                let bytes = URL_SAFE_NO_PAD
-                    .decode(value)
-                    .context("the link's scenario is not valid base64")?;
-                let text = String::from_utf8(bytes)
-                    .map_err(|_| anyhow!("the link's scenario is not UTF-8 text"))?;
-                scenario = Some(Scenario::from_json(&text)?);
+            "scenario" => scenario = Some(Scenario::from_json(&decoded("scenario", value)?)?),
+            "challenge" => {
+                let named = challenge::SHIPPED.iter().find(|c| c.name == value);
+                o.challenge = Some(Box::new(match named {
+                    Some(shipped) => shipped.challenge(),
+                    None => Challenge::from_json(&decoded("challenge", value)?)?,
+                }));
             }
             "play" => o.play = matches!(value, "1" | "true" | ""),
             "embed" => embed = matches!(value, "1" | "true" | ""),
@@ -124,7 +130,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
             other => {
                 let shown: String = other.chars().take(32).collect();
                 bail!(
-                    "the link has an unknown part `{shown}` (expected preset, scenario, lesson, step, play, t, embed, show, rendering, backend, floor or sweep=bench / bench-rbf)"
+                    "the link has an unknown part `{shown}` (expected preset, scenario, challenge, lesson, step, play, t, embed, show, rendering, backend, floor or sweep=bench / bench-rbf)"
                 );
             }
         }
@@ -143,6 +149,16 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
         (None, Some(_)) => bail!("the link's step = … only applies to a lesson: add lesson=…"),
         (None, None) => None,
     };
+    if let Some(c) = &o.challenge {
+        if name.is_some() || o.lesson.is_some() {
+            bail!("a challenge link loads its own scenario: drop the preset or lesson part");
+        }
+        // The link's scenario is the answer so far: only its allowed fields count.
+        scenario = Some(match &scenario {
+            Some(answer) => c.answer(answer)?,
+            None => c.scenario.clone(),
+        });
+    }
     match scenario {
         Some(scenario) => {
             let duration = scenario.duration_secs;
@@ -163,6 +179,23 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
         }
         None => Err(anyhow!("the link names neither a preset nor a scenario")),
     }
+}
+
+/// The text a link's `key` carries as base64url.
+fn decoded(key: &str, value: &str) -> anyhow::Result<String> {
+    let bytes = URL_SAFE_NO_PAD
+        .decode(value)
+        .with_context(|| format!("the link's {key} is not valid base64"))?;
+    String::from_utf8(bytes).map_err(|_| anyhow!("the link's {key} is not UTF-8 text"))
+}
+
+/// The fragment that opens `challenge` (with the student's `answer` so far, when given).
+pub fn challenge_fragment(challenge: &Challenge, answer: Option<&Scenario>) -> String {
+    let encoded = URL_SAFE_NO_PAD.encode(challenge.to_json());
+    let answer = answer.map_or(String::new(), |a| {
+        format!("&scenario={}", URL_SAFE_NO_PAD.encode(a.to_json()))
+    });
+    format!("challenge={encoded}{answer}")
 }
 
 /// The choice of `names` that `value` names, or an error naming the link's `key` and the
@@ -283,6 +316,35 @@ mod tests {
             .unwrap()
             .unwrap();
         assert_eq!(bench.options.start_sweep, Some(BenchmarkSweep::RbfOn));
+    }
+
+    /// A challenge link reproduces its locks, goal and text; the scenario a link carries with
+    /// it counts only in its allowed fields, so a crafted link cannot unlock anything.
+    #[test]
+    fn challenge_links_round_trip_and_keep_their_locks() {
+        let named = parse_fragment("challenge=fix-zeta&embed=1")
+            .unwrap()
+            .unwrap();
+        let c = *named.options.challenge.clone().unwrap();
+        assert_eq!(c, challenge::shipped("fix-zeta").unwrap());
+        assert_eq!(named.scenario, c.scenario);
+        assert!(named.options.embed.is_some());
+        let mut answer = c.scenario.clone();
+        answer.controller.smc.zeta.choice = crate::sim::control::ZetaChoice::Identity;
+        // Locked fields changed in the link's scenario are the challenge's again.
+        let mut crafted = answer.clone();
+        crafted.plant.pendulum_mass_kg = 1.0;
+        crafted.observer.kind = crate::sim::observer::ObserverKind::ModelBased;
+        let fragment = challenge_fragment(&c, Some(&crafted));
+        let r = parse_fragment(&fragment).unwrap().unwrap();
+        assert_eq!(*r.options.challenge.unwrap(), c);
+        assert_eq!(r.scenario, c.answer(&answer).unwrap());
+        assert_eq!(r.scenario.plant, c.scenario.plant);
+        assert_eq!(r.scenario.observer, c.scenario.observer);
+        assert!(parse_fragment("challenge=no-such-challenge").is_err());
+        assert!(parse_fragment("challenge=fix-zeta&preset=fig4-7-printed").is_err());
+        let bad = URL_SAFE_NO_PAD.encode(r#"{"version": 1, "title": ""}"#);
+        assert!(parse_fragment(&format!("challenge={bad}")).is_err());
     }
 
     #[test]
