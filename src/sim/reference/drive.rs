@@ -281,8 +281,10 @@ mod tests {
 
     #[test]
     fn bad_commands_are_named() {
-        let mut config = DriveConfig::default();
-        config.commands = vec![command(1.0, [0.5, 0.5]), command(0.5, [0.0, 0.0])];
+        let mut config = DriveConfig {
+            commands: vec![command(1.0, [0.5, 0.5]), command(0.5, [0.0, 0.0])],
+            ..DriveConfig::default()
+        };
         assert!(config.check_commands().unwrap_err().contains("command 1"));
         config.commands = vec![command(0.0, [1.0, 1.0])];
         assert!(
