@@ -121,10 +121,10 @@ impl Panel<'_> {
         ui.horizontal_wrapped(|ui| {
             for shipped in &SHIPPED {
                 let c = shipped.challenge();
-                if ui.button(&c.title).on_hover_text(&c.text).clicked() {
-                    if let Err(e) = self.session.open_challenge(c, None) {
-                        self.notify(Level::Error, format!("Challenge not opened: {e}"));
-                    }
+                if ui.button(&c.title).on_hover_text(&c.text).clicked()
+                    && let Err(e) = self.session.open_challenge(c, None)
+                {
+                    self.notify(Level::Error, format!("Challenge not opened: {e}"));
                 }
             }
         });
