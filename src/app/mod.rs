@@ -389,6 +389,14 @@ impl SphereLabApp {
                 share::embed::HostCommand::Play => self.session.set_playing(true),
                 share::embed::HostCommand::Pause => self.session.set_playing(false),
                 share::embed::HostCommand::Load(fragment) => self.load_link(&fragment),
+                share::embed::HostCommand::Check => {
+                    if self.session.attempt().is_none() {
+                        self.notices
+                            .push(Level::Warning, "Nothing to check: no challenge is open.");
+                    } else if let Err(e) = self.session.check_challenge() {
+                        self.notices.push(Level::Error, format!("Not checked: {e}"));
+                    }
+                }
             }
         }
     }

@@ -8,7 +8,9 @@
 // sub-directory (SUB_URL, the directory's address), the embed example: both iframes say
 // `sphere-lab:ready` and `sphere-lab:time`, one loads another preset when the host asks and
 // says ready again naming it, and an embed of the 3D view alone is drawn at 320×240 and
-// 800×450 (screenshots for run.sh's pixel check).
+// 800×450 (screenshots for run.sh's pixel check); the challenge's embed posts a failing
+// `sphere-lab:result` when the page asks for a check as it comes, and a passing one for the
+// answer ζ = I.
 // Usage: node browser.mjs URL OUT_DIR SCENARIO SUB_URL
 import { chromium } from "playwright-core";
 import { mkdtempSync, readFileSync, writeFileSync } from "node:fs";
@@ -305,8 +307,25 @@ try {
     await page.waitForTimeout(1500);
     await page.locator("#corrected").screenshot({ path: join(outDir, `embed-${w}.png`) });
   }
+  // The challenge: a check as it comes fails, one of the answer ζ = I (the failing result's
+  // scenario, changed and sent back as the answer so far) passes.
+  await waitFor("no sphere-lab:ready from the challenge", async () => (await messages("challenge", "sphere-lab:ready")).length > 0);
+  await page.evaluate(() => send("challenge", { type: "sphere-lab:check" }));
+  await waitFor("no sphere-lab:result after sphere-lab:check", async () => (await messages("challenge", "sphere-lab:result")).length > 0);
+  const [failed] = await messages("challenge", "sphere-lab:result");
+  if (failed.passed !== false) fail(`challenge: the printed ζ passed: ${JSON.stringify(failed.metrics)}`);
+  await page.evaluate((scenario) => {
+    scenario.controller.smc.zeta.choice = "identity";
+    const b64 = (text) => btoa(String.fromCharCode(...new TextEncoder().encode(text)))
+      .replaceAll("+", "-").replaceAll("/", "_").replace(/=+$/, "");
+    send("challenge", { type: "sphere-lab:load", fragment: `embed=1&challenge=fix-zeta&scenario=${b64(JSON.stringify(scenario))}` });
+    send("challenge", { type: "sphere-lab:check" });
+  }, failed.scenario);
+  await waitFor("no second sphere-lab:result", async () => (await messages("challenge", "sphere-lab:result")).length > 1);
+  const passed = (await messages("challenge", "sphere-lab:result"))[1];
+  if (passed.passed !== true || passed.challenge !== failed.challenge) fail(`challenge: ζ = I did not pass: ${JSON.stringify(passed.metrics)}`);
   if (errors.length) fail(errors.join("\n"));
-  console.log(`embed example passed: ready, time, load and size messages; ${(await messages("printed", "sphere-lab:time")).length} time messages from one frame`);
+  console.log(`embed example passed: ready, time, load and size messages; ${(await messages("printed", "sphere-lab:time")).length} time messages from one frame; the challenge's check failed as it came (rms_error ${failed.metrics.rms_error}) and passed with ζ = I (rms_error ${passed.metrics.rms_error.toFixed(3)} m)`);
   console.log(`browser test passed: first frame painted ${a.firstFrameMs} ms after navigation, frames ${frames[0]} → ${frames[1]}, simTime ${simTime[0]} → ${simTime[1]} s, 3D view ${width}×${height} at (${x}, ${y})`);
 } finally {
   await browser.close();

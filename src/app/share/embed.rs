@@ -9,7 +9,8 @@
 //! and its worst value over the runs checked; `scenario`, the answer checked) after each check
 //! of a challenge ([`crate::sim::challenge`]). From the
 //! host: `sphere-lab:load` (`fragment`, a link fragment such as `preset=fig4-7-corrected`),
-//! `sphere-lab:play`, `sphere-lab:pause`.
+//! `sphere-lab:play`, `sphere-lab:pause`, and `sphere-lab:check` (check the challenge being
+//! answered, as its *Check* button does).
 
 use anyhow::bail;
 use serde_json::json;
@@ -73,6 +74,8 @@ pub enum HostCommand {
     Play,
     /// Pause.
     Pause,
+    /// Check the challenge being answered (its result comes as `sphere-lab:result`).
+    Check,
 }
 
 impl HostCommand {
@@ -83,6 +86,7 @@ impl HostCommand {
             "sphere-lab:load" => Some(Self::Load(value.get("fragment")?.as_str()?.to_string())),
             "sphere-lab:play" => Some(Self::Play),
             "sphere-lab:pause" => Some(Self::Pause),
+            "sphere-lab:check" => Some(Self::Check),
             _ => None,
         }
     }
@@ -207,6 +211,10 @@ mod tests {
         assert_eq!(
             HostCommand::parse(r#"{"type":"sphere-lab:play"}"#),
             Some(HostCommand::Play)
+        );
+        assert_eq!(
+            HostCommand::parse(r#"{"type":"sphere-lab:check"}"#),
+            Some(HostCommand::Check)
         );
         for junk in [
             "",
