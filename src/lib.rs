@@ -24,8 +24,9 @@
 //!
 //! ## Modules
 //!
-//! - [`sim`]: the core (model, references, noise, observers, controllers, scenarios, presets,
-//!   metrics, export, batch sweeps, tuning and Monte Carlo), the crate `sphere-lab-sim` in
+//! - [`sim`]: the core (model, references and drive mode, noise, observers, controllers,
+//!   scenarios, presets, challenges, metrics, export, batch sweeps, tuning and Monte Carlo),
+//!   the crate `sphere-lab-sim` in
 //!   `src/sim`. It never touches the screen: it does not depend on egui, wgpu or web-sys.
 //! - [`app`] (feature `app`): the eframe application, natively and in the browser. Its shell
 //!   ([`app::SphereLabApp`]) owns a [`app::session::Session`] (the runs, the draft, the clock)
