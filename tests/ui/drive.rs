@@ -172,3 +172,37 @@ fn a_driven_run_replays_from_its_link() {
     assert!(driven.len() > 2500, "{}", driven.len());
     assert_eq!(driven, replayed);
 }
+
+/// Full stick on a gamepad in every direction, a new one every 0.5 s for 30 s: the robust
+/// design keeps the pendulum down and the desired point never asks for more than the drive's
+/// limit, which the feasibility line reports.
+#[test]
+fn full_stick_every_way_for_30_s_keeps_the_pendulum_down() {
+    let mut h = harness(AppOptions::default());
+    undriven(&mut h);
+    for k in 0..60 {
+        let angle = 2.4 * k as f64;
+        // Gamepads report +Y down.
+        h.state_mut()
+            .steering_mut()
+            .inject_gamepad(Some([angle.cos(), -angle.sin()]));
+        h.run_steps(5);
+    }
+    let session = h.state().session();
+    let sim = session.simulation();
+    assert!(sim.time() >= 29.9, "{}", sim.time());
+    let limit = sim.feasibility().planned_accel_mps2;
+    assert!((limit - sim.scenario().drive_accel_limit_mps2()).abs() < 1e-12);
+    let dt = sim.scenario().dt_secs;
+    let peak = sim
+        .records()
+        .windows(2)
+        .map(|w| ((w[1].reference_vel - w[0].reference_vel) / dt).norm())
+        .fold(0.0, f64::max);
+    assert!(peak <= limit * (1.0 + 1e-9), "asked {peak} of {limit} m/s²");
+    let m = sim.metrics();
+    assert_eq!(m.over_top_count, 0, "{m:?}");
+    assert!(m.max_tilt_rad < sim.scenario().max_tilt_rad + 0.1, "{m:?}");
+    let moves = session.draft().reference.drive.commands.len();
+    assert!((50..=61).contains(&moves), "{moves} moves");
+}
