@@ -198,7 +198,8 @@ impl Challenge {
 
     /// The challenge as JSON, as [`Challenge::from_json`] reads it.
     pub fn to_json(&self) -> String {
-        serde_json::to_string(self).unwrap_or_default()
+        // Pretty like a scenario's JSON: the scenario inside is written by the same code.
+        serde_json::to_string_pretty(self).unwrap_or_default()
     }
 
     /// Checks every part; errors name the field (`challenge.allowed[2]`, …).
@@ -305,10 +306,8 @@ impl Challenge {
                 *slot = value.clone();
             }
         }
-        let answer: Scenario = serde_json::from_value(base)
-            .map_err(|e| SimError::invalid("scenario", "the merged answer", e.to_string()))?;
-        answer.validate()?;
-        Ok(answer)
+        // Read back as any scenario document is (which validates it).
+        Scenario::from_json(&base.to_string())
     }
 
     /// The runs a check of `answer` makes: the answer itself, or the Monte Carlo's draws.
