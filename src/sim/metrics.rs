@@ -112,18 +112,37 @@ impl Metrics {
         let dt = dt_secs;
         let end = records.last().map_or(0.0, |r| r.t_secs);
         let window = [config.window_start_secs, config.window_end_secs.min(end)];
-        let in_window =
-            |r: &&StepRecord| r.t_secs >= window[0] - 1e-9 && r.t_secs <= window[1] + 1e-9;
+        let threshold = config.settle_threshold_m;
+        // One pass over the history (it is larger than the caches): each sum still adds its
+        // terms in time order.
         let (mut sum_sq, mut max_err, mut tilt_sq, mut n) = (0.0, 0.0_f64, 0.0, 0usize);
         let (mut path_sq, mut path_max) = (0.0, 0.0_f64);
-        for r in records.iter().filter(in_window) {
+        // The sums start at −0 as `Iterator::sum` does (an empty one stays −0).
+        let (mut peak_torque, mut saturated, mut torque_energy, mut error_energy) =
+            (0.0_f64, 0usize, -0.0, -0.0);
+        let (mut max_tilt, mut last_unsettled) = (0.0_f64, None);
+        let applied = records.len().saturating_sub(1);
+        for (i, r) in records.iter().enumerate() {
             let e = r.path_error();
-            sum_sq += e * e;
-            max_err = max_err.max(e);
-            path_sq += r.path_distance_m * r.path_distance_m;
-            path_max = path_max.max(r.path_distance_m);
-            tilt_sq += (r.tilt_hat() - r.tilt()).norm_squared();
-            n += 1;
+            if e >= threshold {
+                last_unsettled = Some(i);
+            }
+            max_tilt = max_tilt.max(r.tilt().amax());
+            if r.t_secs >= window[0] - 1e-9 && r.t_secs <= window[1] + 1e-9 {
+                sum_sq += e * e;
+                max_err = max_err.max(e);
+                path_sq += r.path_distance_m * r.path_distance_m;
+                path_max = path_max.max(r.path_distance_m);
+                tilt_sq += (r.tilt_hat() - r.tilt()).norm_squared();
+                n += 1;
+            }
+            // The torque of the last record was never applied.
+            if i < applied {
+                peak_torque = peak_torque.max(r.torque.amax());
+                saturated += usize::from(r.flags.saturated.iter().any(|&s| s));
+                torque_energy += r.torque.norm_squared() * dt;
+                error_energy += (r.position - r.reference_pos).norm_squared() * dt;
+            }
         }
         let rms = |s: f64| {
             if n > 0 {
@@ -132,14 +151,12 @@ impl Metrics {
                 f64::NAN
             }
         };
-        let threshold = config.settle_threshold_m;
-        let settling_time_secs = match records.iter().rposition(|r| r.path_error() >= threshold) {
+        let settling_time_secs = match last_unsettled {
             None => Some(0.0),
             Some(last) if last + 1 < records.len() => Some(records[last + 1].t_secs),
             Some(_) => None,
         };
-        let steps = records.len().saturating_sub(1).max(1);
-        let applied = &records[..records.len().saturating_sub(1)];
+        let steps = applied.max(1);
         Self {
             simulated_secs: end,
             window_secs: window,
@@ -154,19 +171,12 @@ impl Metrics {
                 .map_or(1.0, |r| r.progress_secs / r.t_secs),
             settling_time_secs,
             settled: settling_time_secs.is_some(),
-            peak_torque_nm: applied.iter().map(|r| r.torque.amax()).fold(0.0, f64::max),
-            saturation_share: applied
-                .iter()
-                .filter(|r| r.flags.saturated.iter().any(|&s| s))
-                .count() as f64
-                / steps as f64,
-            torque_energy_n2m2s: applied.iter().map(|r| r.torque.norm_squared() * dt).sum(),
-            error_energy_m2s: applied
-                .iter()
-                .map(|r| (r.position - r.reference_pos).norm_squared() * dt)
-                .sum(),
+            peak_torque_nm: peak_torque,
+            saturation_share: saturated as f64 / steps as f64,
+            torque_energy_n2m2s: torque_energy,
+            error_energy_m2s: error_energy,
             tilt_estimate_rms_rad: rms(tilt_sq),
-            max_tilt_rad: records.iter().map(|r| r.tilt().amax()).fold(0.0, f64::max),
+            max_tilt_rad: max_tilt,
             over_top_count: monitor.over_top_count.iter().sum(),
             past_horizontal_count: monitor.past_horizontal_count.iter().sum(),
             completed,
