@@ -13,8 +13,7 @@
 //! (W1) V = −Mp h (g_n cos δ − g_s sin δ) − (Ms + Mp) g_s ρ s
 //! (W2) Z₁ = Mp h sin δ (ρ δ̇² − g_n) − Mp h g_s cos δ − (Ms + Mp) g_s ρ
 //!      Z₂ = Mp h (g_n sin δ + g_s cos δ)
-//! (W3) Q_s = ρ F_ξ,   F_ξ = −(C_rr N χ(ρ ṡ / v_ε) + c_v ρ ṡ) + k F_push,axis(t),
-//!      χ(u) = u / √(1 + u²)
+//! (W3) Q_s = ρ F_ξ,   F_ξ = −(C_rr N tanh(ρ ṡ / v_ε) + c_v ρ ṡ) + k F_push,axis(t)
 //! (W4) M q̈ + Z = B τ + [Q_s, 0]ᵀ
 //! ```
 //!
@@ -22,10 +21,7 @@
 //! W2 is `∂V/∂q` with eq. 17's velocity terms, W3 the generalised force on the shell of a
 //! rolling resistance (a smoothed Coulomb term on the normal load `N = (Ms + Mp) g_n` and a
 //! viscous one, both on the rolling speed) and of a push on the shell's centre, and W4 is
-//! eq. 17 with them. The Coulomb term's sign is smoothed by the algebraic sigmoid `χ`: like
-//! `tanh` odd, of slope 1 at 0 and tending to ±1, but computed with one square root (exact
-//! on every platform, and a fraction of `tanh`'s cost at each of RK4's stages). With `σ = 0`,
-//! no resistance and no push W4 is eq. 17, and the
+//! eq. 17 with them. With `σ = 0`, no resistance and no push W4 is eq. 17, and the
 //! simulation takes eq. 17's own code.
 
 use serde::{Deserialize, Serialize};
@@ -160,8 +156,7 @@ impl World {
         let v = radius_m * shell_rate;
         let mut force = -self.viscous_nspm * v;
         if self.coulomb_n != 0.0 {
-            let u = v / COULOMB_SMOOTHING_MPS;
-            force -= self.coulomb_n * u / (1.0 + u * u).sqrt();
+            force -= self.coulomb_n * math::tanh(v / COULOMB_SMOOTHING_MPS);
         }
         force
     }
