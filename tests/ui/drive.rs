@@ -206,3 +206,30 @@ fn full_stick_every_way_for_30_s_keeps_the_pendulum_down() {
     let moves = session.draft().reference.drive.commands.len();
     assert!((50..=61).contains(&moves), "{moves} moves");
 }
+
+/// A stick held while the view is in the past steers nothing there, and takes effect once
+/// the view is live again.
+#[test]
+fn a_stick_held_in_the_past_takes_effect_once_live() {
+    let mut h = harness(AppOptions::default());
+    undriven(&mut h);
+    let _ = h.state_mut().session_mut().advance(1000);
+    h.state_mut().session_mut().seek(0.5);
+    h.key_down(Key::W);
+    h.run_steps(2);
+    assert!(
+        h.state()
+            .session()
+            .draft()
+            .reference
+            .drive
+            .commands
+            .is_empty()
+    );
+    h.state_mut().session_mut().go_live();
+    h.run_steps(2);
+    h.key_up(Key::W);
+    let commands = &h.state().session().draft().reference.drive.commands;
+    assert_eq!(commands.first().map(|c| c.stick), Some([0.0, 1.0]));
+    assert!(commands[0].time_secs >= 1.0, "{commands:?}");
+}

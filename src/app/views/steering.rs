@@ -87,12 +87,17 @@ impl Steering {
                 .sent_at
                 .is_none_or(|at| now < at || now - at >= ANALOGUE_INTERVAL_SECS);
         if stick != self.sent && (due || stick == [0.0; 2]) {
-            (self.sent, self.sent_at) = (stick, Some(now));
             // Taking the stick of a paused run at its latest instant plays it.
             if stick != [0.0; 2] && session.is_live() && !session.is_playing() {
                 session.set_playing(true);
             }
-            session.steer(stick)?;
+            // While the view is in the past nothing takes the stick: it is given again once
+            // the view is live. A refused stick is said once.
+            let taken = session.steer(stick);
+            if !matches!(taken, Ok(false)) {
+                (self.sent, self.sent_at) = (stick, Some(now));
+            }
+            taken?;
         }
         if stick != [0.0; 2] {
             ctx.request_repaint();
