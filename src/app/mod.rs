@@ -898,6 +898,8 @@ fn open_lesson(
             return None;
         }
     };
+    // A lesson loads its own scenarios, whole.
+    session.leave_challenge();
     match lesson::Guide::open(lesson, step, session) {
         Ok((guide, diverged)) => {
             if let Some(e) = diverged {
