@@ -18,6 +18,7 @@ use sphere_lab::sim::batch::{
     BatchSpec, Digits, MAX_SPEC_BYTES, Metric, RunOutcome, SPEC_VERSION, param_paths, run_all,
     threads_for_memory,
 };
+use sphere_lab::sim::challenge::{self, Challenge, MAX_CHALLENGE_BYTES};
 use sphere_lab::sim::export::write_csv;
 use sphere_lab::sim::feasibility::Feasibility;
 use sphere_lab::sim::limitations::Limitation;
@@ -27,9 +28,9 @@ use sphere_lab::sim::scenario::MAX_SCENARIO_BYTES;
 use sphere_lab::sim::{Metrics, Scenario, Simulation};
 
 /// The exit codes, as `--help` and the README give them.
-const EXIT_CODES: &str = "Exit codes: 0 completed; 1 bad input or an I/O error (nothing is \
-    written); 2 usage; 3 the run diverged (its report and files are still written); 130 \
-    interrupted (no partial file is left).";
+const EXIT_CODES: &str = "Exit codes: 0 completed (for check: passed); 1 bad input or an I/O \
+    error (nothing is written); 2 usage; 3 the run diverged (its report and files are still \
+    written); 4 a challenge's check did not pass; 130 interrupted (no partial file is left).";
 
 /// Largest number of histogram bins in a Monte Carlo JSON.
 const MAX_BINS: i64 = 1000;
@@ -38,6 +39,7 @@ const MAX_BINS: i64 = 1000;
 enum Outcome {
     Completed,
     Diverged,
+    NotPassed,
 }
 
 #[derive(Parser)]
@@ -120,6 +122,21 @@ enum Command {
     Tune(TuneArgs),
     /// Run one design against many randomly perturbed plants.
     Montecarlo(MonteCarloArgs),
+    /// Check an answer to a challenge: the challenge's scenario with the fields it allows
+    /// taken from the answer, judged by its goal (exit 0 passed, 4 not).
+    Check(CheckArgs),
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// A shipped challenge's name (settle-in-3-s, upright-on-the-eight, fix-zeta) or a
+    /// challenge JSON file.
+    #[arg(long)]
+    challenge: String,
+    /// The answer, a scenario JSON file (`-` reads standard input); without it the
+    /// challenge's scenario as it comes.
+    #[arg(long)]
+    config: Option<PathBuf>,
 }
 
 /// The scenario a batch job starts from.
@@ -288,6 +305,7 @@ pub fn main() -> ExitCode {
     match run(cli) {
         Ok(Outcome::Completed) => ExitCode::SUCCESS,
         Ok(Outcome::Diverged) => ExitCode::from(3),
+        Ok(Outcome::NotPassed) => ExitCode::from(4),
         // The reader went away (`| head`): nothing more to say to it.
         Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => {
@@ -357,6 +375,7 @@ fn run(cli: Cli) -> Result<Outcome> {
         Command::Sweep(args) => sweep(args)?,
         Command::Tune(args) => tune(args)?,
         Command::Montecarlo(args) => montecarlo(args)?,
+        Command::Check(args) => return check(&args, &mut out),
     }
     out.flush()?;
     Ok(Outcome::Completed)
@@ -425,6 +444,34 @@ fn read_scenario(name: Option<&str>, config: Option<&Path>) -> Result<Scenario> 
             Scenario::from_json(&text).with_context(|| format!("in {}", path.display()))?
         }
         (None, None) => bail!("give --preset NAME or --config FILE"),
+    })
+}
+
+fn check(args: &CheckArgs, out: &mut impl Write) -> Result<Outcome> {
+    let challenge = match challenge::shipped(&args.challenge) {
+        Ok(shipped) => shipped,
+        Err(not_shipped) => {
+            let path = Path::new(&args.challenge);
+            if !path.exists() {
+                return Err(not_shipped)
+                    .context("--challenge: neither a shipped challenge nor a file");
+            }
+            let text = read_bounded(path, MAX_CHALLENGE_BYTES, "challenge")?;
+            Challenge::from_json(&text).with_context(|| format!("in {}", path.display()))?
+        }
+    };
+    let answer = match &args.config {
+        Some(path) => read_scenario(None, Some(path))?,
+        None => challenge.scenario.clone(),
+    };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let verdict = challenge.check(&answer, threads)?;
+    writeln!(out, "{}: {}", challenge.title, verdict.summary())?;
+    out.flush()?;
+    Ok(if verdict.passed {
+        Outcome::Completed
+    } else {
+        Outcome::NotPassed
     })
 }
 

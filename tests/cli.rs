@@ -580,3 +580,44 @@ fn a_drawn_path_and_a_drive_run_from_a_scenario_file() {
         }
     }
 }
+
+/// `check` judges an answer to a challenge: as it comes it does not pass (exit 4), with the
+/// answer it passes (exit 0); locked fields in the answer file play no part; a name that is
+/// neither a shipped challenge nor a file is refused (exit 1).
+#[test]
+fn check_judges_an_answer_to_a_challenge() {
+    use sphere_lab::sim::challenge::shipped;
+    use sphere_lab::sim::control::ZetaChoice;
+    let dir = tempfile::tempdir().unwrap();
+    let out = sphere_lab(&["check", "--challenge", "fix-zeta"]);
+    assert_eq!(out.status.code(), Some(4), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("not yet"));
+    let mut answer = shipped("fix-zeta").unwrap().scenario;
+    answer.controller.smc.zeta.choice = ZetaChoice::Identity;
+    // A locked change that would make no difference to the check.
+    answer.plant.shell_mass_kg = 2.5;
+    let path = dir.path().join("answer.json");
+    fs::write(&path, answer.to_json()).unwrap();
+    let out = sphere_lab(&[
+        "check",
+        "--challenge",
+        "fix-zeta",
+        "--config",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(said.contains("passed: RMS error ≤ 3 m met"), "{said}");
+    // A challenge file works like a shipped one.
+    let file = dir.path().join("challenge.json");
+    fs::write(&file, shipped("fix-zeta").unwrap().to_json()).unwrap();
+    let out = sphere_lab(&["check", "--challenge", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(4), "{out:?}");
+    let out = sphere_lab(&["check", "--challenge", "no-such-challenge"]);
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        said.contains("neither a shipped challenge nor a file"),
+        "{said}"
+    );
+}

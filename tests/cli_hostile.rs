@@ -3,7 +3,7 @@
 //! documents that are not what they claim, and terminals fed control characters. Each class
 //! must end with no file touched but the target, nothing half-written, no panic, a clear
 //! message and the documented exit code (0 completed, 1 bad input or I/O, 2 usage, 3 diverged,
-//! 130 interrupted).
+//! 4 a challenge not passed, 130 interrupted).
 
 #![cfg(unix)]
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns
