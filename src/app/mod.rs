@@ -132,8 +132,6 @@ pub struct SphereLabApp {
     look: platform::lean::Look,
     /// Draw only the floor's label ([`AppOptions::render_floor`]).
     render_floor: bool,
-    /// Drive mode's stick: keys, gamepad, the on-screen joystick.
-    steering: views::steering::Steering,
 }
 
 /// How the app starts: the link's scenario, else the saved state's, else the default
@@ -266,7 +264,6 @@ impl SphereLabApp {
             guide,
             look,
             render_floor: link.render_floor,
-            steering: Default::default(),
         }
     }
 
@@ -638,7 +635,7 @@ impl SphereLabApp {
 
     /// Drive mode's stick (the UI tests inject a gamepad here).
     pub fn steering_mut(&mut self) -> &mut views::steering::Steering {
-        &mut self.steering
+        &mut self.view3d.steering
     }
 
     /// Whether the app is drawn lean ([`platform::lean`]).
@@ -715,7 +712,8 @@ impl SphereLabApp {
             }
         }
         if self.session.simulation().drive().is_some() && self.shows_3d() {
-            self.steering.joystick_ui(ui, self.view3d.rect);
+            let rect = self.view3d.rect;
+            self.view3d.steering.joystick_ui(ui, rect);
         }
         if let Some((heading_rad, impulse_ns)) = self.view3d.push_requested.take() {
             let push = crate::sim::world::PushConfig {
@@ -977,15 +975,13 @@ impl eframe::App for SphereLabApp {
             self.platform
                 .set_marker("sweepSpec", &result.spec.to_json());
         }
-        self.steering.read_gamepad(self.platform.gamepad_stick());
-        let driving = self
-            .steering
-            .drive(ctx, &mut self.session)
-            .unwrap_or_else(|e| {
-                self.notices
-                    .push(Level::Warning, format!("Not steered: {e}"));
-                true
-            });
+        let steering = &mut self.view3d.steering;
+        steering.read_gamepad(self.platform.gamepad_stick());
+        let driving = steering.drive(ctx, &mut self.session).unwrap_or_else(|e| {
+            self.notices
+                .push(Level::Warning, format!("Not steered: {e}"));
+            true
+        });
         self.keyboard(ctx, driving);
         self.poll_opened(ctx);
         self.host_commands();

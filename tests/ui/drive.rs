@@ -24,24 +24,17 @@ fn undriven(h: &mut Harness<'_, SphereLabApp>) {
     assert!(!h.state().session().is_playing());
 }
 
+/// The shown run's history.
+fn records<'a>(h: &'a Harness<'_, SphereLabApp>) -> &'a [StepRecord] {
+    h.state().session().simulation().records()
+}
+
 fn desired(h: &Harness<'_, SphereLabApp>) -> nalgebra::Vector2<f64> {
-    h.state()
-        .session()
-        .simulation()
-        .records()
-        .last()
-        .unwrap()
-        .reference_pos
+    records(h).last().unwrap().reference_pos
 }
 
 fn robot(h: &Harness<'_, SphereLabApp>) -> nalgebra::Vector2<f64> {
-    h.state()
-        .session()
-        .simulation()
-        .records()
-        .last()
-        .unwrap()
-        .position
+    records(h).last().unwrap().position
 }
 
 /// Holding ↑ for 2 s plays the run and drives the desired point and the robot along +Y;
@@ -68,14 +61,7 @@ fn arrow_keys_held_drive_the_robot() {
     assert_eq!(commands[1].stick, [0.0, 0.0]);
     // Let go: the desired point comes to rest.
     h.run_steps(40);
-    let v = h
-        .state()
-        .session()
-        .simulation()
-        .records()
-        .last()
-        .unwrap()
-        .reference_vel;
+    let v = records(&h).last().unwrap().reference_vel;
     assert!(v.norm() < 0.02, "{v}");
 }
 
@@ -146,14 +132,7 @@ fn a_driven_run_replays_from_its_link() {
         h.run_steps(3);
     }
     h.state_mut().session_mut().set_playing(false);
-    let driven: Vec<_> = h
-        .state()
-        .session()
-        .simulation()
-        .records()
-        .iter()
-        .map(|r| r.x)
-        .collect();
+    let driven: Vec<_> = records(&h).iter().map(|r| r.x).collect();
     let fragment = scenario_fragment(h.state().session().draft(), false, None);
     let mut replay = linked(&fragment);
     replay.run_steps(1);
@@ -161,14 +140,7 @@ fn a_driven_run_replays_from_its_link() {
         .state_mut()
         .session_mut()
         .advance(driven.len() as u64 - 1);
-    let replayed: Vec<_> = replay
-        .state()
-        .session()
-        .simulation()
-        .records()
-        .iter()
-        .map(|r| r.x)
-        .collect();
+    let replayed: Vec<_> = records(&replay).iter().map(|r| r.x).collect();
     assert!(driven.len() > 2500, "{}", driven.len());
     assert_eq!(driven, replayed);
 }

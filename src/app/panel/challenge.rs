@@ -143,27 +143,20 @@ impl Panel<'_> {
         ui.label("task");
         ui.add(egui::TextEdit::multiline(&mut form.text).desired_rows(2));
         ui.label("the student may change");
-        let draft = serde_json::to_value(self.draft()).unwrap_or_default();
-        if let Some(top) = draft.as_object() {
-            for (key, value) in top {
-                if matches!(key.as_str(), "version" | "name" | "description") {
-                    continue;
-                }
-                match value.as_object() {
-                    Some(inner) => {
-                        egui::CollapsingHeader::new(key)
-                            .id_salt(("allow", key))
-                            .show(ui, |ui| {
-                                allow_box(ui, &mut form.allowed, key, "all of it");
-                                for inner_key in inner.keys() {
-                                    let path = format!("{key}.{inner_key}");
-                                    allow_box(ui, &mut form.allowed, &path, inner_key);
-                                }
-                            });
-                    }
-                    None => allow_box(ui, &mut form.allowed, key, key),
-                }
+        for (key, inner) in sections() {
+            if inner.is_empty() {
+                allow_box(ui, &mut form.allowed, key, key);
+                continue;
             }
+            egui::CollapsingHeader::new(key.as_str())
+                .id_salt(("allow", key))
+                .show(ui, |ui| {
+                    allow_box(ui, &mut form.allowed, key, "all of it");
+                    for inner_key in inner {
+                        let path = format!("{key}.{inner_key}");
+                        allow_box(ui, &mut form.allowed, &path, inner_key);
+                    }
+                });
         }
         ui.label("goal");
         let mut remove = None;
@@ -280,6 +273,27 @@ impl Panel<'_> {
         }
         ui.data_mut(|d| d.insert_temp(id, form));
     }
+}
+
+/// The scenario's sections a challenge can allow, and the fields of each (none: a field of
+/// its own), from the shape of every scenario document; worked out once.
+fn sections() -> &'static [(String, Vec<String>)] {
+    static SECTIONS: std::sync::OnceLock<Vec<(String, Vec<String>)>> = std::sync::OnceLock::new();
+    SECTIONS.get_or_init(|| {
+        let shape = crate::sim::Scenario::shape();
+        let Some(top) = shape.as_object() else {
+            return Vec::new();
+        };
+        top.iter()
+            .filter(|(key, _)| !matches!(key.as_str(), "version" | "name" | "description"))
+            .map(|(key, value)| {
+                let inner = value
+                    .as_object()
+                    .map_or_else(Vec::new, |o| o.keys().cloned().collect());
+                (key.clone(), inner)
+            })
+            .collect()
+    })
 }
 
 /// A checkbox that allows `path`.

@@ -64,6 +64,8 @@ pub struct View3d {
     stroke: Vec<[f64; 2]>,
     /// A stroke drawn on the floor, m (taken by the app, which makes it the path).
     pub stroke_drawn: Option<Vec<[f64; 2]>>,
+    /// Drive mode's stick: the joystick drawn in the view's corner, the keys and a gamepad.
+    pub steering: super::steering::Steering,
 }
 
 /// The impulse of the 3D view's push button, N·s.
@@ -173,6 +175,7 @@ impl View3d {
             draw: false,
             stroke: Vec::new(),
             stroke_drawn: None,
+            steering: Default::default(),
             push_drag: None,
             robot_at: None,
         }
