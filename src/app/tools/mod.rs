@@ -381,13 +381,26 @@ impl Tools {
     }
 }
 
-/// A CSV file to offer.
-fn save_csv(name: &str, csv: String) -> Action {
-    Action::Save {
-        name: name.into(),
-        mime: "text/csv",
-        bytes: Ok(csv.into_bytes()),
+/// A tool's run button, disabled while `busy`, and once there is a result its *Export CSV*,
+/// which offers the file `name` with the text `csv` makes. Whether the run was asked for.
+fn job_buttons(
+    ui: &mut egui::Ui,
+    busy: bool,
+    run: &str,
+    export: Option<(&str, impl FnOnce() -> String)>,
+    actions: &mut Vec<Action>,
+) -> bool {
+    let clicked = ui.add_enabled(!busy, egui::Button::new(run)).clicked();
+    if let Some((name, csv)) = export
+        && ui.button("Export CSV").clicked()
+    {
+        actions.push(Action::Save {
+            name: name.into(),
+            mime: "text/csv",
+            bytes: Ok(csv().into_bytes()),
+        });
     }
+    clicked
 }
 
 /// Loads parameter values into the edited run (live for gains, restart otherwise).

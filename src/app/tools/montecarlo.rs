@@ -4,7 +4,7 @@
 use egui::Color32;
 use egui_plot::{Bar, BarChart, Plot, PlotPoint};
 
-use super::{ToolTab, count, metric_ui, number, save_csv};
+use super::{ToolTab, count, job_buttons, metric_ui, number};
 use crate::app::Action;
 use crate::app::notices::Level;
 use crate::app::platform::marks;
@@ -54,18 +54,14 @@ impl ToolTab for MonteCarloTab {
             metric_ui(ui, "mc-metric", &mut m.metric);
             number(ui, "duration [s]", &mut m.duration_secs);
             count(ui, "bins", &mut self.bins);
-            if ui
-                .add_enabled(!busy, egui::Button::new("Run Monte Carlo"))
-                .clicked()
-            {
+            let export = self
+                .result
+                .as_ref()
+                .map(|r| ("sphere-lab-montecarlo.csv", || r.to_csv()));
+            if job_buttons(ui, busy, "Run Monte Carlo", export, actions) {
                 let mut spec = self.spec.clone();
                 spec.base = session.draft().clone();
                 start = Some(JobSpec::MonteCarlo(spec));
-            }
-            if let Some(r) = &self.result
-                && ui.button("Export CSV").clicked()
-            {
-                actions.push(save_csv("sphere-lab-montecarlo.csv", r.to_csv()));
             }
         });
         let f = session.simulation().feasibility();

@@ -1,6 +1,6 @@
 //! The gain sweep tab: a grid of runs over two parameters, drawn as a heatmap.
 
-use super::{ToolTab, apply_params, count, heatmap, metric_ui, number, param_ui, save_csv};
+use super::{ToolTab, apply_params, count, heatmap, job_buttons, metric_ui, number, param_ui};
 use crate::app::Action;
 use crate::app::platform::marks;
 use crate::app::session::Session;
@@ -62,16 +62,12 @@ impl ToolTab for SweepTab {
             metric_ui(ui, "sweep-metric", &mut self.spec.metric);
             number(ui, "duration [s]", &mut self.spec.duration_secs);
             ui.checkbox(&mut self.log_scale, "log colour");
-            if ui
-                .add_enabled(!busy, egui::Button::new("Run sweep"))
-                .clicked()
-            {
+            let export = self
+                .result
+                .as_ref()
+                .map(|r| ("sphere-lab-sweep.csv", || r.to_csv()));
+            if job_buttons(ui, busy, "Run sweep", export, actions) {
                 start = Some(self.job(session.draft()));
-            }
-            if let Some(r) = &self.result
-                && ui.button("Export CSV").clicked()
-            {
-                actions.push(save_csv("sphere-lab-sweep.csv", r.to_csv()));
             }
         });
         start
