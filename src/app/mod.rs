@@ -327,11 +327,11 @@ impl SphereLabApp {
     fn poll_recording(&mut self, ctx: &egui::Context) {
         match self.capture.poll(ctx, self.view3d.rect, &mut self.session) {
             None => {}
-            Some(share::clips::ClipDone::Saved(file)) => {
+            Some(share::clips::ClipDone::Saved(format, file)) => {
                 let name = self.session.preset_name().unwrap_or("scenario");
                 let saved = self.platform.save_file(
-                    &format!("sphere-lab-{name}-clip.png"),
-                    "image/apng",
+                    &format!("sphere-lab-{name}-clip.{}", format.extension()),
+                    format.mime(),
                     &file,
                 );
                 self.notices.saved(saved);
@@ -714,6 +714,9 @@ impl SphereLabApp {
         if self.session.simulation().drive().is_some() && self.shows_3d() {
             let rect = self.view3d.rect;
             self.view3d.steering.joystick_ui(ui, rect);
+        }
+        if self.capture.recording().is_some_and(|c| c.spec().caption) && self.shows_3d() {
+            share::clips::caption_ui(ui, self.view3d.rect, &self.session);
         }
         if let Some((heading_rad, impulse_ns)) = self.view3d.push_requested.take() {
             let push = crate::sim::world::PushConfig {

@@ -1,6 +1,8 @@
 //! The timeline: the recorded past, replay and branching, events, and clips.
 
 use super::*;
+use sphere_lab::app::share::clips::ClipSpec;
+use sphere_lab::app::share::video::ClipFormat;
 
 /// The timeline's track, and the x of time `t_secs` on it.
 fn track(h: &Harness<'_, SphereLabApp>) -> egui::Rect {
@@ -226,15 +228,26 @@ fn events_on_the_timeline_jump_to_their_step() {
     assert!(!session.is_playing());
 }
 
-/// Records a 2 s clip of the 3D view at 30 frames/s from the history; returns the file.
-fn record_clip() -> Vec<u8> {
-    use sphere_lab::app::share::clips::{ClipSpec, Framing};
+/// Records a clip of the 3D view at 30 frames/s from `from` to `to` s of the history, in
+/// `format`; returns the file's name and bytes.
+fn record_clip(format: ClipFormat, from: f64, to: f64) -> (String, Vec<u8>) {
+    record(ClipSpec {
+        from_secs: from,
+        to_secs: to,
+        format,
+        ..ClipSpec::default()
+    })
+}
+
+/// Records `spec` from the history of the corrected figs. 4–7 run.
+fn record(spec: ClipSpec) -> (String, Vec<u8>) {
+    let to = spec.to_secs;
     let saves = Saves::default();
     let files = std::sync::Arc::clone(&saves.0);
     let options = AppOptions {
         fresh: true,
         link: Some("preset=fig4-7-corrected".into()),
-        warm_start_secs: 3.0,
+        warm_start_secs: to + 0.5,
         ..AppOptions::default()
     };
     let mut h = Harness::builder()
@@ -242,34 +255,25 @@ fn record_clip() -> Vec<u8> {
         .wgpu()
         .build_eframe(move |cc| SphereLabApp::new(cc, Box::new(saves), options));
     h.run_steps(2);
-    let spec = ClipSpec {
-        from_secs: 0.5,
-        to_secs: 2.5,
-        fps: 30,
-        framing: Framing::View3d,
-    };
     h.state_mut().start_recording(spec).unwrap();
-    let mut times = Vec::new();
-    for _ in 0..400 {
+    for _ in 0..(spec.frames() + 40) {
         h.run_steps(1);
         if h.state().recording().is_none() {
             break;
         }
-        times.push(h.state().session().view_time());
     }
     assert!(h.state().recording().is_none(), "the clip finished");
     assert_eq!(
         h.state().session().latest_time(),
-        3.0,
+        to + 0.5,
         "recording never simulates"
     );
     let files = files.lock().unwrap();
     let notices = notice_texts(&h);
-    let (name, bytes) = files
+    files
         .last()
-        .unwrap_or_else(|| panic!("not saved: {notices:?}"));
-    assert_eq!(name, "sphere-lab-fig4-7-corrected-clip.png");
-    bytes.clone()
+        .unwrap_or_else(|| panic!("not saved: {notices:?}"))
+        .clone()
 }
 
 /// A clip is rendered frame by frame from the history: 60 frames of the 3D view's size that a
@@ -277,7 +281,8 @@ fn record_clip() -> Vec<u8> {
 #[test]
 fn a_clip_of_the_history_is_frame_accurate() {
     use image::AnimationDecoder;
-    let file = record_clip();
+    let (name, file) = record_clip(ClipFormat::Apng, 0.5, 2.5);
+    assert_eq!(name, "sphere-lab-fig4-7-corrected-clip.png");
     let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&file)).unwrap();
     let frames: Vec<_> = decoder
         .apng()
@@ -291,8 +296,61 @@ fn a_clip_of_the_history_is_frame_accurate() {
     assert!(frames.iter().all(|f| f.buffer().dimensions() == (w, h)));
     assert_ne!(frames[0].buffer(), frames[59].buffer(), "the robot moves");
     assert_eq!(
-        record_clip(),
+        record_clip(ClipFormat::Apng, 0.5, 2.5).1,
         file,
         "frame-accurate: the same clip every time"
+    );
+}
+
+/// A 4 s clip as an MP4 video: an independent reader finds its 120 frames of the 3D view's
+/// size (even sides) over 4 s, and it is at most a tenth of the animated PNG of the same frames.
+#[test]
+fn a_video_clip_is_an_mp4_a_tenth_of_the_png() {
+    let (name, video) = record_clip(ClipFormat::Mp4, 1.0, 5.0);
+    assert_eq!(name, "sphere-lab-fig4-7-corrected-clip.mp4");
+    let size = video.len() as u64;
+    let reader = mp4::Mp4Reader::read_header(std::io::Cursor::new(&video), size).unwrap();
+    assert_eq!(reader.duration(), std::time::Duration::from_secs(4));
+    let track = &reader.tracks()[&1];
+    assert_eq!(track.media_type().unwrap(), mp4::MediaType::H264);
+    assert_eq!(reader.sample_count(1).unwrap(), 120);
+    let (w, h) = (track.width(), track.height());
+    assert!(w > 300 && h > 200 && w % 2 == 0 && h % 2 == 0, "{w}×{h}");
+    let (_, png) = record_clip(ClipFormat::Apng, 1.0, 5.0);
+    let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&png)).unwrap();
+    let (pw, ph) = image::ImageDecoder::dimensions(&decoder);
+    assert_eq!((pw - pw % 2, ph - ph % 2), (u32::from(w), u32::from(h)), "the same frames");
+    assert!(
+        video.len() * 10 <= png.len(),
+        "MP4 {} bytes against APNG {} bytes",
+        video.len(),
+        png.len()
+    );
+}
+
+/// The caption burns the time, the scenario and the tracking error into the 3D view's top-left
+/// corner, and nothing else into the frames.
+#[test]
+fn a_caption_is_written_into_the_frames() {
+    let first_frame = |caption| {
+        let (_, file) = record(ClipSpec {
+            from_secs: 1.0,
+            to_secs: 1.1,
+            caption,
+            ..ClipSpec::default()
+        });
+        image::load_from_memory(&file).unwrap().to_rgba8()
+    };
+    let (with, without) = (first_frame(true), first_frame(false));
+    assert_eq!(with.dimensions(), without.dimensions());
+    let differs: Vec<(u32, u32)> = with
+        .enumerate_pixels()
+        .filter(|(x, y, p)| without.get_pixel(*x, *y) != *p)
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    assert!(differs.len() > 500, "the caption is drawn: {} pixels", differs.len());
+    assert!(
+        differs.iter().all(|&(x, y)| x < 420 && y < 40),
+        "only in the top-left corner"
     );
 }

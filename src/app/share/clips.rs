@@ -3,11 +3,11 @@
 //! the window drawn at its own instant of the history (the view time is set, the frame
 //! drawn and captured, then the next), so a slow machine gives the same clip, only later.
 
-use std::io::Write;
 use std::sync::{Arc, Mutex};
 
 use anyhow::{Context, bail};
 
+use super::video::{ClipFormat, FrameEncoder, Stream};
 use crate::app::platform::marks;
 use crate::app::session::Session;
 
@@ -36,6 +36,10 @@ pub struct ClipSpec {
     pub fps: u32,
     /// The 3D view or the whole window.
     pub framing: Framing,
+    /// The file's format.
+    pub format: ClipFormat,
+    /// The time, the scenario's name and the tracking error written on the 3D view.
+    pub caption: bool,
 }
 
 impl Default for ClipSpec {
@@ -45,6 +49,8 @@ impl Default for ClipSpec {
             to_secs: 2.0,
             fps: 30,
             framing: Framing::View3d,
+            format: ClipFormat::Apng,
+            caption: true,
         }
     }
 }
@@ -84,23 +90,11 @@ impl ClipSpec {
     }
 }
 
-/// The encoded bytes, shared with the PNG writer while it writes.
-#[derive(Clone, Default)]
-struct Bytes(Arc<Mutex<Vec<u8>>>);
+/// Makes the encoder of a clip's frames once their size is known.
+pub type MakeEncoder<'a> = &'a dyn Fn(ClipFormat, Stream) -> anyhow::Result<Box<dyn FrameEncoder>>;
 
-impl Write for Bytes {
-    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
-        self.0
-            .lock()
-            .map_err(|_| std::io::Error::other("clip buffer poisoned"))?
-            .extend_from_slice(data);
-        Ok(data.len())
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
+/// Frames a video encoder may have in hand before the recording waits for it.
+const MAX_BACKLOG: u32 = 8;
 
 /// A clip being recorded: one frame per drawn frame of the app.
 pub struct Recording {
@@ -110,8 +104,7 @@ pub struct Recording {
     done: u32,
     /// A capture of frame `done` was asked for and has not arrived.
     waiting: bool,
-    bytes: Bytes,
-    writer: Option<png::Writer<Bytes>>,
+    encoder: Option<Box<dyn FrameEncoder>>,
     /// Size of every frame, pixels (the first frame's).
     size: Option<[usize; 2]>,
     /// Frames still to draw before the first capture, so the layout has settled (the
@@ -120,16 +113,23 @@ pub struct Recording {
 }
 
 impl Recording {
-    /// Starts recording `spec` from a history that ends at `latest_secs`.
-    pub fn start(spec: ClipSpec, latest_secs: f64) -> anyhow::Result<Self> {
+    /// Starts recording `spec` from a history that ends at `latest_secs`, in one of the
+    /// `offered` formats.
+    pub fn start(spec: ClipSpec, latest_secs: f64, offered: &[ClipFormat]) -> anyhow::Result<Self> {
         spec.check(latest_secs)?;
+        if !offered.contains(&spec.format) {
+            bail!(
+                "clip format {} is not offered here: {}",
+                spec.format.label(),
+                offered.iter().map(|f| f.label()).collect::<Vec<_>>().join(", ")
+            );
+        }
         Ok(Self {
             frames: spec.frames(),
             spec,
             done: 0,
             waiting: false,
-            bytes: Bytes::default(),
-            writer: None,
+            encoder: None,
             size: None,
             settling: 2,
         })
@@ -146,9 +146,10 @@ impl Recording {
     }
 
     /// The instant of the frame to draw now, when one is due (none while a capture is on
-    /// its way).
+    /// its way or the encoder is behind).
     pub fn due(&self) -> Option<f64> {
-        (!self.waiting && self.done < self.frames)
+        let behind = self.encoder.as_ref().is_some_and(|e| e.backlog() > MAX_BACKLOG);
+        (!self.waiting && !behind && self.done < self.frames)
             .then(|| self.spec.from_secs + f64::from(self.done) / f64::from(self.spec.fps))
     }
 
@@ -166,19 +167,25 @@ impl Recording {
         true
     }
 
-    /// Adds the captured window `image`, cropped to `crop` (pixels) for the 3D view. Returns
-    /// the finished file after the last frame.
+    /// Adds the captured window `image`, cropped to `crop` (pixels) for the 3D view; the
+    /// first frame makes the encoder through `make`.
     pub fn add(
         &mut self,
         image: &egui::ColorImage,
         crop: Option<egui::Rect>,
-    ) -> anyhow::Result<Option<Vec<u8>>> {
+        make: MakeEncoder<'_>,
+    ) -> anyhow::Result<()> {
         self.waiting = false;
-        let (pixels, size) = cropped(image, crop)?;
+        let (pixels, size) = cropped(image, crop, self.spec.format.even_sides())?;
         match self.size {
             None => {
+                let stream = Stream {
+                    size,
+                    fps: self.spec.fps,
+                    frames: self.frames,
+                };
+                self.encoder = Some(make(self.spec.format, stream)?);
                 self.size = Some(size);
-                self.writer = Some(self.header(size)?);
             }
             Some(first) if first != size => bail!(
                 "the window changed size during the recording ({}×{} to {}×{} pixels): record again",
@@ -189,41 +196,34 @@ impl Recording {
             ),
             Some(_) => {}
         }
-        let writer = self.writer.as_mut().context("the clip has no writer")?;
-        writer
-            .write_image_data(&pixels)
-            .context("cannot encode the clip's frame")?;
+        self.encoder
+            .as_mut()
+            .context("the clip has no encoder")?
+            .add(&pixels)?;
         self.done += 1;
-        if self.done < self.frames {
-            return Ok(None);
-        }
-        if let Some(writer) = self.writer.take() {
-            writer.finish().context("cannot finish the clip")?;
-        }
-        let bytes = self
-            .bytes
-            .0
-            .lock()
-            .map(|mut b| std::mem::take(&mut *b))
-            .map_err(|_| anyhow::anyhow!("clip buffer poisoned"))?;
-        Ok(Some(bytes))
+        Ok(())
     }
 
-    fn header(&self, [w, h]: [usize; 2]) -> anyhow::Result<png::Writer<Bytes>> {
-        let mut encoder = png::Encoder::new(self.bytes.clone(), w as u32, h as u32);
-        encoder.set_color(png::ColorType::Rgba);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder.set_animated(self.frames, 0)?;
-        let fps = u16::try_from(self.spec.fps).unwrap_or(30);
-        encoder.set_frame_delay(1, fps)?;
-        Ok(encoder.write_header()?)
+    /// The finished file, once every frame is captured and encoded.
+    pub fn file(&mut self) -> anyhow::Result<Option<Vec<u8>>> {
+        match &mut self.encoder {
+            Some(encoder) if self.done == self.frames => encoder.finish(),
+            _ => Ok(None),
+        }
+    }
+
+    /// Every frame is captured: the encoder is finishing the file.
+    pub fn encoding(&self) -> bool {
+        self.done == self.frames
     }
 }
 
 /// The RGBA bytes of `image` inside `crop` (all of it without), and their size.
+/// With `even`, the last column or row is left out of an odd side.
 fn cropped(
     image: &egui::ColorImage,
     crop: Option<egui::Rect>,
+    even: bool,
 ) -> anyhow::Result<(Vec<u8>, [usize; 2])> {
     let [w, h] = image.size;
     let full = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(w as f32, h as f32));
@@ -233,6 +233,11 @@ fn cropped(
         (rect.max.x.round() as usize).min(w),
         (rect.max.y.round() as usize).min(h),
     );
+    let (x1, y1) = if even {
+        (x1 - (x1.saturating_sub(x0)) % 2, y1 - (y1.saturating_sub(y0)) % 2)
+    } else {
+        (x1, y1)
+    };
     if x1 <= x0 || y1 <= y0 {
         bail!("the 3D view is not on screen: nothing to record");
     }
@@ -263,8 +268,8 @@ pub struct Capture {
 
 /// What a clip gave this frame.
 pub enum ClipDone {
-    /// The finished clip, an animated PNG.
-    Saved(Vec<u8>),
+    /// The finished clip, in this format.
+    Saved(ClipFormat, Vec<u8>),
     /// The clip stopped with this error.
     Failed(anyhow::Error),
 }
@@ -287,7 +292,7 @@ impl Capture {
 
     /// Starts recording `spec` (checked against the history up to `latest_secs`).
     pub fn start(&mut self, spec: ClipSpec, latest_secs: f64) -> anyhow::Result<()> {
-        self.recording = Some(Recording::start(spec, latest_secs)?);
+        self.recording = Some(Recording::start(spec, latest_secs, &super::video::offered())?);
         Ok(())
     }
 
@@ -303,24 +308,24 @@ impl Capture {
         let clip = self.recording.as_mut()?;
         ctx.request_repaint();
         let image = self.clip_frame.lock().ok().and_then(|mut s| s.take());
-        if let Some(image) = image {
-            let ppp = ctx.pixels_per_point();
-            let crop = (clip.spec().framing == Framing::View3d).then(|| {
-                egui::Rect::from_min_max(
-                    (view3d.min.to_vec2() * ppp).to_pos2(),
-                    (view3d.max.to_vec2() * ppp).to_pos2(),
-                )
-            });
-            match clip.add(&image, crop) {
-                Ok(None) => {}
-                Ok(Some(file)) => {
-                    self.recording = None;
-                    return Some(ClipDone::Saved(file));
-                }
-                Err(e) => {
-                    self.recording = None;
-                    return Some(ClipDone::Failed(e));
-                }
+        let ppp = ctx.pixels_per_point();
+        let crop = (clip.spec().framing == Framing::View3d).then(|| {
+            egui::Rect::from_min_max(
+                (view3d.min.to_vec2() * ppp).to_pos2(),
+                (view3d.max.to_vec2() * ppp).to_pos2(),
+            )
+        });
+        let added = image.map_or(Ok(()), |image| clip.add(&image, crop, &super::video::encoder));
+        match added.and_then(|()| clip.file()) {
+            Ok(None) => {}
+            Ok(Some(file)) => {
+                let format = clip.spec().format;
+                self.recording = None;
+                return Some(ClipDone::Saved(format, file));
+            }
+            Err(e) => {
+                self.recording = None;
+                return Some(ClipDone::Failed(e));
             }
         }
         if let Some(t) = clip.due() {
@@ -345,6 +350,30 @@ impl Capture {
     }
 }
 
+/// The clip's caption in the top-left corner of the 3D view (`view`): the instant shown, the
+/// scenario's name and the tracking error then.
+pub fn caption_ui(ui: &egui::Ui, view: egui::Rect, session: &Session) {
+    let run = session.active();
+    let Some(record) = session.simulation().records().get(session.shown_index(run)) else {
+        return;
+    };
+    let name = session.preset_name().unwrap_or("custom scenario");
+    let error = record.error.norm();
+    let error = match error {
+        e if e < 1e-3 => format!("{:.1} µm", e * 1e6),
+        e if e < 1.0 => format!("{:.1} mm", e * 1e3),
+        e => format!("{e:.2} m"),
+    };
+    let text = format!("t = {:.2} s  ·  {name}  ·  tracking error {error}", record.t_secs);
+    let painter = ui.painter_at(view);
+    let font = egui::FontId::proportional(14.0);
+    let galley = painter.layout_no_wrap(text, font, egui::Color32::WHITE);
+    let at = view.left_top() + egui::vec2(8.0, 8.0);
+    let back = egui::Rect::from_min_size(at, galley.size()).expand(4.0);
+    painter.rect_filled(back, 4.0, egui::Color32::from_black_alpha(160));
+    painter.galley(at, galley, egui::Color32::WHITE);
+}
+
 /// Asks for a capture of the window as drawn this frame, into `slot`.
 fn capture_into(ctx: &egui::Context, slot: &Slot) {
     let slot = Arc::clone(slot);
@@ -355,14 +384,16 @@ fn capture_into(ctx: &egui::Context, slot: &Slot) {
     });
 }
 
-/// The clip form under the timeline: the span, the frame rate and the framing, and the
-/// recording's progress.
+/// The clip form under the timeline: the span, the frame rate, the framing, the format and
+/// the caption, and the recording's progress.
 #[derive(Default)]
 pub struct ClipForm {
     /// Shown.
     pub open: bool,
     /// The clip asked for.
     pub spec: ClipSpec,
+    /// The user picked the format (else the best one offered is taken).
+    pub format_chosen: bool,
     /// Why the last start was refused.
     pub error: Option<String>,
 }
@@ -380,9 +411,14 @@ impl ClipForm {
         if let Some(clip) = recording {
             let mut cancel = false;
             ui.horizontal(|ui| {
+                let text = if clip.encoding() {
+                    format!("encoding the {}", clip.spec.format.label())
+                } else {
+                    format!("recording: frame {} of {}", clip.done, clip.frames)
+                };
                 ui.add(
                     egui::ProgressBar::new(clip.fraction() as f32)
-                        .text(format!("recording: frame {} of {}", clip.done, clip.frames))
+                        .text(text)
                         .desired_width(300.0),
                 );
                 cancel = ui.button("Cancel").clicked();
@@ -394,6 +430,10 @@ impl ClipForm {
         }
         if !self.open {
             return None;
+        }
+        let offered = super::video::offered();
+        if !self.format_chosen || !offered.contains(&self.spec.format) {
+            self.spec.format = offered[0];
         }
         let mut start = None;
         ui.horizontal_wrapped(|ui| {
@@ -417,13 +457,24 @@ impl ClipForm {
             );
             ui.selectable_value(&mut spec.framing, Framing::View3d, "3D view");
             ui.selectable_value(&mut spec.framing, Framing::Window, "window");
-            ui.weak(format!("{} frames, animated PNG", spec.frames()));
+            let before = spec.format;
+            egui::ComboBox::from_id_salt("clipFormat")
+                .selected_text(spec.format.label())
+                .show_ui(ui, |ui| {
+                    for format in &offered {
+                        ui.selectable_value(&mut spec.format, *format, format.label());
+                    }
+                });
+            self.format_chosen |= spec.format != before;
+            ui.checkbox(&mut spec.caption, "caption")
+                .on_hover_text("The time, the scenario and the tracking error written on the 3D view");
+            ui.weak(format!("{} frames", spec.frames()));
             let record = ui
                 .button("Record")
                 .on_hover_text("Each frame drawn at its own instant of the history, then saved");
             marks::mark(ui.ctx(), "clipRecord", record.rect);
             if record.clicked() {
-                match Recording::start(*spec, latest_secs) {
+                match Recording::start(*spec, latest_secs, &offered) {
                     Ok(clip) => {
                         self.error = None;
                         start = Some(clip);
@@ -432,6 +483,7 @@ impl ClipForm {
                 }
             }
         });
+        ui.weak(super::video::offered_note());
         if let Some(e) = &self.error {
             ui.colored_label(ui.visuals().error_fg_color, e);
         }
@@ -474,28 +526,26 @@ mod tests {
         let spec = ClipSpec {
             from_secs: 0.0,
             to_secs: 0.1,
-            fps: 30,
             framing: Framing::Window,
+            ..ClipSpec::default()
         };
-        let mut clip = Recording::start(spec, 1.0).unwrap();
-        let mut file = None;
+        assert!(
+            Recording::start(ClipSpec { format: ClipFormat::WebmVp9, ..spec }, 1.0, &[ClipFormat::Apng])
+                .is_err_and(|e| e.to_string().contains("WebM (VP9) is not offered here: animated PNG"))
+        );
+        let mut clip = Recording::start(spec, 1.0, &[ClipFormat::Apng]).unwrap();
         assert!(!clip.drawn() && !clip.drawn(), "two frames to settle");
         for i in 0..3u8 {
             assert!(clip.due().is_some());
             assert!(clip.drawn());
             assert!(clip.due().is_none(), "waits for its capture");
+            assert!(clip.file().unwrap().is_none());
             let image = egui::ColorImage::new([8, 6], vec![egui::Color32::from_gray(i * 80); 48]);
-            file = clip
-                .add(
-                    &image,
-                    Some(egui::Rect::from_min_size(
-                        egui::pos2(2.0, 1.0),
-                        egui::vec2(4.0, 3.0),
-                    )),
-                )
+            let crop = egui::Rect::from_min_size(egui::pos2(2.0, 1.0), egui::vec2(4.0, 3.0));
+            clip.add(&image, Some(crop), &crate::app::share::video::encoder)
                 .unwrap();
         }
-        let file = file.expect("finished after the last frame");
+        let file = clip.file().unwrap().expect("finished after the last frame");
         let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(file)).unwrap();
         let frames: Vec<_> = decoder
             .apng()
@@ -506,5 +556,14 @@ mod tests {
         assert_eq!(frames.len(), 3);
         assert_eq!(frames[2].buffer().dimensions(), (4, 3));
         assert_eq!(frames[2].buffer().get_pixel(0, 0).0, [160, 160, 160, 255]);
+    }
+
+    #[test]
+    fn video_frames_have_even_sides() {
+        let image = egui::ColorImage::new([9, 7], vec![egui::Color32::WHITE; 63]);
+        let crop = egui::Rect::from_min_size(egui::pos2(1.0, 1.0), egui::vec2(5.0, 5.0));
+        assert_eq!(cropped(&image, Some(crop), true).unwrap().1, [4, 4]);
+        assert_eq!(cropped(&image, Some(crop), false).unwrap().1, [5, 5]);
+        assert_eq!(cropped(&image, None, true).unwrap().1, [8, 6]);
     }
 }

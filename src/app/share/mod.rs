@@ -5,3 +5,4 @@ pub mod clips;
 pub(super) mod downloads;
 pub mod embed;
 pub mod link;
+pub mod video;
