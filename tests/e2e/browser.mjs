@@ -4,7 +4,9 @@
 // done by run.sh, of the whole page and of the 3D view (whose place the app publishes in
 // `data-view3d` as "x,y,width,height" in CSS pixels). A scenario file (SCENARIO, named
 // "robust circle") loads through the file picker (the O key) and by dropping it on the canvas;
-// one too large is refused with a message. Then, from a copy of the build under a
+// one too large is refused with a message. A 4 s clip is recorded through the clip form as an
+// MP4 (WebCodecs' H.264) and, on a page without WebCodecs, as an animated PNG; their containers
+// are read (CLIP_SECONDS=20 records only the video, for its timing). Then, from a copy of the build under a
 // sub-directory (SUB_URL, the directory's address), the embed example: both iframes say
 // `sphere-lab:ready` and `sphere-lab:time`, one loads another preset when the host asks and
 // says ready again naming it, and an embed of the 3D view alone is drawn at 320×240 and
@@ -20,31 +22,70 @@ import { join } from "node:path";
 const [url, outDir, scenarioPath, subPathUrl] = process.argv.slice(2);
 const fail = (msg) => { console.error(`browser test FAILED: ${msg}`); process.exit(1); };
 
-// Records the form's default clip (2 s of the 3D view at 30 frames/s, drawn from the history
-// frame by frame) through the page's buttons, saves it to `path`, and reads its PNG header:
-// { bytes, frames, width, height, name }.
-const recordClip = async (page, path) => {
-  await page.waitForFunction(() => Number(document.body.dataset.simTime) > 2.2, null, { timeout: 60_000 });
+// Records a clip of the 3D view at 30 frames/s from 0 to `secs` s of the history (drawn frame
+// by frame) through the page's buttons in the format the form offers first, typing the span's
+// end into its field; saves it to `path` and reads its container:
+// { bytes, frames, width, height, secs, format, name, wallSecs }.
+const recordClip = async (page, path, secs) => {
+  await page.waitForFunction((s) => Number(document.body.dataset.simTime) > s + 0.2, secs, { timeout: 120_000 });
   const centre = async (name) => (await page.evaluate((n) => document.body.dataset[n], name)).split(",").map(Number);
   const [tx, ty] = await centre("clipToggle");
   await page.mouse.click(tx, ty);
   await page.waitForFunction(() => document.body.dataset.clipRecord, null, { timeout: 10_000 });
+  const [ex, ey] = await centre("clipTo");
+  await page.mouse.click(ex, ey);
+  await page.keyboard.press("Control+A");
+  await page.keyboard.type(String(secs));
+  await page.keyboard.press("Enter");
   const [rx, ry] = await centre("clipRecord");
-  const download = page.waitForEvent("download", { timeout: 180_000 });
+  const download = page.waitForEvent("download", { timeout: 300_000 });
+  const started = Date.now();
   await page.mouse.click(rx, ry);
   const clip = await download;
+  const wallSecs = (Date.now() - started) / 1000;
   await clip.saveAs(path);
   const bytes = readFileSync(path);
-  const signature = bytes.subarray(0, 8).toString("hex");
-  if (signature !== "89504e470d0a1a0a") fail(`the clip is not a PNG (${signature})`);
-  let frames = 0, width = 0, height = 0;
-  for (let at = 8; at + 8 <= bytes.length; ) {
-    const length = bytes.readUInt32BE(at), type = bytes.subarray(at + 4, at + 8).toString("latin1");
-    if (type === "IHDR") { width = bytes.readUInt32BE(at + 8); height = bytes.readUInt32BE(at + 12); }
-    if (type === "acTL") frames = bytes.readUInt32BE(at + 8);
-    at += 12 + length;
+  return { ...readContainer(bytes), bytes: bytes.length, name: clip.suggestedFilename(), wallSecs };
+};
+
+// The frame count, size and duration an animated PNG (its chunks) or an MP4 (its boxes:
+// tkhd's size, mdhd's duration, stsz's sample count, stsd's codec) says it has.
+const readContainer = (bytes) => {
+  if (bytes.subarray(0, 8).toString("hex") === "89504e470d0a1a0a") {
+    let frames = 0, width = 0, height = 0, delay = 0;
+    for (let at = 8; at + 8 <= bytes.length; ) {
+      const length = bytes.readUInt32BE(at), type = bytes.subarray(at + 4, at + 8).toString("latin1");
+      if (type === "IHDR") { width = bytes.readUInt32BE(at + 8); height = bytes.readUInt32BE(at + 12); }
+      if (type === "acTL") frames = bytes.readUInt32BE(at + 8);
+      if (type === "fcTL") delay += bytes.readUInt16BE(at + 28) / bytes.readUInt16BE(at + 30);
+      at += 12 + length;
+    }
+    return { format: "png", frames, width, height, secs: delay };
   }
-  return { bytes: bytes.length, frames, width, height, name: clip.suggestedFilename() };
+  const found = {};
+  const walk = (from, to) => {
+    for (let at = from; at + 8 <= to; ) {
+      const size = bytes.readUInt32BE(at), type = bytes.subarray(at + 4, at + 8).toString("latin1");
+      if (size < 8 || at + size > to) fail(`the clip's ${type} box at ${at} has size ${size}`);
+      const body = at + 8;
+      if (["moov", "trak", "mdia", "minf", "stbl"].includes(type)) walk(body, at + size);
+      if (type === "tkhd") found.tkhd = body;
+      if (type === "mdhd") found.mdhd = body;
+      if (type === "stsz") found.stsz = body;
+      if (type === "stsd") found.codec = bytes.subarray(body + 12, body + 16).toString("latin1");
+      at += size;
+    }
+  };
+  if (bytes.subarray(4, 8).toString("latin1") !== "ftyp") fail("the clip is neither a PNG nor an MP4");
+  walk(0, bytes.length);
+  if (!found.tkhd || !found.mdhd || !found.stsz) fail(`the MP4 lacks boxes: ${JSON.stringify(found)}`);
+  return {
+    format: `mp4 ${found.codec}`,
+    width: bytes.readUInt32BE(found.tkhd + 76) >>> 16,
+    height: bytes.readUInt32BE(found.tkhd + 80) >>> 16,
+    secs: bytes.readUInt32BE(found.mdhd + 16) / bytes.readUInt32BE(found.mdhd + 12),
+    frames: bytes.readUInt32BE(found.stsz + 8),
+  };
 };
 
 const userDataDir = mkdtempSync(join(tmpdir(), "sphere-lab-chromium-"));
@@ -118,12 +159,42 @@ try {
   await page.waitForFunction(() => document.body.dataset.scenario === "dropped in the browser", null, { timeout: 10_000 })
     .catch(() => fail("the scenario dropped on the canvas did not load"));
   if (errors.length) fail(errors.join("\n"));
-  // A 2 s clip of the 3D view at 30 frames/s (the form's defaults), recorded from the history
-  // frame by frame and downloaded: an animated PNG of 60 frames of the 3D view's size.
-  const clip = await recordClip(page, join(outDir, "clip.png"));
-  if (clip.frames !== 60) fail(`the clip has ${clip.frames} frames, not 60`);
-  if (!(clip.width > 200 && clip.height > 150)) fail(`the clip is ${clip.width}×${clip.height}`);
-  console.log(`browser clip: ${clip.name}, ${clip.bytes} bytes, ${clip.frames} frames of ${clip.width}×${clip.height}`);
+  // A clip of the 3D view at 30 frames/s, recorded from the history frame by frame and
+  // downloaded: where WebCodecs offers H.264 (this Chromium does) an MP4 of the 3D view's
+  // frames; then, on a page where the browser offers no video encoder, the form says so and
+  // the same frames come as an animated PNG, at least ten times larger.
+  const clipSecs = Number(process.env.CLIP_SECONDS ?? 4);
+  const checkClip = (clip, format) => {
+    const frames = Math.round(clipSecs * 30);
+    if (clip.format !== format) fail(`the clip is ${clip.format}, not ${format}`);
+    if (clip.frames !== frames || Math.abs(clip.secs - clipSecs) > 1e-6) {
+      fail(`the ${format} clip has ${clip.frames} frames over ${clip.secs} s, not ${frames} over ${clipSecs} s`);
+    }
+    if (!(clip.width > 200 && clip.height > 150)) fail(`the clip is ${clip.width}×${clip.height}`);
+    console.log(`browser clip: ${clip.name}, ${clip.format}, ${clip.bytes} bytes, ${clip.frames} frames of ${clip.width}×${clip.height} over ${clip.secs} s, recorded and encoded in ${clip.wallSecs.toFixed(1)} s`);
+  };
+  const offered = (await read()).clipFormats;
+  if (!offered.startsWith("MP4 (H.264)")) fail(`this Chromium's WebCodecs should offer H.264: the app says "${offered}"`);
+  const video = await recordClip(page, join(outDir, "clip.mp4"), clipSecs);
+  checkClip(video, "mp4 avc1");
+  if (errors.length) fail(errors.join("\n"));
+  if (!process.env.CLIP_SECONDS) {
+    const noCodecs = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    noCodecs.on("pageerror", (e) => errors.push(`no-WebCodecs pageerror: ${e.message}`));
+    await noCodecs.addInitScript(() => { delete globalThis.VideoEncoder; });
+    await noCodecs.goto(url);
+    await noCodecs.waitForFunction(() => document.body.dataset.ready === "1", null, { timeout: 60_000 });
+    const says = await noCodecs.evaluate(() => document.body.dataset.clipFormats);
+    if (says !== "animated PNG") fail(`without WebCodecs the form offers "${says}"`);
+    const png = await recordClip(noCodecs, join(outDir, "clip.png"), clipSecs);
+    checkClip(png, "png");
+    if (png.width - png.width % 2 !== video.width || png.height - png.height % 2 !== video.height) {
+      fail(`the PNG's frames (${png.width}×${png.height}) are not the video's (${video.width}×${video.height})`);
+    }
+    if (!(video.bytes * 10 <= png.bytes)) fail(`the MP4 (${video.bytes} bytes) is over a tenth of the PNG (${png.bytes})`);
+    console.log(`without WebCodecs the form offers "${says}"; the MP4 is 1/${(png.bytes / video.bytes).toFixed(0)} of the PNG`);
+    await noCodecs.close();
+  }
   if (errors.length) fail(errors.join("\n"));
   // The benchmark sweeps (20 × 20 runs of 20 s, RBF off and on) in Web Workers: each must run
   // in workers and give the CSV that run.sh compares with the native sweep of the same spec.

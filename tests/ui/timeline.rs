@@ -319,7 +319,11 @@ fn a_video_clip_is_an_mp4_a_tenth_of_the_png() {
     let (_, png) = record_clip(ClipFormat::Apng, 1.0, 5.0);
     let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&png)).unwrap();
     let (pw, ph) = image::ImageDecoder::dimensions(&decoder);
-    assert_eq!((pw - pw % 2, ph - ph % 2), (u32::from(w), u32::from(h)), "the same frames");
+    assert_eq!(
+        (pw - pw % 2, ph - ph % 2),
+        (u32::from(w), u32::from(h)),
+        "the same frames"
+    );
     assert!(
         video.len() * 10 <= png.len(),
         "MP4 {} bytes against APNG {} bytes",
@@ -348,7 +352,11 @@ fn a_caption_is_written_into_the_frames() {
         .filter(|(x, y, p)| without.get_pixel(*x, *y) != *p)
         .map(|(x, y, _)| (x, y))
         .collect();
-    assert!(differs.len() > 500, "the caption is drawn: {} pixels", differs.len());
+    assert!(
+        differs.len() > 500,
+        "the caption is drawn: {} pixels",
+        differs.len()
+    );
     assert!(
         differs.iter().all(|&(x, y)| x < 420 && y < 40),
         "only in the top-left corner"

@@ -140,6 +140,8 @@ impl Markers<'_> {
         p.set_marker("drawer", self.drawer);
         p.set_marker("lean", if self.lean { "1" } else { "0" });
         p.set_marker("adapter", self.adapter);
+        let video = crate::app::share::video::offered();
+        p.set_marker("clipFormats", &crate::app::share::video::labels(&video));
         if let Some(r) = self.last_job {
             let busy = r.steps_per_busy_sec().unwrap_or(f64::NAN);
             let rate = r.steps_per_sec();

@@ -19,4 +19,10 @@ fn id(name: &str) -> egui::Id {
 }
 
 /// The widgets the browser test clicks, by their marker names.
-pub const BUTTONS: [&str; 4] = ["clipToggle", "clipRecord", "drawerToggle", "liveTab"];
+pub const BUTTONS: [&str; 5] = [
+    "clipToggle",
+    "clipTo",
+    "clipRecord",
+    "drawerToggle",
+    "liveTab",
+];

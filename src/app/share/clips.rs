@@ -121,7 +121,7 @@ impl Recording {
             bail!(
                 "clip format {} is not offered here: {}",
                 spec.format.label(),
-                offered.iter().map(|f| f.label()).collect::<Vec<_>>().join(", ")
+                super::video::labels(offered)
             );
         }
         Ok(Self {
@@ -148,7 +148,10 @@ impl Recording {
     /// The instant of the frame to draw now, when one is due (none while a capture is on
     /// its way or the encoder is behind).
     pub fn due(&self) -> Option<f64> {
-        let behind = self.encoder.as_ref().is_some_and(|e| e.backlog() > MAX_BACKLOG);
+        let behind = self
+            .encoder
+            .as_ref()
+            .is_some_and(|e| e.backlog() > MAX_BACKLOG);
         (!self.waiting && !behind && self.done < self.frames)
             .then(|| self.spec.from_secs + f64::from(self.done) / f64::from(self.spec.fps))
     }
@@ -234,7 +237,10 @@ fn cropped(
         (rect.max.y.round() as usize).min(h),
     );
     let (x1, y1) = if even {
-        (x1 - (x1.saturating_sub(x0)) % 2, y1 - (y1.saturating_sub(y0)) % 2)
+        (
+            x1 - (x1.saturating_sub(x0)) % 2,
+            y1 - (y1.saturating_sub(y0)) % 2,
+        )
     } else {
         (x1, y1)
     };
@@ -292,7 +298,11 @@ impl Capture {
 
     /// Starts recording `spec` (checked against the history up to `latest_secs`).
     pub fn start(&mut self, spec: ClipSpec, latest_secs: f64) -> anyhow::Result<()> {
-        self.recording = Some(Recording::start(spec, latest_secs, &super::video::offered())?);
+        self.recording = Some(Recording::start(
+            spec,
+            latest_secs,
+            &super::video::offered(),
+        )?);
         Ok(())
     }
 
@@ -315,7 +325,9 @@ impl Capture {
                 (view3d.max.to_vec2() * ppp).to_pos2(),
             )
         });
-        let added = image.map_or(Ok(()), |image| clip.add(&image, crop, &super::video::encoder));
+        let added = image.map_or(Ok(()), |image| {
+            clip.add(&image, crop, &super::video::encoder)
+        });
         match added.and_then(|()| clip.file()) {
             Ok(None) => {}
             Ok(Some(file)) => {
@@ -364,7 +376,10 @@ pub fn caption_ui(ui: &egui::Ui, view: egui::Rect, session: &Session) {
         e if e < 1.0 => format!("{:.1} mm", e * 1e3),
         e => format!("{e:.2} m"),
     };
-    let text = format!("t = {:.2} s  ·  {name}  ·  tracking error {error}", record.t_secs);
+    let text = format!(
+        "t = {:.2} s  ·  {name}  ·  tracking error {error}",
+        record.t_secs
+    );
     let painter = ui.painter_at(view);
     let font = egui::FontId::proportional(14.0);
     let galley = painter.layout_no_wrap(text, font, egui::Color32::WHITE);
@@ -407,7 +422,9 @@ impl ClipForm {
         latest_secs: f64,
         recording: &mut Option<Recording>,
     ) -> Option<Recording> {
-        marks::mark(ui.ctx(), "clipRecord", egui::Rect::NOTHING);
+        for name in ["clipTo", "clipRecord"] {
+            marks::mark(ui.ctx(), name, egui::Rect::NOTHING);
+        }
         if let Some(clip) = recording {
             let mut cancel = false;
             ui.horizontal(|ui| {
@@ -445,11 +462,12 @@ impl ClipForm {
                     .suffix(" s"),
             );
             ui.label("to");
-            ui.add(
+            let to = ui.add(
                 egui::DragValue::new(&mut spec.to_secs)
                     .speed(0.01)
                     .suffix(" s"),
             );
+            marks::mark(ui.ctx(), "clipTo", to.rect);
             ui.add(
                 egui::DragValue::new(&mut spec.fps)
                     .range(FPS_RANGE)
@@ -466,8 +484,9 @@ impl ClipForm {
                     }
                 });
             self.format_chosen |= spec.format != before;
-            ui.checkbox(&mut spec.caption, "caption")
-                .on_hover_text("The time, the scenario and the tracking error written on the 3D view");
+            ui.checkbox(&mut spec.caption, "caption").on_hover_text(
+                "The time, the scenario and the tracking error written on the 3D view",
+            );
             ui.weak(format!("{} frames", spec.frames()));
             let record = ui
                 .button("Record")
@@ -530,8 +549,17 @@ mod tests {
             ..ClipSpec::default()
         };
         assert!(
-            Recording::start(ClipSpec { format: ClipFormat::WebmVp9, ..spec }, 1.0, &[ClipFormat::Apng])
-                .is_err_and(|e| e.to_string().contains("WebM (VP9) is not offered here: animated PNG"))
+            Recording::start(
+                ClipSpec {
+                    format: ClipFormat::WebmVp9,
+                    ..spec
+                },
+                1.0,
+                &[ClipFormat::Apng]
+            )
+            .is_err_and(|e| e
+                .to_string()
+                .contains("WebM (VP9) is not offered here: animated PNG"))
         );
         let mut clip = Recording::start(spec, 1.0, &[ClipFormat::Apng]).unwrap();
         assert!(!clip.drawn() && !clip.drawn(), "two frames to settle");

@@ -6,9 +6,9 @@
 //! - WebM (VP9 or VP8): in the browser through WebCodecs.
 //! - Animated PNG: everywhere, lossless and large; the fallback.
 
-pub mod mp4;
 #[cfg(not(target_arch = "wasm32"))]
 mod h264;
+pub mod mp4;
 #[cfg(target_arch = "wasm32")]
 pub mod webcodecs;
 pub mod webm;
@@ -70,6 +70,15 @@ impl ClipFormat {
     pub fn even_sides(self) -> bool {
         self != Self::Apng
     }
+}
+
+/// The formats' names, as a list.
+pub fn labels(formats: &[ClipFormat]) -> String {
+    formats
+        .iter()
+        .map(|f| f.label())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// An encoder of one clip's frames.
@@ -180,7 +189,8 @@ pub fn offered() -> Vec<ClipFormat> {
 /// What the clip form says of the formats offered here.
 #[cfg(not(target_arch = "wasm32"))]
 pub fn offered_note() -> String {
-    "Formats here: MP4 (H.264, through OpenH264) or animated PNG (lossless, about 20 times larger).".into()
+    "Formats here: MP4 (H.264, through OpenH264) or animated PNG (lossless, about 20 times larger)."
+        .into()
 }
 
 /// The encoder of a clip in `format`.
@@ -189,7 +199,10 @@ pub fn encoder(format: ClipFormat, stream: Stream) -> anyhow::Result<Box<dyn Fra
     match format {
         ClipFormat::Apng => Ok(Box::new(Apng::new(stream)?)),
         ClipFormat::Mp4 => Ok(Box::new(H264::new(stream)?)),
-        other => anyhow::bail!("{} is not offered on the desktop: MP4 (H.264) or animated PNG", other.label()),
+        other => anyhow::bail!(
+            "{} is not offered on the desktop: MP4 (H.264) or animated PNG",
+            other.label()
+        ),
     }
 }
 
@@ -234,7 +247,11 @@ mod tests {
             track.sequence_parameter_set().unwrap().to_vec(),
             track.picture_parameter_set().unwrap().to_vec(),
         ];
-        assert_eq!(reader.sample_count(1).unwrap(), 75, "every frame, none dropped");
+        assert_eq!(
+            reader.sample_count(1).unwrap(),
+            75,
+            "every frame, none dropped"
+        );
         let mut decoder = ::openh264::decoder::Decoder::new().unwrap();
         let mut keys = Vec::new();
         for n in 1..=75u32 {
@@ -258,17 +275,28 @@ mod tests {
                 annex_b.extend_from_slice(&units[4..4 + len]);
                 units = &units[4 + len..];
             }
-            let picture = decoder.decode(&annex_b).unwrap().expect("a picture per sample");
+            let picture = decoder
+                .decode(&annex_b)
+                .unwrap()
+                .expect("a picture per sample");
             let mut rgb = vec![0; 96 * 64 * 3];
             picture.write_rgb8(&mut rgb);
             let source = &frames[n as usize - 1];
             let error: f64 = rgb
                 .chunks(3)
                 .zip(source.chunks(4))
-                .map(|(d, s)| (0..3).map(|c| (f64::from(d[c]) - f64::from(s[c])).abs()).sum::<f64>() / 3.0)
+                .map(|(d, s)| {
+                    (0..3)
+                        .map(|c| (f64::from(d[c]) - f64::from(s[c])).abs())
+                        .sum::<f64>()
+                        / 3.0
+                })
                 .sum::<f64>()
                 / (96.0 * 64.0);
-            assert!(error < 12.0, "frame {n} decodes to what was drawn: mean error {error:.1} of 255");
+            assert!(
+                error < 12.0,
+                "frame {n} decodes to what was drawn: mean error {error:.1} of 255"
+            );
         }
         assert_eq!(keys, [1, 61], "a key frame every 2 s");
     }
@@ -286,24 +314,39 @@ mod tests {
         let track = &mkv.tracks()[0];
         assert_eq!(track.codec_id(), "V_VP9");
         let video = track.video().unwrap();
-        assert_eq!((video.pixel_width().get(), video.pixel_height().get()), (536, 316));
+        assert_eq!(
+            (video.pixel_width().get(), video.pixel_height().get()),
+            (536, 316)
+        );
         let mut frame = Frame::default();
         let mut i = 0u32;
         while mkv.next_frame(&mut frame).unwrap() {
             assert_eq!(frame.data, i.to_le_bytes().repeat(3));
-            assert_eq!(frame.timestamp, (u64::from(i) * 1000 + 15) / 30, "frame {i}");
+            assert_eq!(
+                frame.timestamp,
+                (u64::from(i) * 1000 + 15) / 30,
+                "frame {i}"
+            );
             assert_eq!(frame.is_keyframe, Some(i % 60 == 0));
             i += 1;
         }
         assert_eq!(i, 1000, "every frame, across clusters of at most 30 s");
         assert!(Webm::new("V_VP8", [0, 10], 30).is_err());
-        assert!(Webm::new("V_VP8", [10, 10], 30).unwrap().finish().is_err(), "no key frame");
+        assert!(
+            Webm::new("V_VP8", [10, 10], 30).unwrap().finish().is_err(),
+            "no key frame"
+        );
     }
 
     #[test]
     fn bit_rates_keep_twenty_seconds_under_five_megabytes() {
         for size in [[64, 48], [536, 316], [1280, 800], [3840, 2160]] {
-            let rate = Stream { size, fps: 60, frames: 1 }.bit_rate();
+            let rate = Stream {
+                size,
+                fps: 60,
+                frames: 1,
+            }
+            .bit_rate();
             assert!(f64::from(rate) * 20.0 / 8.0 < 4.6e6, "{size:?}: {rate}");
         }
     }

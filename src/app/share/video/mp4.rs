@@ -33,7 +33,11 @@ impl Mp4 {
     pub fn new(size: [usize; 2], fps: u32) -> anyhow::Result<Self> {
         let side = |v: usize| u16::try_from(v).ok().filter(|v| *v > 0);
         let (Some(w), Some(h)) = (side(size[0]), side(size[1])) else {
-            bail!("a video of {}×{} pixels cannot be written", size[0], size[1]);
+            bail!(
+                "a video of {}×{} pixels cannot be written",
+                size[0],
+                size[1]
+            );
         };
         Ok(Self {
             size: [w, h],
@@ -77,7 +81,8 @@ impl Mp4 {
             }
             return Ok(());
         }
-        self.sizes.push(u32::try_from(bytes).context("a frame over 4 GB")?);
+        self.sizes
+            .push(u32::try_from(bytes).context("a frame over 4 GB")?);
         self.durations.push(1);
         if key {
             self.sync.push(self.sizes.len() as u32);
@@ -93,7 +98,18 @@ impl Mp4 {
         if sps.len() < 4 || self.sync.first() != Some(&1) {
             bail!("the encoded video does not start with a key frame");
         }
-        let ftyp = boxed(b"ftyp", &[&b"isom"[..], &0x200u32.to_be_bytes(), b"isom", b"iso2", b"avc1", b"mp41"].concat());
+        let ftyp = boxed(
+            b"ftyp",
+            &[
+                &b"isom"[..],
+                &0x200u32.to_be_bytes(),
+                b"isom",
+                b"iso2",
+                b"avc1",
+                b"mp41",
+            ]
+            .concat(),
+        );
         // The one chunk of samples starts after ftyp, moov and mdat's header; moov's size does
         // not depend on the offset it holds.
         let moov_len = self.moov(sps, pps, 0).len();
@@ -150,17 +166,44 @@ impl Mp4 {
             ]
             .concat(),
         );
-        let hdlr = full(b"hdlr", 0, &[&[0u8; 4][..], b"vide", &[0; 12], b"Sphere Lab\0"].concat());
+        let hdlr = full(
+            b"hdlr",
+            0,
+            &[&[0u8; 4][..], b"vide", &[0; 12], b"Sphere Lab\0"].concat(),
+        );
         let vmhd = full(b"vmhd", 1, &[0; 8]);
-        let dinf = boxed(b"dinf", &full(b"dref", 0, &[&1u32.to_be_bytes()[..], &full(b"url ", 1, &[])].concat()));
+        let dinf = boxed(
+            b"dinf",
+            &full(
+                b"dref",
+                0,
+                &[&1u32.to_be_bytes()[..], &full(b"url ", 1, &[])].concat(),
+            ),
+        );
         let stbl = boxed(
             b"stbl",
             &[
-                full(b"stsd", 0, &[&1u32.to_be_bytes()[..], &self.avc1(sps, pps)].concat()),
+                full(
+                    b"stsd",
+                    0,
+                    &[&1u32.to_be_bytes()[..], &self.avc1(sps, pps)].concat(),
+                ),
                 full(b"stts", 0, &table(&runs(&self.durations))),
-                full(b"stss", 0, &table(&self.sync.iter().map(|&s| [s]).collect::<Vec<_>>())),
+                full(
+                    b"stss",
+                    0,
+                    &table(&self.sync.iter().map(|&s| [s]).collect::<Vec<_>>()),
+                ),
                 full(b"stsc", 0, &table(&[[1, self.sizes.len() as u32, 1]])),
-                full(b"stsz", 0, &[&0u32.to_be_bytes()[..], &table(&self.sizes.iter().map(|&s| [s]).collect::<Vec<_>>())].concat()),
+                full(
+                    b"stsz",
+                    0,
+                    &[
+                        &0u32.to_be_bytes()[..],
+                        &table(&self.sizes.iter().map(|&s| [s]).collect::<Vec<_>>()),
+                    ]
+                    .concat(),
+                ),
                 full(b"stco", 0, &table(&[[offset]])),
             ]
             .concat(),
@@ -276,7 +319,10 @@ fn boxed(kind: &[u8; 4], body: &[u8]) -> Vec<u8> {
 
 /// A full box: version 0, then `flags`.
 fn full(kind: &[u8; 4], flags: u32, body: &[u8]) -> Vec<u8> {
-    boxed(kind, &[&(flags & 0x00ff_ffff).to_be_bytes()[..], body].concat())
+    boxed(
+        kind,
+        &[&(flags & 0x00ff_ffff).to_be_bytes()[..], body].concat(),
+    )
 }
 
 #[cfg(test)]
@@ -285,7 +331,9 @@ mod tests {
 
     #[test]
     fn annex_b_splits_on_both_start_codes() {
-        let stream = [0, 0, 0, 1, 0x67, 1, 2, 0, 0, 1, 0x68, 3, 0, 0, 0, 1, 0x65, 4, 5];
+        let stream = [
+            0, 0, 0, 1, 0x67, 1, 2, 0, 0, 1, 0x68, 3, 0, 0, 0, 1, 0x65, 4, 5,
+        ];
         let units: Vec<&[u8]> = nal_units(&stream).collect();
         assert_eq!(units, [&[0x67, 1, 2][..], &[0x68, 3], &[0x65, 4, 5]]);
     }
@@ -293,8 +341,10 @@ mod tests {
     #[test]
     fn a_dropped_frame_lengthens_the_one_before() {
         let mut mp4 = Mp4::new([16, 16], 30).unwrap();
-        mp4.push_annex_b(&[0, 0, 1, 0x67, 0x42, 0, 0x1f, 0, 0, 1, 0x68, 1, 0, 0, 1, 0x65, 9])
-            .unwrap();
+        mp4.push_annex_b(&[
+            0, 0, 1, 0x67, 0x42, 0, 0x1f, 0, 0, 1, 0x68, 1, 0, 0, 1, 0x65, 9,
+        ])
+        .unwrap();
         mp4.push_annex_b(&[]).unwrap();
         mp4.push_annex_b(&[0, 0, 1, 0x41, 7]).unwrap();
         assert_eq!(mp4.durations, [2, 1]);

@@ -53,9 +53,23 @@ extern "C" {
 
     type ClipEncoder;
     #[wasm_bindgen(constructor, catch)]
-    fn new(codec: &str, width: u32, height: u32, fps: u32, bit_rate: u32, annex_b: bool) -> Result<ClipEncoder, JsValue>;
+    fn new(
+        codec: &str,
+        width: u32,
+        height: u32,
+        fps: u32,
+        bit_rate: u32,
+        annex_b: bool,
+    ) -> Result<ClipEncoder, JsValue>;
     #[wasm_bindgen(method, catch)]
-    fn encode(this: &ClipEncoder, rgba: &[u8], width: u32, height: u32, index: u32, key: bool) -> Result<(), JsValue>;
+    fn encode(
+        this: &ClipEncoder,
+        rgba: &[u8],
+        width: u32,
+        height: u32,
+        index: u32,
+        key: bool,
+    ) -> Result<(), JsValue>;
     #[wasm_bindgen(method)]
     fn backlog(this: &ClipEncoder) -> u32;
     #[wasm_bindgen(method)]
@@ -124,7 +138,7 @@ pub fn offered_note() -> String {
         }
         Some(formats) => format!(
             "This browser's WebCodecs encodes {}; animated PNG is the lossless fallback.",
-            formats.iter().map(|f| f.label()).collect::<Vec<_>>().join(", ")
+            super::labels(&formats)
         ),
     }
 }
@@ -160,13 +174,29 @@ impl WebCodecs {
     fn new(format: ClipFormat, stream: Stream) -> anyhow::Result<Self> {
         let [w, h] = stream.size;
         let (codec, container) = match format {
-            ClipFormat::Mp4 => (h264_codec(stream.size)?, Container::Mp4(Mp4::new(stream.size, stream.fps)?)),
-            ClipFormat::WebmVp9 => ("vp09.00.41.08".into(), Container::Webm(Webm::new("V_VP9", stream.size, stream.fps)?)),
-            ClipFormat::WebmVp8 => ("vp8".into(), Container::Webm(Webm::new("V_VP8", stream.size, stream.fps)?)),
+            ClipFormat::Mp4 => (
+                h264_codec(stream.size)?,
+                Container::Mp4(Mp4::new(stream.size, stream.fps)?),
+            ),
+            ClipFormat::WebmVp9 => (
+                "vp09.00.41.08".into(),
+                Container::Webm(Webm::new("V_VP9", stream.size, stream.fps)?),
+            ),
+            ClipFormat::WebmVp8 => (
+                "vp8".into(),
+                Container::Webm(Webm::new("V_VP8", stream.size, stream.fps)?),
+            ),
             ClipFormat::Apng => bail!("an animated PNG is not a video"),
         };
-        let encoder = ClipEncoder::new(&codec, w as u32, h as u32, stream.fps, stream.bit_rate(), format == ClipFormat::Mp4)
-            .map_err(|e| anyhow::anyhow!("the browser's video encoder did not start: {e:?}"))?;
+        let encoder = ClipEncoder::new(
+            &codec,
+            w as u32,
+            h as u32,
+            stream.fps,
+            stream.bit_rate(),
+            format == ClipFormat::Mp4,
+        )
+        .map_err(|e| anyhow::anyhow!("the browser's video encoder did not start: {e:?}"))?;
         Ok(Self {
             stream,
             encoder,
@@ -197,11 +227,17 @@ impl WebCodecs {
 /// 16×16 macroblocks, ISO/IEC 14496-10 table A-1) holds the picture.
 fn h264_codec([w, h]: [usize; 2]) -> anyhow::Result<String> {
     let macroblocks = w.div_ceil(16) * h.div_ceil(16);
-    let level = [(1_620, 0x1e), (3_600, 0x1f), (8_192, 0x28), (22_080, 0x32), (36_864, 0x33)]
-        .iter()
-        .find(|(most, _)| macroblocks <= *most)
-        .map(|(_, level)| *level)
-        .with_context(|| format!("a picture of {w}×{h} pixels is too large for H.264"))?;
+    let level = [
+        (1_620, 0x1e),
+        (3_600, 0x1f),
+        (8_192, 0x28),
+        (22_080, 0x32),
+        (36_864, 0x33),
+    ]
+    .iter()
+    .find(|(most, _)| macroblocks <= *most)
+    .map(|(_, level)| *level)
+    .with_context(|| format!("a picture of {w}×{h} pixels is too large for H.264"))?;
     Ok(format!("avc1.42e0{level:02x}"))
 }
 
@@ -209,8 +245,19 @@ impl FrameEncoder for WebCodecs {
     fn add(&mut self, rgba: &[u8]) -> anyhow::Result<()> {
         let [w, h] = self.stream.size;
         self.encoder
-            .encode(rgba, w as u32, h as u32, self.given, self.stream.is_key(self.given))
-            .map_err(|e| anyhow::anyhow!("the browser's video encoder refused frame {}: {e:?}", self.given))?;
+            .encode(
+                rgba,
+                w as u32,
+                h as u32,
+                self.given,
+                self.stream.is_key(self.given),
+            )
+            .map_err(|e| {
+                anyhow::anyhow!(
+                    "the browser's video encoder refused frame {}: {e:?}",
+                    self.given
+                )
+            })?;
         self.given += 1;
         self.drain()
     }

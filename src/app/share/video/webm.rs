@@ -60,7 +60,11 @@ impl Webm {
     /// (`V_VP8`, `V_VP9`).
     pub fn new(codec: &'static str, size: [usize; 2], fps: u32) -> anyhow::Result<Self> {
         if size.iter().any(|&s| s == 0 || s > 16_384) || fps == 0 {
-            bail!("a video of {}×{} pixels at {fps} frames/s cannot be written", size[0], size[1]);
+            bail!(
+                "a video of {}×{} pixels at {fps} frames/s cannot be written",
+                size[0],
+                size[1]
+            );
         }
         Ok(Self {
             codec,
@@ -103,7 +107,10 @@ impl Webm {
             id::INFO,
             &[
                 uint(id::TIMESTAMP_SCALE, 1_000_000),
-                element(id::DURATION, &(self.frames.len() as f64 * frame_ms).to_be_bytes()),
+                element(
+                    id::DURATION,
+                    &(self.frames.len() as f64 * frame_ms).to_be_bytes(),
+                ),
                 element(id::MUXING_APP, b"Sphere Lab"),
                 element(id::WRITING_APP, b"Sphere Lab"),
             ]
@@ -137,7 +144,9 @@ impl Webm {
         let mut cluster: Option<(u64, Vec<u8>)> = None;
         for (i, (frame, key)) in self.frames.iter().enumerate() {
             let at = self.at_ms(i);
-            let full = cluster.as_ref().is_some_and(|(start, _)| at - start >= CLUSTER_SPAN_MS);
+            let full = cluster
+                .as_ref()
+                .is_some_and(|(start, _)| at - start >= CLUSTER_SPAN_MS);
             if *key || full {
                 if let Some((start, blocks)) = cluster.take() {
                     body.extend(close_cluster(start, &blocks));
@@ -167,7 +176,11 @@ impl Webm {
                         uint(id::CUE_TIME, at),
                         element(
                             id::CUE_TRACK_POSITIONS,
-                            &[uint(id::CUE_TRACK, 1), uint(id::CUE_CLUSTER_POSITION, position)].concat(),
+                            &[
+                                uint(id::CUE_TRACK, 1),
+                                uint(id::CUE_CLUSTER_POSITION, position),
+                            ]
+                            .concat(),
                         ),
                     ]
                     .concat(),
@@ -180,7 +193,10 @@ impl Webm {
 }
 
 fn close_cluster(start: u64, blocks: &[u8]) -> Vec<u8> {
-    element(id::CLUSTER, &[uint(id::TIMESTAMP, start), blocks.to_vec()].concat())
+    element(
+        id::CLUSTER,
+        &[uint(id::TIMESTAMP, start), blocks.to_vec()].concat(),
+    )
 }
 
 /// An element: its ID, its size as an 8-byte EBML variable-length integer, its body.
