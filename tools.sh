@@ -58,8 +58,14 @@ install_wasm_opt() {
   export PATH="$dir/node_modules/.bin:$PATH"
 }
 
+# The desktop build's one system library: libudev, through which gilrs finds gamepads on
+# Linux (its headers and pkg-config file).
+missing_desktop_packages() {
+  pkg-config --exists libudev 2> /dev/null || echo "pkg-config libudev-dev"
+}
+
 install_system_packages() {
-  local missing=()
+  local missing=($(missing_desktop_packages))
   command -v chromium > /dev/null || missing+=(chromium)
   command -v Xvfb > /dev/null || missing+=(xvfb)
   command -v import > /dev/null || missing+=(imagemagick)
@@ -68,8 +74,14 @@ install_system_packages() {
   command -v node > /dev/null || missing+=(nodejs npm)
   [ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || [ -n "$(ls /usr/share/vulkan/icd.d/lvp_icd*.json 2>/dev/null)" ] || missing+=(mesa-vulkan-drivers)
   [ -n "$(ls /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so 2>/dev/null)" ] || missing+=(libgl1-mesa-dri)
-  if [ ${#missing[@]} -gt 0 ]; then
-    apt-get update
-    DEBIAN_FRONTEND=noninteractive apt-get install -y "${missing[@]}"
-  fi
+  apt_install "${missing[@]}"
+}
+
+# Installs Debian packages (as root, or through sudo).
+apt_install() {
+  [ $# -gt 0 ] || return 0
+  local sudo=()
+  [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+  "${sudo[@]}" apt-get update
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y "$@"
 }

@@ -315,7 +315,10 @@ fn a_video_clip_is_an_mp4_a_tenth_of_the_png() {
     assert_eq!(track.media_type().unwrap(), mp4::MediaType::H264);
     assert_eq!(reader.sample_count(1).unwrap(), 120);
     let (w, h) = (track.width(), track.height());
-    assert!(w > 300 && h > 200 && w % 2 == 0 && h % 2 == 0, "{w}×{h}");
+    assert!(
+        w > 300 && h > 200 && w.is_multiple_of(2) && h.is_multiple_of(2),
+        "{w}×{h}"
+    );
     let (_, png) = record_clip(ClipFormat::Apng, 1.0, 5.0);
     let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&png)).unwrap();
     let (pw, ph) = image::ImageDecoder::dimensions(&decoder);

@@ -74,6 +74,8 @@ fn read_scenario(path: &std::path::Path) -> anyhow::Result<OpenedFile> {
 #[derive(Default)]
 pub struct Desktop {
     opened: std::cell::RefCell<Option<anyhow::Result<OpenedFile>>>,
+    /// Gamepads (gilrs), opened at the first read; `None` inside when they cannot be read.
+    gamepads: std::cell::RefCell<Option<Option<gilrs::Gilrs>>>,
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -131,6 +133,39 @@ impl Platform for Desktop {
     fn worker_threads(&self) -> usize {
         std::thread::available_parallelism().map_or(1, usize::from)
     }
+
+    fn gamepad_stick(&self) -> Option<[f64; 2]> {
+        let mut gamepads = self.gamepads.borrow_mut();
+        let gilrs = gamepads
+            .get_or_insert_with(|| {
+                gilrs::Gilrs::new()
+                    .inspect_err(|e| log::warn!("no gamepads: {e}"))
+                    .ok()
+            })
+            .as_mut()?;
+        // Events update gilrs's state of each pad.
+        while gilrs.next_event().is_some() {}
+        let (_, pad) = gilrs.gamepads().find(|(_, pad)| pad.is_connected())?;
+        let axis = |a| f64::from(pad.value(a));
+        Some(stick_down(
+            axis(gilrs::Axis::LeftStickX),
+            axis(gilrs::Axis::LeftStickY),
+        ))
+    }
+}
+
+/// A stick read with +Y up (gilrs) as the platform gives it, +Y down like the browser's
+/// Gamepad API; non-finite readings are none.
+#[cfg(not(target_arch = "wasm32"))]
+fn stick_down(x: f64, y_up: f64) -> [f64; 2] {
+    let finite = |v: f64| {
+        if v.is_finite() {
+            v.clamp(-1.0, 1.0)
+        } else {
+            0.0
+        }
+    };
+    [finite(x), -finite(y_up)]
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -158,4 +193,20 @@ fn dialogs_available() -> bool {
         })
     };
     std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_some() || on_path("zenity")
+}
+
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_desktop_stick_reads_like_the_browsers() {
+        assert_eq!(
+            stick_down(0.5, 1.0),
+            [0.5, -1.0],
+            "pushed up: −Y, as the Gamepad API says"
+        );
+        assert_eq!(stick_down(-2.0, -0.25), [-1.0, 0.25]);
+        assert_eq!(stick_down(f64::NAN, f64::INFINITY), [0.0, 0.0]);
+    }
 }

@@ -20,7 +20,7 @@ pub struct H264 {
 impl H264 {
     pub fn new(stream: Stream) -> anyhow::Result<Self> {
         let [w, h] = stream.size;
-        if w % 2 != 0 || h % 2 != 0 {
+        if !w.is_multiple_of(2) || !h.is_multiple_of(2) {
             bail!("H.264 needs even sides, not {w}×{h} pixels");
         }
         let config = EncoderConfig::new()

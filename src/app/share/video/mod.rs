@@ -114,7 +114,7 @@ impl Stream {
 
     /// A key frame every 2 s, and first.
     pub fn is_key(&self, index: u32) -> bool {
-        index % (2 * self.fps) == 0
+        index.is_multiple_of(2 * self.fps)
     }
 }
 
@@ -306,7 +306,7 @@ mod tests {
         use matroska_demuxer::{Frame, MatroskaFile};
         let mut webm = Webm::new("V_VP9", [536, 316], 30).unwrap();
         for i in 0..1000u32 {
-            webm.push(i.to_le_bytes().repeat(3), i % 60 == 0);
+            webm.push(i.to_le_bytes().repeat(3), i.is_multiple_of(60));
         }
         let file = webm.finish().unwrap();
         let mut mkv = MatroskaFile::open(std::io::Cursor::new(file)).unwrap();
@@ -327,7 +327,7 @@ mod tests {
                 (u64::from(i) * 1000 + 15) / 30,
                 "frame {i}"
             );
-            assert_eq!(frame.is_keyframe, Some(i % 60 == 0));
+            assert_eq!(frame.is_keyframe, Some(i.is_multiple_of(60)));
             i += 1;
         }
         assert_eq!(i, 1000, "every frame, across clusters of at most 30 s");
