@@ -876,7 +876,19 @@ impl SphereLabApp {
             Tab::Live if self.screen.narrow() => {
                 self.runs_ui(ui, views::Layout::Grid(&NARROW_VIEWS))
             }
-            Tab::Live => self.runs_ui(ui, views::Layout::Full),
+            Tab::Live => {
+                let recording = self.capture.recording();
+                let view_only =
+                    recording.is_some_and(|c| c.spec().framing == share::clips::Framing::View3d);
+                self.runs_ui(
+                    ui,
+                    if view_only {
+                        views::Layout::Recording
+                    } else {
+                        views::Layout::Full
+                    },
+                )
+            }
             Tab::Phase => self.runs_ui(ui, views::Layout::Phase),
             Tab::Tool(tool) => tools.ui(tool, ui, session, actions),
         }

@@ -178,7 +178,8 @@ try {
   const video = await recordClip(page, join(outDir, "clip.mp4"), clipSecs);
   checkClip(video, "mp4 avc1");
   if (errors.length) fail(errors.join("\n"));
-  if (!process.env.CLIP_SECONDS) {
+  if (process.env.CLIP_SECONDS) { await browser.close(); process.exit(0); }
+  {
     const noCodecs = await browser.newPage({ viewport: { width: 1280, height: 800 } });
     noCodecs.on("pageerror", (e) => errors.push(`no-WebCodecs pageerror: ${e.message}`));
     await noCodecs.addInitScript(() => { delete globalThis.VideoEncoder; });

@@ -20,6 +20,8 @@ use view3d::View3d;
 pub enum Layout<'a> {
     /// The Live tab: 3D view and XY plot above four time plots.
     Full,
+    /// The Live tab while a clip records the 3D view: the 3D view alone, in its place.
+    Recording,
     /// The phase portraits.
     Phase,
     /// Chosen views in a grid (an embed's, a lesson step's).
@@ -86,7 +88,8 @@ pub fn runs_ui(
     };
     let (main, others) = shown(session, &runs);
     let Layout::Grid(views) = layout else {
-        return plots::plots_ui(ui, sim, (&traces, &marks), |ui| {
+        let paused = layout == Layout::Recording;
+        return plots::plots_ui(ui, sim, (&traces, &marks), paused, |ui| {
             view3d.view3d_ui(ui, main, &others, timing);
         });
     };

@@ -671,6 +671,7 @@ pub fn plots_ui(
     ui: &mut egui::Ui,
     sim: &Simulation,
     (traces, marks): (&[Trace<'_>], &Marks),
+    paused: bool,
     top_left: impl FnOnce(&mut egui::Ui),
 ) -> Option<Stroke> {
     let mut stroke = None;
@@ -683,10 +684,19 @@ pub fn plots_ui(
     let narrow = (full.x - wide - 12.0).max(80.0);
     ui.horizontal(|ui| {
         ui.allocate_ui(egui::vec2(wide, top_height), top_left);
-        stroke = ui
-            .allocate_ui(egui::vec2(narrow, top_height), |ui| xy_plot(ui, traces))
-            .inner;
+        if !paused {
+            stroke = ui
+                .allocate_ui(egui::vec2(narrow, top_height), |ui| xy_plot(ui, traces))
+                .inner;
+        }
     });
+    if paused {
+        // A clip of the 3D view records sooner without them.
+        ui.centered_and_justified(|ui| {
+            ui.weak("The plots pause while the clip records the 3D view.")
+        });
+        return None;
+    }
     let cell = egui::vec2(half, row_height);
     ui.horizontal(|ui| {
         for plot in [TimePlot::Error, TimePlot::Torque] {

@@ -99,26 +99,32 @@ thread_local! {
 
 /// The video formats the browser's WebCodecs encodes, once it has said.
 fn answered() -> Option<Vec<ClipFormat>> {
-    PROBE.with_borrow_mut(|probe| match probe {
-        Probe::Answered(formats) => Some(formats.clone()),
-        Probe::Asking => None,
-        Probe::Unasked => {
+    let ask = PROBE.with_borrow_mut(|probe| {
+        let unasked = matches!(probe, Probe::Unasked);
+        if unasked {
             *probe = Probe::Asking;
-            let done = Closure::once_into_js(|names: String| {
-                let formats = names
-                    .split(',')
-                    .filter_map(|n| match n {
-                        "mp4" => Some(ClipFormat::Mp4),
-                        "vp9" => Some(ClipFormat::WebmVp9),
-                        "vp8" => Some(ClipFormat::WebmVp8),
-                        _ => None,
-                    })
-                    .collect();
-                PROBE.set(Probe::Answered(formats));
-            });
-            probe_video(&done);
-            None
         }
+        unasked
+    });
+    if ask {
+        // Without WebCodecs the answer comes at once, inside this call.
+        let done = Closure::once_into_js(|names: String| {
+            let formats = names
+                .split(',')
+                .filter_map(|n| match n {
+                    "mp4" => Some(ClipFormat::Mp4),
+                    "vp9" => Some(ClipFormat::WebmVp9),
+                    "vp8" => Some(ClipFormat::WebmVp8),
+                    _ => None,
+                })
+                .collect();
+            PROBE.set(Probe::Answered(formats));
+        });
+        probe_video(&done);
+    }
+    PROBE.with_borrow(|probe| match probe {
+        Probe::Answered(formats) => Some(formats.clone()),
+        Probe::Unasked | Probe::Asking => None,
     })
 }
 
