@@ -25,9 +25,9 @@ const fail = (msg) => { console.error(`browser test FAILED: ${msg}`); process.ex
 // Records a clip of the 3D view at 30 frames/s from 0 to `secs` s of the history (drawn frame
 // by frame) through the page's buttons in the format the form offers first, typing the span's
 // end into its field; saves it to `path` and reads its container:
-// { bytes, frames, width, height, secs, format, name, wallSecs }.
+// { bytes, frames, width, height, secs, format, name, wallSecs, appFrames }.
 const recordClip = async (page, path, secs) => {
-  await page.waitForFunction((s) => Number(document.body.dataset.simTime) > s + 0.2, secs, { timeout: 120_000 });
+  await page.waitForFunction((s) => Number(document.body.dataset.simTime) >= s, secs, { timeout: 120_000 });
   const centre = async (name) => (await page.evaluate((n) => document.body.dataset[n], name)).split(",").map(Number);
   const [tx, ty] = await centre("clipToggle");
   await page.mouse.click(tx, ty);
@@ -40,12 +40,14 @@ const recordClip = async (page, path, secs) => {
   const [rx, ry] = await centre("clipRecord");
   const download = page.waitForEvent("download", { timeout: 300_000 });
   const started = Date.now();
+  const framesBefore = Number(await page.evaluate(() => document.body.dataset.frames));
   await page.mouse.click(rx, ry);
   const clip = await download;
   const wallSecs = (Date.now() - started) / 1000;
+  const appFrames = Number(await page.evaluate(() => document.body.dataset.frames)) - framesBefore;
   await clip.saveAs(path);
   const bytes = readFileSync(path);
-  return { ...readContainer(bytes), bytes: bytes.length, name: clip.suggestedFilename(), wallSecs };
+  return { ...readContainer(bytes), bytes: bytes.length, name: clip.suggestedFilename(), wallSecs, appFrames };
 };
 
 // The frame count, size and duration an animated PNG (its chunks) or an MP4 (its boxes:
@@ -171,7 +173,7 @@ try {
       fail(`the ${format} clip has ${clip.frames} frames over ${clip.secs} s, not ${frames} over ${clipSecs} s`);
     }
     if (!(clip.width > 200 && clip.height > 150)) fail(`the clip is ${clip.width}×${clip.height}`);
-    console.log(`browser clip: ${clip.name}, ${clip.format}, ${clip.bytes} bytes, ${clip.frames} frames of ${clip.width}×${clip.height} over ${clip.secs} s, recorded and encoded in ${clip.wallSecs.toFixed(1)} s`);
+    console.log(`browser clip: ${clip.name}, ${clip.format}, ${clip.bytes} bytes, ${clip.frames} frames of ${clip.width}×${clip.height} over ${clip.secs} s, recorded and encoded in ${clip.wallSecs.toFixed(1)} s (${clip.appFrames} frames of the app)`);
   };
   const offered = (await read()).clipFormats;
   if (!offered.startsWith("MP4 (H.264)")) fail(`this Chromium's WebCodecs should offer H.264: the app says "${offered}"`);

@@ -95,15 +95,23 @@ pub type MakeEncoder<'a> = &'a dyn Fn(ClipFormat, Stream) -> anyhow::Result<Box<
 
 /// Frames a video encoder may have in hand before the recording waits for it.
 const MAX_BACKLOG: u32 = 8;
+/// Frames drawn whose captures may be on their way at once (a capture arrives some frames
+/// after its own: the next instants are drawn meanwhile).
+const MAX_IN_FLIGHT: u32 = 4;
+
+/// Captures of a clip's frames as they arrive, with their frame numbers.
+type Arrivals = Arc<Mutex<Vec<(u32, Arc<egui::ColorImage>)>>>;
 
 /// A clip being recorded: one frame per drawn frame of the app.
 pub struct Recording {
     spec: ClipSpec,
     frames: u32,
-    /// Frames captured so far.
+    /// Frames drawn at their instants and asked to be captured so far.
+    drawn: u32,
+    /// Frames captured and encoded so far.
     done: u32,
-    /// A capture of frame `done` was asked for and has not arrived.
-    waiting: bool,
+    /// Where this recording's captures arrive.
+    arrivals: Arrivals,
     encoder: Option<Box<dyn FrameEncoder>>,
     /// Size of every frame, pixels (the first frame's).
     size: Option<[usize; 2]>,
@@ -127,8 +135,9 @@ impl Recording {
         Ok(Self {
             frames: spec.frames(),
             spec,
+            drawn: 0,
             done: 0,
-            waiting: false,
+            arrivals: Arrivals::default(),
             encoder: None,
             size: None,
             settling: 2,
@@ -145,29 +154,46 @@ impl Recording {
         f64::from(self.done) / f64::from(self.frames.max(1))
     }
 
-    /// The instant of the frame to draw now, when one is due (none while a capture is on
-    /// its way or the encoder is behind).
+    /// The instant of the frame to draw now, when one is due (none while too many captures
+    /// are on their way or the encoder is behind).
     pub fn due(&self) -> Option<f64> {
         let behind = self
             .encoder
             .as_ref()
             .is_some_and(|e| e.backlog() > MAX_BACKLOG);
-        (!self.waiting && !behind && self.done < self.frames)
-            .then(|| self.spec.from_secs + f64::from(self.done) / f64::from(self.spec.fps))
+        let waiting = self.drawn - self.done >= MAX_IN_FLIGHT;
+        (!waiting && !behind && self.drawn < self.frames)
+            .then(|| self.spec.from_secs + f64::from(self.drawn) / f64::from(self.spec.fps))
     }
 
-    /// Notes that the frame due was drawn; says whether to capture it (and then waits for
-    /// the capture).
-    pub fn drawn(&mut self) -> bool {
-        if self.due().is_none() {
-            return false;
-        }
+    /// Notes that the frame due was drawn; the number of the frame to capture, if it is one.
+    pub fn drawn(&mut self) -> Option<u32> {
+        self.due()?;
         if self.settling > 0 {
             self.settling -= 1;
-            return false;
+            return None;
         }
-        self.waiting = true;
-        true
+        self.drawn += 1;
+        Some(self.drawn - 1)
+    }
+
+    /// The captures arrived since the last call, in frame order; an error when one is
+    /// missing from the order.
+    fn arrived(&self) -> anyhow::Result<Vec<Arc<egui::ColorImage>>> {
+        let mut arrived = self
+            .arrivals
+            .lock()
+            .map(|mut a| std::mem::take(&mut *a))
+            .map_err(|_| anyhow::anyhow!("clip captures poisoned"))?;
+        arrived.sort_by_key(|(n, _)| *n);
+        let mut next = self.done;
+        for (n, _) in &arrived {
+            if *n != next {
+                bail!("frame {next} of the clip was not captured: record again");
+            }
+            next += 1;
+        }
+        Ok(arrived.into_iter().map(|(_, image)| image).collect())
     }
 
     /// Adds the captured window `image`, cropped to `crop` (pixels) for the 3D view; the
@@ -178,7 +204,6 @@ impl Recording {
         crop: Option<egui::Rect>,
         make: MakeEncoder<'_>,
     ) -> anyhow::Result<()> {
-        self.waiting = false;
         let (pixels, size) = cropped(image, crop, self.spec.format.even_sides())?;
         match self.size {
             None => {
@@ -256,7 +281,7 @@ fn cropped(
     Ok((pixels, [x1 - x0, y1 - y0]))
 }
 
-/// A frame captured after it was drawn (eframe fills it a frame or two later).
+/// A screenshot captured after it was drawn (eframe fills it a frame or two later).
 type Slot = Arc<Mutex<Option<Arc<egui::ColorImage>>>>;
 
 /// Captures of the window: screenshots, and clips of the history with their form.
@@ -268,8 +293,6 @@ pub struct Capture {
     recording: Option<Recording>,
     /// Where a requested screenshot arrives.
     screenshot: Slot,
-    /// Where the recording's frames arrive.
-    clip_frame: Slot,
 }
 
 /// What a clip gave this frame.
@@ -317,7 +340,6 @@ impl Capture {
     ) -> Option<ClipDone> {
         let clip = self.recording.as_mut()?;
         ctx.request_repaint();
-        let image = self.clip_frame.lock().ok().and_then(|mut s| s.take());
         let ppp = ctx.pixels_per_point();
         let crop = (clip.spec().framing == Framing::View3d).then(|| {
             egui::Rect::from_min_max(
@@ -325,8 +347,10 @@ impl Capture {
                 (view3d.max.to_vec2() * ppp).to_pos2(),
             )
         });
-        let added = image.map_or(Ok(()), |image| {
-            clip.add(&image, crop, &super::video::encoder)
+        let added = clip.arrived().and_then(|images| {
+            images
+                .iter()
+                .try_for_each(|image| clip.add(image, crop, &super::video::encoder))
         });
         match added.and_then(|()| clip.file()) {
             Ok(None) => {}
@@ -347,10 +371,18 @@ impl Capture {
         None
     }
 
-    /// After the frame is drawn: captures it when it was the frame a clip was waiting for.
+    /// After the frame is drawn: captures it when it was a clip's frame.
     pub fn frame_drawn(&mut self, ctx: &egui::Context) {
-        if self.recording.as_mut().is_some_and(Recording::drawn) {
-            capture_into(ctx, &self.clip_frame);
+        let Some(clip) = self.recording.as_mut() else {
+            return;
+        };
+        if let Some(n) = clip.drawn() {
+            let arrivals = Arc::clone(&clip.arrivals);
+            ctx.request_screenshot(move |image| {
+                if let Ok(mut arrivals) = arrivals.lock() {
+                    arrivals.push((n, image));
+                }
+            });
         }
     }
 
@@ -562,16 +594,28 @@ mod tests {
                 .contains("WebM (VP9) is not offered here: animated PNG"))
         );
         let mut clip = Recording::start(spec, 1.0, &[ClipFormat::Apng]).unwrap();
-        assert!(!clip.drawn() && !clip.drawn(), "two frames to settle");
-        for i in 0..3u8 {
-            assert!(clip.due().is_some());
-            assert!(clip.drawn());
-            assert!(clip.due().is_none(), "waits for its capture");
+        assert!(
+            clip.drawn().is_none() && clip.drawn().is_none(),
+            "two frames to settle"
+        );
+        let crop = egui::Rect::from_min_size(egui::pos2(2.0, 1.0), egui::vec2(4.0, 3.0));
+        let make = &crate::app::share::video::encoder;
+        assert_eq!(
+            [clip.drawn(), clip.drawn()],
+            [Some(0), Some(1)],
+            "drawn before the captures come"
+        );
+        for i in 0..2u8 {
             assert!(clip.file().unwrap().is_none());
             let image = egui::ColorImage::new([8, 6], vec![egui::Color32::from_gray(i * 80); 48]);
-            let crop = egui::Rect::from_min_size(egui::pos2(2.0, 1.0), egui::vec2(4.0, 3.0));
-            clip.add(&image, Some(crop), &crate::app::share::video::encoder)
-                .unwrap();
+            clip.add(&image, Some(crop), make).unwrap();
+        }
+        assert_eq!(clip.drawn(), Some(2));
+        assert!(clip.due().is_none(), "every frame drawn");
+        let image = egui::ColorImage::new([8, 6], vec![egui::Color32::from_gray(160); 48]);
+        clip.arrivals.lock().unwrap().push((2, Arc::new(image)));
+        for image in clip.arrived().unwrap() {
+            clip.add(&image, Some(crop), make).unwrap();
         }
         let file = clip.file().unwrap().expect("finished after the last frame");
         let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(file)).unwrap();
@@ -584,6 +628,29 @@ mod tests {
         assert_eq!(frames.len(), 3);
         assert_eq!(frames[2].buffer().dimensions(), (4, 3));
         assert_eq!(frames[2].buffer().get_pixel(0, 0).0, [160, 160, 160, 255]);
+    }
+
+    #[test]
+    fn captures_are_taken_in_order_and_a_lost_one_is_said() {
+        let spec = ClipSpec::default();
+        let mut clip = Recording::start(spec, 3.0, &[ClipFormat::Apng]).unwrap();
+        while clip.drawn().is_none() {}
+        for _ in 1..MAX_IN_FLIGHT {
+            assert!(clip.drawn().is_some());
+        }
+        assert!(
+            clip.due().is_none(),
+            "at most {MAX_IN_FLIGHT} captures on their way"
+        );
+        let image = Arc::new(egui::ColorImage::new([2, 2], vec![egui::Color32::RED; 4]));
+        clip.arrivals
+            .lock()
+            .unwrap()
+            .extend([(1, Arc::clone(&image)), (0, Arc::clone(&image))]);
+        assert_eq!(clip.arrived().unwrap().len(), 2, "sorted into order");
+        clip.arrivals.lock().unwrap().push((3, image));
+        let e = clip.arrived().unwrap_err().to_string();
+        assert!(e.contains("frame 0 of the clip was not captured"), "{e}");
     }
 
     #[test]
