@@ -186,12 +186,10 @@ impl Recording {
             .map(|mut a| std::mem::take(&mut *a))
             .map_err(|_| anyhow::anyhow!("clip captures poisoned"))?;
         arrived.sort_by_key(|(n, _)| *n);
-        let mut next = self.done;
-        for (n, _) in &arrived {
+        for ((n, _), next) in arrived.iter().zip(self.done..) {
             if *n != next {
                 bail!("frame {next} of the clip was not captured: record again");
             }
-            next += 1;
         }
         Ok(arrived.into_iter().map(|(_, image)| image).collect())
     }
