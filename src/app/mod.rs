@@ -877,17 +877,13 @@ impl SphereLabApp {
                 self.runs_ui(ui, views::Layout::Grid(&NARROW_VIEWS))
             }
             Tab::Live => {
-                let recording = self.capture.recording();
-                let view_only =
-                    recording.is_some_and(|c| c.spec().framing == share::clips::Framing::View3d);
-                self.runs_ui(
-                    ui,
-                    if view_only {
-                        views::Layout::Recording
-                    } else {
-                        views::Layout::Full
-                    },
-                )
+                let framing = self.capture.recording().map(|c| c.spec().framing);
+                let layout = if framing == Some(share::clips::Framing::View3d) {
+                    views::Layout::Recording
+                } else {
+                    views::Layout::Full
+                };
+                self.runs_ui(ui, layout)
             }
             Tab::Phase => self.runs_ui(ui, views::Layout::Phase),
             Tab::Tool(tool) => tools.ui(tool, ui, session, actions),

@@ -169,25 +169,32 @@ try {
   const checkClip = (clip, format) => {
     const frames = Math.round(clipSecs * 30);
     if (clip.format !== format) fail(`the clip is ${clip.format}, not ${format}`);
-    if (clip.frames !== frames || Math.abs(clip.secs - clipSecs) > 1e-6) {
+    if (clip.frames !== frames || Math.abs(clip.secs - clipSecs) > 1e-9 * frames) {
       fail(`the ${format} clip has ${clip.frames} frames over ${clip.secs} s, not ${frames} over ${clipSecs} s`);
     }
     if (!(clip.width > 200 && clip.height > 150)) fail(`the clip is ${clip.width}×${clip.height}`);
-    console.log(`browser clip: ${clip.name}, ${clip.format}, ${clip.bytes} bytes, ${clip.frames} frames of ${clip.width}×${clip.height} over ${clip.secs} s, recorded and encoded in ${clip.wallSecs.toFixed(1)} s (${clip.appFrames} frames of the app)`);
+    console.log(`browser clip: ${clip.name}, ${clip.format}, ${clip.bytes} bytes, ${clip.frames} frames of ${clip.width}×${clip.height} over ${clip.secs.toFixed(3)} s, recorded and encoded in ${clip.wallSecs.toFixed(1)} s (${clip.appFrames} frames of the app)`);
   };
-  const offered = (await read()).clipFormats;
-  if (!offered.startsWith("MP4 (H.264)")) fail(`this Chromium's WebCodecs should offer H.264: the app says "${offered}"`);
-  const video = await recordClip(page, join(outDir, "clip.mp4"), clipSecs);
+  // Each clip is recorded on a page of its own at the test's link, so both have the same layout.
+  const clipPage = async (what, withCodecs) => {
+    const p = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    p.on("pageerror", (e) => errors.push(`${what} pageerror: ${e.message}`));
+    if (!withCodecs) await p.addInitScript(() => { delete globalThis.VideoEncoder; });
+    await p.goto(url);
+    await p.waitForFunction(() => document.body.dataset.ready === "1", null, { timeout: 60_000 });
+    // The app asks WebCodecs which encoders it has as it starts; the answer takes milliseconds.
+    await p.waitForTimeout(1000);
+    return { p, says: await p.evaluate(() => document.body.dataset.clipFormats) };
+  };
+  const withCodecs = await clipPage("WebCodecs", true);
+  if (!withCodecs.says.startsWith("MP4 (H.264)")) fail(`this Chromium's WebCodecs should offer H.264: the app says "${withCodecs.says}"`);
+  const video = await recordClip(withCodecs.p, join(outDir, "clip.mp4"), clipSecs);
   checkClip(video, "mp4 avc1");
+  await withCodecs.p.close();
   if (errors.length) fail(errors.join("\n"));
   if (process.env.CLIP_SECONDS) { await browser.close(); process.exit(0); }
   {
-    const noCodecs = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-    noCodecs.on("pageerror", (e) => errors.push(`no-WebCodecs pageerror: ${e.message}`));
-    await noCodecs.addInitScript(() => { delete globalThis.VideoEncoder; });
-    await noCodecs.goto(url);
-    await noCodecs.waitForFunction(() => document.body.dataset.ready === "1", null, { timeout: 60_000 });
-    const says = await noCodecs.evaluate(() => document.body.dataset.clipFormats);
+    const { p: noCodecs, says } = await clipPage("no WebCodecs", false);
     if (says !== "animated PNG") fail(`without WebCodecs the form offers "${says}"`);
     const png = await recordClip(noCodecs, join(outDir, "clip.png"), clipSecs);
     checkClip(png, "png");

@@ -90,9 +90,6 @@ impl ClipSpec {
     }
 }
 
-/// Makes the encoder of a clip's frames once their size is known.
-pub type MakeEncoder<'a> = &'a dyn Fn(ClipFormat, Stream) -> anyhow::Result<Box<dyn FrameEncoder>>;
-
 /// Frames a video encoder may have in hand before the recording waits for it.
 const MAX_BACKLOG: u32 = 8;
 /// Frames drawn whose captures may be on their way at once (a capture arrives some frames
@@ -195,12 +192,11 @@ impl Recording {
     }
 
     /// Adds the captured window `image`, cropped to `crop` (pixels) for the 3D view; the
-    /// first frame makes the encoder through `make`.
+    /// first frame starts the encoder.
     pub fn add(
         &mut self,
         image: &egui::ColorImage,
         crop: Option<egui::Rect>,
-        make: MakeEncoder<'_>,
     ) -> anyhow::Result<()> {
         let (pixels, size) = cropped(image, crop, self.spec.format.even_sides())?;
         match self.size {
@@ -210,7 +206,7 @@ impl Recording {
                     fps: self.spec.fps,
                     frames: self.frames,
                 };
-                self.encoder = Some(make(self.spec.format, stream)?);
+                self.encoder = Some(super::video::encoder(self.spec.format, stream)?);
                 self.size = Some(size);
             }
             Some(first) if first != size => bail!(
@@ -345,11 +341,9 @@ impl Capture {
                 (view3d.max.to_vec2() * ppp).to_pos2(),
             )
         });
-        let added = clip.arrived().and_then(|images| {
-            images
-                .iter()
-                .try_for_each(|image| clip.add(image, crop, &super::video::encoder))
-        });
+        let added = clip
+            .arrived()
+            .and_then(|images| images.iter().try_for_each(|image| clip.add(image, crop)));
         match added.and_then(|()| clip.file()) {
             Ok(None) => {}
             Ok(Some(file)) => {
@@ -597,7 +591,6 @@ mod tests {
             "two frames to settle"
         );
         let crop = egui::Rect::from_min_size(egui::pos2(2.0, 1.0), egui::vec2(4.0, 3.0));
-        let make = &crate::app::share::video::encoder;
         assert_eq!(
             [clip.drawn(), clip.drawn()],
             [Some(0), Some(1)],
@@ -606,14 +599,14 @@ mod tests {
         for i in 0..2u8 {
             assert!(clip.file().unwrap().is_none());
             let image = egui::ColorImage::new([8, 6], vec![egui::Color32::from_gray(i * 80); 48]);
-            clip.add(&image, Some(crop), make).unwrap();
+            clip.add(&image, Some(crop)).unwrap();
         }
         assert_eq!(clip.drawn(), Some(2));
         assert!(clip.due().is_none(), "every frame drawn");
         let image = egui::ColorImage::new([8, 6], vec![egui::Color32::from_gray(160); 48]);
         clip.arrivals.lock().unwrap().push((2, Arc::new(image)));
         for image in clip.arrived().unwrap() {
-            clip.add(&image, Some(crop), make).unwrap();
+            clip.add(&image, Some(crop)).unwrap();
         }
         let file = clip.file().unwrap().expect("finished after the last frame");
         let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(file)).unwrap();
