@@ -2,7 +2,9 @@
 //! `openh264` crate), its Annex B frames put in an MP4.
 
 use anyhow::{Context, bail};
-use openh264::encoder::{BitRate, Encoder, EncoderConfig, FrameRate, FrameType, Profile};
+use openh264::encoder::{
+    BitRate, Encoder, EncoderConfig, FrameRate, FrameType, Profile, RateControlMode,
+};
 use openh264::formats::{RgbaSliceU8, YUVBuffer};
 
 use super::mp4::Mp4;
@@ -27,7 +29,9 @@ impl H264 {
             .profile(Profile::Baseline)
             .bitrate(BitRate::from_bps(stream.bit_rate()))
             .max_frame_rate(FrameRate::from_hz(stream.fps as f32))
-            // Every frame of the history is in the clip, however many bits it takes.
+            // Every frame of the history is in the clip: the quality follows the bit budget
+            // (OpenH264's buffer-based control), never by dropping frames.
+            .rate_control_mode(RateControlMode::Bufferbased)
             .skip_frames(false);
         let encoder = Encoder::with_api_config(openh264::OpenH264API::from_source(), config)
             .context("OpenH264 did not start")?;

@@ -105,11 +105,12 @@ pub struct Stream {
 }
 
 impl Stream {
-    /// The bit rate asked of a video encoder: 0.15 bit a pixel, at most 1.8 Mbit/s, so that
-    /// 20 s of any clip stays under 5 MB.
+    /// The bit rate asked of a video encoder: 0.15 bit a pixel, at most 1.5 Mbit/s, so that
+    /// 20 s of any clip is asked for at most 3.75 MB (encoders overshoot by some 25 %: 5 MB
+    /// is the most a 20 s clip should take).
     pub fn bit_rate(&self) -> u32 {
         let per_second = (self.size[0] * self.size[1]) as f64 * f64::from(self.fps) * 0.15;
-        per_second.clamp(200_000.0, 1_800_000.0) as u32
+        per_second.clamp(200_000.0, 1_500_000.0) as u32
     }
 
     /// A key frame every 2 s, and first.
@@ -347,7 +348,7 @@ mod tests {
                 frames: 1,
             }
             .bit_rate();
-            assert!(f64::from(rate) * 20.0 / 8.0 < 4.6e6, "{size:?}: {rate}");
+            assert!(f64::from(rate) * 20.0 / 8.0 * 1.25 <= 5e6, "{size:?}: {rate}");
         }
     }
 }
