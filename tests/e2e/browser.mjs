@@ -6,7 +6,8 @@
 // "robust circle") loads through the file picker (the O key) and by dropping it on the canvas;
 // one too large is refused with a message. A 4 s clip is recorded through the clip form as an
 // MP4 (WebCodecs' H.264) and, on a page without WebCodecs, as an animated PNG; their containers
-// are read (CLIP_SECONDS=20 records only the video, for its timing). Then, from a copy of the build under a
+// are read and, in a <video> element, played, as is a WebM (VP9) picked in the form
+// (CLIP_SECONDS=20 records only the MP4, for its timing). Then, from a copy of the build under a
 // sub-directory (SUB_URL, the directory's address), the embed example: both iframes say
 // `sphere-lab:ready` and `sphere-lab:time`, one loads another preset when the host asks and
 // says ready again naming it, and an embed of the 3D view alone is drawn at 320×240 and
@@ -26,17 +27,27 @@ const fail = (msg) => { console.error(`browser test FAILED: ${msg}`); process.ex
 // by frame) through the page's buttons in the format the form offers first, typing the span's
 // end into its field; saves it to `path` and reads its container:
 // { bytes, frames, width, height, secs, format, name, wallSecs, appFrames }.
-const recordClip = async (page, path, secs) => {
+const recordClip = async (page, path, secs, webm = false) => {
   await page.waitForFunction((s) => Number(document.body.dataset.simTime) >= s, secs, { timeout: 120_000 });
   const centre = async (name) => (await page.evaluate((n) => document.body.dataset[n], name)).split(",").map(Number);
-  const [tx, ty] = await centre("clipToggle");
-  await page.mouse.click(tx, ty);
-  await page.waitForFunction(() => document.body.dataset.clipRecord, null, { timeout: 10_000 });
+  if (!(await page.evaluate(() => document.body.dataset.clipRecord))) {
+    const [tx, ty] = await centre("clipToggle");
+    await page.mouse.click(tx, ty);
+    await page.waitForFunction(() => document.body.dataset.clipRecord, null, { timeout: 10_000 });
+  }
   const [ex, ey] = await centre("clipTo");
   await page.mouse.click(ex, ey);
   await page.keyboard.press("Control+A");
   await page.keyboard.type(String(secs));
   await page.keyboard.press("Enter");
+  if (webm) {
+    const [fx, fy] = await centre("clipFormat");
+    await page.mouse.click(fx, fy);
+    await page.waitForFunction(() => document.body.dataset.clipWebm, null, { timeout: 10_000 })
+      .catch(() => fail("the clip form's format list has no WebM (VP9)"));
+    const [wx, wy] = await centre("clipWebm");
+    await page.mouse.click(wx, wy);
+  }
   const [rx, ry] = await centre("clipRecord");
   const download = page.waitForEvent("download", { timeout: 300_000 });
   const started = Date.now();
@@ -50,9 +61,11 @@ const recordClip = async (page, path, secs) => {
   return { ...readContainer(bytes), bytes: bytes.length, name: clip.suggestedFilename(), wallSecs, appFrames };
 };
 
-// The frame count, size and duration an animated PNG (its chunks) or an MP4 (its boxes:
-// tkhd's size, mdhd's duration, stsz's sample count, stsd's codec) says it has.
+// The frame count, size and duration an animated PNG (its chunks), an MP4 (its boxes: tkhd's
+// size, mdhd's duration, stsz's sample count, stsd's codec) or a WebM (its EBML elements: the
+// Info's duration, the track's codec and size, the clusters' blocks) says it has.
 const readContainer = (bytes) => {
+  if (bytes.readUInt32BE(0) === 0x1a45dfa3) return readWebm(bytes);
   if (bytes.subarray(0, 8).toString("hex") === "89504e470d0a1a0a") {
     let frames = 0, width = 0, height = 0, delay = 0;
     for (let at = 8; at + 8 <= bytes.length; ) {
@@ -89,6 +102,60 @@ const readContainer = (bytes) => {
     frames: bytes.readUInt32BE(found.stsz + 8),
   };
 };
+
+// EBML: an element's ID keeps its length marker, its size does not.
+const readWebm = (bytes) => {
+  const vint = (at, keepMarker) => {
+    const first = bytes[at];
+    const length = Math.clz32(first) - 23;
+    if (length < 1 || length > 8) fail(`the WebM has a bad variable-length integer at ${at}`);
+    let value = keepMarker ? first : first & (0xff >> length);
+    for (let i = 1; i < length; i++) value = value * 256 + bytes[at + i];
+    return [value, length];
+  };
+  const found = { blocks: 0 };
+  const uint = (at, size) => { let v = 0; for (let i = 0; i < size; i++) v = v * 256 + bytes[at + i]; return v; };
+  const walk = (from, to) => {
+    for (let at = from; at < to; ) {
+      const [id, idLength] = vint(at, true);
+      const [size, sizeLength] = vint(at + idLength, false);
+      const body = at + idLength + sizeLength;
+      if (body + size > to) fail(`the WebM's element ${id.toString(16)} at ${at} overruns its parent`);
+      if ([0x18538067, 0x1549a966, 0x1654ae6b, 0xae, 0xe0, 0x1f43b675].includes(id)) walk(body, body + size);
+      if (id === 0x2ad7b1) found.scale = uint(body, size);
+      if (id === 0x4489) found.duration = size === 8 ? bytes.readDoubleBE(body) : bytes.readFloatBE(body);
+      if (id === 0x86) found.codec = bytes.subarray(body, body + size).toString("latin1");
+      if (id === 0xb0) found.width = uint(body, size);
+      if (id === 0xba) found.height = uint(body, size);
+      if (id === 0xa3) found.blocks += 1;
+      at = body + size;
+    }
+  };
+  walk(0, bytes.length);
+  return { format: `webm ${found.codec}`, width: found.width, height: found.height,
+           secs: found.duration * found.scale / 1e9, frames: found.blocks };
+};
+
+// Plays the clip file at `path` in a <video> element of `page`: what the browser's own decoder
+// makes of it (duration, size, frames decoded in a second of playing).
+const playBack = (page, path, mime) => page.evaluate(async ([base64, mime]) => {
+  const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+  const video = document.createElement("video");
+  video.muted = true;
+  video.src = URL.createObjectURL(new Blob([bytes], { type: mime }));
+  const loaded = await new Promise((ok) => {
+    video.onloadeddata = () => ok(true);
+    video.onerror = () => ok(false);
+    setTimeout(() => ok(false), 10_000);
+  });
+  if (!loaded) return { error: String(video.error?.message ?? "it did not load") };
+  await video.play();
+  await new Promise((ok) => setTimeout(ok, 1000));
+  const played = { duration: video.duration, width: video.videoWidth, height: video.videoHeight,
+                   frames: video.getVideoPlaybackQuality().totalVideoFrames, time: video.currentTime };
+  video.remove();
+  return played;
+}, [readFileSync(path).toString("base64"), mime]);
 
 const userDataDir = mkdtempSync(join(tmpdir(), "sphere-lab-chromium-"));
 const browser = await chromium.launchPersistentContext(userDataDir, {
@@ -190,6 +257,21 @@ try {
   if (!withCodecs.says.startsWith("MP4 (H.264)")) fail(`this Chromium's WebCodecs should offer H.264: the app says "${withCodecs.says}"`);
   const video = await recordClip(withCodecs.p, join(outDir, "clip.mp4"), clipSecs);
   checkClip(video, "mp4 avc1");
+  // The browser plays what it recorded: the MP4, and a WebM (VP9) picked in the form.
+  const plays = async (clip, path, mime) => {
+    const played = await playBack(withCodecs.p, path, mime);
+    if (played.error || Math.abs(played.duration - clip.secs) > 0.05 || played.width !== clip.width
+        || played.height !== clip.height || !(played.frames > 0 && played.time > 0)) {
+      fail(`the browser does not play its ${clip.format} clip: ${JSON.stringify(played)}`);
+    }
+    return `${played.frames} frames decoded in its first second`;
+  };
+  const mp4Played = await plays(video, join(outDir, "clip.mp4"), "video/mp4");
+  if (!process.env.CLIP_SECONDS) {
+    const webm = await recordClip(withCodecs.p, join(outDir, "clip.webm"), clipSecs, true);
+    checkClip(webm, "webm V_VP9");
+    console.log(`both play in a <video> element: the MP4 (${mp4Played}), the WebM (${await plays(webm, join(outDir, "clip.webm"), "video/webm")})`);
+  }
   await withCodecs.p.close();
   if (errors.length) fail(errors.join("\n"));
   if (process.env.CLIP_SECONDS) { await browser.close(); process.exit(0); }

@@ -19,9 +19,11 @@ fn id(name: &str) -> egui::Id {
 }
 
 /// The widgets the browser test clicks, by their marker names.
-pub const BUTTONS: [&str; 5] = [
+pub const BUTTONS: [&str; 7] = [
     "clipToggle",
     "clipTo",
+    "clipFormat",
+    "clipWebm",
     "clipRecord",
     "drawerToggle",
     "liveTab",

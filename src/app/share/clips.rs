@@ -446,7 +446,7 @@ impl ClipForm {
         latest_secs: f64,
         recording: &mut Option<Recording>,
     ) -> Option<Recording> {
-        for name in ["clipTo", "clipRecord"] {
+        for name in ["clipTo", "clipFormat", "clipWebm", "clipRecord"] {
             marks::mark(ui.ctx(), name, egui::Rect::NOTHING);
         }
         if let Some(clip) = recording {
@@ -500,13 +500,17 @@ impl ClipForm {
             ui.selectable_value(&mut spec.framing, Framing::View3d, "3D view");
             ui.selectable_value(&mut spec.framing, Framing::Window, "window");
             let before = spec.format;
-            egui::ComboBox::from_id_salt("clipFormat")
+            let combo = egui::ComboBox::from_id_salt("clipFormat")
                 .selected_text(spec.format.label())
                 .show_ui(ui, |ui| {
                     for format in &offered {
-                        ui.selectable_value(&mut spec.format, *format, format.label());
+                        let entry = ui.selectable_value(&mut spec.format, *format, format.label());
+                        if *format == ClipFormat::WebmVp9 {
+                            marks::mark(ui.ctx(), "clipWebm", entry.rect);
+                        }
                     }
                 });
+            marks::mark(ui.ctx(), "clipFormat", combo.response.rect);
             self.format_chosen |= spec.format != before;
             ui.checkbox(&mut spec.caption, "caption").on_hover_text(
                 "The time, the scenario and the tracking error written on the 3D view",

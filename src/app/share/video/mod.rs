@@ -348,7 +348,10 @@ mod tests {
                 frames: 1,
             }
             .bit_rate();
-            assert!(f64::from(rate) * 20.0 / 8.0 * 1.25 <= 5e6, "{size:?}: {rate}");
+            assert!(
+                f64::from(rate) * 20.0 / 8.0 * 1.25 <= 5e6,
+                "{size:?}: {rate}"
+            );
         }
     }
 }
