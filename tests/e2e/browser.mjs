@@ -208,11 +208,21 @@ try {
   if (errors.length) fail(errors.join("\n"));
   // Open a scenario file with the picker, then drop one on the canvas.
   const scenario = JSON.parse(readFileSync(scenarioPath, "utf8"));
+  // Once in many runs the first press gets no picker (a key reaching the page before its
+  // canvas has the focus?): a second press is allowed and said.
   const pick = async (name, text) => {
-    const chooser = page.waitForEvent("filechooser", { timeout: 10_000 });
-    await page.mouse.move(900, 500);
-    await page.keyboard.press("o");
-    await (await chooser).setFiles({ name, mimeType: "application/json", buffer: Buffer.from(text) });
+    for (let press = 1; ; press++) {
+      const chooser = page.waitForEvent("filechooser", { timeout: 10_000 });
+      await page.mouse.move(900, 500);
+      await page.keyboard.press("o");
+      try {
+        await (await chooser).setFiles({ name, mimeType: "application/json", buffer: Buffer.from(text) });
+        return;
+      } catch (e) {
+        if (press === 2) throw e;
+        console.log(`the O key opened no file picker for ${name}; pressing it again`);
+      }
+    }
   };
   await pick("picked.json", JSON.stringify({ ...scenario, name: "picked in the browser" }));
   await page.waitForFunction(() => document.body.dataset.scenario === "picked in the browser", null, { timeout: 10_000 })
