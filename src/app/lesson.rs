@@ -538,10 +538,12 @@ const PAPER_TO_REAL: &[Step] = &[
         shot: Shot::Overview,
         stop: Stop::End,
         speed: 2.0,
-        text: "The same robot on a floor falling 2°. Gravity pulls the whole robot downhill, and \
-            the controller's model knows nothing of it: the unmodelled plot shows the \
-            acceleration it misses (solid), which nothing learns here, with the observer's RBF \
-            network off. The robot runs {0} mm from the circle (RMS).",
+        text: "A floor falling 5°. The paper's robot would need 0.53 of its 0.8 rad tilt just to \
+            stand on it, too much to follow the circle too, so this one's pendulum is twice as long (0.15 m), and the circle is run \
+            at 0.7 rad/s. Gravity pulls the whole robot downhill, and the controller's model \
+            knows nothing of it: the unmodelled plot shows the acceleration it misses (solid), \
+            which nothing learns here, with the observer's RBF network off. The robot runs {0} \
+            mm from the circle (RMS).",
         numbers: &[mm(Quantity::PathRmsError, 1)],
     },
     Step {

@@ -177,12 +177,12 @@ pub const PRESETS: &[Preset] = &[
     },
     Preset {
         name: "real-slope",
-        title: "Real: robust circle on a 2° slope",
+        title: "Real: robust circle on a 5° slope",
         build: real_slope,
     },
     Preset {
         name: "real-slope-rbf-off",
-        title: "Real: 2° slope, RBF network off",
+        title: "Real: 5° slope, RBF network off",
         build: real_slope_rbf_off,
     },
     Preset {
@@ -696,21 +696,39 @@ fn real(description: &str, edit: impl FnOnce(&mut Scenario)) -> Scenario {
     s
 }
 
+/// The slope of `real-slope`, rad.
+const HILL_SLOPE_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
+/// The pendulum of `real-slope`'s robot, twice the paper's 0.075 m, m.
+const HILL_PENDULUM_M: f64 = 0.15;
+/// The circle's rate on the slope, rad/s.
+const HILL_RATE_RADPS: f64 = 0.7;
+
 fn real_slope() -> Scenario {
     real(
-        "The robust circle on the motor drive, on a floor falling 2° towards 0.5 rad (eqs. W1–W2: \
+        "The robust circle on the motor drive on a floor falling 5° towards 0.5 rad (eqs. W1–W2: \
          gravity pulls the whole robot along the floor, and the pendulum hangs from the true \
-         vertical). The controller's model knows nothing of the slope: the model-based observer's \
-         RBF network learns the missing shell acceleration, and the robot stays within millimetres \
-         of the circle. Compare the same floor with the RBF network off.",
-        |s| s.world = real_floor(),
+         vertical), at 0.7 rad/s. The paper's robot cannot: it needs 0.53 of its 0.8 rad tilt \
+         just to stand on 5°, and what is left does not hold the circle (load this preset with \
+         a 0.075 m pendulum and feasibility says so before the run), so this robot's pendulum \
+         is twice as long, 0.15 m. The controller's \
+         model knows nothing of the slope: the model-based observer's RBF network learns the \
+         missing shell acceleration, and the robot stays within millimetres of the circle. \
+         Compare the same floor with the RBF network off.",
+        |s| {
+            s.world = WorldConfig {
+                slope_rad: HILL_SLOPE_RAD,
+                ..real_floor()
+            };
+            s.plant.pendulum_length_m = HILL_PENDULUM_M;
+            s.reference.angular_rate_radps = HILL_RATE_RADPS;
+        },
     )
 }
 
 fn real_slope_rbf_off() -> Scenario {
     let mut s = real_slope();
     s.observer.rbf.enabled = false;
-    s.description = "The 2° floor with the RBF network switched off: the observer's model \
+    s.description = "The 5° floor with the RBF network switched off: the observer's model \
         believes the floor is flat, the estimate of the tilt is off by the slope's pull, and the \
         robot falls centimetres behind and below the path on the uphill side."
         .into();

@@ -137,3 +137,48 @@ fn a_push_that_throws_the_pendulum_over_is_said_before_the_run() {
     assert_eq!(m.over_top_count, 0);
     assert!(held.limitations().is_empty(), "{:?}", held.limitations());
 }
+
+/// Why `real-slope`'s robot has a pendulum twice the paper's: the paper's robot needs 0.53 of
+/// its 0.8 rad tilt just to stand on the 5° floor (falling along one axis), and feasibility
+/// says before the run that it cannot follow the circle there; the longer pendulum stands on
+/// it at under half the limit.
+#[test]
+fn the_papers_robot_cannot_follow_the_circle_up_five_degrees() {
+    use sphere_lab_sim::capacity::steepest_held_slope;
+    use sphere_lab_sim::feasibility::Feasibility;
+    use sphere_lab_sim::model::Model;
+    let hill = preset("real-slope").unwrap();
+    let mut paper = hill.clone();
+    paper.plant.pendulum_length_m = preset("robust-circle").unwrap().plant.pendulum_length_m;
+    assert_eq!(paper.plant.pendulum_length_m, 0.075);
+    // The least tilt that stands on the floor: where the steepest held slope reaches it.
+    let standing_tilt = |s: &sphere_lab_sim::Scenario| {
+        let model = Model::new(s.plant, s.input_map);
+        let (mut lo, mut hi) = (0.0, 1.5);
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            if steepest_held_slope(&model, mid) < s.world.slope_rad {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
+    };
+    let needs = standing_tilt(&paper);
+    assert!(
+        (0.52..0.54).contains(&needs),
+        "the paper's robot stands at {needs} rad"
+    );
+    assert!(
+        !Feasibility::of(&paper).feasible(),
+        "{}",
+        Feasibility::of(&paper).summary()
+    );
+    assert!(standing_tilt(&hill) < 0.4, "{}", standing_tilt(&hill));
+    assert!(
+        Feasibility::of(&hill).feasible(),
+        "{}",
+        Feasibility::of(&hill).summary()
+    );
+}

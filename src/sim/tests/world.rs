@@ -371,7 +371,8 @@ fn a_default_world_changes_no_bit() {
 /// feasibility before the run; a gentle one leaves capacity to track.
 #[test]
 fn feasibility_says_when_the_robot_cannot_climb() {
-    let mut s = sphere_lab_sim::presets::preset("real-slope").expect("preset");
+    // The paper's robot on the 2° floor of `real-robot`.
+    let mut s = sphere_lab_sim::presets::preset("real-robot").expect("preset");
     let gentle = sphere_lab_sim::feasibility::Feasibility::of(&s);
     assert!(gentle.capacity_mps2 > 0.3, "{}", gentle.summary());
     s.world.slope_rad = 0.115;
