@@ -542,9 +542,9 @@ const PAPER_TO_REAL: &[Step] = &[
             stand on it, too much to follow the circle too, so this one's pendulum is twice as long (0.15 m), and the circle is run \
             at 0.7 rad/s. Gravity pulls the whole robot downhill, and the controller's model \
             knows nothing of it: the unmodelled plot shows the acceleration it misses (solid), \
-            which nothing learns here, with the observer's RBF network off. The robot runs {0} \
-            mm from the circle (RMS).",
-        numbers: &[mm(Quantity::PathRmsError, 1)],
+            which nothing learns here, with the observer's RBF network off. The robot cannot \
+            hold the circle: it slides down the slope, {0} m from it (RMS), its pendulum down.",
+        numbers: &[n(Quantity::PathRmsError, 1)],
     },
     Step {
         title: "What the RBF network is for",

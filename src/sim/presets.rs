@@ -702,6 +702,10 @@ const HILL_SLOPE_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
 const HILL_PENDULUM_M: f64 = 0.15;
 /// The circle's rate on the slope, rad/s.
 const HILL_RATE_RADPS: f64 = 0.7;
+/// `real-slope`'s rate-observer poles, 1/s (three, per axis). With the default −20, robots
+/// whose pendulum is shorter than the model's go over the top (a third of a ±20 % Monte
+/// Carlo); at −10 none of 6 × 60 did (seeds 1–6), and the nominal run tracks closer.
+const HILL_OBSERVER_POLE: f64 = -10.0;
 
 fn real_slope() -> Scenario {
     real(
@@ -721,6 +725,9 @@ fn real_slope() -> Scenario {
             };
             s.plant.pendulum_length_m = HILL_PENDULUM_M;
             s.reference.angular_rate_radps = HILL_RATE_RADPS;
+            for poles in &mut s.observer.poles {
+                poles.rate = [[HILL_OBSERVER_POLE, 0.0]; 3];
+            }
         },
     )
 }
@@ -729,8 +736,8 @@ fn real_slope_rbf_off() -> Scenario {
     let mut s = real_slope();
     s.observer.rbf.enabled = false;
     s.description = "The 5° floor with the RBF network switched off: the observer's model \
-        believes the floor is flat, the estimate of the tilt is off by the slope's pull, and the \
-        robot falls centimetres behind and below the path on the uphill side."
+        believes the floor is flat and nothing learns the slope's pull, so the robot cannot hold \
+        the circle: it slides down the slope, metres from the path, its pendulum down."
         .into();
     s
 }

@@ -156,6 +156,19 @@ fn monte_carlo_of_the_motor_robust_circle_keeps_its_pendulums_down() {
     assert!(held > 5.0 && held < 20.0, "±{held} %");
 }
 
+/// On the 5° floor of `real-slope`, whose controller's model knows no slope: ±20 % sends no
+/// pendulum over the top on two seeds.
+#[test]
+fn monte_carlo_on_the_slope_keeps_its_pendulums_down() {
+    for seed in [1, 3] {
+        assert_eq!(
+            monte_carlo_over_tops("real-slope", 20.0, seed),
+            0,
+            "seed {seed}"
+        );
+    }
+}
+
 /// The motor-drive robust presets on every path shape, at 1 and 1.5 rad/s on the clock, from
 /// (0.5, 0) and (−1, −1): the pendulum stays down and the robot within a centimetre of the path.
 #[test]
