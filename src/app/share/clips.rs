@@ -1,7 +1,9 @@
 //! Clips of the recorded run: the 3D view or the whole window between two instants of the
-//! timeline at a fixed frame rate, as an animated PNG (APNG). Frame-accurate: each frame is
-//! the window drawn at its own instant of the history (the view time is set, the frame
-//! drawn and captured, then the next), so a slow machine gives the same clip, only later.
+//! timeline at a fixed frame rate, as a video or an animated PNG ([`super::video`]).
+//! Frame-accurate: each frame is the window drawn at its own instant of the history (the view
+//! time is set, the frame drawn and its capture asked for, while up to [`MAX_IN_FLIGHT`]
+//! earlier captures are still on their way), so a slow machine gives the same clip, only
+//! later.
 
 use std::sync::{Arc, Mutex};
 
