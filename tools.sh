@@ -1,5 +1,5 @@
 # Installs what building, running and testing Sphere Lab needs, when it is missing.
-# Sourced by ./check.sh and ./run-web.sh. Versions fit together (see the README).
+# Sourced by ./check.sh, ./run-web.sh and ./run-desktop.sh. Versions fit together (see the README).
 
 TRUNK_VERSION=0.21.14
 WASM_BINDGEN_VERSION=0.2.130
