@@ -190,7 +190,7 @@ pub fn offered() -> Vec<ClipFormat> {
 /// What the clip form says of the formats offered here.
 #[cfg(not(target_arch = "wasm32"))]
 pub fn offered_note() -> String {
-    "Formats here: MP4 (H.264, through OpenH264) or animated PNG (lossless, about 20 times larger)."
+    "Formats here: MP4 (H.264, through OpenH264) or animated PNG (lossless, tens of times larger)."
         .into()
 }
 
