@@ -6,7 +6,7 @@
 // "robust circle") loads through the file picker (the O key) and by dropping it on the canvas;
 // one too large is refused with a message. A 4 s clip is recorded through the clip form as an
 // MP4 (WebCodecs' H.264) and, on a page without WebCodecs, as an animated PNG; their containers
-// are read and, in a <video> element, played, as is a WebM (VP9) picked in the form
+// are read and, in a <video> element, played, as are WebMs (VP9, VP8) picked in the form
 // (CLIP_SECONDS=20 records only the MP4, for its timing). Then, from a copy of the build under a
 // sub-directory (SUB_URL, the directory's address), the embed example: both iframes say
 // `sphere-lab:ready` and `sphere-lab:time`, one loads another preset when the host asks and
@@ -27,7 +27,7 @@ const fail = (msg) => { console.error(`browser test FAILED: ${msg}`); process.ex
 // by frame) through the page's buttons in the format the form offers first, typing the span's
 // end into its field; saves it to `path` and reads its container:
 // { bytes, frames, width, height, secs, format, name, wallSecs, appFrames }.
-const recordClip = async (page, path, secs, webm = false) => {
+const recordClip = async (page, path, secs, entry = null) => {
   await page.waitForFunction((s) => Number(document.body.dataset.simTime) >= s, secs, { timeout: 120_000 });
   const centre = async (name) => (await page.evaluate((n) => document.body.dataset[n], name)).split(",").map(Number);
   if (!(await page.evaluate(() => document.body.dataset.clipRecord))) {
@@ -40,12 +40,12 @@ const recordClip = async (page, path, secs, webm = false) => {
   await page.keyboard.press("Control+A");
   await page.keyboard.type(String(secs));
   await page.keyboard.press("Enter");
-  if (webm) {
+  if (entry) {
     const [fx, fy] = await centre("clipFormat");
     await page.mouse.click(fx, fy);
-    await page.waitForFunction(() => document.body.dataset.clipWebm, null, { timeout: 10_000 })
-      .catch(() => fail("the clip form's format list has no WebM (VP9)"));
-    const [wx, wy] = await centre("clipWebm");
+    await page.waitForFunction((e) => document.body.dataset[e], entry, { timeout: 10_000 })
+      .catch(() => fail(`the clip form's format list has no ${entry}`));
+    const [wx, wy] = await centre(entry);
     await page.mouse.click(wx, wy);
   }
   const [rx, ry] = await centre("clipRecord");
@@ -267,7 +267,7 @@ try {
   if (!withCodecs.says.startsWith("MP4 (H.264)")) fail(`this Chromium's WebCodecs should offer H.264: the app says "${withCodecs.says}"`);
   const video = await recordClip(withCodecs.p, join(outDir, "clip.mp4"), clipSecs);
   checkClip(video, "mp4 avc1");
-  // The browser plays what it recorded: the MP4, and a WebM (VP9) picked in the form.
+  // The browser plays what it recorded: the MP4, and WebMs (VP9, VP8) picked in the form.
   const plays = async (clip, path, mime) => {
     const played = await playBack(withCodecs.p, path, mime);
     if (played.error || Math.abs(played.duration - clip.secs) > 0.05 || played.width !== clip.width
@@ -278,9 +278,13 @@ try {
   };
   const mp4Played = await plays(video, join(outDir, "clip.mp4"), "video/mp4");
   if (!process.env.CLIP_SECONDS) {
-    const webm = await recordClip(withCodecs.p, join(outDir, "clip.webm"), clipSecs, true);
-    checkClip(webm, "webm V_VP9");
-    console.log(`both play in a <video> element: the MP4 (${mp4Played}), the WebM (${await plays(webm, join(outDir, "clip.webm"), "video/webm")})`);
+    const vp9 = await recordClip(withCodecs.p, join(outDir, "clip-vp9.webm"), clipSecs, "clipVp9");
+    checkClip(vp9, "webm V_VP9");
+    const vp9Played = await plays(vp9, join(outDir, "clip-vp9.webm"), "video/webm");
+    const vp8 = await recordClip(withCodecs.p, join(outDir, "clip-vp8.webm"), clipSecs, "clipVp8");
+    checkClip(vp8, "webm V_VP8");
+    const vp8Played = await plays(vp8, join(outDir, "clip-vp8.webm"), "video/webm");
+    console.log(`all play in a <video> element: the MP4 (${mp4Played}), the VP9 WebM (${vp9Played}), the VP8 WebM (${vp8Played})`);
   }
   await withCodecs.p.close();
   if (errors.length) fail(errors.join("\n"));

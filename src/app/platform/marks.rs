@@ -19,11 +19,12 @@ fn id(name: &str) -> egui::Id {
 }
 
 /// The widgets the browser test clicks, by their marker names.
-pub const BUTTONS: [&str; 7] = [
+pub const BUTTONS: [&str; 8] = [
     "clipToggle",
     "clipTo",
     "clipFormat",
-    "clipWebm",
+    "clipVp9",
+    "clipVp8",
     "clipRecord",
     "drawerToggle",
     "liveTab",

@@ -448,7 +448,7 @@ impl ClipForm {
         latest_secs: f64,
         recording: &mut Option<Recording>,
     ) -> Option<Recording> {
-        for name in ["clipTo", "clipFormat", "clipWebm", "clipRecord"] {
+        for name in ["clipTo", "clipFormat", "clipVp9", "clipVp8", "clipRecord"] {
             marks::mark(ui.ctx(), name, egui::Rect::NOTHING);
         }
         if let Some(clip) = recording {
@@ -507,8 +507,10 @@ impl ClipForm {
                 .show_ui(ui, |ui| {
                     for format in &offered {
                         let entry = ui.selectable_value(&mut spec.format, *format, format.label());
-                        if *format == ClipFormat::WebmVp9 {
-                            marks::mark(ui.ctx(), "clipWebm", entry.rect);
+                        match format {
+                            ClipFormat::WebmVp9 => marks::mark(ui.ctx(), "clipVp9", entry.rect),
+                            ClipFormat::WebmVp8 => marks::mark(ui.ctx(), "clipVp8", entry.rect),
+                            ClipFormat::Mp4 | ClipFormat::Apng => {}
                         }
                     }
                 });
