@@ -15,6 +15,8 @@ pub struct H264 {
     stream: Stream,
     encoder: Encoder,
     mp4: Option<Mp4>,
+    /// The frame being encoded, in the encoder's colours (one buffer for the whole clip).
+    yuv: YUVBuffer,
     /// Frames encoded so far.
     done: u32,
 }
@@ -37,6 +39,7 @@ impl H264 {
             .context("OpenH264 did not start")?;
         Ok(Self {
             mp4: Some(Mp4::new(stream.size, stream.fps)?),
+            yuv: YUVBuffer::new(w, h),
             stream,
             encoder,
             done: 0,
@@ -54,10 +57,10 @@ impl FrameEncoder for H264 {
         if rgba.len() != w * h * 4 {
             bail!("frame {} is not of the clip's {w}×{h} pixels", self.done);
         }
-        let yuv = YUVBuffer::from_rgba8_source(RgbaSliceU8::new(rgba, (w, h)));
+        self.yuv.read_rgba8(RgbaSliceU8::new(rgba, (w, h)));
         let frame = self
             .encoder
-            .encode(&yuv)
+            .encode(&self.yuv)
             .with_context(|| format!("OpenH264 could not encode frame {}", self.done))?;
         let bytes = match frame.frame_type() {
             FrameType::Skip | FrameType::Invalid => Vec::new(),
