@@ -252,19 +252,22 @@ try {
     if (!(clip.width > 200 && clip.height > 150)) fail(`the clip is ${clip.width}×${clip.height}`);
     console.log(`browser clip: ${clip.name}, ${clip.format}, ${clip.bytes} bytes, ${clip.frames} frames of ${clip.width}×${clip.height} over ${clip.secs.toFixed(3)} s, recorded and encoded in ${clip.wallSecs.toFixed(1)} s (${clip.appFrames} frames of the app)`);
   };
-  // Each clip is recorded on a page of its own at the test's link, so both have the same layout.
-  const clipPage = async (what, withCodecs) => {
-    const p = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  // A page opened afresh in `b` at `link` (after `init`, a script run before the page's own),
+  // once its first frames are drawn: its markers. (The app asks WebCodecs which encoders it
+  // has as it starts; the answer takes milliseconds.)
+  const openFresh = async (b, link, what, init = null) => {
+    const p = await b.newPage({ viewport: { width: 1280, height: 800 } });
     p.on("pageerror", (e) => errors.push(`${what} pageerror: ${e.message}`));
-    if (!withCodecs) await p.addInitScript(() => { delete globalThis.VideoEncoder; });
-    await p.goto(url);
-    await p.waitForFunction(() => document.body.dataset.ready === "1", null, { timeout: 60_000 });
-    // The app asks WebCodecs which encoders it has as it starts; the answer takes milliseconds.
-    await p.waitForTimeout(1000);
-    return { p, says: await p.evaluate(() => document.body.dataset.clipFormats) };
+    if (init) await p.addInitScript(init);
+    await p.goto(link);
+    await p.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null, { timeout: 60_000 });
+    await p.waitForTimeout(3000);
+    return { p, d: await p.evaluate(() => ({ ...document.body.dataset })) };
   };
-  const withCodecs = await clipPage("WebCodecs", true);
-  if (!withCodecs.says.startsWith("MP4 (H.264)")) fail(`this Chromium's WebCodecs should offer H.264: the app says "${withCodecs.says}"`);
+  // Each clip is recorded on a page of its own at the test's link, so all have the same layout.
+  const withCodecs = await openFresh(browser, url, "WebCodecs");
+  const offered = withCodecs.d.clipFormats;
+  if (!offered.startsWith("MP4 (H.264)")) fail(`this Chromium's WebCodecs should offer H.264: the app says "${offered}"`);
   const video = await recordClip(withCodecs.p, join(outDir, "clip.mp4"), clipSecs);
   checkClip(video, "mp4 avc1");
   // The browser plays what it recorded: the MP4, and WebMs (VP9, VP8) picked in the form.
@@ -290,7 +293,8 @@ try {
   if (errors.length) fail(errors.join("\n"));
   if (process.env.CLIP_SECONDS) { await browser.close(); process.exit(0); }
   {
-    const { p: noCodecs, says } = await clipPage("no WebCodecs", false);
+    const { p: noCodecs, d } = await openFresh(browser, url, "no WebCodecs", () => { delete globalThis.VideoEncoder; });
+    const says = d.clipFormats;
     if (says !== "animated PNG") fail(`without WebCodecs the form offers "${says}"`);
     const png = await recordClip(noCodecs, join(outDir, "clip.png"), clipSecs);
     checkClip(png, "png");
@@ -389,15 +393,6 @@ try {
     await touch.close();
   }
   if (errors.length) fail(errors.join("\n"));
-  // A page opened afresh in `b` at `link`, once its first frames are drawn: its markers.
-  const openFresh = async (b, link, what) => {
-    const p = await b.newPage({ viewport: { width: 1280, height: 800 } });
-    p.on("pageerror", (e) => errors.push(`${what} pageerror: ${e.message}`));
-    await p.goto(link);
-    await p.waitForFunction(() => document.body.dataset.ready === "1" || document.body.dataset.error, null, { timeout: 60_000 });
-    await p.waitForTimeout(3000);
-    return { p, d: await p.evaluate(() => ({ ...document.body.dataset })) };
-  };
   // Saved state: while it draws, eframe saves the app's state to localStorage every 30 s (the
   // web build has no eframe persistence feature, so this is eframe's plain string store); a
   // page then opened with no link starts from it. The first page leaves so as not to save over it.
