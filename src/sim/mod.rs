@@ -12,6 +12,7 @@ pub mod error;
 pub mod export;
 pub mod feasibility;
 pub mod hardware;
+pub mod lanes;
 pub mod limitations;
 pub mod math;
 pub mod metrics;

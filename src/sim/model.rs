@@ -15,6 +15,7 @@
 use nalgebra::{SVector, Vector2};
 
 use super::params::{InputMap, RobotParams};
+use crate::lanes::{F2, Lanes};
 use crate::math;
 use crate::world::AxisGravity;
 
@@ -91,18 +92,19 @@ impl Axis {
 }
 
 /// Angular accelerations of one axis as an affine function of its motor torque:
-/// `[s̈, p̈] = drift + per_torque · τ` (eq. 19 for one subsystem).
+/// `[s̈, p̈] = drift + per_torque · τ` (eq. 19 for one subsystem). With `T = F2`, both axes at
+/// once, X in lane 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AxisAccel {
+pub struct AxisAccel<T = f64> {
     /// `−M⁻¹ Z`, rad/s².
-    pub drift: [f64; 2],
+    pub drift: [T; 2],
     /// `M⁻¹ B`, rad/s² per N·m.
-    pub per_torque: [f64; 2],
+    pub per_torque: [T; 2],
 }
 
-impl AxisAccel {
+impl<T: Lanes> AxisAccel<T> {
     /// The tilt acceleration `δ̈ = p̈ − s̈` as `(drift, per torque)`: rad/s², rad/s² per N·m.
-    pub fn tilt(&self) -> (f64, f64) {
+    pub fn tilt(&self) -> (T, T) {
         (
             self.drift[1] - self.drift[0],
             self.per_torque[1] - self.per_torque[0],
@@ -110,12 +112,47 @@ impl AxisAccel {
     }
 
     /// `[s̈, p̈]` for torque `tau_nm`.
-    pub fn at(&self, tau_nm: f64) -> [f64; 2] {
+    #[inline(always)]
+    pub fn at(&self, tau_nm: T) -> [T; 2] {
         [
             self.drift[0] + self.per_torque[0] * tau_nm,
             self.drift[1] + self.per_torque[1] * tau_nm,
         ]
     }
+}
+
+impl AxisAccel<F2> {
+    /// The accelerations of `axis`.
+    pub fn axis(&self, axis: Axis) -> AxisAccel {
+        let i = axis.index();
+        AxisAccel {
+            drift: self.drift.map(|v| v.0[i]),
+            per_torque: self.per_torque.map(|v| v.0[i]),
+        }
+    }
+
+    /// Output dynamics `D(x)`, `J(x)` of eq. 43 from these accelerations (eq. 42:
+    /// `Ẍ = −ρ θ̈`, `Ÿ = ρ φ̈`).
+    pub fn output_dynamics(&self, radius_m: f64) -> OutputDynamics {
+        let k = F2::new(-radius_m, radius_m);
+        OutputDynamics {
+            d: Vector2::from((k * self.drift[0]).0),
+            j: Vector2::from((k * self.per_torque[0]).0),
+        }
+    }
+}
+
+/// Both axes' accelerations of eq. 19 at one state, with the sines and cosines of the tilts
+/// they come from: everything else derived at that state (D, J, the held acceleration) takes
+/// the same sine–cosine pair instead of computing it again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairAccel {
+    /// `[sin δx, sin δy]`.
+    pub sin: F2,
+    /// `[cos δx, cos δy]`.
+    pub cos: F2,
+    /// The accelerations, X in lane 0.
+    pub accel: AxisAccel<F2>,
 }
 
 /// Output dynamics `G̈ = D(x) + J(x) U` (eq. 43). `J` is diagonal because `M` is block
@@ -193,7 +230,11 @@ impl Model {
 
     /// The 2×2 inertia matrix block of eq. 17 for tilt `delta` (rows/columns: shell, pendulum).
     pub fn axis_mass_matrix(&self, delta: f64) -> [[f64; 2]; 2] {
-        let cos = math::cos(delta);
+        self.mass_matrix_at(math::cos(delta))
+    }
+
+    /// [`Self::axis_mass_matrix`] from `cos δ`.
+    fn mass_matrix_at(&self, cos: f64) -> [[f64; 2]; 2] {
         let m12 = -(self.c * cos + self.b);
         [[self.m_a + 2.0 * self.c * cos, m12], [m12, self.b]]
     }
@@ -201,24 +242,43 @@ impl Model {
     /// Accelerations of one axis (eq. 19) at tilt `delta` and tilt rate `delta_rate`.
     pub fn axis_accel(&self, delta: f64, delta_rate: f64) -> AxisAccel {
         let (sin, cos) = math::sin_cos(delta);
-        let m11 = self.m_a + 2.0 * self.c * cos;
-        let m12 = -(self.c * cos + self.b);
+        self.accel_at(sin, cos, delta_rate)
+    }
+
+    /// The accelerations of both axes in state `x` (eq. 19), as lanes: one sine–cosine pair
+    /// per tilt.
+    #[inline]
+    pub fn pair_accel(&self, x: &State) -> PairAccel {
+        let (sin, cos) = pair_tilts(x).sin_cos();
+        PairAccel {
+            sin,
+            cos,
+            accel: self.accel_at(sin, cos, pair(x, 3) - pair(x, 1)),
+        }
+    }
+
+    /// Eq. 19 for one axis (`T = f64`) or both (`T = F2`) from `sin δ`, `cos δ` and `δ̇`: the
+    /// inertia matrix of eq. 17 inverted in closed form, applied to `−Z` and to `B`.
+    #[inline(always)]
+    pub fn accel_at<T: Lanes>(&self, sin: T, cos: T, delta_rate: T) -> AxisAccel<T> {
+        let m11 = cos * (2.0 * self.c) + self.m_a;
+        let m12 = -(cos * self.c + self.b);
         let m22 = self.b;
-        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
+        let inv_det = T::splat(1.0) / (m11 * m22 - m12 * m12);
         let rho = self.params.shell_radius_m;
-        let z1 = self.mp_h * sin * (rho * delta_rate * delta_rate - self.params.gravity_mps2);
-        let z2 = self.mgh * sin;
+        let z1 = sin * self.mp_h * (delta_rate * rho * delta_rate - self.params.gravity_mps2);
+        let z2 = sin * self.mgh;
         // M⁻¹ = [[m22, −m12], [−m12, m11]] / det
-        let apply = |v1: f64, v2: f64| {
+        let apply = |v1: T, v2: T| {
             [
-                (m22 * v1 - m12 * v2) * inv_det,
+                (v1 * m22 - m12 * v2) * inv_det,
                 (-m12 * v1 + m11 * v2) * inv_det,
             ]
         };
         let [b1, b2] = self.input;
         AxisAccel {
             drift: apply(-z1, -z2),
-            per_torque: apply(b1, b2),
+            per_torque: apply(T::splat(b1), T::splat(b2)),
         }
     }
 
@@ -274,34 +334,15 @@ impl Model {
     }
 
     /// `ẋ = f(x, U)`: eq. 20 with eq. 19.
+    #[inline]
     pub fn derivative(&self, x: &State, u: &Torque) -> State {
-        let mut dx = State::zeros();
-        for axis in Axis::BOTH {
-            let o = axis.offset();
-            let [s_acc, p_acc] = self.axis_accel_in(x, axis).at(u[axis.index()]);
-            dx[o] = x[o + 1];
-            dx[o + 1] = s_acc;
-            dx[o + 2] = x[o + 3];
-            dx[o + 3] = p_acc;
-        }
-        dx
+        derivative_from(x, &self.pair_accel(x).accel, u)
     }
 
     /// Output dynamics `D(x)`, `J(x)` of eq. 43, derived from eq. 19 and eq. 42:
     /// `Ẍ = −ρ θ̈`, `Ÿ = ρ φ̈`.
     pub fn output_dynamics(&self, x: &State) -> OutputDynamics {
-        let mut out = OutputDynamics {
-            d: Vector2::zeros(),
-            j: Vector2::zeros(),
-        };
-        let rho = self.radius();
-        for axis in Axis::BOTH {
-            let acc = self.axis_accel_in(x, axis);
-            let k = axis.position_sign() * rho;
-            out.d[axis.index()] = k * acc.drift[0];
-            out.j[axis.index()] = k * acc.per_torque[0];
-        }
-        out
+        self.pair_accel(x).accel.output_dynamics(self.radius())
     }
 
     /// Total mechanical energy `½ q̇ᵀ M q̇ + V`, J, with `V = −Mp g h (cos δx + cos δy)`
@@ -337,7 +378,13 @@ impl Model {
     /// `s̈ = (b1 Z2 − b2 Z1) / (b2 m1 − b1 m2)` with `m = M [1, 1]ᵀ`. At `δ = π/2` its size is
     /// the most the robot can accelerate without the pendulum passing the horizontal.
     pub fn held_accel(&self, axis: Axis, delta: f64) -> f64 {
-        let (m1, m2, z1, z2) = self.held_terms(delta);
+        let (sin, cos) = math::sin_cos(delta);
+        self.held_accel_at(axis, sin, cos)
+    }
+
+    /// [`Self::held_accel`] from `sin δ` and `cos δ`.
+    pub fn held_accel_at(&self, axis: Axis, sin: f64, cos: f64) -> f64 {
+        let (m1, m2, z1, z2) = self.held_terms(sin, cos);
         let [b1, b2] = self.input;
         axis.position_sign() * self.radius() * (b1 * z2 - b2 * z1) / (b2 * m1 - b1 * m2)
     }
@@ -346,7 +393,8 @@ impl Model {
     /// [`Self::held_accel`], N·m: `τ = (m1 Z2 − m2 Z1) / (b2 m1 − b1 m2)` from the same two
     /// rows.
     pub fn holding_torque(&self, delta: f64) -> f64 {
-        let (m1, m2, z1, z2) = self.held_terms(delta);
+        let (sin, cos) = math::sin_cos(delta);
+        let (m1, m2, z1, z2) = self.held_terms(sin, cos);
         let [b1, b2] = self.input;
         (m1 * z2 - m2 * z1) / (b2 * m1 - b1 * m2)
     }
@@ -366,10 +414,9 @@ impl Model {
         (b1 * z2 - b2 * (z1 - shell_force)) / (b2 * m1 - b1 * m2)
     }
 
-    /// `m = M [1, 1]ᵀ` and `Z` at tilt `delta` with `δ̇ = 0`.
-    fn held_terms(&self, delta: f64) -> (f64, f64, f64, f64) {
-        let m = self.axis_mass_matrix(delta);
-        let sin = math::sin(delta);
+    /// `m = M [1, 1]ᵀ` and `Z` at the tilt of `sin`, `cos` with `δ̇ = 0`.
+    fn held_terms(&self, sin: f64, cos: f64) -> (f64, f64, f64, f64) {
+        let m = self.mass_matrix_at(cos);
         (
             m[0][0] + m[0][1],
             m[1][0] + m[1][1],
@@ -394,6 +441,33 @@ impl Model {
             d: rest.per_torque[1] - rest.per_torque[0],
         }
     }
+}
+
+/// Entry `k` of both axis blocks of `x` as lanes `[X, Y]` (`k`: 0 shell angle, 1 its rate,
+/// 2 pendulum angle, 3 its rate).
+#[inline(always)]
+pub fn pair(x: &State, k: usize) -> F2 {
+    F2::new(x[k], x[4 + k])
+}
+
+/// The tilts `[δx, δy]` of `x` as lanes (see [`tilts`]).
+#[inline(always)]
+pub fn pair_tilts(x: &State) -> F2 {
+    pair(x, 2) - pair(x, 0)
+}
+
+/// `ẋ` of eq. 20 in state `x` for torque `u`, from both axes' accelerations `accel` there.
+#[inline(always)]
+pub fn derivative_from(x: &State, accel: &AxisAccel<F2>, u: &Torque) -> State {
+    let [s_acc, p_acc] = accel.at(F2::new(u[0], u[1]));
+    let mut dx = State::zeros();
+    for (i, o) in [0, 4].into_iter().enumerate() {
+        dx[o] = x[o + 1];
+        dx[o + 1] = s_acc.0[i];
+        dx[o + 2] = x[o + 3];
+        dx[o + 3] = p_acc.0[i];
+    }
+    dx
 }
 
 /// Robot position `G = [X, Y] = [−ρθ, ρφ]` (eq. 42), m.
@@ -438,12 +512,23 @@ pub fn state_from_motion(
 
 /// One classical fourth-order Runge–Kutta step of `ẋ = f(x, s)` over `dt` seconds, where
 /// `s ∈ {0, ½, 1}` is the stage's fraction of the step (for inputs that vary within it).
+#[inline]
 pub fn rk4_step<const N: usize>(
     x: &SVector<f64, N>,
     dt: f64,
     f: impl Fn(&SVector<f64, N>, f64) -> SVector<f64, N>,
 ) -> SVector<f64, N> {
-    let k1 = f(x, 0.0);
+    rk4_step_from(x, f(x, 0.0), dt, f)
+}
+
+/// [`rk4_step`] with the first stage's `k1 = f(x, 0)` already known.
+#[inline]
+pub fn rk4_step_from<const N: usize>(
+    x: &SVector<f64, N>,
+    k1: SVector<f64, N>,
+    dt: f64,
+    f: impl Fn(&SVector<f64, N>, f64) -> SVector<f64, N>,
+) -> SVector<f64, N> {
     let k2 = f(&(x + k1 * (0.5 * dt)), 0.5);
     let k3 = f(&(x + k2 * (0.5 * dt)), 0.5);
     let k4 = f(&(x + k3 * dt), 1.0);

@@ -11,7 +11,7 @@ use super::error::SimError;
 use super::feasibility::Feasibility;
 use super::hardware::{Motor, Sampler};
 use super::metrics::Metrics;
-use super::model::{self, Axis, Model, State, Torque, rk4_step};
+use super::model::{self, Axis, Model, State, Torque, rk4_step, rk4_step_from};
 use super::noise::MeasurementNoise;
 use super::observer::{
     ModelBasedObserver, Observer, ObserverKind, ObserverStep, PaperObserver, TrueStateObserver,
@@ -61,6 +61,9 @@ pub struct Simulation {
     /// Computed on first use, like the feasibility.
     limitations: OnceLock<Vec<super::limitations::Limitation>>,
     x: State,
+    /// The plant's accelerations at `x` on the paper's floor: the next step's first RK4
+    /// stage, computed as soon as `x` is known so that it runs alongside the observer.
+    plant_at_x: model::PairAccel,
     /// The measurement at the current instant (noise included).
     y: super::observer::Output,
     step: u64,
@@ -166,6 +169,7 @@ impl Simulation {
             governor,
             feasibility: OnceLock::new(),
             limitations: OnceLock::new(),
+            plant_at_x: plant.pair_accel(&x0),
             plant,
             nominal,
             x: x0,
@@ -286,12 +290,18 @@ impl Simulation {
         let y_start = self.y;
         let plant = self.plant;
         let x_next = match &self.world {
-            None => rk4_step(&self.x, dt, |x, _| plant.derivative(x, &u)),
+            None => {
+                let k1 = model::derivative_from(&self.x, &self.plant_at_x.accel, &u);
+                rk4_step_from(&self.x, k1, dt, |x, _| plant.derivative(x, &u))
+            }
             Some(world) => {
                 let push = world.push_over(self.time(), dt);
                 rk4_step(&self.x, dt, |x, _| world.derivative(&plant, x, &u, push))
             }
         };
+        if self.world.is_none() {
+            self.plant_at_x = plant.pair_accel(&x_next);
+        }
         self.noise.advance();
         let y_end = self.measurement(&x_next);
         match &mut self.sampler {
@@ -444,7 +454,11 @@ impl Simulation {
         let t = self.time();
         let x_hat = *self.observer.estimate();
         let rho_nom = self.nominal.radius();
-        let mut dynamics = self.nominal.output_dynamics(&x_hat);
+        let nominal = match self.observer.nominal_at_estimate() {
+            Some(at) => *at,
+            None => self.nominal.pair_accel(&x_hat),
+        };
+        let mut dynamics = nominal.accel.output_dynamics(rho_nom);
         let shell_residual = self.observer.shell_residual();
         let residual = Vector2::from(
             Axis::BOTH.map(|axis| axis.position_sign() * rho_nom * shell_residual[axis.index()]),
@@ -474,6 +488,7 @@ impl Simulation {
             residual,
             tilt: model::tilts(&x_hat),
             tilt_rate: model::tilt_rates(&x_hat),
+            nominal,
         };
         let update = self
             .sampler

@@ -181,7 +181,8 @@ impl Controller for TiltCascade {
                 - input.residual[i];
             // The acceleration the current tilt holds: the outer loop's own model of the
             // output. (`D + J U` would feed the torque straight back into its own demand.)
-            let accel_hat = self.model.held_accel(axis, input.tilt[i]) + input.residual[i];
+            let (sin, cos) = (input.nominal.sin.0[i], input.nominal.cos.0[i]);
+            let accel_hat = self.model.held_accel_at(axis, sin, cos) + input.residual[i];
             let e_ddot = accel_hat - input.reference.acc[i];
             let surface_dot = e_ddot + lambda * e_dot[i];
             let demand_dot = input.reference.jerk[i]
@@ -194,7 +195,7 @@ impl Controller for TiltCascade {
             let tilt_rate_d = dtilt_da * slope * demand_dot;
             // Inner loop: eq. 52's structure on the tilt.
             let (tilt, tilt_rate) = (input.tilt[i], input.tilt_rate[i]);
-            let (f, b) = self.model.axis_accel(tilt, tilt_rate).tilt();
+            let (f, b) = input.nominal.accel.axis(axis).tilt();
             let rate_error = tilt_rate - tilt_rate_d;
             let sigma = rate_error + g.tilt_lambda * (tilt - tilt_d);
             let tilt_accel = -g.tilt_lambda * rate_error

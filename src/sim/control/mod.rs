@@ -14,7 +14,7 @@ pub use smc::{SlidingMode, SmcGains, Switching, Zeta, ZetaChoice};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::model::{Model, OutputDynamics, State, Torque};
+use super::model::{Model, OutputDynamics, PairAccel, State, Torque};
 use super::reference::RefSample;
 use safety::{SafetyActivity, SafetyConfig};
 
@@ -99,6 +99,9 @@ pub struct ControlInput {
     pub tilt: Vector2<f64>,
     /// Estimated tilt rates, rad/s.
     pub tilt_rate: Vector2<f64>,
+    /// The nominal model at the estimate (eq. 19 without the residual), with the tilts'
+    /// sines and cosines: what `dynamics` was derived from.
+    pub nominal: PairAccel,
 }
 
 impl ControlInput {

@@ -12,8 +12,7 @@ pub use paper::PaperObserver;
 use nalgebra::{DMatrix, SMatrix, SVector, Vector2};
 use serde::{Deserialize, Serialize};
 
-use super::model::State;
-use super::model::Torque;
+use super::model::{PairAccel, State, Torque};
 use poles::AxisPoles;
 use rbf::RbfConfig;
 
@@ -122,6 +121,12 @@ pub trait Observer {
     /// (the RBF output), rad/s². The controller adds them to `D(x̂)`.
     fn shell_residual(&self) -> Vector2<f64> {
         Vector2::zeros()
+    }
+
+    /// The nominal model's accelerations at the estimate, when the observer integrates that
+    /// model and so has them already (`None`: the caller computes them).
+    fn nominal_at_estimate(&self) -> Option<&PairAccel> {
+        None
     }
 
     /// Advances the estimate to `t + dt`.

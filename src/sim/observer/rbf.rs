@@ -3,10 +3,12 @@
 //! (p = 2), plus an optional σ-modification `− σ γ ψ̂` that keeps the weights bounded.
 //!
 //! The network is evaluated once per simulation step and held over it, like the control
-//! (a sampled design). Data are laid out node-contiguous so the loops vectorize.
+//! (a sampled design). Data are laid out node-contiguous so the loops vectorize, and the
+//! Gaussians are taken two nodes at a time ([`F2::exp`]).
 
 use serde::{Deserialize, Serialize};
 
+use crate::lanes::F2;
 use crate::math;
 
 /// Settings of the RBF residual learner.
@@ -93,7 +95,12 @@ impl<const D: usize, const O: usize> RbfNetwork<D, O> {
             }
         }
         let k = -self.inv_width_sq;
-        for v in &mut self.basis {
+        let mut pairs = self.basis.chunks_exact_mut(2);
+        for pair in &mut pairs {
+            let exp = (F2::new(pair[0], pair[1]) * k).exp();
+            pair.copy_from_slice(&exp.0);
+        }
+        for v in pairs.into_remainder() {
             *v = math::exp(k * *v);
         }
     }
