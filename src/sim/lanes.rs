@@ -203,10 +203,9 @@ mod tests {
             700.0,
             708.5,
         ] {
-            let mut v = edge;
-            for _ in 0..64 {
+            for ulps in 0..128 {
+                let v = f64::from_bits(edge.to_bits() - 64 + ulps);
                 xs.extend([v, -v]);
-                v = f64::from_bits(v.to_bits() + 1);
             }
         }
         xs.extend([0.0, -0.0, 1e-300, -745.2, 1e5, f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);

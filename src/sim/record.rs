@@ -175,11 +175,11 @@ impl EventMonitor {
     /// has just begun (counting the tilt crossings); the first record only sets the baseline.
     pub fn observe(&mut self, record: &StepRecord) {
         let tilt = record.tilt();
+        let sectors = [0, 1].map(|i| sector(tilt[i]));
         let past = [0, 1].map(|i| {
-            let wrapped = tilt[i] - std::f64::consts::TAU * sector(tilt[i]) as f64;
+            let wrapped = tilt[i] - std::f64::consts::TAU * sectors[i] as f64;
             wrapped.abs() > std::f64::consts::FRAC_PI_2
         });
-        let sectors = [0, 1].map(|i| sector(tilt[i]));
         let flags = record.flags;
         if let Some((prev, prev_past, prev_sectors)) = self.previous {
             for axis in Axis::BOTH {

@@ -146,10 +146,11 @@ impl SmcGains {
 /// The sliding mode controller of eq. 52, with the enabled safety measures.
 pub struct SlidingMode {
     lambda: Vector2<f64>,
-    gamma: Matrix2<f64>,
-    k: Matrix2<f64>,
+    /// `γ ζ⁻¹`.
+    gamma_zeta_inv: Matrix2<f64>,
+    /// `k ζ⁻¹`.
+    k_zeta_inv: Matrix2<f64>,
     zeta: Matrix2<f64>,
-    zeta_inv: Matrix2<f64>,
     gains: SmcGains,
     safety: SafetyConfig,
     j_at_rest: Vector2<f64>,
@@ -159,12 +160,13 @@ impl SlidingMode {
     /// `gains.zeta` must be invertible (the scenario validates it).
     pub fn new(gains: SmcGains, safety: SafetyConfig, j_at_rest: Vector2<f64>) -> Self {
         let zeta = gains.zeta.matrix();
+        let zeta_inv = zeta.try_inverse().unwrap_or_else(Matrix2::identity);
+        let diagonal = |v: [f64; 2]| Matrix2::from_diagonal(&Vector2::from(v));
         Self {
             lambda: Vector2::from(gains.lambda),
-            gamma: Matrix2::from_diagonal(&Vector2::from(gains.gamma)),
-            k: Matrix2::from_diagonal(&Vector2::from(gains.k)),
+            gamma_zeta_inv: diagonal(gains.gamma) * zeta_inv,
+            k_zeta_inv: diagonal(gains.k) * zeta_inv,
             zeta,
-            zeta_inv: zeta.try_inverse().unwrap_or_else(Matrix2::identity),
             gains,
             safety,
             j_at_rest,
@@ -183,8 +185,8 @@ impl Controller for SlidingMode {
             Switching::Tanh => surface.map(|s| math::tanh(s / self.gains.boundary_layer)),
         };
         let demand = input.reference.acc
-            - self.gamma * self.zeta_inv * surface
-            - self.k * self.zeta_inv * switch
+            - self.gamma_zeta_inv * surface
+            - self.k_zeta_inv * switch
             - lambda_e_dot;
         let (commanded, safety) =
             invert_output_dynamics(&self.safety, self.j_at_rest, &input.dynamics, demand);
