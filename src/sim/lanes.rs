@@ -123,7 +123,8 @@ impl Lanes for F2 {
         let r = (z * (z * SIN_S4 + SIN_S3) + SIN_S2) + z * w * (z * SIN_S6 + SIN_S5);
         let sin = x + z * x * (z * r + SIN_S1);
         // k_cos(x, 0)
-        let r = z * (z * (z * COS_C3 + COS_C2) + COS_C1) + w * w * (z * (z * COS_C6 + COS_C5) + COS_C4);
+        let r =
+            z * (z * (z * COS_C3 + COS_C2) + COS_C1) + w * w * (z * (z * COS_C6 + COS_C5) + COS_C4);
         let hz = z * 0.5;
         let w = Self::splat(1.0) - hz;
         let cos = w + (((Self::splat(1.0) - w) - hz) + (z * r - x * 0.0));
@@ -208,7 +209,16 @@ mod tests {
                 xs.extend([v, -v]);
             }
         }
-        xs.extend([0.0, -0.0, 1e-300, -745.2, 1e5, f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
+        xs.extend([
+            0.0,
+            -0.0,
+            1e-300,
+            -745.2,
+            1e5,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ]);
         xs
     }
 
@@ -242,7 +252,10 @@ mod tests {
         // The RBF's exponents: −‖z − μ‖²/η² over a fine grid.
         for i in 0..200_000 {
             let x = -f64::from(i) * 3.1e-4;
-            assert!(same(F2::new(x, x * 0.5).exp().0[0], libm::exp(x)), "exp {x}");
+            assert!(
+                same(F2::new(x, x * 0.5).exp().0[0], libm::exp(x)),
+                "exp {x}"
+            );
         }
     }
 }
