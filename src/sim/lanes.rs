@@ -164,28 +164,28 @@ impl Neg for F2 {
     }
 }
 
-// FreeBSD's k_sin.c and k_cos.c, as libm has them.
-const SIN_S1: f64 = -1.66666666666666324348e-01;
-const SIN_S2: f64 = 8.33333333332248946124e-03;
-const SIN_S3: f64 = -1.98412698298579493134e-04;
-const SIN_S4: f64 = 2.75573137070700676789e-06;
-const SIN_S5: f64 = -2.50507602534068634195e-08;
-const SIN_S6: f64 = 1.58969099521155010221e-10;
-const COS_C1: f64 = 4.16666666666666019037e-02;
-const COS_C2: f64 = -1.38888888888741095749e-03;
-const COS_C3: f64 = 2.48015872894767294178e-05;
-const COS_C4: f64 = -2.75573143513906633035e-07;
-const COS_C5: f64 = 2.08757232129817482790e-09;
-const COS_C6: f64 = -1.13596475577881948265e-11;
+// FreeBSD's k_sin.c and k_cos.c, as libm has them (by their bits, as printed there).
+const SIN_S1: f64 = f64::from_bits(0xBFC5_5555_5555_5549); // -1.66666666666666324348e-01
+const SIN_S2: f64 = f64::from_bits(0x3F81_1111_1110_F8A6); // 8.33333333332248946124e-03
+const SIN_S3: f64 = f64::from_bits(0xBF2A_01A0_19C1_61D5); // -1.98412698298579493134e-04
+const SIN_S4: f64 = f64::from_bits(0x3EC7_1DE3_57B1_FE7D); // 2.75573137070700676789e-06
+const SIN_S5: f64 = f64::from_bits(0xBE5A_E5E6_8A2B_9CEB); // -2.50507602534068634195e-08
+const SIN_S6: f64 = f64::from_bits(0x3DE5_D93A_5ACF_D57C); // 1.58969099521155010221e-10
+const COS_C1: f64 = f64::from_bits(0x3FA5_5555_5555_554C); // 4.16666666666666019037e-02
+const COS_C2: f64 = f64::from_bits(0xBF56_C16C_16C1_5177); // -1.38888888888741095749e-03
+const COS_C3: f64 = f64::from_bits(0x3EFA_01A0_19CB_1590); // 2.48015872894767294178e-05
+const COS_C4: f64 = f64::from_bits(0xBE92_7E4F_809C_52AD); // -2.75573143513906633035e-07
+const COS_C5: f64 = f64::from_bits(0x3E21_EE9E_BDB4_B1C4); // 2.08757232129817482790e-09
+const COS_C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4); // -1.13596475577881948265e-11
 // FreeBSD's e_exp.c.
-const EXP_LN2HI: f64 = 6.93147180369123816490e-01;
-const EXP_LN2LO: f64 = 1.90821492927058770002e-10;
-const EXP_INVLN2: f64 = 1.44269504088896338700e+00;
-const EXP_P1: f64 = 1.66666666666666019037e-01;
-const EXP_P2: f64 = -2.77777777770155933842e-03;
-const EXP_P3: f64 = 6.61375632143793436117e-05;
-const EXP_P4: f64 = -1.65339022054652515390e-06;
-const EXP_P5: f64 = 4.13813679705723846039e-08;
+const EXP_LN2HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000); // 6.93147180369123816490e-01
+const EXP_LN2LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76); // 1.90821492927058770002e-10
+const EXP_INVLN2: f64 = f64::from_bits(0x3FF7_1547_652B_82FE); // 1.44269504088896338700e+00
+const EXP_P1: f64 = f64::from_bits(0x3FC5_5555_5555_553E); // 1.66666666666666019037e-01
+const EXP_P2: f64 = f64::from_bits(0xBF66_C16C_16BE_BD93); // -2.77777777770155933842e-03
+const EXP_P3: f64 = f64::from_bits(0x3F11_566A_AF25_DE2C); // 6.61375632143793436117e-05
+const EXP_P4: f64 = f64::from_bits(0xBEBB_BD41_C5D2_6BF1); // -1.65339022054652515390e-06
+const EXP_P5: f64 = f64::from_bits(0x3E66_3769_72BE_A4D0); // 4.13813679705723846039e-08
 
 #[cfg(test)]
 mod tests {
@@ -232,10 +232,10 @@ mod tests {
         // Neighbours as pairs, so both the fast path and the mixed fallback are taken.
         for pair in xs.windows(2) {
             let (s, c) = F2::new(pair[0], pair[1]).sin_cos();
-            for lane in 0..2 {
-                let (ls, lc) = libm::sincos(pair[lane]);
-                assert!(same(s.0[lane], ls), "sin {}", pair[lane]);
-                assert!(same(c.0[lane], lc), "cos {}", pair[lane]);
+            for (lane, &x) in pair.iter().enumerate() {
+                let (ls, lc) = libm::sincos(x);
+                assert!(same(s.0[lane], ls), "sin {x}");
+                assert!(same(c.0[lane], lc), "cos {x}");
             }
         }
     }
@@ -245,8 +245,8 @@ mod tests {
         let xs = arguments();
         for pair in xs.windows(2) {
             let e = F2::new(pair[0], pair[1]).exp();
-            for lane in 0..2 {
-                assert!(same(e.0[lane], libm::exp(pair[lane])), "exp {}", pair[lane]);
+            for (lane, &x) in pair.iter().enumerate() {
+                assert!(same(e.0[lane], libm::exp(x)), "exp {x}");
             }
         }
         // The RBF's exponents: −‖z − μ‖²/η² over a fine grid.
