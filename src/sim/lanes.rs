@@ -2,18 +2,21 @@
 //!
 //! The two axes of eq. 17 are the same equations on different states, so the plant, the
 //! observer and the controller evaluate them as the lanes of one [`F2`]. Its operations are
-//! plain element-wise IEEE 754 arithmetic on `[f64; 2]`, which LLVM compiles to SSE2 natively
-//! and to `simd128` in the browser (`.cargo/config.toml`); no fused multiply-add is ever
-//! formed, so each lane rounds exactly as the scalar expression would.
+//! `wide`'s `f64x2`: element-wise IEEE 754 arithmetic in SSE2 natively and in `simd128` in the
+//! browser (`.cargo/config.toml`). No fused multiply-add is ever asked for, so each lane
+//! rounds exactly as the scalar expression would, on every target.
 //!
 //! [`Lanes`] lets one formula serve a single axis (`f64`) and both (`F2`): the scalar and the
 //! paired results are then the same bits by construction. Its transcendentals are libm's
 //! (`crate::math`) for `f64`; for `F2` they are libm's own algorithms (FreeBSD's `k_sin`,
-//! `k_cos` and `exp`) written lane-wise over the arguments the simulation meets (tilts within
-//! ±π/4, RBF exponents within ±700), so they too give libm's bits, and any other argument
-//! falls back to libm lane by lane. The tests compare them bit for bit.
+//! `k_cos`, `exp` and `expm1`) written lane-wise over the arguments the simulation meets most
+//! (tilts within ±π/4, RBF exponents within ±700, switching terms within ±¼ ln 2), so they
+//! too give libm's bits, and any other argument falls back to libm lane by lane. The tests
+//! compare them bit for bit.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
+
+use wide::f64x2;
 
 use crate::math;
 
@@ -47,22 +50,64 @@ impl Lanes for f64 {
     }
 }
 
-/// Two `f64` lanes, `[X, Y]` when they are the two subsystems.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[repr(C, align(16))]
-pub struct F2(pub [f64; 2]);
+/// Two `f64` lanes, `[X, Y]` when they are the two subsystems: `wide`'s `f64x2`, whose
+/// arithmetic is SSE2 natively and `simd128` in the browser.
+#[derive(Clone, Copy, Default, PartialEq)]
+pub struct F2(f64x2);
+
+impl std::fmt::Debug for F2 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.lanes().fmt(f)
+    }
+}
 
 impl F2 {
     /// `[a, b]`.
     #[inline(always)]
     pub const fn new(a: f64, b: f64) -> Self {
-        Self([a, b])
+        Self(f64x2::from_array([a, b]))
+    }
+
+    /// Both lanes, X first.
+    #[inline(always)]
+    pub const fn lanes(self) -> [f64; 2] {
+        self.0.to_array()
+    }
+
+    /// Lane `i` (0: X, 1: Y).
+    #[inline(always)]
+    pub const fn lane(self, i: usize) -> f64 {
+        self.0.to_array()[i]
     }
 
     /// The lane-wise `f`.
     #[inline(always)]
     pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        Self(self.0.map(f))
+        Self(f64x2::from_array(self.lanes().map(f)))
+    }
+
+    /// `tanh x` lane-wise, libm's bits.
+    #[inline]
+    pub fn tanh(self) -> Self {
+        // 2⁻⁵⁵ ≤ |x| ≤ ¼ ln 2: libm's tanh is −t / (t + 2) with t = expm1(−2|x|) there, and
+        // its expm1 needs no reduction (k = 0).
+        let fast = |x: f64| (0x3c80_0000..=0x3fc6_2e42).contains(&abs_high_word(x));
+        if !self.lanes().iter().all(|&x| fast(x)) {
+            return self.map(math::tanh);
+        }
+        // expm1(x) for x = −2|x| (FreeBSD's s_expm1.c, k = 0)
+        let x = self.map(f64::abs) * -2.0;
+        let hfx = x * 0.5;
+        let hxs = x * hfx;
+        let r1 = hxs
+            * (hxs * (hxs * (hxs * (hxs * EXPM1_Q5 + EXPM1_Q4) + EXPM1_Q3) + EXPM1_Q2) + EXPM1_Q1)
+            + 1.0;
+        let t = Self::splat(3.0) - r1 * hfx;
+        let e = hxs * ((r1 - t) / (Self::splat(6.0) - x * t));
+        let t = x - (x * e - hxs);
+        let tanh = -t / (t + 2.0);
+        let [x0, x1] = self.lanes();
+        Self::new(tanh.lane(0).copysign(x0), tanh.lane(1).copysign(x1))
     }
 
     /// `eˣ` lane-wise, libm's bits.
@@ -70,10 +115,11 @@ impl F2 {
     pub fn exp(self) -> Self {
         // |x| within (2⁻²⁸, 700): libm's reduction and polynomial, with a normal result.
         let fast = |x: f64| (0x3e30_0001..0x4085_e000).contains(&abs_high_word(x));
-        if !self.0.iter().all(|&x| fast(x)) {
+        if !self.lanes().iter().all(|&x| fast(x)) {
             return self.map(math::exp);
         }
-        let k = self.0.map(|x| {
+        // libm's k, branch for branch: a node's lane stays in one range from step to step.
+        let k = self.lanes().map(|x| {
             let hx = abs_high_word(x);
             if hx <= 0x3fd6_2e42 {
                 0
@@ -84,7 +130,7 @@ impl F2 {
             }
         });
         // With k = 0 these are exactly libm's `hi = x, lo = 0`.
-        let kf = Self(k.map(f64::from));
+        let kf = Self::new(f64::from(k[0]), f64::from(k[1]));
         let hi = self - kf * EXP_LN2HI;
         let lo = kf * EXP_LN2LO;
         let x = hi - lo;
@@ -92,7 +138,8 @@ impl F2 {
         let c = x - xx * ((((xx * EXP_P5 + EXP_P4) * xx + EXP_P3) * xx + EXP_P2) * xx + EXP_P1);
         let y = (x * c / (Self::splat(2.0) - c) - lo + hi) + 1.0;
         // scalbn(y, k) for |k| ≤ 1010: one exact multiplication by 2ᵏ (by 1 when k = 0).
-        y * Self(k.map(|k| f64::from_bits(((0x3ff + k) as u64) << 52)))
+        let [p0, p1] = k.map(|k| f64::from_bits(((0x3ff + k) as u64) << 52));
+        y * Self::new(p0, p1)
     }
 }
 
@@ -105,16 +152,16 @@ fn abs_high_word(x: f64) -> u32 {
 impl Lanes for F2 {
     #[inline(always)]
     fn splat(v: f64) -> Self {
-        Self([v, v])
+        Self(f64x2::splat(v))
     }
 
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
         // 2⁻²⁷√2 ≤ |x| ≤ π/4: libm takes its kernels at x with no reduction.
         let fast = |x: f64| (0x3e46_a09e..=0x3fe9_21fb).contains(&abs_high_word(x));
-        if !self.0.iter().all(|&x| fast(x)) {
-            let [(s0, c0), (s1, c1)] = self.0.map(math::sin_cos);
-            return (Self([s0, s1]), Self([c0, c1]));
+        if !self.lanes().iter().all(|&x| fast(x)) {
+            let [(s0, c0), (s1, c1)] = self.lanes().map(math::sin_cos);
+            return (Self::new(s0, s1), Self::new(c0, c1));
         }
         let x = self;
         let z = x * x;
@@ -133,34 +180,34 @@ impl Lanes for F2 {
 }
 
 macro_rules! lane_op {
-    ($trait:ident, $method:ident, $op:tt) => {
+    ($trait:ident, $method:ident) => {
         impl $trait for F2 {
             type Output = F2;
             #[inline(always)]
             fn $method(self, rhs: F2) -> F2 {
-                F2([self.0[0] $op rhs.0[0], self.0[1] $op rhs.0[1]])
+                F2(self.0.$method(rhs.0))
             }
         }
         impl $trait<f64> for F2 {
             type Output = F2;
             #[inline(always)]
             fn $method(self, rhs: f64) -> F2 {
-                F2([self.0[0] $op rhs, self.0[1] $op rhs])
+                F2(self.0.$method(f64x2::splat(rhs)))
             }
         }
     };
 }
 
-lane_op!(Add, add, +);
-lane_op!(Sub, sub, -);
-lane_op!(Mul, mul, *);
-lane_op!(Div, div, /);
+lane_op!(Add, add);
+lane_op!(Sub, sub);
+lane_op!(Mul, mul);
+lane_op!(Div, div);
 
 impl Neg for F2 {
     type Output = F2;
     #[inline(always)]
     fn neg(self) -> F2 {
-        F2([-self.0[0], -self.0[1]])
+        F2(-self.0)
     }
 }
 
@@ -177,6 +224,12 @@ const COS_C3: f64 = f64::from_bits(0x3EFA_01A0_19CB_1590); // 2.4801587289476729
 const COS_C4: f64 = f64::from_bits(0xBE92_7E4F_809C_52AD); // -2.75573143513906633035e-07
 const COS_C5: f64 = f64::from_bits(0x3E21_EE9E_BDB4_B1C4); // 2.08757232129817482790e-09
 const COS_C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4); // -1.13596475577881948265e-11
+// FreeBSD's s_expm1.c.
+const EXPM1_Q1: f64 = f64::from_bits(0xBFA1_1111_1111_10F4); // -3.33333333333331316428e-02
+const EXPM1_Q2: f64 = f64::from_bits(0x3F5A_01A0_19FE_5585); // 1.58730158725481460165e-03
+const EXPM1_Q3: f64 = f64::from_bits(0xBF14_CE19_9EAA_DBB7); // -7.93650757867487942473e-05
+const EXPM1_Q4: f64 = f64::from_bits(0x3ED0_CFCA_86E6_5239); // 4.00821782732936239552e-06
+const EXPM1_Q5: f64 = f64::from_bits(0xBE8A_FDB7_6E09_C32D); // -2.01099218183624371326e-07
 // FreeBSD's e_exp.c.
 const EXP_LN2HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000); // 6.93147180369123816490e-01
 const EXP_LN2LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76); // 1.90821492927058770002e-10
@@ -234,8 +287,24 @@ mod tests {
             let (s, c) = F2::new(pair[0], pair[1]).sin_cos();
             for (lane, &x) in pair.iter().enumerate() {
                 let (ls, lc) = libm::sincos(x);
-                assert!(same(s.0[lane], ls), "sin {x}");
-                assert!(same(c.0[lane], lc), "cos {x}");
+                assert!(same(s.lane(lane), ls), "sin {x}");
+                assert!(same(c.lane(lane), lc), "cos {x}");
+            }
+        }
+    }
+
+    #[test]
+    fn tanh_is_libms_bit_for_bit() {
+        let mut xs = arguments();
+        for edge in [0x3c80_0000_0000_0000u64, 0x3fc6_2e42_ffff_ffff] {
+            xs.extend((0..128).map(|ulps| f64::from_bits(edge - 64 + ulps)));
+        }
+        // The switching terms' arguments: S/ε around the boundary layer.
+        xs.extend((-100_000..100_000).map(|i| f64::from(i) * 2.3e-6));
+        for pair in xs.windows(2) {
+            let t = F2::new(pair[0], pair[1]).tanh();
+            for (lane, &x) in pair.iter().enumerate() {
+                assert!(same(t.lane(lane), libm::tanh(x)), "tanh {x}");
             }
         }
     }
@@ -246,14 +315,14 @@ mod tests {
         for pair in xs.windows(2) {
             let e = F2::new(pair[0], pair[1]).exp();
             for (lane, &x) in pair.iter().enumerate() {
-                assert!(same(e.0[lane], libm::exp(x)), "exp {x}");
+                assert!(same(e.lane(lane), libm::exp(x)), "exp {x}");
             }
         }
         // The RBF's exponents: −‖z − μ‖²/η² over a fine grid.
         for i in 0..200_000 {
             let x = -f64::from(i) * 3.1e-4;
             assert!(
-                same(F2::new(x, x * 0.5).exp().0[0], libm::exp(x)),
+                same(F2::new(x, x * 0.5).exp().lane(0), libm::exp(x)),
                 "exp {x}"
             );
         }

@@ -126,8 +126,8 @@ impl AxisAccel<F2> {
     pub fn axis(&self, axis: Axis) -> AxisAccel {
         let i = axis.index();
         AxisAccel {
-            drift: self.drift.map(|v| v.0[i]),
-            per_torque: self.per_torque.map(|v| v.0[i]),
+            drift: self.drift.map(|v| v.lane(i)),
+            per_torque: self.per_torque.map(|v| v.lane(i)),
         }
     }
 
@@ -136,8 +136,8 @@ impl AxisAccel<F2> {
     pub fn output_dynamics(&self, radius_m: f64) -> OutputDynamics {
         let k = F2::new(-radius_m, radius_m);
         OutputDynamics {
-            d: Vector2::from((k * self.drift[0]).0),
-            j: Vector2::from((k * self.per_torque[0]).0),
+            d: Vector2::from((k * self.drift[0]).lanes()),
+            j: Vector2::from((k * self.per_torque[0]).lanes()),
         }
     }
 }
@@ -463,9 +463,9 @@ pub fn derivative_from(x: &State, accel: &AxisAccel<F2>, u: &Torque) -> State {
     let mut dx = State::zeros();
     for (i, o) in [0, 4].into_iter().enumerate() {
         dx[o] = x[o + 1];
-        dx[o + 1] = s_acc.0[i];
+        dx[o + 1] = s_acc.lane(i);
         dx[o + 2] = x[o + 3];
-        dx[o + 3] = p_acc.0[i];
+        dx[o + 3] = p_acc.lane(i);
     }
     dx
 }

@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use super::safety::SafetyActivity;
 use super::{ControlInput, ControlOutput, Controller};
+use crate::lanes::F2;
 use crate::math;
 use crate::model::{Axis, Model};
 
@@ -168,42 +169,50 @@ impl Controller for TiltCascade {
             safety: SafetyActivity::default(),
             ..ControlOutput::default()
         };
+        // Outer loop: eq. 52's demand with ζ = I, and its rate from eq. 43; both axes' switching
+        // terms at once.
+        let surface: [f64; 2] = std::array::from_fn(|i| e_dot[i] + g.lambda[i] * e[i]);
+        let sw = (F2::new(surface[0], surface[1]) / g.boundary_layer)
+            .tanh()
+            .lanes();
+        let mut inner = [(0.0, 0.0); 2];
         for axis in Axis::BOTH {
             let i = axis.index();
             let (lambda, gamma, k) = (g.lambda[i], g.gamma[i], g.k[i]);
-            // Outer loop: eq. 52's demand with ζ = I, and its rate from eq. 43.
-            let surface = e_dot[i] + lambda * e[i];
-            let sw = math::tanh(surface / g.boundary_layer);
             let demand = input.reference.acc[i]
                 - lambda * e_dot[i]
-                - gamma * surface
-                - k * sw
+                - gamma * surface[i]
+                - k * sw[i]
                 - input.residual[i];
             // The acceleration the current tilt holds: the outer loop's own model of the
             // output. (`D + J U` would feed the torque straight back into its own demand.)
-            let (sin, cos) = (input.nominal.sin.0[i], input.nominal.cos.0[i]);
+            let (sin, cos) = (input.nominal.sin.lane(i), input.nominal.cos.lane(i));
             let accel_hat = self.model.held_accel_at(axis, sin, cos) + input.residual[i];
             let e_ddot = accel_hat - input.reference.acc[i];
             let surface_dot = e_ddot + lambda * e_dot[i];
             let demand_dot = input.reference.jerk[i]
                 - lambda * e_ddot
-                - (gamma + k / g.boundary_layer * (1.0 - sw * sw)) * surface_dot;
+                - (gamma + k / g.boundary_layer * (1.0 - sw[i] * sw[i])) * surface_dot;
             // The tilt that holds it, within the limit.
             let (held, slope) = soft_limit(demand, self.map.capacity);
             out.safety.accel_clip[i] = slope < 1.0;
             let (tilt_d, dtilt_da) = self.map.tilt_for(i, held);
             let tilt_rate_d = dtilt_da * slope * demand_dot;
-            // Inner loop: eq. 52's structure on the tilt.
-            let (tilt, tilt_rate) = (input.tilt[i], input.tilt_rate[i]);
+            let rate_error = input.tilt_rate[i] - tilt_rate_d;
+            let sigma = rate_error + g.tilt_lambda * (input.tilt[i] - tilt_d);
+            inner[i] = (rate_error, sigma);
+            out.surface[i] = surface[i];
+        }
+        // Inner loop: eq. 52's structure on the tilt, both axes' switching terms at once.
+        let sigma = F2::new(inner[0].1, inner[1].1);
+        let sw = (sigma / g.tilt_boundary_layer).tanh().lanes();
+        for axis in Axis::BOTH {
+            let i = axis.index();
+            let (rate_error, sigma) = inner[i];
             let (f, b) = input.nominal.accel.axis(axis).tilt();
-            let rate_error = tilt_rate - tilt_rate_d;
-            let sigma = rate_error + g.tilt_lambda * (tilt - tilt_d);
-            let tilt_accel = -g.tilt_lambda * rate_error
-                - g.tilt_gamma * sigma
-                - g.tilt_k * math::tanh(sigma / g.tilt_boundary_layer);
+            let tilt_accel = -g.tilt_lambda * rate_error - g.tilt_gamma * sigma - g.tilt_k * sw[i];
             let torque = (tilt_accel - f) / b;
             out.commanded[i] = if torque.is_finite() { torque } else { 0.0 };
-            out.surface[i] = surface;
         }
         out.lyapunov = 0.5 * out.surface.norm_squared();
         out

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::safety::{SafetyConfig, invert_output_dynamics};
 use super::{ControlInput, ControlOutput, Controller};
-use crate::math;
+use crate::lanes::F2;
 
 /// Which `ζ` multiplies the reaching terms.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -182,7 +182,10 @@ impl Controller for SlidingMode {
         let surface = e_dot + self.lambda.component_mul(&e);
         let switch = match self.gains.switching {
             Switching::Sign => surface.map(f64::signum),
-            Switching::Tanh => surface.map(|s| math::tanh(s / self.gains.boundary_layer)),
+            Switching::Tanh => {
+                let both = F2::new(surface.x, surface.y) / self.gains.boundary_layer;
+                Vector2::from(both.tanh().lanes())
+            }
         };
         let demand = input.reference.acc
             - self.gamma_zeta_inv * surface

@@ -58,7 +58,7 @@ impl ModelBasedObserver {
         let x = &self.x_hat;
         let (tilts, rates) = (model::pair_tilts(x), pair(x, 3) - pair(x, 1));
         for (i, net) in nets.iter_mut().enumerate() {
-            net.evaluate(&[tilts.0[i], rates.0[i]]);
+            net.evaluate(&[tilts.lane(i), rates.lane(i)]);
             self.residual[i] = net.output()[0];
         }
     }
@@ -92,8 +92,8 @@ impl Observer for ModelBasedObserver {
             ];
             for (row, l) in gains.iter().enumerate() {
                 let correction = l[0] * err[0] + l[1] * err[1];
-                dx[row] += correction.0[0];
-                dx[4 + row] += correction.0[1];
+                dx[row] += correction.lane(0);
+                dx[4 + row] += correction.lane(1);
             }
             for (o, r) in [(0, r[0]), (4, r[1])] {
                 dx[o + 1] += r;

@@ -98,7 +98,7 @@ impl<const D: usize, const O: usize> RbfNetwork<D, O> {
         let mut pairs = self.basis.chunks_exact_mut(2);
         for pair in &mut pairs {
             let exp = (F2::new(pair[0], pair[1]) * k).exp();
-            pair.copy_from_slice(&exp.0);
+            pair.copy_from_slice(&exp.lanes());
         }
         for v in pairs.into_remainder() {
             *v = math::exp(k * *v);
