@@ -2,9 +2,10 @@
 //!
 //! The two axes of eq. 17 are the same equations on different states, so the plant, the
 //! observer and the controller evaluate them as the lanes of one [`F2`]. Its operations are
-//! `wide`'s `f64x2`: element-wise IEEE 754 arithmetic in SSE2 natively and in `simd128` in the
-//! browser (`.cargo/config.toml`). No fused multiply-add is ever asked for, so each lane
-//! rounds exactly as the scalar expression would, on every target.
+//! plain element-wise IEEE 754 arithmetic on `[f64; 2]`, which LLVM compiles to SSE2 natively
+//! and to `simd128` in the browser (`.cargo/config.toml`) once they are inlined into their
+//! caller (hence `inline(always)` on the kernels); no fused multiply-add is ever formed, so
+//! each lane rounds exactly as the scalar expression would, on every target.
 //!
 //! [`Lanes`] lets one formula serve a single axis (`f64`) and both (`F2`): the scalar and the
 //! paired results are then the same bits by construction. Its transcendentals are libm's
@@ -15,8 +16,6 @@
 //! compare them bit for bit.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
-
-use wide::f64x2;
 
 use crate::math;
 
@@ -50,10 +49,10 @@ impl Lanes for f64 {
     }
 }
 
-/// Two `f64` lanes, `[X, Y]` when they are the two subsystems: `wide`'s `f64x2`, whose
-/// arithmetic is SSE2 natively and `simd128` in the browser.
+/// Two `f64` lanes, `[X, Y]` when they are the two subsystems.
 #[derive(Clone, Copy, Default, PartialEq)]
-pub struct F2(f64x2);
+#[repr(C, align(16))]
+pub struct F2([f64; 2]);
 
 impl std::fmt::Debug for F2 {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -65,29 +64,29 @@ impl F2 {
     /// `[a, b]`.
     #[inline(always)]
     pub const fn new(a: f64, b: f64) -> Self {
-        Self(f64x2::from_array([a, b]))
+        Self([a, b])
     }
 
     /// Both lanes, X first.
     #[inline(always)]
     pub const fn lanes(self) -> [f64; 2] {
-        self.0.to_array()
+        self.0
     }
 
     /// Lane `i` (0: X, 1: Y).
     #[inline(always)]
     pub const fn lane(self, i: usize) -> f64 {
-        self.0.to_array()[i]
+        self.0[i]
     }
 
     /// The lane-wise `f`.
     #[inline(always)]
     pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        Self(f64x2::from_array(self.lanes().map(f)))
+        Self(self.0.map(f))
     }
 
     /// `tanh x` lane-wise, libm's bits.
-    #[inline]
+    #[inline(always)]
     pub fn tanh(self) -> Self {
         // 2⁻⁵⁵ ≤ |x| ≤ ¼ ln 2: libm's tanh is −t / (t + 2) with t = expm1(−2|x|) there, and
         // its expm1 needs no reduction (k = 0).
@@ -111,7 +110,7 @@ impl F2 {
     }
 
     /// `eˣ` lane-wise, libm's bits.
-    #[inline]
+    #[inline(always)]
     pub fn exp(self) -> Self {
         // |x| within (2⁻²⁸, 700): libm's reduction and polynomial, with a normal result.
         let fast = |x: f64| (0x3e30_0001..0x4085_e000).contains(&abs_high_word(x));
@@ -152,10 +151,10 @@ fn abs_high_word(x: f64) -> u32 {
 impl Lanes for F2 {
     #[inline(always)]
     fn splat(v: f64) -> Self {
-        Self(f64x2::splat(v))
+        Self([v, v])
     }
 
-    #[inline]
+    #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
         // 2⁻²⁷√2 ≤ |x| ≤ π/4: libm takes its kernels at x with no reduction.
         let fast = |x: f64| (0x3e46_a09e..=0x3fe9_21fb).contains(&abs_high_word(x));
@@ -185,14 +184,14 @@ macro_rules! lane_op {
             type Output = F2;
             #[inline(always)]
             fn $method(self, rhs: F2) -> F2 {
-                F2(self.0.$method(rhs.0))
+                F2([self.0[0].$method(rhs.0[0]), self.0[1].$method(rhs.0[1])])
             }
         }
         impl $trait<f64> for F2 {
             type Output = F2;
             #[inline(always)]
             fn $method(self, rhs: f64) -> F2 {
-                F2(self.0.$method(f64x2::splat(rhs)))
+                F2([self.0[0].$method(rhs), self.0[1].$method(rhs)])
             }
         }
     };
@@ -207,7 +206,7 @@ impl Neg for F2 {
     type Output = F2;
     #[inline(always)]
     fn neg(self) -> F2 {
-        F2(-self.0)
+        F2([-self.0[0], -self.0[1]])
     }
 }
 

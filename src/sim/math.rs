@@ -1,4 +1,5 @@
-//! The transcendental functions of the simulation, from the `libm` crate: the same code, and
+//! The scalar transcendental functions of the simulation, from the `libm` crate (two lanes at
+//! once: [`crate::lanes`], libm's kernels lane-wise, the same bits): the same code, and
 //! so the same bits, natively and in the browser's WebAssembly (where the standard library's
 //! own come from a different implementation than the platform's C library). A sweep run in Web
 //! Workers therefore equals the native sweep bit for bit. Square roots need nothing of this:
