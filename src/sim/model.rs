@@ -557,6 +557,38 @@ mod tests {
     }
 
     #[test]
+    fn both_axes_as_lanes_equal_each_axis_alone_bit_for_bit() {
+        let model = Model::new(RobotParams::default(), InputMap::Motor);
+        // Tilts within π/4 (the lanes' kernels) and beyond it (libm lane by lane), mixed.
+        for (i, (dx, dy)) in [(0.3, -0.1), (-0.7, 1.2), (2.9, 0.0), (1e-9, -3.5)]
+            .into_iter()
+            .enumerate()
+        {
+            let rate = 0.4 * i as f64 - 0.5;
+            let x = state_from_motion(
+                Vector2::new(0.2, -1.0),
+                Vector2::new(0.3, 0.1),
+                Vector2::new(dx, dy),
+                Vector2::new(rate, -rate),
+                0.2,
+            );
+            let (pair, out) = (model.pair_accel(&x), model.output_dynamics(&x));
+            for axis in Axis::BOTH {
+                let i = axis.index();
+                let alone = model.axis_accel_in(&x, axis);
+                assert_eq!(pair.accel.axis(axis), alone);
+                let (sin, cos) = math::sin_cos(tilts(&x)[i]);
+                assert_eq!((pair.sin.lane(i), pair.cos.lane(i)), (sin, cos));
+                let k = axis.position_sign() * model.radius();
+                assert_eq!(
+                    (out.d[i], out.j[i]),
+                    (k * alone.drift[0], k * alone.per_torque[0])
+                );
+            }
+        }
+    }
+
+    #[test]
     fn state_from_motion_round_trips() {
         let x = state_from_motion(
             Vector2::new(0.5, -0.3),

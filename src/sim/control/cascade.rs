@@ -143,7 +143,8 @@ fn soft_limit(v: f64, limit: f64) -> (f64, f64) {
     ((knee + room * t).copysign(v), 1.0 - t * t)
 }
 
-/// The tilt cascade controller (see the module documentation) on a nominal model.
+/// The tilt cascade controller (see the module documentation) on a nominal model: the same
+/// model whose accelerations and tilt sines the input carries ([`ControlInput::nominal`]).
 pub struct TiltCascade {
     gains: CascadeGains,
     model: Model,
