@@ -257,28 +257,34 @@ impl Model {
         }
     }
 
-    /// Eq. 19 for one axis (`T = f64`) or both (`T = F2`) from `sin δ`, `cos δ` and `δ̇`: the
-    /// inertia matrix of eq. 17 inverted in closed form, applied to `−Z` and to `B`.
+    /// Eq. 19 for one axis (`T = f64`) or both (`T = F2`) from `sin δ`, `cos δ` and `δ̇`:
+    /// `M⁻¹ (−Z)` and `M⁻¹ B`.
     #[inline(always)]
     pub fn accel_at<T: Lanes>(&self, sin: T, cos: T, delta_rate: T) -> AxisAccel<T> {
+        let rho = self.params.shell_radius_m;
+        let z1 = sin * self.mp_h * (delta_rate * rho * delta_rate - self.params.gravity_mps2);
+        let z2 = sin * self.mgh;
+        self.solve(cos, [-z1, -z2])
+    }
+
+    /// `M⁻¹ rhs` and `M⁻¹ B` with the inertia matrix of eq. 17 at `cos δ`, inverted in closed
+    /// form: the accelerations whose generalised forces less `Z` are `rhs`.
+    #[inline(always)]
+    fn solve<T: Lanes>(&self, cos: T, rhs: [T; 2]) -> AxisAccel<T> {
         let m11 = cos * (2.0 * self.c) + self.m_a;
         let m12 = -(cos * self.c + self.b);
         let m22 = self.b;
         let inv_det = T::splat(1.0) / (m11 * m22 - m12 * m12);
-        let rho = self.params.shell_radius_m;
-        let z1 = sin * self.mp_h * (delta_rate * rho * delta_rate - self.params.gravity_mps2);
-        let z2 = sin * self.mgh;
         // M⁻¹ = [[m22, −m12], [−m12, m11]] / det
-        let apply = |v1: T, v2: T| {
+        let apply = |[v1, v2]: [T; 2]| {
             [
                 (v1 * m22 - m12 * v2) * inv_det,
                 (-m12 * v1 + m11 * v2) * inv_det,
             ]
         };
-        let [b1, b2] = self.input;
         AxisAccel {
-            drift: apply(-z1, -z2),
-            per_torque: apply(T::splat(b1), T::splat(b2)),
+            drift: apply(rhs),
+            per_torque: apply(self.input.map(T::splat)),
         }
     }
 
@@ -293,10 +299,6 @@ impl Model {
         shell_force: f64,
     ) -> AxisAccel {
         let (sin, cos) = math::sin_cos(delta);
-        let m11 = self.m_a + 2.0 * self.c * cos;
-        let m12 = -(self.c * cos + self.b);
-        let m22 = self.b;
-        let inv_det = 1.0 / (m11 * m22 - m12 * m12);
         let p = &self.params;
         let rho = p.shell_radius_m;
         let AxisGravity {
@@ -306,17 +308,7 @@ impl Model {
         let z1 = self.mp_h * (sin * (rho * delta_rate * delta_rate - g_n) - g_s * cos)
             - (p.shell_mass_kg + p.pendulum_mass_kg) * g_s * rho;
         let z2 = self.mp_h * (g_n * sin + g_s * cos);
-        let apply = |v1: f64, v2: f64| {
-            [
-                (m22 * v1 - m12 * v2) * inv_det,
-                (-m12 * v1 + m11 * v2) * inv_det,
-            ]
-        };
-        let [b1, b2] = self.input;
-        AxisAccel {
-            drift: apply(shell_force - z1, -z2),
-            per_torque: apply(b1, b2),
-        }
+        self.solve(cos, [shell_force - z1, -z2])
     }
 
     /// Kinetic energy `½ q̇ᵀ M q̇` of one axis in state `x`, J.
