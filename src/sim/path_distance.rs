@@ -312,34 +312,46 @@ fn newton_step(sample: &RefSample, point: Vector2<f64>, span: f64) -> f64 {
 
 /// [`Chords::clearance_m`] of each chord of the closed polyline `points`, whose stretches of
 /// curve stray at most `deviation_m` from their chords.
+///
+/// Every chord lies within half its length of its midpoint, so two chords are at least their
+/// midpoints' distance less both half-lengths apart: a chord that bound puts beyond the
+/// clearance found so far cannot lower it and is not measured (the nearest chords come first).
+/// The result is the same minimum as measuring every pair, at a fraction of the cost.
 fn clearances(points: &[Vector2<f64>], deviation_m: f64) -> Vec<f64> {
+    // Far above the rounding of the distances below, far below any clearance that matters.
+    const SLACK_M: f64 = 1e-9;
     let n = points.len() - 1;
+    let discs: Vec<_> = points
+        .windows(2)
+        .map(|c| ((c[0] + c[1]) * 0.5, 0.5 * (c[1] - c[0]).norm()))
+        .collect();
     (0..n)
         .map(|k| {
-            (0..n)
-                .filter(|&j| {
-                    let gap = (j + n - k) % n;
-                    gap > 1 && gap < n - 1
-                })
-                .map(|j| {
-                    let (a, b) = (points[k], points[k + 1]);
-                    let (c, d) = (points[j], points[j + 1]);
-                    let apart = [
+            let (a, b) = (points[k], points[k + 1]);
+            let mut clearance = f64::INFINITY;
+            // Chords more than one chord away from `k`, nearest first.
+            for j in (2..n - 1).map(|gap| (k + gap) % n) {
+                let reach = clearance + 2.0 * deviation_m + discs[k].1 + discs[j].1 + SLACK_M;
+                if (discs[j].0 - discs[k].0).norm_squared() > reach * reach {
+                    continue;
+                }
+                let (c, d) = (points[j], points[j + 1]);
+                // Two segments that cross are 0 apart whatever their ends say.
+                let gap = if segments_cross(a, b, c, d) {
+                    0.0
+                } else {
+                    [
                         nearest_on_chord(c, d, a).1,
                         nearest_on_chord(c, d, b).1,
                         nearest_on_chord(a, b, c).1,
                         nearest_on_chord(a, b, d).1,
-                    ];
-                    // Two segments that cross are 0 apart whatever their ends say.
-                    let crossing = segments_cross(a, b, c, d);
-                    let gap = if crossing {
-                        0.0
-                    } else {
-                        apart.into_iter().fold(f64::INFINITY, f64::min)
-                    };
-                    (gap - 2.0 * deviation_m).max(0.0)
-                })
-                .fold(f64::INFINITY, f64::min)
+                    ]
+                    .into_iter()
+                    .fold(f64::INFINITY, f64::min)
+                };
+                clearance = clearance.min((gap - 2.0 * deviation_m).max(0.0));
+            }
+            clearance
         })
         .collect()
 }
@@ -439,6 +451,58 @@ mod tests {
                     let got = search.distance(point, near_secs, &reference.path(near_secs));
                     assert_relative_eq!(got, expected, epsilon = 1e-9, max_relative = 1e-9);
                 }
+            }
+        }
+    }
+
+    /// The clearances skip the chords their discs put out of reach and still give, bit for
+    /// bit, the least gap over every pair of chords, on every closed shape and a path so small
+    /// that the curve strays as far as its chords are apart.
+    #[test]
+    fn clearances_equal_the_least_gap_over_every_pair_of_chords() {
+        for (shape, scale) in PathShape::ALL
+            .into_iter()
+            .filter(|s| s.is_closed())
+            .flat_map(|s| [(s, 1.0), (s, 1e-3)])
+        {
+            let reference = reference(shape);
+            let span = std::f64::consts::TAU / 0.8 / SEGMENTS as f64;
+            let points: Vec<_> = (0..=SEGMENTS)
+                .map(|k| reference.path(k as f64 * span).pos * scale)
+                .collect();
+            let deviation_m = reference.derivative_bound(2) * span * span / 8.0 * scale;
+            let n = SEGMENTS;
+            let every_pair: Vec<f64> = (0..n)
+                .map(|k| {
+                    (2..n - 1)
+                        .map(|gap| {
+                            let j = (k + gap) % n;
+                            let (a, b, c, d) = (points[k], points[k + 1], points[j], points[j + 1]);
+                            let gap = if segments_cross(a, b, c, d) {
+                                0.0
+                            } else {
+                                [
+                                    nearest_on_chord(c, d, a).1,
+                                    nearest_on_chord(c, d, b).1,
+                                    nearest_on_chord(a, b, c).1,
+                                    nearest_on_chord(a, b, d).1,
+                                ]
+                                .into_iter()
+                                .fold(f64::INFINITY, f64::min)
+                            };
+                            (gap - 2.0 * deviation_m).max(0.0)
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .collect();
+            let got = clearances(&points, deviation_m);
+            assert_eq!(
+                got.iter().map(|c| c.to_bits()).collect::<Vec<_>>(),
+                every_pair.iter().map(|c| c.to_bits()).collect::<Vec<_>>(),
+                "{shape:?} at scale {scale}"
+            );
+            if scale == 1.0 && shape != PathShape::FigureEight {
+                assert!(got.iter().all(|&c| c > 0.0), "{shape:?}: {got:?}");
             }
         }
     }

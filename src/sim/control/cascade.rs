@@ -22,6 +22,9 @@
 //! output follows `a(δ)` only as fast as the tilt loop settles, so the tracking error is
 //! millimetres where eq. 52 gets micrometres — and the pendulum never goes over the top.
 
+use std::cell::RefCell;
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use super::safety::SafetyActivity;
@@ -87,6 +90,23 @@ struct TiltMap {
 }
 
 impl TiltMap {
+    /// The map of `model` up to `max_tilt_rad`: the last one built on this thread when it was
+    /// built from the same model and limit (a sweep's or a Monte Carlo's runs share their
+    /// nominal model, and the bisections cost a third of a millisecond), else a new one.
+    fn shared(model: &Model, max_tilt_rad: f64) -> Arc<Self> {
+        thread_local! {
+            static LAST: RefCell<Option<(Model, f64, Arc<TiltMap>)>> = const { RefCell::new(None) };
+        }
+        LAST.with_borrow_mut(|last| match last {
+            Some((m, limit, map)) if m == model && *limit == max_tilt_rad => Arc::clone(map),
+            _ => {
+                let map = Arc::new(Self::new(model, max_tilt_rad));
+                *last = Some((*model, max_tilt_rad, Arc::clone(&map)));
+                map
+            }
+        })
+    }
+
     /// `model`'s held acceleration must grow with the tilt on `(0, δ_max]`
     /// ([`crate::capacity::check_tilt_limit`]).
     fn new(model: &Model, max_tilt_rad: f64) -> Self {
@@ -148,7 +168,7 @@ fn soft_limit(v: f64, limit: f64) -> (f64, f64) {
 pub struct TiltCascade {
     gains: CascadeGains,
     model: Model,
-    map: TiltMap,
+    map: Arc<TiltMap>,
 }
 
 impl TiltCascade {
@@ -156,7 +176,7 @@ impl TiltCascade {
     pub fn new(gains: CascadeGains, model: Model, max_tilt_rad: f64) -> Self {
         Self {
             gains,
-            map: TiltMap::new(&model, max_tilt_rad),
+            map: TiltMap::shared(&model, max_tilt_rad),
             model,
         }
     }
@@ -225,6 +245,32 @@ mod tests {
     use super::*;
     use crate::params::{InputMap, RobotParams};
     use approx::assert_relative_eq;
+
+    /// A cascade on the model and limit of the last one shares its map; any other model or
+    /// limit gets its own, built afresh.
+    #[test]
+    fn tilt_maps_are_shared_only_by_the_same_model_and_limit() {
+        let paper = Model::new(RobotParams::default(), InputMap::Paper);
+        let heavier = Model::new(
+            RobotParams {
+                pendulum_mass_kg: 1.5 * RobotParams::default().pendulum_mass_kg,
+                ..RobotParams::default()
+            },
+            InputMap::Paper,
+        );
+        let first = TiltMap::shared(&paper, 0.8);
+        assert!(Arc::ptr_eq(&first, &TiltMap::shared(&paper, 0.8)));
+        for (model, limit) in [(heavier, 0.8), (paper, 0.7)] {
+            let other = TiltMap::shared(&model, limit);
+            assert!(!Arc::ptr_eq(&first, &other));
+            let fresh = TiltMap::new(&model, limit);
+            assert_eq!(
+                (other.tilt.as_slice(), other.capacity),
+                (fresh.tilt.as_slice(), fresh.capacity)
+            );
+        }
+        assert_eq!(TiltMap::shared(&paper, 0.8).tilt, first.tilt);
+    }
 
     #[test]
     fn tilt_map_inverts_the_held_acceleration() {

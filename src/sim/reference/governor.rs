@@ -172,13 +172,31 @@ fn lookahead_table(reference: &Reference, period_secs: f64, bandwidth_radps: f64
         .map(|k| reference.path(k as f64 * step).acc.amax())
         .collect();
     let window = ((LOOKAHEAD_BANDWIDTHS / bandwidth_radps / step).ceil() as usize + 2).min(n);
-    (0..n)
-        .map(|k| {
-            (0..window)
-                .map(|j| accel[(k + n - 1 + j) % n])
-                .fold(0.0, f64::max)
-        })
-        .collect()
+    cyclic_window_max(&accel, window)
+}
+
+/// The largest of `values[k − 1 .. k − 1 + window]` (indices modulo the length, `window` at
+/// most the length) for every `k`, and at least 0: one pass with the window's candidates in a
+/// queue, decreasing, so each sample enters and leaves it once (`window` compares per entry
+/// would cost a millisecond per run at the look-ahead's widest).
+fn cyclic_window_max(values: &[f64], window: usize) -> Vec<f64> {
+    let n = values.len();
+    let at = |i: usize| values[(i + n - 1) % n];
+    let mut queue = std::collections::VecDeque::with_capacity(window);
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n + window - 1 {
+        while queue.back().is_some_and(|&j| at(j) <= at(i)) {
+            queue.pop_back();
+        }
+        queue.push_back(i);
+        if let Some(start) = (i + 1).checked_sub(window) {
+            while queue.front().is_some_and(|&j| j < start) {
+                queue.pop_front();
+            }
+            out.push(queue.front().map_or(0.0, |&j| at(j).max(0.0)));
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -187,6 +205,30 @@ mod tests {
     use crate::reference::ReferenceConfig;
     use approx::assert_relative_eq;
     use nalgebra::Vector2;
+
+    /// The queue's window maxima are the windows' own maxima, for every width up to the
+    /// whole period.
+    #[test]
+    fn window_maxima_equal_each_windows_largest_sample() {
+        let values: Vec<f64> = (0..37u32)
+            .map(|k| f64::from((k * 7919) % 23) * 0.25 + f64::from(k % 3))
+            .collect();
+        let n = values.len();
+        for window in 1..=n {
+            let direct: Vec<f64> = (0..n)
+                .map(|k| {
+                    (0..window)
+                        .map(|j| values[(k + n - 1 + j) % n])
+                        .fold(0.0, f64::max)
+                })
+                .collect();
+            assert_eq!(
+                cyclic_window_max(&values, window),
+                direct,
+                "window {window}"
+            );
+        }
+    }
 
     fn eight() -> Reference {
         let config = ReferenceConfig {
