@@ -40,9 +40,32 @@ pub fn ln(x: f64) -> f64 {
     libm::log(x)
 }
 
+/// Which of `cells` equal cells of one period `period` holds `t`: `⌊cells · frac(t / period)⌋`,
+/// at most `cells − 1`. The fraction `x − ⌊x⌋` equals `x.rem_euclid(1.0)` to the bit for every
+/// finite `x` (the sign of a zero aside), without `fmod`'s loop.
+pub fn periodic_cell(t: f64, period: f64, cells: usize) -> usize {
+    let x = t / period;
+    (((x - x.floor()) * cells as f64) as usize).min(cells - 1)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn periodic_cells_are_those_of_the_euclidean_remainder() {
+        let period = std::f64::consts::TAU / 0.7;
+        for i in -5000..5000 {
+            for t in [
+                f64::from(i) * 0.0173,
+                f64::from(i) * 1e3 + 1e-9,
+                f64::from(i) * -1e-17,
+            ] {
+                let euclid = ((t / period).rem_euclid(1.0) * 720.0) as usize;
+                assert_eq!(periodic_cell(t, period, 720), euclid.min(719), "t = {t}");
+            }
+        }
+    }
 
     #[test]
     fn agree_with_the_standard_library_to_a_few_ulps() {

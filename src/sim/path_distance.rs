@@ -367,8 +367,7 @@ fn segments_cross(a: Vector2<f64>, b: Vector2<f64>, c: Vector2<f64>, d: Vector2<
 
 /// The index of the chord holding progress `u` on a path of period `period`.
 fn chord_index(u: f64, period: f64) -> usize {
-    let phase = (u / period).rem_euclid(1.0);
-    ((phase * SEGMENTS as f64) as usize).min(SEGMENTS - 1)
+    math::periodic_cell(u, period, SEGMENTS)
 }
 
 /// The fraction along `a → b` of the point nearest `p`, and its distance.

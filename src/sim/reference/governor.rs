@@ -29,6 +29,7 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 use super::{PathShape, RefSample, Reference};
+use crate::math;
 use crate::model::rk4_step;
 
 /// Samples of the path's acceleration over one period, for the look-ahead table.
@@ -152,9 +153,7 @@ impl Governor {
         if self.ahead.is_empty() {
             return 1.0;
         }
-        let phase = (s / self.period_secs).rem_euclid(1.0);
-        let index = ((phase * TABLE_SAMPLES as f64) as usize).min(TABLE_SAMPLES - 1);
-        let peak = self.ahead[index];
+        let peak = self.ahead[math::periodic_cell(s, self.period_secs, TABLE_SAMPLES)];
         if peak <= self.accel_limit_mps2 {
             1.0
         } else {
