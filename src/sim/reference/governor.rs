@@ -176,8 +176,8 @@ fn lookahead_table(reference: &Reference, period_secs: f64, bandwidth_radps: f64
 
 /// The largest of `values[k − 1 .. k − 1 + window]` (indices modulo the length, `window` at
 /// most the length) for every `k`, and at least 0: one pass with the window's candidates in a
-/// queue, decreasing, so each sample enters and leaves it once (`window` compares per entry
-/// would cost a millisecond per run at the look-ahead's widest).
+/// queue, decreasing, so that each sample enters and leaves it once instead of being compared
+/// in every window that holds it.
 fn cyclic_window_max(values: &[f64], window: usize) -> Vec<f64> {
     let n = values.len();
     let at = |i: usize| values[(i + n - 1) % n];
