@@ -134,7 +134,7 @@ impl AxisAccel<F2> {
     /// Output dynamics `D(x)`, `J(x)` of eq. 43 from these accelerations (eq. 42:
     /// `Ẍ = −ρ θ̈`, `Ÿ = ρ φ̈`).
     pub fn output_dynamics(&self, radius_m: f64) -> OutputDynamics {
-        let k = F2::new(-radius_m, radius_m);
+        let k = F2::new(Axis::X.position_sign(), Axis::Y.position_sign()) * radius_m;
         OutputDynamics {
             d: Vector2::from((k * self.drift[0]).lanes()),
             j: Vector2::from((k * self.per_torque[0]).lanes()),

@@ -335,25 +335,28 @@ fn clearances(points: &[Vector2<f64>], deviation_m: f64) -> Vec<f64> {
                 if (discs[j].0 - discs[k].0).norm_squared() > reach * reach {
                     continue;
                 }
-                let (c, d) = (points[j], points[j + 1]);
-                // Two segments that cross are 0 apart whatever their ends say.
-                let gap = if segments_cross(a, b, c, d) {
-                    0.0
-                } else {
-                    [
-                        nearest_on_chord(c, d, a).1,
-                        nearest_on_chord(c, d, b).1,
-                        nearest_on_chord(a, b, c).1,
-                        nearest_on_chord(a, b, d).1,
-                    ]
-                    .into_iter()
-                    .fold(f64::INFINITY, f64::min)
-                };
+                let gap = segment_gap(a, b, points[j], points[j + 1]);
                 clearance = clearance.min((gap - 2.0 * deviation_m).max(0.0));
             }
             clearance
         })
         .collect()
+}
+
+/// The distance between the segments `a–b` and `c–d`: the nearest of either's ends to the
+/// other, or 0 where they cross (whatever their ends say).
+fn segment_gap(a: Vector2<f64>, b: Vector2<f64>, c: Vector2<f64>, d: Vector2<f64>) -> f64 {
+    if segments_cross(a, b, c, d) {
+        return 0.0;
+    }
+    [
+        nearest_on_chord(c, d, a).1,
+        nearest_on_chord(c, d, b).1,
+        nearest_on_chord(a, b, c).1,
+        nearest_on_chord(a, b, d).1,
+    ]
+    .into_iter()
+    .fold(f64::INFINITY, f64::min)
 }
 
 /// Whether the segments `a–b` and `c–d` cross.
@@ -476,20 +479,9 @@ mod tests {
                     (2..n - 1)
                         .map(|gap| {
                             let j = (k + gap) % n;
-                            let (a, b, c, d) = (points[k], points[k + 1], points[j], points[j + 1]);
-                            let gap = if segments_cross(a, b, c, d) {
-                                0.0
-                            } else {
-                                [
-                                    nearest_on_chord(c, d, a).1,
-                                    nearest_on_chord(c, d, b).1,
-                                    nearest_on_chord(a, b, c).1,
-                                    nearest_on_chord(a, b, d).1,
-                                ]
-                                .into_iter()
-                                .fold(f64::INFINITY, f64::min)
-                            };
-                            (gap - 2.0 * deviation_m).max(0.0)
+                            let apart =
+                                segment_gap(points[k], points[k + 1], points[j], points[j + 1]);
+                            (apart - 2.0 * deviation_m).max(0.0)
                         })
                         .fold(f64::INFINITY, f64::min)
                 })

@@ -292,16 +292,15 @@ impl Simulation {
         let x_next = match &self.world {
             None => {
                 let k1 = model::derivative_from(&self.x, &self.plant_at_x.accel, &u);
-                rk4_step_from(&self.x, k1, dt, |x, _| plant.derivative(x, &u))
+                let x_next = rk4_step_from(&self.x, k1, dt, |x, _| plant.derivative(x, &u));
+                self.plant_at_x = plant.pair_accel(&x_next);
+                x_next
             }
             Some(world) => {
                 let push = world.push_over(self.time(), dt);
                 rk4_step(&self.x, dt, |x, _| world.derivative(&plant, x, &u, push))
             }
         };
-        if self.world.is_none() {
-            self.plant_at_x = plant.pair_accel(&x_next);
-        }
         self.noise.advance();
         let y_end = self.measurement(&x_next);
         match &mut self.sampler {
