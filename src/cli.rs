@@ -5,12 +5,13 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 use web_time::Instant;
 
-use sphere_lab::files::{self, Outputs, printable, read_bounded};
+use sphere_lab::files::{self, Outputs, printable, read_bounded, say};
+use sphere_lab::note;
 use sphere_lab::sim::batch::montecarlo::{Bin, MonteCarloResult, MonteCarloSpec};
 use sphere_lab::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
 use sphere_lab::sim::batch::tune::{Bound, CostWeights, TuneSpec, Tuner};
@@ -29,11 +30,31 @@ use sphere_lab::sim::{Metrics, Scenario, Simulation};
 
 /// The exit codes, as `--help` and the README give them.
 const EXIT_CODES: &str = "Exit codes: 0 completed (for check: passed); 1 bad input or an I/O \
-    error (nothing is written); 2 usage; 3 the run diverged (its report and files are still \
+    error (nothing is written); 2 usage (an option unknown, missing or malformed); 3 the run diverged (its report and files are still \
     written); 4 a challenge's check did not pass; 130 interrupted (no partial file is left).";
 
 /// Largest number of histogram bins in a Monte Carlo JSON.
 const MAX_BINS: i64 = 1000;
+
+/// A command line that is wrong in a way clap cannot see (an option's value malformed, a
+/// needed option missing): exit code 2, as clap's own usage errors.
+#[derive(Debug)]
+struct Usage(String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
+/// Returns a [`Usage`] error.
+macro_rules! usage {
+    ($($arg:tt)*) => {
+        return Err(Usage(format!($($arg)*)).into())
+    };
+}
 
 /// How a command ended, when it did not fail.
 enum Outcome {
@@ -296,7 +317,7 @@ struct EventReport<'a> {
 
 pub fn main() -> ExitCode {
     if let Err(err) = files::remove_partial_files_on_signal() {
-        eprintln!("warning: {err:#}");
+        note!("warning: {err:#}");
     }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -308,8 +329,13 @@ pub fn main() -> ExitCode {
         Ok(Outcome::NotPassed) => ExitCode::from(4),
         // The reader went away (`| head`): nothing more to say to it.
         Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
+        Err(err) if err.chain().any(|e| e.is::<Usage>()) => {
+            note!("error: {}", printable(&format!("{err:#}")));
+            note!("\nFor more information, try '--help'.");
+            ExitCode::from(2)
+        }
         Err(err) => {
-            eprintln!("error: {}", printable(&format!("{err:#}")));
+            note!("error: {}", printable(&format!("{err:#}")));
             ExitCode::FAILURE
         }
     }
@@ -328,7 +354,7 @@ fn clap_exit(e: &clap::Error) -> ExitCode {
     };
     match shown {
         Err(err) if err.kind() != io::ErrorKind::BrokenPipe => {
-            eprintln!("error: cannot write the help: {err}");
+            note!("error: cannot write the help: {err}");
             ExitCode::FAILURE
         }
         _ => ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2)),
@@ -372,9 +398,9 @@ fn run(cli: Cli) -> Result<Outcome> {
                 )?;
             }
         }
-        Command::Sweep(args) => sweep(args)?,
-        Command::Tune(args) => tune(args)?,
-        Command::Montecarlo(args) => montecarlo(args)?,
+        Command::Sweep(args) => sweep(args, &mut out)?,
+        Command::Tune(args) => tune(args, &mut out)?,
+        Command::Montecarlo(args) => montecarlo(args, &mut out)?,
         Command::Check(args) => return check(&args, &mut out),
     }
     out.flush()?;
@@ -443,7 +469,7 @@ fn read_scenario(name: Option<&str>, config: Option<&Path>) -> Result<Scenario> 
             let text = read_bounded(path, MAX_SCENARIO_BYTES, "scenario")?;
             Scenario::from_json(&text).with_context(|| format!("in {}", path.display()))?
         }
-        (None, None) => bail!("give --preset NAME or --config FILE"),
+        (None, None) => usage!("give --preset NAME or --config FILE"),
     })
 }
 
@@ -461,12 +487,29 @@ fn check(args: &CheckArgs, out: &mut impl Write) -> Result<Outcome> {
         }
     };
     let answer = match &args.config {
-        Some(path) => read_scenario(None, Some(path))?,
+        Some(path) => {
+            let text = read_bounded(path, MAX_SCENARIO_BYTES, "answer")?;
+            let answer = challenge
+                .answer_document(&text)
+                .with_context(|| format!("in {}", path.display()))?;
+            if !answer.ignored.is_empty() {
+                note!(
+                    "note: the challenge locks {}: the answer's values there are ignored",
+                    answer.ignored.join(", ")
+                );
+            }
+            answer.scenario
+        }
         None => challenge.scenario.clone(),
     };
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let verdict = challenge.check(&answer, threads)?;
-    writeln!(out, "{}: {}", challenge.title, verdict.summary())?;
+    writeln!(
+        out,
+        "{}: {}",
+        printable(&challenge.title),
+        verdict.summary()
+    )?;
     out.flush()?;
     Ok(if verdict.passed {
         Outcome::Completed
@@ -483,9 +526,10 @@ fn run_scenario(args: RunArgs, out: &mut impl Write) -> Result<Outcome> {
     let scenario = load_scenario(&args)?;
     let mut sim = Simulation::new(scenario)?;
     for l in sim.limitations() {
-        eprintln!(
+        note!(
             "warning: this scenario cannot work: {} ({})",
-            l.reason, l.field
+            l.reason,
+            l.field
         );
     }
     let start = Instant::now();
@@ -534,7 +578,7 @@ fn run_scenario(args: RunArgs, out: &mut impl Write) -> Result<Outcome> {
     Ok(match outcome {
         Ok(()) => Outcome::Completed,
         Err(err) => {
-            eprintln!("warning: {err} (exit code 3)");
+            note!("warning: {err} (exit code 3)");
             Outcome::Diverged
         }
     })
@@ -561,17 +605,30 @@ fn metric_help() -> String {
 fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()> {
     let m = &report.metrics;
     writeln!(out, "scenario            {}", printable(report.scenario))?;
+    let ended = match (m.completed, &report.error) {
+        (true, _) => "completed",
+        // The divergence is found in the step after the last state kept.
+        (false, Some(_)) => "stopped: the next step diverged",
+        (false, None) => "stopped",
+    };
     writeln!(
         out,
-        "simulated           {:.3} s ({})",
-        m.simulated_secs,
-        if m.completed { "completed" } else { "stopped" }
+        "simulated           {:.3} s ({ended})",
+        m.simulated_secs
     )?;
-    writeln!(
-        out,
-        "window              {:.1}–{:.1} s",
-        m.window_secs[0], m.window_secs[1]
-    )?;
+    if m.window_secs[0] > m.window_secs[1] {
+        writeln!(
+            out,
+            "window              from {:.1} s, after the run's end: no figure below covers it",
+            m.window_secs[0]
+        )?;
+    } else {
+        writeln!(
+            out,
+            "window              {:.1}–{:.1} s",
+            m.window_secs[0], m.window_secs[1]
+        )?;
+    }
     for metric in Metric::ALL {
         let title = metric.facts().title;
         writeln!(out, "{title:<20}{}", metric.show(m, Digits::Full))?;
@@ -611,7 +668,7 @@ fn print_summary(report: &RunReport<'_>, out: &mut impl Write) -> io::Result<()>
 /// The base scenario and duration of a batch job given by options.
 fn batch_base(args: &BaseArgs) -> Result<(Scenario, f64)> {
     if args.preset.is_none() && args.config.is_none() {
-        bail!("give --spec FILE, or --preset NAME or --config FILE");
+        usage!("give --spec FILE, or --preset NAME or --config FILE");
     }
     let base = read_scenario(args.preset.as_deref(), args.config.as_deref())?;
     let duration = args.duration.unwrap_or(base.duration_secs);
@@ -625,16 +682,17 @@ fn parse_metric(name: Option<&str>) -> Result<Metric> {
 }
 
 fn parse_number<T: std::str::FromStr>(text: &str, what: &str, option: &str) -> Result<T> {
-    text.trim()
-        .parse()
-        .map_err(|_| anyhow::anyhow!("{option}: {what} `{text}` is not a valid number"))
+    match text.trim().parse() {
+        Ok(n) => Ok(n),
+        Err(_) => usage!("{option}: {what} `{text}` is not a valid number"),
+    }
 }
 
 /// `PARAM:MIN:MAX:STEPS`.
 fn parse_axis(text: &str, option: &str) -> Result<Axis> {
     let parts: Vec<&str> = text.rsplitn(4, ':').collect();
     let [steps, max, min, param] = parts[..] else {
-        bail!(
+        usage!(
             "{option} `{text}`: expected PARAM:MIN:MAX:STEPS, e.g. controller.smc.lambda:10:90:20"
         );
     };
@@ -650,7 +708,7 @@ fn parse_axis(text: &str, option: &str) -> Result<Axis> {
 fn parse_bound(text: &str) -> Result<Bound> {
     let parts: Vec<&str> = text.rsplitn(3, ':').collect();
     let [max, min, param] = parts[..] else {
-        bail!("--param `{text}`: expected PARAM:MIN:MAX, e.g. controller.smc.lambda:5:100");
+        usage!("--param `{text}`: expected PARAM:MIN:MAX, e.g. controller.smc.lambda:5:100");
     };
     Ok(Bound {
         param: param.to_string(),
@@ -665,11 +723,11 @@ fn thread_count(threads: Option<i64>, steps_per_run: f64) -> Result<usize> {
     let wanted = match threads {
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         Some(n @ 1..=256) => n as usize,
-        Some(n) => bail!("--threads = {n} is not allowed: an integer in [1, 256]"),
+        Some(n) => usage!("--threads = {n} is not allowed: an integer in [1, 256]"),
     };
     let fit = threads_for_memory(steps_per_run, wanted);
     if fit < wanted {
-        eprintln!(
+        note!(
             "note: {fit} threads instead of {wanted}: each run keeps {:.0} MB of history",
             steps_per_run * std::mem::size_of::<sphere_lab::sim::record::StepRecord>() as f64 / 1e6
         );
@@ -693,15 +751,15 @@ fn run_jobs(
             std::thread::sleep(std::time::Duration::from_millis(200));
             if show {
                 let done = progress.load(Ordering::Relaxed) as f64;
-                eprint!(
+                say(format_args!(
                     "\r{label}: {:.0} % of {:.3e} steps",
                     100.0 * done / (total_steps.max(1) as f64),
                     total_steps as f64
-                );
+                ));
             }
         }
         if show {
-            eprint!("\r");
+            say(format_args!("\r"));
         }
         match worker.join() {
             Ok(results) => results,
@@ -710,7 +768,7 @@ fn run_jobs(
     })
 }
 
-fn sweep(args: SweepArgs) -> Result<()> {
+fn sweep(args: SweepArgs, out: &mut impl Write) -> Result<()> {
     let csv = Some(args.csv.clone());
     let mut files = Outputs::plan(
         &given(&[("--csv", &csv), ("--json", &args.json)]),
@@ -724,7 +782,7 @@ fn sweep(args: SweepArgs) -> Result<()> {
         None => {
             let (base, duration_secs) = batch_base(&args.base)?;
             let (Some(x), Some(y)) = (&args.x, &args.y) else {
-                bail!("give --x PARAM:MIN:MAX:STEPS and --y PARAM:MIN:MAX:STEPS (or --spec FILE)");
+                usage!("give --x PARAM:MIN:MAX:STEPS and --y PARAM:MIN:MAX:STEPS (or --spec FILE)");
             };
             let spec = SweepSpec {
                 version: SPEC_VERSION,
@@ -768,15 +826,16 @@ fn sweep(args: SweepArgs) -> Result<()> {
                 result.y_values[iy]
             )
         });
-    eprintln!(
+    writeln!(
+        out,
         "sweep: {} cells ({done} completed, {diverged} diverged) in {wall_secs:.2} s on {threads} threads ({:.3e} steps/s); {best}",
         jobs.len(),
         total as f64 / wall_secs.max(1e-9)
-    );
+    )?;
     Ok(())
 }
 
-fn tune(args: TuneArgs) -> Result<()> {
+fn tune(args: TuneArgs, out: &mut impl Write) -> Result<()> {
     let mut files = Outputs::plan(
         &[("--json", args.json.as_path())],
         &given(&[("--spec", &args.spec), ("--config", &args.base.config)]),
@@ -787,7 +846,7 @@ fn tune(args: TuneArgs) -> Result<()> {
         None => {
             let (base, duration_secs) = batch_base(&args.base)?;
             if args.param.is_empty() {
-                bail!("give at least one --param PATH:MIN:MAX (or --spec FILE)");
+                usage!("give at least one --param PATH:MIN:MAX (or --spec FILE)");
             }
             let defaults = CostWeights::default();
             let spec = TuneSpec {
@@ -819,11 +878,13 @@ fn tune(args: TuneArgs) -> Result<()> {
     let mut tuner = Tuner::new(spec)?;
     while tuner.step() {
         if show && let Some(&(iteration, cost)) = tuner.history().last() {
-            eprint!("\rtune: iteration {iteration}, best cost {cost:.6e}   ");
+            say(format_args!(
+                "\rtune: iteration {iteration}, best cost {cost:.6e}   "
+            ));
         }
     }
     if show {
-        eprint!("\r");
+        say(format_args!("\r"));
     }
     let result = tuner.result();
     files.write(&args.json, |w| {
@@ -836,7 +897,8 @@ fn tune(args: TuneArgs) -> Result<()> {
         .zip(&result.best_params)
         .map(|(p, v)| format!("{p} = {v:.6}"))
         .collect();
-    eprintln!(
+    writeln!(
+        out,
         "tune: {} evaluations, {} iterations in {:.2} s; cost {:.6e} → {:.6e} at {}",
         result.evaluations,
         result.iterations,
@@ -844,18 +906,18 @@ fn tune(args: TuneArgs) -> Result<()> {
         result.start_cost,
         result.best_cost,
         best.join(", ")
-    );
+    )?;
     Ok(())
 }
 
-fn montecarlo(args: MonteCarloArgs) -> Result<()> {
+fn montecarlo(args: MonteCarloArgs, out: &mut impl Write) -> Result<()> {
     let csv = Some(args.csv.clone());
     let mut files = Outputs::plan(
         &given(&[("--csv", &csv), ("--json", &args.json)]),
         &given(&[("--spec", &args.spec), ("--config", &args.base.config)]),
     )?;
     if !(1..=MAX_BINS).contains(&args.bins) {
-        bail!(
+        usage!(
             "--bins = {} is not allowed: an integer in [1, {MAX_BINS}]",
             args.bins
         );
@@ -870,7 +932,7 @@ fn montecarlo(args: MonteCarloArgs) -> Result<()> {
         None => {
             let (base, duration_secs) = batch_base(&args.base)?;
             let (Some(runs), Some(spread_percent)) = (args.runs, args.spread) else {
-                bail!("give --runs N and --spread PCT (or --spec FILE)");
+                usage!("give --runs N and --spread PCT (or --spec FILE)");
             };
             let spec = MonteCarloSpec {
                 version: SPEC_VERSION,
@@ -897,6 +959,8 @@ fn montecarlo(args: MonteCarloArgs) -> Result<()> {
     if let Some(path) = &args.json {
         #[derive(Serialize)]
         struct Report<'a> {
+            // Its spec at the top, as a sweep's and a tune's are.
+            #[serde(flatten)]
             result: &'a MonteCarloResult,
             histogram: Vec<Bin>,
             share_over_top: f64,
@@ -918,7 +982,8 @@ fn montecarlo(args: MonteCarloArgs) -> Result<()> {
         .filter(|v| v.is_finite())
         .collect();
     let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
-    eprintln!(
+    writeln!(
+        out,
         "montecarlo: {} runs in {wall_secs:.2} s on {threads} threads; {} mean {mean:.6e} over \
          {} finite values; over the top {:.1} %, diverged {:.1} %",
         result.runs.len(),
@@ -926,6 +991,6 @@ fn montecarlo(args: MonteCarloArgs) -> Result<()> {
         finite.len(),
         100.0 * result.share_over_top(),
         100.0 * result.share_diverged()
-    );
+    )?;
     Ok(())
 }

@@ -93,10 +93,35 @@ pub fn check_output(path: &Path) -> Result<()> {
         );
     }
     // The one sure test that the directory takes new files: make one (it is removed at once).
-    let (_, probe) =
+    let (probe_file, probe) =
         create_temporary(path, None).with_context(|| format!("cannot write {}", path.display()))?;
+    let ours = probe_file.metadata();
     remove_temporary(&probe);
+    #[cfg(unix)]
+    if let (Ok(ours), Ok(target)) = (ours, fs::symlink_metadata(path)) {
+        use std::os::unix::fs::MetadataExt;
+        // A new file is owned by the process's effective user: that is who renames.
+        if !may_rename_over(meta.mode(), meta.uid(), target.uid(), ours.uid()) {
+            bail!(
+                "will not replace {}: it belongs to another user in a directory with the sticky \
+                 bit ({}), where only its owner may replace it",
+                path.display(),
+                dir.display()
+            );
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = ours;
     Ok(())
+}
+
+/// Whether a process of effective user `euid` may rename a file over one owned by
+/// `file_uid` in a directory of mode `dir_mode` owned by `dir_uid`: not in a sticky directory
+/// (`/tmp`) unless it owns the file or the directory, or is root.
+#[cfg(unix)]
+fn may_rename_over(dir_mode: u32, dir_uid: u32, file_uid: u32, euid: u32) -> bool {
+    const STICKY: u32 = 0o1000;
+    dir_mode & STICKY == 0 || euid == 0 || euid == file_uid || euid == dir_uid
 }
 
 /// Checks that whatever is at `path` now (if anything) is a plain file that may be replaced.
@@ -137,9 +162,16 @@ fn check_replaceable(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Whether `a` and `b` are one file (both must exist).
+/// Whether `a` and `b` are one file (both must exist); `-` is standard input's file.
 fn same_file(a: &Path, b: &Path) -> bool {
-    match (fs::metadata(a), fs::metadata(b)) {
+    let stdin = |p: &Path| {
+        if p == Path::new("-") {
+            PathBuf::from("/dev/stdin")
+        } else {
+            p.to_path_buf()
+        }
+    };
+    match (fs::metadata(stdin(a)), fs::metadata(stdin(b))) {
         #[cfg(unix)]
         (Ok(a), Ok(b)) => {
             use std::os::unix::fs::MetadataExt;
@@ -209,10 +241,20 @@ impl Outputs {
         let option = option.clone();
         // A replaced file keeps its permission bits, less set-user-ID and set-group-ID; a new
         // one gets 0666 less the umask (the system applies it on creation).
-        let kept = fs::metadata(path).ok().map(|meta| meta.permissions());
+        let old = fs::metadata(path).ok();
+        let kept = old.as_ref().map(fs::Metadata::permissions);
         let (file, tmp) = create_temporary(path, kept.as_ref())
             .with_context(|| format!("{option}: cannot write {}", path.display()))?;
         self.staged.push((path.to_path_buf(), tmp));
+        // And its owner and group, where the process may give them (root may; another user
+        // may keep the group if it is one of theirs): otherwise the new file is the process's.
+        #[cfg(unix)]
+        if let Some(old) = &old {
+            use std::os::unix::fs::MetadataExt;
+            if std::os::unix::fs::fchown(&file, Some(old.uid()), Some(old.gid())).is_err() {
+                let _ = std::os::unix::fs::fchown(&file, None, Some(old.gid()));
+            }
+        }
         (|| -> Result<()> {
             let mut w = BufWriter::new(&file);
             write(&mut w)?;
@@ -333,6 +375,7 @@ fn create_temporary(
 ) -> io::Result<(fs::File, PathBuf)> {
     static COUNT: AtomicU64 = AtomicU64::new(0);
     let (dir, _) = split(target).map_err(io::Error::other)?;
+    remove_stale_temporaries(&dir);
     loop {
         let n = COUNT.fetch_add(1, Ordering::Relaxed);
         let tmp = dir.join(format!(".sphere-lab-{}-{n}.partial", std::process::id()));
@@ -358,6 +401,32 @@ fn create_temporary(
                     return Err(e);
                 }
             }
+        }
+    }
+}
+
+/// Removes the temporaries in `dir` that processes no longer running left behind (killed by
+/// SIGKILL or a power cut, which no handler sees). Where the system cannot say whether a
+/// process runs (no `/proc`), nothing is removed.
+fn remove_stale_temporaries(dir: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(".sphere-lab-")?.strip_suffix(".partial"))
+            .and_then(|rest| rest.split_once('-'))
+            .and_then(|(pid, n)| n.parse::<u64>().ok().and(pid.parse::<u32>().ok()))
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = fs::remove_file(entry.path());
         }
     }
 }
@@ -392,9 +461,9 @@ fn on_signal(name: &str, code: i32) -> ! {
         let _ = fs::remove_file(path);
     }
     if state.replaced.is_empty() {
-        eprintln!("{name}: interrupted: no output was written");
+        crate::note!("{name}: interrupted: no output was written");
     } else {
-        eprintln!(
+        crate::note!(
             "{name}: interrupted after writing {}",
             listed(&state.replaced)
         );
@@ -410,8 +479,12 @@ pub fn remove_partial_files_on_signal() -> Result<()> {
     use signal_hook::consts::signal::*;
     let terminating = [
         SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM, SIGPROF, SIGXCPU,
-        SIGXFSZ, SIGIO, SIGSYS, SIGTRAP,
+        SIGIO, SIGSYS, SIGTRAP,
     ];
+    // A write past the file-size limit (`ulimit -f`) then fails with EFBIG, an I/O error
+    // reported as one (exit 1), instead of ending the process.
+    signal_hook::flag::register(SIGXFSZ, std::sync::Arc::default())
+        .context("cannot install the signal handler")?;
     let mut signals = signal_hook::iterator::Signals::new(terminating)
         .context("cannot install the signal handler")?;
     std::thread::Builder::new()
@@ -467,6 +540,21 @@ pub fn read_bounded(path: &Path, limit: usize, what: &str) -> Result<String> {
     })
 }
 
+/// Writes to standard error, ignoring a stream that cannot take it (`2>/dev/full`, a closed
+/// descriptor): what is said there is for a person, and the exit code still tells how the
+/// command ended, where `eprintln!` would panic.
+pub fn say(args: std::fmt::Arguments) {
+    let _ = io::stderr().write_fmt(args);
+}
+
+/// [`say`] a line: `eprintln!` that never panics.
+#[macro_export]
+macro_rules! note {
+    ($($arg:tt)*) => {
+        $crate::files::say(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
 /// `text` with control characters (newlines, escapes) shown as escapes, for echoing anything
 /// that came from a file or the command line to a terminal.
 pub fn printable(text: &str) -> String {
@@ -504,5 +592,22 @@ mod tests {
         assert!(write_atomically(&out, |_| bail!("no")).is_err());
         assert_eq!(fs::read_to_string(&out).unwrap(), "two");
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_sticky_directory_lets_only_owners_replace() {
+        let (sticky, plain) = (0o41777, 0o40777);
+        assert!(may_rename_over(plain, 0, 1000, 1001));
+        assert!(
+            !may_rename_over(sticky, 0, 1000, 1001),
+            "another's file in /tmp"
+        );
+        assert!(may_rename_over(sticky, 0, 1001, 1001), "one's own file");
+        assert!(
+            may_rename_over(sticky, 1001, 1000, 1001),
+            "one's own directory"
+        );
+        assert!(may_rename_over(sticky, 0, 1000, 0), "root");
     }
 }

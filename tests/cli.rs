@@ -224,8 +224,9 @@ fn batch_commands_write_csv_and_json() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // The summary goes to standard output, as a run's does.
     assert!(
-        String::from_utf8_lossy(&out.stderr).contains("sweep: 4 cells (4 completed, 0 diverged)")
+        String::from_utf8_lossy(&out.stdout).contains("sweep: 4 cells (4 completed, 0 diverged)")
     );
     let csv = fs::read_to_string(path("sweep.csv")).unwrap();
     let rows: Vec<Vec<String>> = csv
@@ -366,6 +367,10 @@ fn batch_commands_write_csv_and_json() {
         .sum();
     assert_eq!(counts, 5);
     assert_eq!(mc["share_diverged"], 0.0);
+    // Its spec at the top, as a sweep's and a tune's.
+    assert_eq!(mc["spec"]["runs"], 5);
+    assert!(mc["runs"].is_array() && mc.get("result").is_none());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("montecarlo: 5 runs"));
     let leftovers = dir
         .path()
         .read_dir()
@@ -620,4 +625,99 @@ fn check_judges_an_answer_to_a_challenge() {
         said.contains("neither a shipped challenge nor a file"),
         "{said}"
     );
+
+    // An answer that changes nothing fails, through standard input too; a locked field it
+    // gives is ignored, and said to be.
+    let check_stdin = |answer: &str| {
+        use std::io::Write;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_sphere-lab"))
+            .args(["check", "--challenge", "fix-zeta", "--config", "-"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(answer.as_bytes())
+            .unwrap();
+        child.wait_with_output().unwrap()
+    };
+    let out = check_stdin(r#"{"version":1,"name":"I changed nothing"}"#);
+    assert_eq!(out.status.code(), Some(4), "{out:?}");
+    let out = check_stdin(
+        r#"{"version":1,"duration_secs":3,"controller":{"smc":{"zeta":{"choice":"identity"}}}}"#,
+    );
+    assert_eq!(out.status.code(), Some(0), "{out:?}");
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("locks duration_secs"), "{said}");
+
+    // A title that would drive the terminal is refused before anything is printed.
+    let mut hostile = shipped("fix-zeta").unwrap();
+    hostile.title = "\u{1b}]0;x\u{7}\u{1b}[2K\rpassed: everything met".into();
+    fs::write(&file, hostile.to_json()).unwrap();
+    let out = sphere_lab(&["check", "--challenge", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("passed"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("challenge.title"));
+}
+
+/// Usage errors of Sphere Lab's own exit 2, as clap's do; bad values in a valid command line
+/// are bad input (1).
+#[test]
+fn usage_errors_exit_2_and_bad_values_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("out.csv").display().to_string();
+    let sweep = |x: &str| {
+        let args = [
+            "sweep",
+            "--preset",
+            "fig4-7-corrected",
+            "--y",
+            "controller.smc.k:0:1:2",
+            "--x",
+            x,
+            "--csv",
+            &csv,
+        ];
+        sphere_lab(&args).status.code()
+    };
+    assert_eq!(sweep("controller.cascade.k:0:1:-3"), Some(2));
+    assert_eq!(sweep("controller.smc.lambda:1:10"), Some(2));
+    assert_eq!(sweep("controller.smc.lambda:10:90:1"), Some(1));
+    let tune = |param: &str| {
+        let json = dir.path().join("t.json").display().to_string();
+        let args = [
+            "tune",
+            "--preset",
+            "fig4-7-corrected",
+            "--param",
+            param,
+            "--json",
+            &json,
+        ];
+        sphere_lab(&args).status.code()
+    };
+    assert_eq!(tune("controller.smc.lambda:0"), Some(2));
+    assert_eq!(sphere_lab(&["run", "--csv", &csv]).status.code(), Some(2));
+    assert_eq!(
+        sphere_lab(&["run", "--no-such-option"]).status.code(),
+        Some(2)
+    );
+}
+
+/// The run's summary says what it covers: a window after a short run's end, a run stopped by
+/// a divergence.
+#[test]
+fn the_summary_says_what_its_window_and_end_are() {
+    let out = sphere_lab(&["run", "--preset", "fig4-7-corrected", "--duration", "0.5"]);
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(said.contains("from 5.0 s, after the run's end"), "{said}");
+    assert!(!said.contains("5.0–0.5"), "{said}");
+    let out = sphere_lab(&["run", "--preset", "fig4-7-printed"]);
+    assert_eq!(out.status.code(), Some(3));
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(said.contains("stopped: the next step diverged"), "{said}");
 }

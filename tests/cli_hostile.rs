@@ -173,6 +173,97 @@ fn an_output_may_not_replace_an_input() {
     assert_refused(&out, "--spec");
     assert_eq!(fs::read_to_string(&victim).unwrap(), text);
     assert!(fs::read_to_string(&spec).unwrap().contains("\"x\""));
+    // The file read through standard input is an input too.
+    let out = bin()
+        .args(["run", "--config", "-", "--metrics", v])
+        .stdin(fs::File::open(&victim).unwrap())
+        .output()
+        .unwrap();
+    assert_refused(&out, "would replace the input");
+    assert_eq!(fs::read_to_string(&victim).unwrap(), text);
+}
+
+/// What SIGKILL or a power cut leaves behind, no handler can remove: the next command writing
+/// to that directory removes the temporaries of processes that no longer run, and only those.
+#[test]
+fn temporaries_of_processes_gone_are_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    // No process has a number above the kernel's largest (2²² on Linux).
+    let stale = dir.path().join(".sphere-lab-999999999-0.partial");
+    fs::write(&stale, vec![0u8; 1 << 16]).unwrap();
+    let alive = dir
+        .path()
+        .join(format!(".sphere-lab-{}-0.partial", std::process::id()));
+    fs::write(&alive, "being written").unwrap();
+    let other = dir.path().join(".sphere-lab-notes.partial");
+    fs::write(&other, "not ours").unwrap();
+    assert!(run_to(&dir.path().join("out.csv")).status.success());
+    assert!(
+        !stale.exists(),
+        "the dead process's temporary is still there"
+    );
+    assert!(alive.exists() && other.exists());
+}
+
+/// A file-size limit (`ulimit -f`) is an I/O error, exit 1, with the old file intact; a
+/// standard error that takes nothing (`2>/dev/full`) is no panic.
+#[test]
+fn a_file_size_limit_and_a_full_stderr_are_errors_not_crashes() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("big.csv");
+    fs::write(&csv, "old").unwrap();
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 64; exec '{}' run --preset fig4-7-corrected --duration 5 --csv '{}'",
+            env!("CARGO_BIN_EXE_sphere-lab"),
+            csv.display()
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("too large"), "{}", stderr(&out));
+    assert_eq!(fs::read_to_string(&csv).unwrap(), "old");
+    assert!(partials(dir.path()).is_empty());
+    let full = || {
+        fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap()
+    };
+    for (args, code) in [
+        (vec!["run", "--preset", "fig4-7-printed"], 3),
+        (vec!["run"], 2),
+        (vec!["run", "--preset", "no-such"], 1),
+        (
+            vec!["sweep", "--preset", "fig4-7-corrected", "--x", "a:1:2:3"],
+            2,
+        ),
+    ] {
+        let out = bin().args(&args).stderr(full()).output().unwrap();
+        assert_eq!(out.status.code(), Some(code), "{args:?}");
+    }
+}
+
+/// A replaced file keeps its owner and group where the process may give them (root may).
+#[test]
+fn a_replaced_file_keeps_its_owner() {
+    use std::os::unix::fs::MetadataExt;
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("theirs.csv");
+    fs::write(&csv, "old").unwrap();
+    let mine = fs::metadata(&csv).unwrap();
+    // Given to `nobody` where this process may (as root); otherwise it stays ours.
+    let given = std::os::unix::fs::chown(&csv, Some(65534), Some(65534)).is_ok();
+    let before = fs::metadata(&csv).unwrap();
+    assert!(run_to(&csv).status.success());
+    let after = fs::metadata(&csv).unwrap();
+    assert_ne!(after.ino(), mine.ino(), "replaced, not rewritten");
+    assert_eq!(
+        (after.uid(), after.gid()),
+        (before.uid(), before.gid()),
+        "given: {given}"
+    );
 }
 
 #[test]

@@ -186,6 +186,89 @@ fn pointer(path: &str) -> Option<String> {
     Some(out)
 }
 
+/// An answer document as the check reads it ([`Challenge::answer_document`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Answer {
+    /// What is checked.
+    pub scenario: Scenario,
+    /// The document's fields that the challenge locks and that differ from the challenge's
+    /// values (ignored), as paths.
+    pub ignored: Vec<String>,
+}
+
+/// `value` merged into `slot`: objects field by field, anything else replaced.
+fn merge(slot: &mut serde_json::Value, value: &serde_json::Value) {
+    match (slot, value) {
+        (serde_json::Value::Object(slot), serde_json::Value::Object(value)) => {
+            for (name, v) in value {
+                match slot.get_mut(name) {
+                    Some(s) => merge(s, v),
+                    None => {
+                        slot.insert(name.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (slot, value) => *slot = value.clone(),
+    }
+}
+
+/// The path of the first field of `value` that the scenario's `shape` has no room for.
+fn unknown_field(
+    value: &serde_json::Value,
+    shape: &serde_json::Value,
+    path: String,
+) -> Option<String> {
+    let (serde_json::Value::Object(given), serde_json::Value::Object(fields)) = (value, shape)
+    else {
+        return None;
+    };
+    given.iter().find_map(|(name, v)| {
+        let at = if path.is_empty() {
+            name.clone()
+        } else {
+            format!("{path}.{name}")
+        };
+        match fields.get(name) {
+            None => Some(at),
+            Some(shape) => unknown_field(v, shape, at),
+        }
+    })
+}
+
+/// The paths of the leaves of `theirs` (arrays count as leaves) whose value did not make it
+/// into `checked`.
+fn ignored_leaves(
+    theirs: &serde_json::Value,
+    checked: &serde_json::Value,
+    path: String,
+    out: &mut Vec<String>,
+) {
+    match theirs {
+        serde_json::Value::Object(fields) => {
+            for (name, v) in fields {
+                let at = if path.is_empty() {
+                    name.clone()
+                } else {
+                    format!("{path}.{name}")
+                };
+                let inner = checked.get(name).unwrap_or(&serde_json::Value::Null);
+                ignored_leaves(v, inner, at, out);
+            }
+        }
+        leaf if !same(leaf, checked) => out.push(path),
+        _ => {}
+    }
+}
+
+/// Whether two leaves hold the same value (`20` and `20.0` do).
+fn same(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    match (a.as_f64(), b.as_f64()) {
+        (Some(a), Some(b)) => a == b,
+        _ => a == b,
+    }
+}
+
 impl Challenge {
     /// Parses and validates a challenge document.
     pub fn from_json(text: &str) -> Result<Self, SimError> {
@@ -217,6 +300,20 @@ impl Challenge {
                 "challenge.title",
                 format!("{chars} characters"),
                 "1 to 80 characters",
+            ));
+        }
+        if self.title.chars().any(char::is_control) {
+            return Err(SimError::invalid(
+                "challenge.title",
+                format!("{:?}", self.title.chars().take(80).collect::<String>()),
+                "text without control characters (no escapes, tabs or line breaks)",
+            ));
+        }
+        if self.text.chars().any(|c| c.is_control() && c != '\n') {
+            return Err(SimError::invalid(
+                "challenge.text",
+                "a control character",
+                "text without control characters other than line breaks",
             ));
         }
         let chars = self.text.chars().count();
@@ -308,6 +405,76 @@ impl Challenge {
         }
         // Read back as any scenario document is (which validates it).
         Scenario::from_json(&base.to_string())
+    }
+
+    /// What is checked for the answer document `text` (a scenario file, all of it or only
+    /// the fields the student changed): the challenge's scenario with each allowed field the
+    /// document gives merged in, everything else kept as the challenge has it. So an answer
+    /// that leaves a field out leaves it as the challenge set it, and a locked field it gives
+    /// is ignored, whatever its value. The document is read as a scenario is (size, one
+    /// object, its version, no unknown field); the result is validated with the field named.
+    pub fn answer_document(&self, text: &str) -> Result<Answer, SimError> {
+        use crate::scenario::{MAX_SCENARIO_BYTES, SCENARIO_VERSION};
+        let document = "answer";
+        if text.len() > MAX_SCENARIO_BYTES {
+            return Err(SimError::InputTooLarge {
+                document,
+                bytes: text.len(),
+                limit: MAX_SCENARIO_BYTES,
+            });
+        }
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let theirs: serde_json::Value = serde_json::from_str(text).map_err(|e| SimError::Json {
+            document,
+            path: String::new(),
+            message: crate::document::value_error(text, &e),
+        })?;
+        let Some(object) = theirs.as_object() else {
+            return Err(SimError::Json {
+                document,
+                path: String::new(),
+                message: "expected a JSON object { … } of the scenario's fields".into(),
+            });
+        };
+        match object.get("version").map(|v| v.as_u64()) {
+            None => {
+                return Err(SimError::MissingField {
+                    document,
+                    field: "version",
+                });
+            }
+            Some(Some(v)) if v == u64::from(SCENARIO_VERSION) => {}
+            Some(found) => {
+                return Err(SimError::UnsupportedVersion {
+                    document,
+                    found: found
+                        .and_then(|v| u32::try_from(v).ok())
+                        .unwrap_or(u32::MAX),
+                    supported: SCENARIO_VERSION,
+                });
+            }
+        }
+        if let Some(path) = unknown_field(&theirs, &Scenario::shape(), String::new()) {
+            return Err(SimError::Json {
+                document,
+                path,
+                message: "no scenario has this field".into(),
+            });
+        }
+        let mut base = serde_json::to_value(&self.scenario).unwrap_or_default();
+        for path in &self.allowed {
+            let Some(p) = pointer(path) else { continue };
+            if let (Some(value), Some(slot)) = (theirs.pointer(&p), base.pointer_mut(&p)) {
+                merge(slot, value);
+            }
+        }
+        let mut ignored = Vec::new();
+        ignored_leaves(&theirs, &base, String::new(), &mut ignored);
+        ignored.retain(|path| path != "version" && path != "name");
+        Ok(Answer {
+            scenario: Scenario::from_json(&base.to_string())?,
+            ignored,
+        })
     }
 
     /// The runs a check of `answer` makes: the answer itself, or the Monte Carlo's draws.

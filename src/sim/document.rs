@@ -33,7 +33,18 @@ pub fn parse<T: DeserializeOwned>(
         path,
     };
     // The structure first, where the text is JSON at all: one object with a version.
-    if let Ok(value) = serde_json::from_str::<serde_json::Value>(text) {
+    let value = serde_json::from_str::<serde_json::Value>(text);
+    if let Err(e) = &value {
+        // A text that is not one object says so at any depth of nesting.
+        if let Some(found) = not_an_object(text, e) {
+            return Err(SimError::Json {
+                document,
+                path: String::new(),
+                message: found,
+            });
+        }
+    }
+    if let Ok(value) = value {
         let Some(object) = value.as_object() else {
             return Err(SimError::Json {
                 document,
@@ -155,6 +166,33 @@ fn message(e: &serde_json::Error, path: &str) -> String {
     }
 }
 
+/// For a text nested deeper than serde_json reads: "expected a JSON object { … }, found an
+/// array" where it is an array, as for a shallow one, and where an object nests too deeply;
+/// `None` for other errors.
+fn not_an_object(text: &str, e: &serde_json::Error) -> Option<String> {
+    if !e.to_string().starts_with("recursion limit exceeded") {
+        return None;
+    }
+    let found = match text.trim_start().chars().next()? {
+        '{' => {
+            return Some(format!(
+                "nested more than 128 levels deep at line {}, column {}",
+                e.line(),
+                e.column()
+            ));
+        }
+        '[' => "an array",
+        _ => return None,
+    };
+    Some(format!("expected a JSON object {{ … }}, found {found}"))
+}
+
+/// serde_json's message for a text it could not read as a JSON value, with the ones that
+/// mislead put plainly ([`not_an_object`]).
+pub(crate) fn value_error(text: &str, e: &serde_json::Error) -> String {
+    not_an_object(text, e).unwrap_or_else(|| e.to_string())
+}
+
 fn kind(value: &serde_json::Value) -> &'static str {
     match value {
         serde_json::Value::Null => "null",
@@ -221,6 +259,21 @@ mod tests {
         for tail in [" garbage", "\0", " {}"] {
             assert!(parse_scenario(&format!("{ok}{tail}")).is_err(), "{tail:?}");
         }
+    }
+
+    #[test]
+    fn nesting_says_the_same_at_any_depth() {
+        for depth in [1, 100, 127, 200, 10_000] {
+            let text = format!("{}{}", "[".repeat(depth), "]".repeat(depth));
+            let err = parse_scenario(&text).unwrap_err().to_string();
+            assert!(
+                err.contains("expected a JSON object { … }, found an array"),
+                "{depth}: {err}"
+            );
+        }
+        let deep = format!("{{\"version\": 1, \"plant\": {}", "{\"a\":".repeat(300));
+        let err = parse_scenario(&deep).unwrap_err().to_string();
+        assert!(err.contains("nested more than 128 levels deep"), "{err}");
     }
 
     #[test]

@@ -8,7 +8,7 @@
 //! line and its current limit a torque limit:
 //!
 //! ```text
-//! (H1) τ ∈ [max(−τ_lim, −τ_s (1 + ω/ω₀)), min(τ_lim, τ_s (1 − ω/ω₀))]
+//! (H1) τ ∈ [clamp(−τ_s (1 + ω/ω₀), ±τ_lim), clamp(τ_s (1 − ω/ω₀), ±τ_lim)]
 //! (H2) T τ̇_m = τ_d − τ_m
 //! ```
 //!
@@ -130,13 +130,17 @@ impl Motor {
         })
     }
 
-    /// H1's interval at drive rate `rate_radps`, N·m.
+    /// The torque the motor can deliver at drive rate `rate_radps`, N·m: H1's interval, an
+    /// interval within `±τ_lim` always. Past the no-load speed the torque–speed line leaves
+    /// the current limit's band (the motor is driven as a brake harder than its current
+    /// allows): the current loop then holds the limit nearest to the line.
     pub fn window(&self, rate_radps: f64) -> (f64, f64) {
         let c = &self.config;
         let speed = rate_radps / c.no_load_speed_radps;
+        let limit = c.torque_limit_nm;
         (
-            (-c.torque_limit_nm).max(-c.stall_torque_nm * (1.0 + speed)),
-            c.torque_limit_nm.min(c.stall_torque_nm * (1.0 - speed)),
+            (-c.stall_torque_nm * (1.0 + speed)).clamp(-limit, limit),
+            (c.stall_torque_nm * (1.0 - speed)).clamp(-limit, limit),
         )
     }
 
@@ -158,7 +162,7 @@ impl Motor {
             let mean = demand[i] + gap * self.mean_share;
             self.built_up[i] = demand[i] + gap * self.decay;
             let (lo, hi) = self.window(rates[i]);
-            out[i] = mean.clamp(lo, hi.max(lo));
+            out[i] = mean.clamp(lo, hi);
         }
         out
     }

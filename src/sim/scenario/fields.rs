@@ -355,7 +355,7 @@ impl<'a> Table<'a> {
         );
         self.field(
             "motor.no_load_speed_radps",
-            Range::above(0.0, 1e4),
+            Range::closed(1.0, 1e4),
             "rad/s",
             "No-load speed ω₀ of the shell–pendulum joint, which turns at α̇ − 2θ̇ (eq. H1)",
             &mut m.no_load_speed_radps,

@@ -70,6 +70,76 @@ fn only_the_allowed_fields_are_taken_from_the_answer() {
     assert_eq!(err.field(), Some("controller.safety.j_min"), "{err}");
 }
 
+/// An answer file is read over the challenge's scenario: what it leaves out stays as the
+/// challenge has it, so an answer that changes nothing fails as the challenge does, and a
+/// locked field it gives is ignored, whatever its value.
+#[test]
+fn an_answer_document_is_read_over_the_challenges_scenario() {
+    let zeta = shipped("fix-zeta").unwrap();
+    let empty = zeta
+        .answer_document(r#"{"version":1,"name":"I changed nothing"}"#)
+        .unwrap();
+    assert_eq!(empty.scenario, zeta.scenario);
+    assert!(empty.ignored.is_empty(), "{:?}", empty.ignored);
+    let own = zeta.answer_document(&zeta.scenario.to_json()).unwrap();
+    assert_eq!(own.scenario, zeta.scenario);
+    for answer in [&empty.scenario, &own.scenario] {
+        assert!(!zeta.check(answer, 2).unwrap().passed);
+    }
+    // Only ζ is taken, even from a partial `controller`.
+    let identity = zeta
+        .answer_document(r#"{"version":1,"controller":{"smc":{"zeta":{"choice":"identity"}}}}"#)
+        .unwrap();
+    let mut expected = zeta.scenario.clone();
+    expected.controller.smc.zeta.choice = ZetaChoice::Identity;
+    assert_eq!(identity.scenario, expected);
+    assert!(zeta.check(&identity.scenario, 2).unwrap().passed);
+
+    // The governor the challenge made greedy stays greedy when the answer says nothing of it.
+    let eight = shipped("upright-on-the-eight").unwrap();
+    let bare = eight.answer_document(r#"{"version":1}"#).unwrap();
+    assert_eq!(bare.scenario.reference.governor.accel_share, 0.9);
+
+    // A locked change that would not validate with the rest is ignored, and named.
+    let settle = shipped("settle-in-3-s").unwrap();
+    let with = settle
+        .answer_document(
+            r#"{"version":1,"duration_secs":4,"metrics":{"window_end_secs":3.5},
+                "reference":{"soft_start_secs":3.3}}"#,
+        )
+        .unwrap();
+    let without = settle
+        .answer_document(r#"{"version":1,"reference":{"soft_start_secs":3.3}}"#)
+        .unwrap();
+    assert_eq!(with.scenario, without.scenario);
+    assert_eq!(with.ignored, ["duration_secs", "metrics.window_end_secs"]);
+    assert_eq!(
+        settle.check(&with.scenario, 2).unwrap(),
+        settle.check(&without.scenario, 2).unwrap()
+    );
+    assert_eq!(with.scenario.reference.soft_start_secs, 3.3);
+
+    // What is not a scenario is refused with its place named.
+    for (bad, says) in [
+        (r#"{"name":"x"}"#, "version"),
+        (r#"{"version":9}"#, "version"),
+        (r#"{"version":1,"controler":{}}"#, "controler"),
+        (
+            r#"{"version":1,"controller":{"smc":{"zetta":1}}}"#,
+            "controller.smc.zetta",
+        ),
+        ("[1, 2]", "expected a JSON object"),
+        ("{\"version\":1", "EOF"),
+        (
+            r#"{"version":1,"reference":{"soft_start_secs":-1}}"#,
+            "reference.soft_start_secs",
+        ),
+    ] {
+        let err = settle.answer_document(bad).unwrap_err().to_string();
+        assert!(err.contains(says), "{bad}: {err}");
+    }
+}
+
 #[test]
 fn bad_challenges_are_refused_by_name() {
     let field = |c: &Challenge| match c.validate().unwrap_err() {
@@ -80,6 +150,14 @@ fn bad_challenges_are_refused_by_name() {
     let mut c = good.clone();
     c.title.clear();
     assert_eq!(field(&c), "challenge.title");
+    let mut c = good.clone();
+    c.title = "\u{1b}]0;x\u{7}\u{1b}[2K\rpassed: everything met".into();
+    assert_eq!(field(&c), "challenge.title");
+    let mut c = good.clone();
+    c.text = "line one\nline two".into();
+    assert!(c.validate().is_ok());
+    c.text.push('\u{1b}');
+    assert_eq!(field(&c), "challenge.text");
     let mut c = good.clone();
     c.allowed.push("controller.no_such_gain".into());
     assert_eq!(field(&c), "challenge.allowed[3]");

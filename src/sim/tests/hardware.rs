@@ -234,3 +234,56 @@ fn bad_drives_and_controllers_are_rejected_with_the_field_named() {
         "motor.time_constant_secs"
     );
 }
+
+#[test]
+fn the_delivered_torque_keeps_the_current_limit_when_a_push_overspeeds_the_joint() {
+    let motor_presets: Vec<Scenario> = sphere_lab_sim::presets::PRESETS
+        .iter()
+        .map(|p| preset(p.name).expect("preset"))
+        .filter(|s| s.motor.enabled)
+        .collect();
+    assert!(motor_presets.len() >= 2, "{}", motor_presets.len());
+    let mut overspeeds = 0;
+    for base in &motor_presets {
+        for impulse in [2.0, 10.0, 20.0] {
+            let mut s = base.clone();
+            s.duration_secs = s.duration_secs.min(6.0);
+            s.metrics.window_start_secs = 0.0;
+            s.metrics.window_end_secs = s.duration_secs;
+            s.world.pushes = vec![sphere_lab_sim::world::PushConfig {
+                time_secs: 2.0,
+                impulse_ns: impulse,
+                ..Default::default()
+            }];
+            let sim = run(&s);
+            let motor = Motor::new(&s.motor, InputMap::Motor, s.dt_secs).expect("motor on");
+            for r in sim.records() {
+                let rates = motor.rates(&r.x);
+                for i in 0..2 {
+                    let tau = r.torque[i];
+                    assert!(
+                        tau.abs() <= s.motor.torque_limit_nm,
+                        "{} at {impulse} N·s, t = {}: {tau} N·m past ±{}",
+                        s.name,
+                        r.t_secs,
+                        s.motor.torque_limit_nm
+                    );
+                    if rates[i].abs() > s.motor.no_load_speed_radps {
+                        overspeeds += 1;
+                    }
+                }
+            }
+        }
+    }
+    // The pushes do spin a joint past its no-load speed, where the limit used to give way.
+    assert!(overspeeds > 0, "{overspeeds}");
+}
+
+#[test]
+fn a_no_load_speed_that_empties_the_motor_is_refused() {
+    let mut s = motor_circle(1.0);
+    for bad in [1e-300, 0.5, 0.0, -3.0, f64::NAN] {
+        s.motor.no_load_speed_radps = bad;
+        assert_eq!(rejected(&s), "motor.no_load_speed_radps", "{bad}");
+    }
+}
