@@ -346,13 +346,13 @@ pub fn main() -> ExitCode {
 fn clap_exit(e: &clap::Error) -> ExitCode {
     let lines: Vec<String> = e.render().to_string().lines().map(printable).collect();
     let text = lines.join("\n");
-    let shown = if e.use_stderr() {
-        writeln!(io::stderr(), "{text}")
-    } else {
-        let mut out = io::stdout().lock();
-        writeln!(out, "{text}").and_then(|()| out.flush())
-    };
-    match shown {
+    if e.use_stderr() {
+        // A usage error stays one (2) whether or not standard error takes the message.
+        files::say(format_args!("{text}\n"));
+        return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+    }
+    let mut out = io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
         Err(err) if err.kind() != io::ErrorKind::BrokenPipe => {
             note!("error: cannot write the help: {err}");
             ExitCode::FAILURE

@@ -40,7 +40,16 @@ fn run_to(csv: &Path) -> Output {
 }
 
 fn assert_refused(out: &Output, words: &str) {
-    assert_eq!(out.status.code(), Some(1), "{}", stderr(out));
+    assert_exit(out, 1, words);
+}
+
+/// A malformed or out-of-range option is a usage error (2), as clap's own are.
+fn assert_usage(out: &Output, words: &str) {
+    assert_exit(out, 2, words);
+}
+
+fn assert_exit(out: &Output, code: i32, words: &str) {
+    assert_eq!(out.status.code(), Some(code), "{}", stderr(out));
     let err = stderr(out);
     assert!(err.contains(words), "{err}");
     assert!(!err.contains("panicked"), "{err}");
@@ -424,7 +433,7 @@ fn small_things_are_said_plainly() {
         "--csv",
         dir.path().join("m.csv").to_str().unwrap(),
     ]);
-    assert_refused(&out, "--bins = -1 is not allowed");
+    assert_usage(&out, "--bins = -1 is not allowed");
     // Help that cannot be written is a failure, and unknown arguments are echoed escaped.
     let full = fs::OpenOptions::new()
         .write(true)
@@ -776,7 +785,7 @@ fn what_the_cli_writes_and_allocates_is_bounded() {
         "--csv",
         dir.path().join("m.csv").to_str().unwrap(),
     ]);
-    assert_refused(&bins, "--bins = 0");
+    assert_usage(&bins, "--bins = 0");
 }
 
 #[test]
