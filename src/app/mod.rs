@@ -705,18 +705,15 @@ impl SphereLabApp {
     /// Sends the embedding page what it is owed this frame ([`share::embed`]).
     fn tell_host(&mut self, ctx: &egui::Context) {
         let session = &self.session;
-        let error = session
-            .simulation()
-            .failure()
-            .map(ToString::to_string)
-            .or_else(|| self.notices.latest_error().map(str::to_string));
+        let failure = session.simulation().failure().map(ToString::to_string);
         let size = ctx.content_rect().size();
         let report = share::embed::Report {
             run: session.active().id(),
             preset: session.preset_name(),
             scenario: &session.draft().name,
             size: [size.x, size.y],
-            error: error.as_deref(),
+            failure: failure.as_deref(),
+            notices: &self.notices,
             time: (
                 session.view_time(),
                 session.latest_time(),

@@ -466,6 +466,30 @@ try {
   await page.evaluate(() => send("printed", { type: "sphere-lab:load", fragment: "preset=fig10-11-smc-corrected&play=1" }));
   await waitFor("no new ready after sphere-lab:load", async () =>
     (await messages("printed", "sphere-lab:ready")).some((m) => m.preset === "fig10-11-smc-corrected"));
+  // Twenty alternating loads of a diverging and a working run: every error and result the
+  // host receives after a load's ready is that load's, and the diverging ones do report.
+  {
+    const loads = ["preset=fig4-7-printed&play=1&t=1.9", "preset=robust-circle&play=1"];
+    for (let i = 0; i < 20; i++) {
+      const before = (await messages("printed", "sphere-lab:ready")).length;
+      await page.evaluate((fragment) => send("printed", { type: "sphere-lab:load", fragment }), loads[i % 2]);
+      await waitFor(`load ${i}: no ready`, async () => (await messages("printed", "sphere-lab:ready")).length > before);
+      await page.waitForTimeout(200 + 150 * (i % 5));
+    }
+    await page.waitForTimeout(3000);
+    const all = await page.evaluate(() => window.sphereLabMessages.printed);
+    let preset = null;
+    let diverged = 0;
+    for (const m of all) {
+      if (m.type === "sphere-lab:ready") preset = m.preset;
+      if ((m.type === "sphere-lab:error" || m.type === "sphere-lab:result") && preset === "robust-circle") {
+        fail(`embed: after robust-circle's ready the host received ${JSON.stringify(m)}`);
+      }
+      if (m.type === "sphere-lab:error" && preset === "fig4-7-printed") diverged++;
+    }
+    if (diverged < 5) fail(`embed: only ${diverged} of the 10 printed loads reported their divergence`);
+    console.log(`embed: 20 alternating loads, ${diverged} divergences reported, none after a working run's ready`);
+  }
   await page.evaluate(() => send("corrected", { type: "sphere-lab:load", fragment: "embed=1&preset=fig4-7-corrected&show=3d&play=1" }));
   await waitFor("the 3D-only embed did not load", async () =>
     (await messages("corrected", "sphere-lab:ready")).length > 1);

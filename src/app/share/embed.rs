@@ -15,6 +15,7 @@
 use serde_json::json;
 use web_time::Instant;
 
+use crate::app::notices::{Level, Notices};
 pub use crate::app::platform::host::HostCommand;
 use crate::app::view_ids::View;
 
@@ -64,6 +65,9 @@ impl Embed {
 #[derive(Default)]
 pub struct HostLink {
     ready_for: Option<u64>,
+    /// How many notices had been pushed when the run was ready: only errors after it are
+    /// this run's.
+    notices_at_ready: u64,
     size: Option<[f32; 2]>,
     error: Option<String>,
     time: Option<(Instant, f64)>,
@@ -79,8 +83,11 @@ pub struct Report<'a> {
     pub scenario: &'a str,
     /// The frame's size, CSS pixels.
     pub size: [f32; 2],
-    /// The latest error, if any.
-    pub error: Option<&'a str>,
+    /// The run's own failure, if any.
+    pub failure: Option<&'a str>,
+    /// The notices: an error among those pushed since the run's `ready` is reported, and no
+    /// earlier one (an earlier load's error is not pinned on this run).
+    pub notices: &'a Notices,
     /// The time shown and the latest, s; whether playing.
     pub time: (f64, f64, bool),
 }
@@ -91,6 +98,8 @@ impl HostLink {
         let mut out = Vec::new();
         if self.ready_for != Some(r.run) {
             self.ready_for = Some(r.run);
+            self.notices_at_ready = r.notices.since(0).1;
+            self.error = None;
             out.push(
                 json!({"type": "sphere-lab:ready", "preset": r.preset, "scenario": r.scenario}),
             );
@@ -99,9 +108,14 @@ impl HostLink {
             self.size = Some(r.size);
             out.push(json!({"type": "sphere-lab:size", "width": r.size[0], "height": r.size[1]}));
         }
-        if r.error.is_some() && r.error != self.error.as_deref() {
-            self.error = r.error.map(str::to_string);
-            out.push(json!({"type": "sphere-lab:error", "message": r.error}));
+        let (new, _) = r.notices.since(self.notices_at_ready);
+        let error = r.failure.or_else(|| {
+            let last = new.iter().rev().find(|n| n.level == Level::Error);
+            last.map(|n| n.text.as_str())
+        });
+        if error.is_some() && error != self.error.as_deref() {
+            self.error = error.map(str::to_string);
+            out.push(json!({"type": "sphere-lab:error", "message": error}));
         }
         let (t, latest, playing) = r.time;
         let due = self.time.is_none_or(|(at, last)| {
@@ -124,35 +138,48 @@ mod tests {
     #[test]
     fn each_message_goes_once() {
         let mut link = HostLink::default();
-        let report = |run, error, t| Report {
-            run,
-            preset: Some("fig4-7-corrected"),
-            scenario: "x",
-            size: [320.0, 240.0],
-            error,
-            time: (t, t, true),
-        };
+        let mut notices = Notices::default();
         let kinds = |m: Vec<serde_json::Value>| -> Vec<String> {
             m.iter()
                 .map(|v| v["type"].as_str().unwrap().to_string())
                 .collect()
         };
+        let mut messages = |run, failure, t, notices: &Notices| {
+            kinds(link.messages(&Report {
+                run,
+                preset: Some("fig4-7-corrected"),
+                scenario: "x",
+                size: [320.0, 240.0],
+                failure,
+                notices,
+                time: (t, t, true),
+            }))
+        };
         assert_eq!(
-            kinds(link.messages(&report(1, None, 0.0))),
+            messages(1, None, 0.0, &notices),
             ["sphere-lab:ready", "sphere-lab:size", "sphere-lab:time"]
         );
         assert!(
-            link.messages(&report(1, None, 0.01)).is_empty(),
+            messages(1, None, 0.01, &notices).is_empty(),
             "time at most 4/s"
         );
         assert_eq!(
-            kinds(link.messages(&report(1, Some("bad"), 0.0))),
+            messages(1, Some("bad"), 0.0, &notices),
             ["sphere-lab:error"]
         );
-        assert!(link.messages(&report(1, Some("bad"), 0.0)).is_empty());
+        assert!(messages(1, Some("bad"), 0.0, &notices).is_empty());
         assert_eq!(
-            kinds(link.messages(&report(2, Some("bad"), 0.0))),
-            ["sphere-lab:ready"]
+            messages(2, Some("bad"), 0.0, &notices),
+            ["sphere-lab:ready", "sphere-lab:error"]
         );
+        // An error said before this run's ready is not this run's.
+        notices.push(Level::Error, "the earlier run diverged");
+        assert!(messages(2, Some("bad"), 0.0, &notices).is_empty());
+        assert_eq!(messages(3, None, 0.0, &notices), ["sphere-lab:ready"]);
+        assert!(messages(3, None, 0.0, &notices).is_empty());
+        notices.push(Level::Warning, "a warning is not an error");
+        assert!(messages(3, None, 0.0, &notices).is_empty());
+        notices.push(Level::Error, "Link not loaded: …");
+        assert_eq!(messages(3, None, 0.0, &notices), ["sphere-lab:error"]);
     }
 }

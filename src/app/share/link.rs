@@ -107,10 +107,12 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
             }
             "scenario" => scenario = Some(Scenario::from_json(&decoded("scenario", value)?)?),
             "challenge" => {
-                let named = challenge::SHIPPED.iter().find(|c| c.name == value);
-                o.challenge = Some(Box::new(match named {
-                    Some(shipped) => shipped.challenge(),
-                    None => Challenge::from_json(&decoded("challenge", value)?)?,
+                o.challenge = Some(Box::new(match challenge::shipped(value) {
+                    Ok(shipped) => shipped,
+                    // A JSON object's base64 starts with `ey` (`{"`): anything else was
+                    // meant as a name, and is named with the shipped ones listed.
+                    Err(unknown) if !value.starts_with("ey") => return Err(unknown.into()),
+                    Err(_) => Challenge::from_json(&decoded("challenge", value)?)?,
                 }));
             }
             "play" => o.play = matches!(value, "1" | "true" | ""),
@@ -347,7 +349,12 @@ mod tests {
         assert_eq!(r.scenario, c.answer(&answer).unwrap());
         assert_eq!(r.scenario.plant, c.scenario.plant);
         assert_eq!(r.scenario.observer, c.scenario.observer);
-        assert!(parse_fragment("challenge=no-such-challenge").is_err());
+        let unknown = parse_fragment("challenge=no-such-challenge").unwrap_err();
+        let said = format!("{unknown:#}");
+        assert!(said.contains("no-such-challenge"), "{said}");
+        for shipped in challenge::SHIPPED {
+            assert!(said.contains(shipped.name), "{said}");
+        }
         assert!(parse_fragment("challenge=fix-zeta&preset=fig4-7-printed").is_err());
         let bad = URL_SAFE_NO_PAD.encode(r#"{"version": 1, "title": ""}"#);
         assert!(parse_fragment(&format!("challenge={bad}")).is_err());

@@ -87,6 +87,7 @@ pub fn runs_ui(
         cursor_secs: (!session.is_live()).then(|| session.view_time()),
         cursor_colour: ui.visuals().strong_text_color(),
         events: timeline::plot_marks(session.events(), session.latest_time()),
+        duration_secs: sim.scenario().duration_secs,
     };
     let (main, others) = shown(session, &runs);
     let Layout::Grid(views) = layout else {

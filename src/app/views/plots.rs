@@ -263,6 +263,8 @@ pub struct Marks {
     pub cursor_colour: Color32,
     /// Each event's time and colour.
     pub events: Vec<(f64, Color32)>,
+    /// The run's duration, s: the time axis spans [0, it] from the start.
+    pub duration_secs: f64,
 }
 
 /// Below this size (points, either side) a time plot's legend goes above it, not over it.
@@ -414,6 +416,11 @@ fn time_plot(
             .y_grid_spacer(|input| readable_grid(input, Y_LABEL_SPACING));
         if !small {
             plot = plot.legend(Legend::default().position(egui_plot::Corner::RightTop));
+        }
+        plot = plot.include_x(0.0).include_x(marks.duration_secs);
+        if traces.iter().all(|t| t.data.t.len() < 2) {
+            // Nothing drawn yet: a small span around zero rather than egui_plot's default.
+            plot = plot.include_y(-1.0).include_y(1.0);
         }
         let shown = plot.show(ui, |plot_ui| {
             let per_column = if lean {

@@ -355,6 +355,11 @@ impl Metric {
             (Format::Count, _) => format!("{v:.0}"),
             (Format::Percent, _) => format!("{:.1} %", 100.0 * v),
         };
+        // −0 (an empty sum) and what rounds to zero are written without a sign.
+        let number = match number.strip_prefix('-') {
+            Some(rest) if !rest.chars().any(|c| matches!(c, '1'..='9')) => rest.to_string(),
+            _ => number,
+        };
         if f.unit.is_empty() {
             number
         } else {
@@ -403,5 +408,14 @@ mod tests {
         assert_eq!(Metric::SettlingTime.show(&m, Digits::Full), "not settled");
         assert_eq!(Metric::SettlingTime.show(&m, Digits::Brief), "—");
         assert!(Metric::RmsError.show(&m, Digits::Full).starts_with("— ("));
+        m.torque_energy_n2m2s = -0.0;
+        assert_eq!(
+            Metric::TorqueEnergy.show(&m, Digits::Brief),
+            "0.000 N²·m²·s"
+        );
+        m.peak_torque_nm = -0.00001;
+        assert_eq!(Metric::PeakTorque.show(&m, Digits::Brief), "0.000 N·m");
+        m.peak_torque_nm = -0.001;
+        assert_eq!(Metric::PeakTorque.show(&m, Digits::Brief), "-0.001 N·m");
     }
 }
