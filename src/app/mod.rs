@@ -956,7 +956,10 @@ impl eframe::App for SphereLabApp {
             return;
         }
         self.screen.fit_width(ui.ctx());
-        views::status::status_ui(ui, &mut self.session, &mut self.notices);
+        let challenge = self.session.attempt().map(|a| a.challenge.title.as_str());
+        self.screen.follow_challenge(challenge);
+        let narrow = self.screen.narrow();
+        views::status::status_ui(ui, &mut self.session, &mut self.notices, narrow);
         self.screen.drawer_bar_ui(ui);
         let drawer = self.screen.drawer();
         if !self.screen.narrow() {

@@ -29,6 +29,8 @@ pub struct Screen {
     narrow: bool,
     /// The narrow layout's drawer (the panel) is open.
     drawer_open: bool,
+    /// The title of the challenge open when last looked, if any.
+    challenge: Option<String>,
 }
 
 impl Default for Screen {
@@ -37,6 +39,7 @@ impl Default for Screen {
             tab: Tab::Live,
             narrow: false,
             drawer_open: false,
+            challenge: None,
         }
     }
 }
@@ -81,6 +84,15 @@ impl Screen {
             (true, false) => "closed",
             (true, true) => "open",
         }
+    }
+
+    /// Opens the drawer when a challenge opens (`challenge`: the title of the one open), so
+    /// that a phone shows its task, goal and *Check* first, not a robot without a task.
+    pub fn follow_challenge(&mut self, challenge: Option<&str>) {
+        if challenge.is_some() && challenge != self.challenge.as_deref() {
+            self.drawer_open = true;
+        }
+        self.challenge = challenge.map(str::to_string);
     }
 
     /// The bar above the views with the drawer's button, in the narrow layout.

@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize};
 use serde::{Deserialize, Serialize};
 
 use crate::batch::montecarlo::{MAX_SPREAD_PERCENT, MonteCarloSpec};
-use crate::batch::{Metric, RunOutcome, SPEC_VERSION, run_all};
+use crate::batch::{Digits, Format, Metric, RunOutcome, SPEC_VERSION, run_all};
 use crate::error::{SimError, format_value};
 use crate::scenario::Scenario;
 
@@ -96,13 +96,13 @@ impl Bound {
         } else {
             "≤"
         };
-        let unit = self.metric.facts().unit;
-        let space = if unit.is_empty() { "" } else { " " };
-        format!(
-            "{} {sign} {}{space}{unit}",
-            self.metric.facts().title,
-            format_value(self.limit)
-        )
+        let facts = self.metric.facts();
+        let limit = match facts.format {
+            Format::Percent => format!("{} %", format_value(100.0 * self.limit)),
+            _ if facts.unit.is_empty() => format_value(self.limit),
+            _ => format!("{} {}", format_value(self.limit), facts.unit),
+        };
+        format!("{} {sign} {limit}", facts.title)
     }
 }
 
@@ -139,11 +139,8 @@ impl Verdict {
             .iter()
             .map(|b| {
                 let met = if b.met { "met" } else { "missed" };
-                format!(
-                    "{} {met} (worst {})",
-                    b.bound.describe(),
-                    format_value(b.value)
-                )
+                let worst = b.bound.metric.show_value(b.value, Digits::Brief);
+                format!("{} {met} (worst {worst})", b.bound.describe())
             })
             .collect();
         let runs = match (self.runs, self.diverged) {

@@ -467,8 +467,8 @@ fn robust_figure_eight() -> Scenario {
     robust(
         PathShape::FigureEight,
         "The robust design on the figure-eight that the corrected eq. 52 cannot follow at 1 rad/s. \
-         The speed governor slows the desired point on the tight loops, where the path asks for up \
-         to 2 m/s² per axis, and lets it run on the straighter parts; the pendulum never passes \
+         The speed governor slows the desired point on the tight loops, where the path asks for \
+         about 2 m/s² on an axis, more than the 1.3 m/s² the pendulum holds at its limit, and lets it run on the straighter parts; the pendulum never passes \
          its 0.8 rad limit and the robot stays within millimetres of the path.",
     )
 }
@@ -477,7 +477,8 @@ fn robust_rounded_square() -> Scenario {
     robust(
         PathShape::RoundedSquare,
         "The robust design on the rounded square: the governor slows down before each corner \
-         (up to 2.25 m/s² per axis at 1 rad/s on the clock) and speeds up on the sides.",
+         (the clock at 1 rad/s asks for about 2 m/s² on an axis, more than the 1.3 m/s² the \
+         pendulum holds at its limit) and speeds up on the sides.",
     )
 }
 

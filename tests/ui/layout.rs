@@ -181,3 +181,50 @@ fn a_phone_gets_the_panel_as_a_drawer() {
     assert!(!tablet.state().narrow_layout().0);
     assert!(tablet.query_by_label("preset").is_some(), "the side panel");
 }
+
+/// On a phone a challenge link opens with its task, goal and *Check* in view (the drawer
+/// open, not a robot without a task), and the status bar above keeps to a few lines, with
+/// the printed design's events too.
+#[test]
+fn a_phone_opens_a_challenge_with_its_task_in_view() {
+    let mut h = app(
+        AppOptions {
+            link: Some("challenge=fix-zeta".into()),
+            ..AppOptions::default()
+        },
+        [390.0, 844.0],
+        false,
+    );
+    h.run_steps(3);
+    assert_eq!(h.state().narrow_layout(), (true, true));
+    let check = h.get_by_label("Check").rect();
+    assert!(check.top() > 0.0 && check.bottom() < 844.0, "{check:?}");
+    let task = h.get_by_label_contains("Challenge: ").rect();
+    assert!(task.bottom() < check.top(), "{task:?} {check:?}");
+    h.get_by_label("◀ Views").click();
+    h.run_steps(2);
+    assert_eq!(h.state().narrow_layout(), (true, false), "and it closes");
+
+    for link in [
+        "preset=fig4-7-corrected&play=1",
+        "preset=fig4-7-printed&play=1",
+    ] {
+        let mut h = app(
+            AppOptions {
+                link: Some(link.into()),
+                warm_start_secs: 5.0,
+                ..AppOptions::default()
+            },
+            [390.0, 844.0],
+            false,
+        );
+        h.run_steps(4);
+        let bar = h.get_by_label("Panel ▶").rect();
+        // Three rows at most: the latest event, why the printed design fails, the metrics.
+        assert!(
+            bar.top() < 120.0,
+            "{link}: the status bar ends at {:.0}",
+            bar.top()
+        );
+    }
+}

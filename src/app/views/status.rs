@@ -19,11 +19,18 @@ const WHY_PRINTED_FAILS: &str = "Why the printed design fails: the robot starts 
     cannot see them at all. Corrected presets use ζ = I, a model-based observer, a soft start, a \
     J guard and an acceleration clip.";
 
-/// The status bar: notices, events, why the printed design fails, live metrics.
-pub fn status_ui(ui: &mut egui::Ui, session: &mut Session, notices: &mut Notices) {
+/// The status bar: notices, events, why the printed design fails, live metrics. `narrow` (a
+/// phone): the latest notice and event only, and the metrics folded into one line.
+pub fn status_ui(ui: &mut egui::Ui, session: &mut Session, notices: &mut Notices, narrow: bool) {
     egui::Panel::top("status").show(ui, |ui| {
         let mut dismiss = None;
-        for (i, n) in notices.list().iter().enumerate() {
+        let list = notices.list();
+        let first = if narrow {
+            list.len().saturating_sub(1)
+        } else {
+            0
+        };
+        for (i, n) in list.iter().enumerate().skip(first) {
             ui.horizontal(|ui| {
                 let color = match n.level {
                     Level::Info => ui.visuals().text_color(),
@@ -34,22 +41,45 @@ pub fn status_ui(ui: &mut egui::Ui, session: &mut Session, notices: &mut Notices
                     dismiss = Some(i);
                 }
                 ui.colored_label(color, &n.text);
+                if i > 0 && i == first {
+                    ui.weak(format!("(+{i} earlier)"));
+                }
             });
         }
         if let Some(i) = dismiss {
             notices.remove(i);
         }
-        if let Some(t) = events_ui(ui, session) {
+        if let Some(t) = events_ui(ui, session, narrow) {
             session.set_playing(false);
             session.seek(t);
         }
-        metrics_ui(ui, session);
+        if narrow {
+            // One line, opened for the rest (and why the run cannot work, if it cannot).
+            let m = session.active().metrics();
+            let mut brief: Vec<String> =
+                [Metric::RmsError, Metric::PeakTorque, Metric::OverTopCount]
+                    .iter()
+                    .map(|metric| {
+                        format!("{} {}", metric.facts().short, metric.show(m, Digits::Brief))
+                    })
+                    .collect();
+            brief.extend(warning(session.simulation()).map(str::to_string));
+            egui::CollapsingHeader::new(brief.join(" · "))
+                .id_salt("metrics")
+                .show(ui, |ui| {
+                    metrics_ui(ui, session);
+                    warnings_ui(ui, session, true);
+                });
+        } else {
+            metrics_ui(ui, session);
+            warnings_ui(ui, session, false);
+        }
     });
 }
 
 /// The latest serious events (a click jumps to one: its time is returned), or the latest
 /// safety measure; why the printed design fails.
-fn events_ui(ui: &mut egui::Ui, session: &Session) -> Option<f64> {
+fn events_ui(ui: &mut egui::Ui, session: &Session, narrow: bool) -> Option<f64> {
     let monitor = session.simulation().monitor();
     let serious = monitor.events.iter().filter(|e| {
         matches!(
@@ -60,7 +90,11 @@ fn events_ui(ui: &mut egui::Ui, session: &Session) -> Option<f64> {
                 | EventKind::Diverged { .. }
         )
     });
-    let latest: Vec<_> = serious.clone().rev().take(3).collect();
+    let latest: Vec<_> = serious
+        .clone()
+        .rev()
+        .take(if narrow { 1 } else { 3 })
+        .collect();
     let draft = session.draft();
     let printed = draft.controller.smc.zeta.choice == ZetaChoice::Printed
         || draft.observer.kind == ObserverKind::PaperLiteral;
@@ -79,7 +113,12 @@ fn events_ui(ui: &mut egui::Ui, session: &Session) -> Option<f64> {
         return clicked.then_some(e.t_secs);
     }
     let mut jump = None;
-    ui.horizontal_wrapped(|ui| {
+    let row = |ui: &mut egui::Ui| {
+        if narrow {
+            // One line on a phone: the latest event cut to the width (read whole by screen
+            // readers, and at its instant when clicked).
+            ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Truncate);
+        }
         let total = monitor.events.len() + monitor.dropped;
         ui.colored_label(ui.visuals().warn_fg_color, format!("{total} events:"));
         for e in latest {
@@ -92,14 +131,21 @@ fn events_ui(ui: &mut egui::Ui, session: &Session) -> Option<f64> {
                 jump = Some(e.t_secs);
             }
         }
-    });
+    };
+    if narrow {
+        ui.horizontal(row);
+    } else {
+        ui.horizontal_wrapped(row);
+    }
     if printed {
-        egui::CollapsingHeader::new(
-            RichText::new("This is the paper's design as printed — why it fails")
-                .color(ui.visuals().warn_fg_color),
-        )
-        .id_salt("why")
-        .show(ui, |ui| ui.label(WHY_PRINTED_FAILS));
+        let title = if narrow {
+            "The printed design: why it fails"
+        } else {
+            "This is the paper's design as printed — why it fails"
+        };
+        egui::CollapsingHeader::new(RichText::new(title).color(ui.visuals().warn_fg_color))
+            .id_salt("why")
+            .show(ui, |ui| ui.label(WHY_PRINTED_FAILS));
     }
     jump
 }
@@ -178,19 +224,54 @@ fn metrics_ui(ui: &mut egui::Ui, session: &Session) {
                  how far the desired point is behind the clock",
             );
         }
+    });
+}
+
+/// What keeps the run from working as asked, in a word: a limitation of the design, or a
+/// clock that asks more than the robot can give.
+fn warning(sim: &crate::sim::Simulation) -> Option<&'static str> {
+    if !sim.limitations().is_empty() {
+        Some("cannot work")
+    } else if sim.feasibility().feasible() {
+        None
+    } else if sim.governor().is_some() {
+        Some("governed: the clock asks too much")
+    } else {
+        Some("not feasible on the clock")
+    }
+}
+
+/// [`warning`] with its reasons: on hover, or (`spelled`, a phone with no hover) written out.
+fn warnings_ui(ui: &mut egui::Ui, session: &Session, spelled: bool) {
+    let sim = session.simulation();
+    if warning(sim).is_none() {
+        return;
+    }
+    let say = |ui: &mut egui::Ui, colour: egui::Color32, text: &str, why: String| {
+        if spelled {
+            ui.colored_label(colour, format!("{text}: {why}"));
+        } else {
+            ui.colored_label(colour, text).on_hover_text(why);
+        }
+    };
+    ui.horizontal_wrapped(|ui| {
+        let (error, warn) = (ui.visuals().error_fg_color, ui.visuals().warn_fg_color);
         for l in sim.limitations() {
-            ui.colored_label(ui.visuals().error_fg_color, "cannot work")
-                .on_hover_text(format!("{} ({})", l.reason, l.field));
+            say(
+                ui,
+                error,
+                "cannot work",
+                format!("{} ({})", l.reason, l.field),
+            );
         }
         let f = sim.feasibility();
         if f.feasible() {
             // Nothing to say.
         } else if sim.governor().is_some() {
-            ui.weak("governed: the clock asks too much")
-                .on_hover_text(f.summary());
+            let weak = ui.visuals().weak_text_color();
+            say(ui, weak, "governed: the clock asks too much", f.summary());
         } else {
-            ui.colored_label(ui.visuals().warn_fg_color, "not feasible on the clock")
-                .on_hover_text(f.summary());
+            say(ui, warn, "not feasible on the clock", f.summary());
         }
     });
 }

@@ -330,8 +330,12 @@ impl Metric {
     /// The value in `m` written with its unit, to `digits`: a dash for a windowed metric of a
     /// run that ends before its window, "not settled" for an infinite settling time.
     pub fn show(self, m: &Metrics, digits: Digits) -> String {
+        self.show_value(self.of(m), digits)
+    }
+
+    /// A value of this metric written as [`Metric::show`] writes it.
+    pub fn show_value(self, v: f64, digits: Digits) -> String {
         let f = self.facts();
-        let v = self.of(m);
         let full = digits == Digits::Full;
         if f.windowed && v.is_nan() {
             return if full {

@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns
 
 use sphere_lab_sim::SimError;
-use sphere_lab_sim::batch::Metric;
+use sphere_lab_sim::batch::{Digits, Format, Metric};
 use sphere_lab_sim::challenge::{Challenge, GoalMonteCarlo, SHIPPED, shipped};
 use sphere_lab_sim::control::ZetaChoice;
 
@@ -34,6 +34,20 @@ fn each_shipped_challenge_fails_as_it_comes_and_passes_with_an_answer() {
         }
         let verdict = c.check(&answer, 2).unwrap();
         assert!(verdict.passed, "{}: {}", entry.name, verdict.summary());
+        // The worst values are written as the metrics are, with their units.
+        let summary = verdict.summary();
+        let bounds = summary.split(" — ").next().unwrap();
+        for (b, said) in verdict.bounds.iter().zip(bounds.split("; ")) {
+            let worst = b.bound.metric.show_value(b.value, Digits::Brief);
+            assert!(said.contains(&format!("(worst {worst})")), "{said}");
+            let unit = match b.bound.metric.facts().format {
+                Format::Percent => "%",
+                _ => b.bound.metric.facts().unit,
+            };
+            assert!(said.ends_with(&format!("{unit})")), "{said}");
+            // The bound in the same unit as the value.
+            assert!(b.bound.describe().ends_with(unit), "{said}");
+        }
         let runs = c.goal.monte_carlo.map_or(1, |mc| mc.runs);
         assert_eq!(verdict.runs, runs);
     }

@@ -4,6 +4,7 @@
 use sphere_lab_sim::Simulation;
 use sphere_lab_sim::batch::run_one;
 use sphere_lab_sim::batch::tune::CostWeights;
+use sphere_lab_sim::feasibility::Feasibility;
 use sphere_lab_sim::presets::{PRESETS, preset};
 
 /// On every preset, wherever its robot goes (the printed designs leave the path by tens of
@@ -96,5 +97,20 @@ fn every_combination_runs_upright_or_says_why_not() {
                 }
             }
         }
+    }
+}
+
+/// The robust presets' descriptions say what feasibility computes: the clock asks for about
+/// 2 m/s² on an axis (the peak per axis, not the whole acceleration), more than the 1.3 m/s²
+/// the pendulum holds at its limit.
+#[test]
+fn the_robust_descriptions_quote_the_demand_and_capacity_feasibility_computes() {
+    for name in ["robust-figure-eight", "robust-rounded-square"] {
+        let s = preset(name).unwrap();
+        let f = Feasibility::of(&s);
+        assert!(s.description.contains("about 2 m/s² on an axis"), "{name}");
+        assert!(s.description.contains("1.3 m/s²"), "{name}");
+        assert!((f.peak_accel_mps2 - 2.0).abs() < 0.1, "{name}: {f:?}");
+        assert!((f.capacity_mps2 - 1.3).abs() < 0.05, "{name}: {f:?}");
     }
 }

@@ -51,7 +51,7 @@ const KNOWN: &[Known] = &[
     ("world.pushes[0].duration_secs", "[0.001, 5]", |s, v| {
         s.world.pushes[0].duration_secs = v
     }),
-    ("motor.no_load_speed_radps", "(0, 10000]", |s, v| {
+    ("motor.no_load_speed_radps", "[1, 10000]", |s, v| {
         s.motor.no_load_speed_radps = v
     }),
     ("motor.time_constant_secs", "[0, 1]", |s, v| {
