@@ -449,7 +449,9 @@ fn open_window(args: WindowArgs) -> Result<()> {
 
 #[cfg(not(feature = "app"))]
 fn open_window(_args: WindowArgs) -> Result<()> {
-    bail!("this build has no window (built without the `app` feature); see `sphere-lab --help`")
+    anyhow::bail!(
+        "this build has no window (built without the `app` feature); see `sphere-lab --help`"
+    )
 }
 
 fn load_scenario(args: &RunArgs) -> Result<Scenario> {

@@ -39,7 +39,7 @@ use screen::Tab;
 use session::clock::Clock;
 use session::{MAX_VARIANTS, Session};
 pub use share::link::BenchmarkSweep;
-use share::link::{STORAGE_KEY, SavedState};
+use share::link::{PREFERENCES_KEY, Preferences, STORAGE_KEY, SavedState};
 use view_ids::View;
 
 /// The narrow layout's views: the 3D view above the tracking error.
@@ -127,7 +127,18 @@ impl SphereLabApp {
         }
         warm_start(&mut session, link.view_secs.unwrap_or(0.0));
         let mut view3d = views::view3d::View3d::new(cc, look.lean);
-        let reduced_motion = platform.prefers_reduced_motion();
+        let preferences = cc
+            .storage
+            .and_then(|s| s.get_string(PREFERENCES_KEY))
+            .filter(|_| !options.fresh)
+            .map_or_else(|| Ok(Preferences::default()), |t| Preferences::parse(&t))
+            .unwrap_or_else(|e| {
+                notices.push(Level::Warning, format!("{e:#}: the defaults are used."));
+                Preferences::default()
+            });
+        let reduced_motion = preferences
+            .reduced_motion
+            .unwrap_or_else(|| platform.prefers_reduced_motion());
         apply_motion(&cc.egui_ctx, &mut view3d, reduced_motion);
         let guide = link
             .lesson
@@ -145,6 +156,7 @@ impl SphereLabApp {
             screen,
             help: views::windows::Help {
                 reduced_motion,
+                character_keys: preferences.character_keys,
                 ..views::windows::Help::default()
             },
             paste: None,
@@ -1014,5 +1026,11 @@ impl eframe::App for SphereLabApp {
             speed: self.session.speed(),
         };
         storage.set_string(STORAGE_KEY, state.to_json());
+        let preferences = Preferences::of(
+            self.help.character_keys,
+            self.help.reduced_motion,
+            self.platform.prefers_reduced_motion(),
+        );
+        storage.set_string(PREFERENCES_KEY, preferences.to_json());
     }
 }

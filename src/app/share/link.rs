@@ -240,6 +240,58 @@ pub fn scenario_fragment(scenario: &Scenario, play: bool, view_secs: Option<f64>
     format!("scenario={encoded}{play}{view}")
 }
 
+/// Key of the user's preferences in eframe's storage, kept apart from the saved state so that
+/// a link bringing its own scenario keeps them.
+pub const PREFERENCES_KEY: &str = "sphere-lab/preferences";
+
+/// What the user chose about keys and motion, kept between sessions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Preferences {
+    /// Letters and punctuation as shortcuts (WCAG 2.1.4 lets a user turn them off).
+    pub character_keys: bool,
+    /// Reduced motion where the user chose it against the system's setting; `None` follows
+    /// the system.
+    pub reduced_motion: Option<bool>,
+}
+
+impl Default for Preferences {
+    fn default() -> Self {
+        Self {
+            character_keys: true,
+            reduced_motion: None,
+        }
+    }
+}
+
+impl Preferences {
+    /// The preferences shown (`reduced_motion` as it is now, `system` as the system asks):
+    /// reduced motion is kept only where it differs from the system's.
+    pub fn of(character_keys: bool, reduced_motion: bool, system: bool) -> Self {
+        Self {
+            character_keys,
+            reduced_motion: (reduced_motion != system).then_some(reduced_motion),
+        }
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).unwrap_or_default()
+    }
+
+    /// The stored preferences, or why they were discarded.
+    pub fn parse(text: &str) -> anyhow::Result<Self> {
+        if text.len() > 1024 {
+            bail!("the saved preferences are more than 1024 bytes");
+        }
+        let value: serde_json::Value =
+            serde_json::from_str(text).context("the saved preferences are unreadable")?;
+        if !value.is_object() {
+            bail!("the saved preferences are not a JSON object");
+        }
+        serde_json::from_value(value).context("the saved preferences are unreadable")
+    }
+}
+
 /// Key of the saved state in eframe's storage.
 pub const STORAGE_KEY: &str = "sphere-lab/state";
 /// Version of [`SavedState`].
@@ -288,6 +340,21 @@ impl SavedState {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn preferences_round_trip_and_bad_ones_say_why() {
+        let chosen = Preferences::of(false, true, false);
+        assert_eq!(chosen.reduced_motion, Some(true));
+        assert_eq!(Preferences::parse(&chosen.to_json()).unwrap(), chosen);
+        // Reduced motion as the system asks is not kept: it follows the system.
+        assert_eq!(Preferences::of(true, true, true), Preferences::default());
+        assert_eq!(Preferences::parse("{}").unwrap(), Preferences::default());
+        for bad in ["", "[]", r#"{"character_keys": 1}"#, r#"{"evil": true}"#] {
+            let e = Preferences::parse(bad).unwrap_err();
+            assert!(format!("{e:#}").contains("preferences"), "{bad}: {e:#}");
+        }
+        assert!(Preferences::parse(&" ".repeat(2000)).is_err());
+    }
 
     #[test]
     fn preset_and_scenario_links_round_trip() {

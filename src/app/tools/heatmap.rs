@@ -5,7 +5,8 @@ use egui::{Color32, Painter, Rect, Response, Sense, Stroke, Vec2, pos2};
 
 use crate::sim::batch::sweep::SweepResult;
 
-/// Viridis-like colour for `t` in 0–1 (dark blue → green → yellow).
+/// Viridis-like colour for `t` in 0–1 (dark blue → green → yellow), its luminance rising
+/// with `t` so that the scale reads in greyscale too.
 pub fn colour_scale(t: f64) -> Color32 {
     const STOPS: [[f32; 3]; 5] = [
         [68.0, 1.0, 84.0],
@@ -147,12 +148,14 @@ fn draw_cells(
                 Color32::from_gray(110)
             };
             painter.rect_filled(grid.cell_rect(ix, iy).shrink(0.5), 0.0, colour);
+            // Told apart without colour too: one stroke for never settled, a cross for none.
             if !v.is_finite() {
                 let r = grid.cell_rect(ix, iy).shrink(grid.cell.min_elem() * 0.25);
-                painter.line_segment(
-                    [r.left_top(), r.right_bottom()],
-                    Stroke::new(1.0, Color32::from_gray(40)),
-                );
+                let stroke = Stroke::new(1.0, Color32::from_gray(40));
+                painter.line_segment([r.left_top(), r.right_bottom()], stroke);
+                if v.is_nan() {
+                    painter.line_segment([r.left_bottom(), r.right_top()], stroke);
+                }
             }
         }
     }
@@ -297,5 +300,21 @@ mod tests {
         assert!(shown[4].is_nan());
         assert_eq!(colour_values(&[0.0, 0.0], true), [0.0, 0.0]);
         assert_eq!(colour_scale(f64::NAN), colour_scale(0.0));
+    }
+
+    /// In greyscale the scale still orders the values: its luminance rises with `t`, by a
+    /// step a reader can see between the ends of each fifth.
+    #[test]
+    fn the_scale_reads_in_greyscale() {
+        let grey = |t: f64| crate::app::style::luminance(colour_scale(t));
+        for i in 0..100 {
+            let (a, b) = (f64::from(i) / 100.0, f64::from(i + 1) / 100.0);
+            assert!(grey(b) > grey(a), "{a}: {} → {b}: {}", grey(a), grey(b));
+        }
+        for i in 0..5 {
+            let (a, b) = (f64::from(i) / 5.0, f64::from(i + 1) / 5.0);
+            let ratio = (grey(b) + 0.05) / (grey(a) + 0.05);
+            assert!(ratio > 1.3, "{a} → {b}: contrast {ratio}");
+        }
     }
 }

@@ -259,8 +259,7 @@ fn the_delivered_torque_keeps_the_current_limit_when_a_push_overspeeds_the_joint
             let motor = Motor::new(&s.motor, InputMap::Motor, s.dt_secs).expect("motor on");
             for r in sim.records() {
                 let rates = motor.rates(&r.x);
-                for i in 0..2 {
-                    let tau = r.torque[i];
+                for (&tau, rate) in r.torque.iter().zip(rates) {
                     assert!(
                         tau.abs() <= s.motor.torque_limit_nm,
                         "{} at {impulse} N·s, t = {}: {tau} N·m past ±{}",
@@ -268,7 +267,7 @@ fn the_delivered_torque_keeps_the_current_limit_when_a_push_overspeeds_the_joint
                         r.t_secs,
                         s.motor.torque_limit_nm
                     );
-                    if rates[i].abs() > s.motor.no_load_speed_radps {
+                    if rate.abs() > s.motor.no_load_speed_radps {
                         overspeeds += 1;
                     }
                 }
