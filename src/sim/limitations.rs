@@ -19,7 +19,6 @@
 
 use serde::Serialize;
 
-use super::control::ControllerKind;
 use super::feasibility::Feasibility;
 use super::observer::ObserverKind;
 use super::params::InputMap;
@@ -54,7 +53,7 @@ pub fn of(scenario: &Scenario, feasibility: &Feasibility) -> Vec<Limitation> {
             ),
         });
     }
-    let divides_by_j = law != ControllerKind::TiltCascade;
+    let divides_by_j = law.divides_by_j();
     if divides_by_j && scenario.input_map == InputMap::Motor {
         out.push(Limitation {
             field: "controller.kind",

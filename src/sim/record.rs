@@ -76,7 +76,7 @@ pub struct StepFlags {
     /// The demanded acceleration was limited: clipped to `±accel_max_mps2`, or (tilt
     /// cascade) past the identity part of the soft limit on the held acceleration.
     pub accel_clip: [bool; 2],
-    /// `|J_ii(x̂)|` below the guard threshold.
+    /// `|J_ii(x̂)|` below the guard threshold, under a law that divides by `J`.
     pub j_near_zero: [bool; 2],
 }
 

@@ -507,6 +507,8 @@ impl Simulation {
             Some(motor) => motor.deliver(demand, &self.x),
         };
         let j_min = self.scenario.controller.safety.j_min;
+        // J near zero is an event only for a law that divides by it.
+        let divides_by_j = self.scenario.controller.kind.divides_by_j();
         let record = StepRecord {
             t_secs: t,
             x: self.x,
@@ -530,7 +532,7 @@ impl Simulation {
                 saturated: [0, 1].map(|i| out.commanded[i].abs() > limit),
                 j_guard: out.safety.j_guard,
                 accel_clip: out.safety.accel_clip,
-                j_near_zero: [0, 1].map(|i| dynamics.j[i].abs() < j_min),
+                j_near_zero: [0, 1].map(|i| divides_by_j && dynamics.j[i].abs() < j_min),
             },
         };
         self.monitor.observe(&record);

@@ -10,7 +10,7 @@ use web_time::Instant;
 
 use crate::sim::challenge::{Challenge, Verdict};
 use crate::sim::control::ControllerConfig;
-use crate::sim::presets::{PRESETS, preset};
+use crate::sim::presets::{self, preset};
 use crate::sim::record::Event;
 use crate::sim::scenario::MetricsConfig;
 use crate::sim::world::PushConfig;
@@ -117,10 +117,7 @@ impl Run {
         let Ok(from) = preset(origin) else {
             return String::new();
         };
-        let title = PRESETS
-            .iter()
-            .find(|p| p.name == origin)
-            .map_or(origin, |p| p.title);
+        let title = presets::title(origin).unwrap_or(origin);
         let changes = crate::sim::scenario::changes(&from, draft);
         if changes.is_empty() {
             return format!("The scenario of “{title}”, edited back to it.");

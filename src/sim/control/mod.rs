@@ -40,6 +40,12 @@ impl ControllerKind {
         ControllerKind::TiltCascade,
     ];
 
+    /// Whether the law divides by `J` (eq. 52 and the feedback linearization do; the tilt
+    /// cascade turns its demand into a tilt and never does), so that `J` near zero matters.
+    pub fn divides_by_j(self) -> bool {
+        self != ControllerKind::TiltCascade
+    }
+
     /// Short name for the user interface.
     pub fn label(self) -> &'static str {
         match self {

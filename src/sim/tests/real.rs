@@ -1,7 +1,9 @@
 //! The `real-…` presets: the robust design on the motor drive with the floor, the motor, the
 //! digital controller and a push of `world.rs` and `hardware.rs`.
 
+use sphere_lab_sim::control::ControllerKind;
 use sphere_lab_sim::presets::preset;
+use sphere_lab_sim::record::EventKind;
 use sphere_lab_sim::{Metrics, Simulation};
 
 fn run(name: &str) -> (Simulation, Metrics) {
@@ -181,4 +183,45 @@ fn the_papers_robot_cannot_follow_the_circle_up_five_degrees() {
         "{}",
         Feasibility::of(&hill).summary()
     );
+}
+
+/// "J near zero" is an event only under a law that divides by `J`: on `real-robot` the tilt
+/// cascade's `J` does pass below the threshold and raises nothing, while eq. 52 and the
+/// feedback linearization on the same robot raise an event each time it does.
+#[test]
+fn j_near_zero_is_an_event_only_for_a_law_that_divides_by_j() {
+    for kind in ControllerKind::ALL {
+        let mut s = preset("real-robot").expect("preset");
+        s.controller.kind = kind;
+        s.duration_secs = s.duration_secs.min(10.0);
+        let j_min = s.controller.safety.j_min;
+        let mut sim = Simulation::new(s).expect("valid");
+        let _ = sim.run_to_end();
+        let near = sim
+            .records()
+            .iter()
+            .filter(|r| r.j.iter().any(|j| j.abs() < j_min))
+            .count();
+        let events = sim
+            .monitor()
+            .events
+            .iter()
+            .filter(|e| matches!(e.kind, EventKind::JNearZero { .. }))
+            .count();
+        assert!(
+            near > 0,
+            "{kind:?}: J never came near zero, the test shows nothing"
+        );
+        if kind.divides_by_j() {
+            assert!(
+                events > 0,
+                "{kind:?}: J came near zero {near} steps, no event"
+            );
+        } else {
+            assert_eq!(
+                events, 0,
+                "{kind:?}: an event for a law that never divides by J"
+            );
+        }
+    }
 }
