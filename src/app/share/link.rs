@@ -109,10 +109,7 @@ pub fn parse_fragment(fragment: &str) -> anyhow::Result<Option<LinkRequest>> {
             "challenge" => {
                 o.challenge = Some(Box::new(match challenge::shipped(value) {
                     Ok(shipped) => shipped,
-                    // A JSON object's base64 starts with `ey` (`{"`): anything else was
-                    // meant as a name, and is named with the shipped ones listed.
-                    Err(unknown) if !value.starts_with("ey") => return Err(unknown.into()),
-                    Err(_) => Challenge::from_json(&decoded("challenge", value)?)?,
+                    Err(_) => Challenge::from_json(&encoded_challenge(value)?)?,
                 }));
             }
             "play" => o.play = matches!(value, "1" | "true" | ""),
@@ -195,6 +192,25 @@ fn decoded(key: &str, value: &str) -> anyhow::Result<String> {
         .decode(value)
         .with_context(|| format!("the link's {key} is not valid base64"))?;
     String::from_utf8(bytes).map_err(|_| anyhow!("the link's {key} is not UTF-8 text"))
+}
+
+/// The JSON text of a challenge a link carries as base64url; anything that does not decode to
+/// a JSON object was meant as a name, and is named with the shipped challenges listed.
+fn encoded_challenge(value: &str) -> anyhow::Result<String> {
+    let text = URL_SAFE_NO_PAD
+        .decode(value)
+        .ok()
+        .and_then(|bytes| String::from_utf8(bytes).ok())
+        .filter(|text| text.trim_start().starts_with('{'));
+    text.ok_or_else(|| {
+        let shown: String = value.chars().take(32).collect();
+        let names: Vec<&str> = challenge::SHIPPED.iter().map(|c| c.name).collect();
+        anyhow!(
+            "the link's challenge = `{shown}` is not allowed: one of {}, or a challenge as \
+             base64url JSON",
+            names.join(", ")
+        )
+    })
 }
 
 /// The fragment that opens `challenge` (with the student's `answer` so far, when given).
