@@ -56,6 +56,7 @@ fn controls_views_and_plots_have_names_roles_and_values() {
         "path error plot",
         "torque plot",
         "tilt plot",
+        "XY path",
     ];
     let describe = |h: &Harness<'_, SphereLabApp>| -> Vec<String> {
         pictures
@@ -67,9 +68,16 @@ fn controls_views_and_plots_have_names_roles_and_values() {
             .collect()
     };
     let before = describe(&h);
-    for (p, d) in pictures.iter().zip(&before) {
+    for (p, d) in pictures.iter().zip(&before).take(4) {
         assert!(d.contains("t = "), "{p}: {d:?}");
     }
+    // The path in words, with where the robot is on it.
+    assert!(
+        before[4].starts_with("The path in the XY plane: a circle of radius ")
+            && before[4].contains("The robot is at X "),
+        "{:?}",
+        before[4]
+    );
     h.get_by_label("Play").click();
     // Descriptions are made afresh every half second of wall time at most: step past it.
     for _ in 0..8 {

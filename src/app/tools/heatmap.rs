@@ -3,6 +3,7 @@
 
 use egui::{Color32, Painter, Rect, Response, Sense, Stroke, Vec2, pos2};
 
+use crate::app::views::describe;
 use crate::sim::batch::sweep::SweepResult;
 
 /// Viridis-like colour for `t` in 0–1 (dark blue → green → yellow), its luminance rising
@@ -124,6 +125,9 @@ pub fn heatmap_ui(
     draw_cells(&painter, &grid, result, &shown, (lo, hi));
     draw_axes(&painter, &grid, rect, result, &style);
     draw_colour_bar(&painter, &grid, rect, result, (lo, hi), log_scale, &style);
+    describe::image(ui, &response, "Gain sweep heatmap", || {
+        describe::heatmap(result)
+    });
     (hover_ui(&painter, &grid, &response, result, &style), plot)
 }
 

@@ -10,6 +10,7 @@ use crate::app::notices::Level;
 use crate::app::platform::marks;
 use crate::app::session::Session;
 use crate::app::tools::jobs::{Job, JobSpec, Tool};
+use crate::app::views::describe;
 use crate::sim::batch::montecarlo::{Bin, MonteCarloResult, MonteCarloSpec};
 
 /// The Monte Carlo tab: its form, its last result and the histogram's bins.
@@ -136,7 +137,7 @@ fn histogram_ui(
     let bins = result.histogram(bins);
     let mut clicked = None;
     let mut bar_centres = Vec::new();
-    Plot::new("mc-histogram")
+    let shown = Plot::new("mc-histogram")
         .height(ui.available_height().max(120.0))
         .x_axis_label(result.spec.metric.label())
         .y_axis_label("runs")
@@ -170,5 +171,8 @@ fn histogram_ui(
                     .and_then(|b| b.representative_run);
             }
         });
+    describe::image(ui, &shown.response, "Monte Carlo histogram", || {
+        describe::histogram(result, &bins)
+    });
     (clicked, bar_centres)
 }

@@ -131,6 +131,173 @@ pub fn time_plot(title: &str, unit: &str, t: &[f64], at: usize, series: &[Series
     text
 }
 
+/// The least and greatest finite value of `values`, if any is finite.
+fn span(values: &[f64]) -> Option<(f64, f64)> {
+    values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(None, |s, v| match s {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
+}
+
+/// The XY plot at step `at`: the path in words, where the robot and the desired point are,
+/// the distance between them, and the box the robot's track spans so far.
+pub fn xy_path(path: &str, track: [&[f64]; 2], desired: [&[f64]; 2], at: usize) -> String {
+    let point = |c: [&[f64]; 2]| Some((*c[0].get(at)?, *c[1].get(at)?));
+    let (Some((x, y)), Some((dx, dy))) = (point(track), point(desired)) else {
+        return format!("The path in the XY plane: {path}. No data yet.");
+    };
+    let m = |v: f64| signed(v, 3, "m");
+    let mut text = format!(
+        "The path in the XY plane: {path}. The robot is at X {}, Y {}; the desired point at \
+         X {}, Y {}, {} away.",
+        m(x),
+        m(y),
+        m(dx),
+        m(dy),
+        mm((x - dx).hypot(y - dy))
+    );
+    if let (Some((x_lo, x_hi)), Some((y_lo, y_hi))) =
+        (span(&track[0][..=at]), span(&track[1][..=at]))
+    {
+        text.push_str(&format!(
+            " Its track so far spans X from {} to {} and Y from {} to {}.",
+            m(x_lo),
+            m(x_hi),
+            m(y_lo),
+            m(y_hi)
+        ));
+    }
+    text
+}
+
+/// A phase portrait (one quantity against another, `labels` such as `e_x [m]`) at step `at`:
+/// where the trajectory is, and the box it spans.
+pub fn portrait(labels: [&str; 2], columns: [&[f64]; 2], at: usize) -> String {
+    let split = |label: &str| match label.split_once(" [") {
+        Some((name, unit)) => (name.to_string(), unit.trim_end_matches(']').to_string()),
+        None => (label.to_string(), String::new()),
+    };
+    let [(x_name, x_unit), (y_name, y_unit)] = labels.map(split);
+    let (Some(&x), Some(&y)) = (columns[0].get(at), columns[1].get(at)) else {
+        return "No data yet.".into();
+    };
+    let mut text = format!(
+        "Now {x_name} {}, {y_name} {}.",
+        value(x, &x_unit),
+        value(y, &y_unit)
+    );
+    if let (Some((x_lo, x_hi)), Some((y_lo, y_hi))) = (span(columns[0]), span(columns[1])) {
+        text.push_str(&format!(
+            " The trajectory spans {x_name} from {} to {} and {y_name} from {} to {}.",
+            value(x_lo, &x_unit),
+            value(x_hi, &x_unit),
+            value(y_lo, &y_unit),
+            value(y_hi, &y_unit)
+        ));
+    }
+    text
+}
+
+/// The sweep's heatmap: its metric and axes, the best and worst cells, and how many runs
+/// diverged or have no value.
+pub fn heatmap(r: &crate::sim::batch::sweep::SweepResult) -> String {
+    use crate::sim::batch::Digits;
+    use crate::sim::error::format_value;
+    let metric = r.spec.metric;
+    let show = |v: f64| metric.show_value(v, Digits::Brief);
+    let axis = |a: &crate::sim::batch::sweep::Axis| {
+        format!(
+            "{} ({} values from {} to {})",
+            a.param,
+            a.steps,
+            format_value(a.min),
+            format_value(a.max)
+        )
+    };
+    let (x, y) = (&r.spec.x, &r.spec.y);
+    let mut text = format!(
+        "Heatmap of {} over {} across and {} up.",
+        metric.facts().title,
+        axis(x),
+        axis(y)
+    );
+    let nx = r.x_values.len().max(1);
+    let cell = |i: usize| {
+        format!(
+            "{} = {}, {} = {}",
+            x.param,
+            format_value(r.x_values[i % nx]),
+            y.param,
+            format_value(r.y_values[i / nx])
+        )
+    };
+    let judged = || (r.values.iter().enumerate()).filter(|&(i, v)| v.is_finite() && r.completed[i]);
+    let order = |a: &(usize, &f64), b: &(usize, &f64)| {
+        let o = a.1.total_cmp(b.1);
+        if metric.higher_is_better() {
+            o.reverse()
+        } else {
+            o
+        }
+    };
+    if let (Some(best), Some(worst)) = (judged().min_by(order), judged().max_by(order)) {
+        text.push_str(&format!(
+            " Best {} at {}; worst {} at {}.",
+            show(*best.1),
+            cell(best.0),
+            show(*worst.1),
+            cell(worst.0)
+        ));
+    }
+    let finished = r.outcomes.iter().filter(|o| o.is_some()).count();
+    let diverged = (r.outcomes.iter().zip(&r.completed))
+        .filter(|(o, done)| o.is_some() && !**done)
+        .count();
+    let none = r.values.iter().filter(|v| v.is_nan()).count();
+    text.push_str(&format!(
+        " {finished} of {} runs done, {diverged} diverged; {none} cells without a value.",
+        r.values.len()
+    ));
+    text
+}
+
+/// The Monte Carlo histogram: its metric over the runs, the range, the fullest bin, and the
+/// shares over the top and diverged.
+pub fn histogram(
+    r: &crate::sim::batch::montecarlo::MonteCarloResult,
+    bins: &[crate::sim::batch::montecarlo::Bin],
+) -> String {
+    use crate::sim::batch::Digits;
+    let metric = r.spec.metric;
+    let show = |v: f64| metric.show_value(v, Digits::Brief);
+    let mut text = format!(
+        "Histogram of {} over {} runs.",
+        metric.facts().title,
+        r.runs.len()
+    );
+    if let (Some(first), Some(last)) = (bins.first(), bins.last()) {
+        text.push_str(&format!(" From {} to {}.", show(first.lo), show(last.hi)));
+    }
+    if let Some(fullest) = bins.iter().max_by_key(|b| b.count) {
+        text.push_str(&format!(
+            " The fullest bin, {} runs, from {} to {}.",
+            fullest.count,
+            show(fullest.lo),
+            show(fullest.hi)
+        ));
+    }
+    text.push_str(&format!(
+        " {:.1} % went over the top, {:.1} % diverged.",
+        100.0 * r.share_over_top(),
+        100.0 * r.share_diverged()
+    ));
+    text
+}
+
 /// `v` in `unit`, with four significant digits, in mm when `unit` is m.
 fn value(v: f64, unit: &str) -> String {
     if !v.is_finite() {
@@ -200,6 +367,94 @@ mod tests {
         assert!(
             !text.contains("tilt x 15"),
             "tilts are said within ±π: {text}"
+        );
+    }
+
+    #[test]
+    fn the_xy_plot_and_a_portrait_say_where_the_trace_is_and_what_it_spans() {
+        let (x, y) = ([0.0, 0.5, 1.0], [0.0, -0.25, 0.1]);
+        let (dx, dy) = ([0.0, 0.5, 1.0], [0.0, -0.2, 0.1]);
+        let text = xy_path("a circle of radius 1 m", [&x, &y], [&dx, &dy], 1);
+        assert_eq!(
+            text,
+            "The path in the XY plane: a circle of radius 1 m. The robot is at X 0.500 m, \
+             Y −0.250 m; the desired point at X 0.500 m, Y −0.200 m, 50.0 mm away. Its track so \
+             far spans X from 0.000 m to 0.500 m and Y from −0.250 m to 0.000 m."
+        );
+        assert!(xy_path("a line", [&[], &[]], [&[], &[]], 0).ends_with("No data yet."));
+        let text = portrait(["e_x [m]", "ė_x [m/s]"], [&x, &y], 2);
+        assert_eq!(
+            text,
+            "Now e_x 1000.0 mm, ė_x 0.1000 m/s. The trajectory spans e_x from 0.0 mm to 1000.0 mm \
+             and ė_x from −0.2500 m/s to 0.1000 m/s."
+        );
+    }
+
+    #[test]
+    fn the_heatmap_and_the_histogram_say_their_best_worst_and_failures() {
+        use crate::sim::batch::montecarlo::{MonteCarloResult, MonteCarloSpec};
+        use crate::sim::batch::sweep::{Axis, SweepResult, SweepSpec};
+        use crate::sim::batch::{Metric, run_one};
+        let base = crate::sim::presets::preset("fig4-7-corrected").expect("preset");
+        let axis = |param: &str, min, max| Axis {
+            param: param.into(),
+            min,
+            max,
+            steps: 2,
+        };
+        let spec = SweepSpec {
+            version: crate::sim::batch::SPEC_VERSION,
+            base: base.clone(),
+            x: axis("controller.smc.lambda", 10.0, 50.0),
+            y: axis("controller.smc.gamma", 4.0, 40.0),
+            metric: Metric::PeakTorque,
+            duration_secs: 1.0,
+        };
+        let cells = spec.cells().expect("cells");
+        let outcomes = cells.iter().map(|(_, _, s)| Some(run_one(s))).collect();
+        let result = SweepResult::new(spec, outcomes);
+        let text = heatmap(&result);
+        let head = format!(
+            "Heatmap of {} over controller.smc.lambda (2 values from 10 to 50) across and \
+             controller.smc.gamma (2 values from 4 to 40) up.",
+            Metric::PeakTorque.facts().title
+        );
+        assert!(text.starts_with(&head), "{text}");
+        let (bx, by, best) = result.best().expect("a best cell");
+        let shown = Metric::PeakTorque.show_value(best, crate::sim::batch::Digits::Brief);
+        assert!(text.contains(&format!(" Best {shown} at ")), "{text}");
+        let at = format!(
+            "controller.smc.lambda = {}, controller.smc.gamma = {}",
+            crate::sim::error::format_value(result.x_values[bx]),
+            crate::sim::error::format_value(result.y_values[by])
+        );
+        assert!(text.contains(&at), "{text}");
+        assert!(
+            text.ends_with("4 of 4 runs done, 0 diverged; 0 cells without a value."),
+            "{text}"
+        );
+
+        let mc = MonteCarloSpec {
+            version: crate::sim::batch::SPEC_VERSION,
+            base,
+            runs: 4,
+            spread_percent: 5.0,
+            random_noise_seeds: false,
+            seed: 3,
+            metric: Metric::PeakTorque,
+            duration_secs: 1.0,
+        };
+        let jobs = mc.jobs().expect("jobs");
+        let outcomes = jobs.iter().map(|s| Some(run_one(s))).collect();
+        let result = MonteCarloResult::new(mc, &jobs, outcomes);
+        let bins = result.histogram(3);
+        let text = histogram(&result, &bins);
+        assert!(text.starts_with("Histogram of "), "{text}");
+        assert!(text.contains(" over 4 runs. From "), "{text}");
+        assert!(text.contains("The fullest bin, "), "{text}");
+        assert!(
+            text.ends_with("0.0 % went over the top, 0.0 % diverged."),
+            "{text}"
         );
     }
 }

@@ -180,6 +180,8 @@ fn columns_of(sim: &Simulation, r: &StepRecord, limit: f64) -> [f64; COLUMNS] {
 #[derive(Default)]
 pub struct PlotData {
     run: u64,
+    /// The run's path in words ([`crate::sim::reference::ReferenceConfig::in_words`]).
+    path: String,
     t: Vec<f64>,
     cols: Vec<Vec<f64>>,
 }
@@ -190,6 +192,7 @@ impl PlotData {
         let (records, limit) = (sim.records(), sim.scenario().controller.torque_limit_nm);
         if run != self.run || records.len() < self.t.len() || self.cols.len() != COLUMNS {
             self.run = run;
+            self.path = sim.scenario().reference.in_words();
             self.t.clear();
             self.cols = (0..COLUMNS)
                 .map(|_| Vec::with_capacity(records.len()))
@@ -586,6 +589,14 @@ fn xy_plot_column(ui: &mut egui::Ui, traces: &[Trace<'_>]) -> Option<Stroke> {
             }
         });
     marks::mark(ui.ctx(), "xyPlot", shown.response.rect);
+    if let Some(trace) = traces.iter().find(|t| t.primary).or(traces.first()) {
+        let data = trace.data;
+        super::describe::image(ui, &shown.response, "XY path", || {
+            let track = [data.col(Col::PosX), data.col(Col::PosY)];
+            let desired = [data.col(Col::RefX), data.col(Col::RefY)];
+            super::describe::xy_path(&data.path, track, desired, trace.at)
+        });
+    }
     ui.data_mut(|d| d.insert_temp(drawing_id(), drawing));
     finished
 }
@@ -822,7 +833,7 @@ fn portrait(
     let compared = traces.len() > 1;
     let lean = lean::is_lean(ui.ctx());
     let most = xy_points(lean);
-    Plot::new(id)
+    let shown = Plot::new(id)
         .show_background(!lean)
         .legend(Legend::default().position(egui_plot::Corner::RightTop))
         .x_axis_label(labels.0)
@@ -864,6 +875,13 @@ fn portrait(
             }
             extra(plot_ui, span);
         });
+    if let Some(trace) = traces.iter().find(|t| t.primary).or(traces.first()) {
+        let name = format!("Phase portrait: {} against {}", labels.1, labels.0);
+        super::describe::image(ui, &shown.response, &name, || {
+            let columns = [trace.data.col(x), trace.data.col(y)];
+            super::describe::portrait([labels.0, labels.1], columns, trace.at)
+        });
+    }
 }
 
 #[cfg(test)]

@@ -106,6 +106,49 @@ impl Default for ReferenceConfig {
     }
 }
 
+impl ReferenceConfig {
+    /// The path in words, for a screen reader and a description: "a circle of radius 1 m, one
+    /// lap every 6.28 s", "a drawn loop of 40 points", "driven by hand: 12 moves over 9.5 s".
+    pub fn in_words(&self) -> String {
+        let a = crate::error::format_value(self.size_m);
+        let lap = || {
+            let w = self.angular_rate_radps;
+            if w > 0.0 {
+                format!(", one lap every {:.2} s", std::f64::consts::TAU / w)
+            } else {
+                String::new()
+            }
+        };
+        let path = match self.shape {
+            PathShape::Circle => format!("a circle of radius {a} m{}", lap()),
+            PathShape::FigureEight => format!("a figure-eight of size {a} m{}", lap()),
+            PathShape::RoundedSquare => format!("a rounded square of half-side {a} m{}", lap()),
+            PathShape::Drawn => format!("a drawn loop of {} points{}", self.drawn.len(), lap()),
+            PathShape::Line => format!(
+                "a straight line at {} m/s, heading {:.0}° from +X",
+                crate::error::format_value(self.line_speed_mps),
+                self.line_heading_rad.to_degrees()
+            ),
+            PathShape::Driven => {
+                let moves = &self.drive.commands;
+                match moves.last() {
+                    None => "driven by hand, no move recorded".to_string(),
+                    Some(last) => format!(
+                        "driven by hand: {} moves over {:.1} s",
+                        moves.len(),
+                        last.time_secs
+                    ),
+                }
+            }
+        };
+        if self.governor.enabled {
+            format!("{path}, its speed governed")
+        } else {
+            path
+        }
+    }
+}
+
 /// Position and its first three time derivatives of a planar reference at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RefSample {
@@ -319,6 +362,39 @@ fn smoothstep7(tau: f64) -> [f64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_path_is_told_in_words() {
+        let mut r = ReferenceConfig::default();
+        assert_eq!(r.in_words(), "a circle of radius 1 m, one lap every 6.28 s");
+        r.shape = PathShape::Line;
+        r.line_heading_rad = std::f64::consts::FRAC_PI_2;
+        assert_eq!(
+            r.in_words(),
+            "a straight line at 0.5 m/s, heading 90° from +X"
+        );
+        r.shape = PathShape::Drawn;
+        r.drawn = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
+        r.governor.enabled = true;
+        assert_eq!(
+            r.in_words(),
+            "a drawn loop of 3 points, one lap every 6.28 s, its speed governed"
+        );
+        r.shape = PathShape::Driven;
+        r.governor.enabled = false;
+        assert_eq!(r.in_words(), "driven by hand, no move recorded");
+        r.drive.commands = vec![
+            drive::DriveCommand {
+                time_secs: 0.5,
+                stick: [0.0, 1.0],
+            },
+            drive::DriveCommand {
+                time_secs: 9.5,
+                stick: [0.0, 0.0],
+            },
+        ];
+        assert_eq!(r.in_words(), "driven by hand: 2 moves over 9.5 s");
+    }
     use approx::assert_relative_eq;
 
     fn all_configs() -> Vec<ReferenceConfig> {
