@@ -1006,6 +1006,7 @@ impl eframe::App for SphereLabApp {
         });
         let ctx = ui.ctx().clone();
         views::windows::help_ui(&ctx, &mut self.help);
+        views::table_window(&ctx, &self.session, &self.plot_data);
         if self.view3d.reduced_motion != self.help.reduced_motion {
             apply_motion(&ctx, &mut self.view3d, self.help.reduced_motion);
         }

@@ -20,6 +20,15 @@ pub enum TimePlot {
 }
 
 impl TimePlot {
+    /// Every time plot, in the order the layouts show them.
+    pub const ALL: [TimePlot; 5] = [
+        TimePlot::Error,
+        TimePlot::Torque,
+        TimePlot::Tilt,
+        TimePlot::Surface,
+        TimePlot::Unmodelled,
+    ];
+
     /// The plot's name in `show=` (and its plot's id).
     pub fn id(self) -> &'static str {
         VIEWS

@@ -194,3 +194,29 @@ fn the_focused_3d_view_orbits_and_zooms_from_the_keyboard() {
     assert_eq!(h.state().session().view_time(), 0.0);
     assert_eq!(h.state().session().speed(), 1.0);
 }
+
+/// The plots' numbers as a table a screen reader can browse: opened from beside the XY plot,
+/// a row a second up to the view time, another plot chosen by its name.
+#[test]
+fn the_plots_offer_their_data_as_a_table() {
+    let mut h = linked("preset=fig4-7-corrected");
+    h.run_steps(2);
+    assert!(h.query_by_label("Data table").is_none());
+    h.get_by_label("data table").click();
+    h.run_steps(2);
+    assert!(
+        h.query_by_label("Data table").is_some(),
+        "the window opened"
+    );
+    assert!(h.query_by_label("t [s]").is_some());
+    assert!(h.query_by_label("e_x = X − X_d [m]").is_some());
+    h.get_by_label("Play").click();
+    for _ in 0..10 {
+        h.run_steps(10);
+    }
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    let t = time(&h);
+    assert!(t > 1.0, "played to {t} s");
+    assert!(h.query_by_label("1.000").is_some(), "a row at 1 s");
+}

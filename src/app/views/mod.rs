@@ -52,6 +52,24 @@ fn shown<'a>(
     (at(active), others.map(|r| at(r)).collect())
 }
 
+/// The data table window of the edited run, while open ([`plots::table_window`]), at the
+/// view time; drawn over the panels, as the other windows are.
+pub fn table_window(ctx: &egui::Context, session: &Session, plot_data: &[PlotData]) {
+    let active = session.active();
+    let Some(data) = plot_data.get(active.slot) else {
+        return;
+    };
+    let trace = plots::Trace {
+        data,
+        label: slots::slot_name(active.slot),
+        colour: slots::COLOURS[active.slot],
+        primary: true,
+        at: session.shown_index(active),
+        line: slots::LINE_STYLES[active.slot],
+    };
+    plots::table_window(ctx, &trace, active.simulation().scenario().motor.enabled);
+}
+
 /// Every shown run's views at the view time, laid out as `layout` says; what was drawn on
 /// the XY plot.
 pub fn runs_ui(

@@ -517,10 +517,13 @@ pub fn xy_plot(ui: &mut egui::Ui, traces: &[Trace<'_>]) -> Option<Stroke> {
 /// [`xy_plot`]'s toggle above its plot.
 fn xy_plot_column(ui: &mut egui::Ui, traces: &[Trace<'_>]) -> Option<Stroke> {
     let mut drawing: Drawing = ui.data(|d| d.get_temp(drawing_id())).unwrap_or_default();
-    ui.toggle_value(&mut drawing.on, "draw a path")
-        .on_hover_text(
-            "Drag on the plot: the robot follows a loop round, an open stroke there and back",
-        );
+    ui.horizontal(|ui| {
+        ui.toggle_value(&mut drawing.on, "draw a path")
+            .on_hover_text(
+                "Drag on the plot: the robot follows a loop round, an open stroke there and back",
+            );
+        table_toggle_ui(ui);
+    });
     let mut finished = None;
     let compared = traces.len() > 1;
     let lean = lean::is_lean(ui.ctx());
@@ -640,66 +643,202 @@ pub fn time_plot_ui(
     sim: &Simulation,
     (traces, marks): (&[Trace<'_>], &Marks),
 ) {
+    let limit = sim.scenario().controller.torque_limit_nm;
+    let (y_label, series) = plot_series(plot, sim.scenario().motor.enabled);
+    time_plot(ui, plot, y_label, (traces, marks), &series, |plot_ui| {
+        if plot == TimePlot::Torque {
+            for (name, y) in [("+limit", limit), ("−limit", -limit)] {
+                plot_ui.hline(
+                    HLine::new(name, y)
+                        .color(RED)
+                        .style(LineStyle::dashed_loose()),
+                );
+            }
+        }
+    });
+}
+
+/// The y axis' label and the series of `plot` (with `motor`, the torques the controller
+/// demanded beside those the plant received).
+fn plot_series(plot: TimePlot, motor: bool) -> (&'static str, Vec<Series>) {
     let solid = LineStyle::Solid;
     let dashed = LineStyle::dashed_dense();
-    let both = (traces, marks);
     match plot {
-        TimePlot::Error => {
-            let series = [
+        TimePlot::Error => (
+            "path error [m]",
+            vec![
                 ("e_x = X − X_d", BLUE, solid, Col::ErrX),
                 ("e_y = Y − Y_d", ORANGE, solid, Col::ErrY),
-            ];
-            time_plot(ui, plot, "path error [m]", both, &series, |_| {});
-        }
+            ],
+        ),
         TimePlot::Torque => {
-            let limit = sim.scenario().controller.torque_limit_nm;
             let mut series = vec![
                 ("τ_x", BLUE, solid, Col::TauX),
                 ("τ_y", ORANGE, solid, Col::TauY),
             ];
             // With the motor modelled the plant receives less than the controller asks for.
-            if sim.scenario().motor.enabled {
+            if motor {
                 series.push(("τ_x demanded", BLUE, dashed, Col::DemandX));
                 series.push(("τ_y demanded", ORANGE, dashed, Col::DemandY));
             }
-            time_plot(ui, plot, "torque [N·m]", both, &series, |plot_ui| {
-                for (name, y) in [("+limit", limit), ("−limit", -limit)] {
-                    plot_ui.hline(
-                        HLine::new(name, y)
-                            .color(RED)
-                            .style(LineStyle::dashed_loose()),
-                    );
-                }
-            });
+            ("torque [N·m]", series)
         }
-        TimePlot::Tilt => {
-            let series = [
+        TimePlot::Tilt => (
+            "tilt [rad]",
+            vec![
                 ("δ_x", BLUE, solid, Col::TiltX),
                 ("δ_x estimate", BLUE, dashed, Col::TiltHatX),
                 ("δ_y", ORANGE, solid, Col::TiltY),
                 ("δ_y estimate", ORANGE, dashed, Col::TiltHatY),
-            ];
-            time_plot(ui, plot, "tilt [rad]", both, &series, |_| {});
-        }
-        TimePlot::Surface => {
-            let series = [
+            ],
+        ),
+        TimePlot::Surface => (
+            "S [m/s], V₂",
+            vec![
                 ("S_x", BLUE, solid, Col::SurfX),
                 ("S_y", ORANGE, solid, Col::SurfY),
                 ("V₂ = ½ SᵀζS", GREEN, dashed, Col::Lyapunov),
-            ];
-            time_plot(ui, plot, "S [m/s], V₂", both, &series, |_| {});
-        }
-        TimePlot::Unmodelled => {
-            let series = [
+            ],
+        ),
+        TimePlot::Unmodelled => (
+            "unmodelled accel. [m/s²]",
+            vec![
                 ("a_x the model misses", BLUE, solid, Col::MissedX),
                 ("a_x learned (RBF)", BLUE, dashed, Col::LearnedX),
                 ("a_y the model misses", ORANGE, solid, Col::MissedY),
                 ("a_y learned (RBF)", ORANGE, dashed, Col::LearnedY),
-            ];
-            let y_label = "unmodelled accel. [m/s²]";
-            time_plot(ui, plot, y_label, both, &series, |_| {});
+            ],
+        ),
+    }
+}
+
+/// Samples a data table shows in its "last samples" mode.
+pub const TABLE_LAST_SAMPLES: usize = 20;
+
+/// The data table of `plot` up to step `at` (the view time's): a header, then a row per whole
+/// second of the run (its sample nearest that second) or, `per_second` off, the last
+/// [`TABLE_LAST_SAMPLES`] samples. Values in the plot's unit, four decimals.
+pub fn table(
+    data: &PlotData,
+    plot: TimePlot,
+    motor: bool,
+    per_second: bool,
+    at: usize,
+) -> Vec<Vec<String>> {
+    let (y_label, series) = plot_series(plot, motor);
+    let unit = y_label
+        .strip_suffix(']')
+        .and_then(|l| l.rsplit_once(" ["))
+        .map_or("", |(_, unit)| unit);
+    let mut header = vec!["t [s]".to_string()];
+    header.extend(series.iter().map(|&(name, ..)| {
+        if unit.is_empty() {
+            name.to_string()
+        } else {
+            format!("{name} [{unit}]")
+        }
+    }));
+    let t = &data.t[..data.t.len().min(at + 1)];
+    let steps: Vec<usize> = if per_second {
+        let end = t.last().copied().unwrap_or(0.0);
+        (0..=end.floor() as usize)
+            .map(|k| {
+                t.partition_point(|&ti| ti < k as f64 - 1e-9)
+                    .min(t.len() - 1)
+            })
+            .collect()
+    } else {
+        (t.len().saturating_sub(TABLE_LAST_SAMPLES)..t.len()).collect()
+    };
+    let row = |i: usize| {
+        let mut cells = vec![format!("{:.3}", t[i])];
+        cells.extend(series.iter().map(|&(.., c)| {
+            let v = data.col(c)[i];
+            if v.is_finite() {
+                format!("{v:.4}").replace('-', "−")
+            } else {
+                "—".into()
+            }
+        }));
+        cells
+    };
+    std::iter::once(header)
+        .chain(steps.into_iter().map(row))
+        .collect()
+}
+
+/// What the data table window shows (kept in egui's memory).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct TableChoice {
+    open: bool,
+    plot: TimePlot,
+    per_second: bool,
+}
+
+impl Default for TableChoice {
+    fn default() -> Self {
+        Self {
+            open: false,
+            plot: TimePlot::Error,
+            per_second: true,
         }
     }
+}
+
+fn table_id() -> Id {
+    Id::unique("sphere-lab-data-table")
+}
+
+/// The toggle that opens the data table window.
+fn table_toggle_ui(ui: &mut egui::Ui) {
+    let mut choice: TableChoice = ui.data(|d| d.get_temp(table_id())).unwrap_or_default();
+    ui.toggle_value(&mut choice.open, "data table")
+        .on_hover_text("The plots' numbers as a table: one row a second, or the last samples");
+    ui.data_mut(|d| d.insert_temp(table_id(), choice));
+}
+
+/// The data table window, while open: a plot's numbers up to the view time, for reading
+/// them exactly or with a screen reader.
+pub fn table_window(ctx: &egui::Context, trace: &Trace<'_>, motor: bool) {
+    let mut choice: TableChoice = ctx.data(|d| d.get_temp(table_id())).unwrap_or_default();
+    if !choice.open {
+        return;
+    }
+    egui::Window::new("Data table")
+        .open(&mut choice.open)
+        .default_size([520.0, 360.0])
+        .show(ctx, |ui| {
+            ui.horizontal(|ui| {
+                egui::ComboBox::from_label("plot")
+                    .selected_text(choice.plot.label())
+                    .show_ui(ui, |ui| {
+                        for plot in TimePlot::ALL {
+                            ui.selectable_value(&mut choice.plot, plot, plot.label());
+                        }
+                    });
+                ui.radio_value(&mut choice.per_second, true, "each second");
+                let last = format!("last {TABLE_LAST_SAMPLES} samples");
+                ui.radio_value(&mut choice.per_second, false, last);
+            });
+            let rows = table(trace.data, choice.plot, motor, choice.per_second, trace.at);
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                egui::Grid::new("data-table-grid")
+                    .striped(true)
+                    .show(ui, |ui| {
+                        for (i, row) in rows.iter().enumerate() {
+                            for cell in row {
+                                if i == 0 {
+                                    ui.strong(cell);
+                                } else {
+                                    ui.monospace(cell);
+                                }
+                            }
+                            ui.end_row();
+                        }
+                    });
+            });
+        });
+    ctx.data_mut(|d| d.insert_temp(table_id(), choice));
 }
 
 /// The plot area: XY path beside the 3D view on top, four time plots below; what was drawn
@@ -887,6 +1026,38 @@ fn portrait(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The table holds the plotted numbers: a row per whole second up to the view time, or
+    /// the last samples, each cell the plotted value at that step.
+    #[test]
+    fn a_data_table_holds_the_plotted_numbers() {
+        let scenario = crate::sim::presets::preset("fig4-7-corrected").expect("preset");
+        let mut sim = Simulation::new(scenario).expect("runs");
+        while sim.time() < 2.5 {
+            let _ = sim.step();
+        }
+        let mut data = PlotData::default();
+        data.sync(&sim, 1);
+        let at = data.t.len() - 1;
+        let rows = table(&data, TimePlot::Torque, false, true, at);
+        assert_eq!(rows[0], ["t [s]", "τ_x [N·m]", "τ_y [N·m]"]);
+        let times: Vec<&str> = rows[1..].iter().map(|r| r[0].as_str()).collect();
+        assert_eq!(times, ["0.000", "1.000", "2.000"]);
+        let i = data
+            .t
+            .iter()
+            .position(|&t| (t - 1.0).abs() < 1e-9)
+            .expect("t = 1 s");
+        let tau = format!("{:.4}", sim.records()[i].torque.x).replace('-', "−");
+        assert_eq!(rows[2][1], tau);
+        // Up to the view time only.
+        let early = table(&data, TimePlot::Error, false, true, 1500);
+        assert_eq!(early.len(), 3, "0 and 1 s");
+        let last = table(&data, TimePlot::Tilt, false, false, at);
+        assert_eq!(last.len(), 1 + TABLE_LAST_SAMPLES);
+        assert_eq!(last[TABLE_LAST_SAMPLES][0], format!("{:.3}", data.t[at]));
+        assert_eq!(last[0].len(), 5, "t and four tilts");
+    }
 
     #[test]
     fn many_events_leave_the_curves_readable() {
