@@ -59,13 +59,7 @@ fn controls_views_and_plots_have_names_roles_and_values() {
         "XY path",
     ];
     let describe = |h: &Harness<'_, SphereLabApp>| -> Vec<String> {
-        pictures
-            .iter()
-            .map(|p| {
-                let node = h.get_by_role_and_label(Role::Image, p);
-                node.accesskit_node().description().unwrap_or_default()
-            })
-            .collect()
+        pictures.iter().map(|p| image_description(h, p)).collect()
     };
     let before = describe(&h);
     for (p, d) in pictures.iter().zip(&before).take(4) {

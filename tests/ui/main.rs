@@ -93,6 +93,15 @@ fn finish_job(h: &mut Harness<'_, SphereLabApp>, max_frames: usize) {
     panic!("the job did not finish within {max_frames} frames");
 }
 
+/// The description of the image called `name`, as a screen reader reads it.
+fn image_description(h: &Harness<'_, SphereLabApp>, name: &str) -> String {
+    use egui_kittest::kittest::NodeT;
+    h.get_by_role_and_label(egui::accesskit::Role::Image, name)
+        .accesskit_node()
+        .description()
+        .unwrap_or_default()
+}
+
 fn notice_texts(h: &Harness<'_, SphereLabApp>) -> Vec<String> {
     h.state().notices().iter().map(|n| n.text.clone()).collect()
 }

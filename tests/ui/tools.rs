@@ -1,7 +1,6 @@
 //! The tools tabs: sweep, auto-tune and Monte Carlo, threaded and sliced.
 
 use super::*;
-use egui_kittest::kittest::NodeT;
 
 /// A small sweep runs from its tab; a cell equals a single run at its gains; clicking a cell
 /// loads its gains into the live simulation.
@@ -39,11 +38,7 @@ fn sweep_runs_and_a_cell_loads_its_gains() {
     // Click the top-right cell.
     h.run_steps(2);
     // For a screen reader: a named image that says the best and worst cells.
-    let said = h
-        .get_by_role_and_label(egui::accesskit::Role::Image, "Gain sweep heatmap")
-        .accesskit_node()
-        .description()
-        .unwrap_or_default();
+    let said = image_description(&h, "Gain sweep heatmap");
     assert!(
         said.starts_with("Heatmap of ") && said.contains(" Best "),
         "{said:?}"
@@ -181,11 +176,7 @@ fn monte_carlo_runs_from_its_tab() {
     assert!(h.query_by_label_contains("over the top").is_some());
     // Clicking a bar loads that bin's representative run, plant and all.
     h.run_steps(2);
-    let said = h
-        .get_by_role_and_label(egui::accesskit::Role::Image, "Monte Carlo histogram")
-        .accesskit_node()
-        .description()
-        .unwrap_or_default();
+    let said = image_description(&h, "Monte Carlo histogram");
     assert!(
         said.starts_with("Histogram of ") && said.contains("over 6 runs"),
         "{said:?}"
