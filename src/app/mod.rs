@@ -632,21 +632,10 @@ impl SphereLabApp {
         let timing = self.options.frame_timing;
         let (plots, view3d) = (&mut self.plot_data, &mut self.view3d);
         let stroke = views::runs_ui(ui, &self.session, plots, view3d, layout, timing);
-        let on_floor = self.view3d.stroke_drawn.take();
-        let stroke = stroke.or_else(|| on_floor.map(|s| views::plots::Stroke::new(&s)));
-        if let Some(views::plots::Stroke { points, open }) = stroke {
-            self.session.try_edit("reference.drawn", |d| {
-                d.reference.shape = crate::sim::reference::PathShape::Drawn;
-                d.reference.drawn = points;
-            });
-            if self.session.field_error().is_none() {
-                let how = if open {
-                    "an open stroke: the robot follows it there and back"
-                } else {
-                    "a loop: the robot follows it round"
-                };
-                self.notices.push(Level::Info, format!("Drew {how}."));
-            }
+        let on_floor = self.view3d.take_stroke();
+        let drawn = stroke.or(on_floor);
+        if let Some(said) = drawn.and_then(|s| self.session.draw_path(s.points, s.open)) {
+            self.notices.push(Level::Info, said);
         }
         if self.session.simulation().drive().is_some() && self.shows_3d() {
             let rect = self.view3d.rect;
@@ -655,15 +644,10 @@ impl SphereLabApp {
         if self.capture.recording().is_some_and(|c| c.spec().caption) && self.shows_3d() {
             share::clips::caption_ui(ui, self.view3d.rect, &self.session);
         }
-        if let Some((heading_rad, impulse_ns)) = self.view3d.push_requested.take() {
-            let push = crate::sim::world::PushConfig {
-                heading_rad,
-                impulse_ns,
-                ..Default::default()
-            };
-            if let Err(e) = self.session.push_now(push) {
-                self.notices.push(Level::Warning, format!("no push: {e}"));
-            }
+        if let Some(push) = self.view3d.take_push()
+            && let Err(e) = self.session.push_now(push)
+        {
+            self.notices.push(Level::Warning, format!("no push: {e}"));
         }
     }
 

@@ -494,6 +494,24 @@ impl Session {
         self.pause_at = None;
     }
 
+    /// Makes the drawn `points` the path (`reference.drawn`, the shape "drawn"; `open`: a
+    /// stroke followed there and back), validated as any edit is; what to tell the user when
+    /// it was taken (a refusal is the field's error).
+    pub fn draw_path(&mut self, points: Vec<[f64; 2]>, open: bool) -> Option<String> {
+        self.try_edit("reference.drawn", |d| {
+            d.reference.shape = crate::sim::reference::PathShape::Drawn;
+            d.reference.drawn = points;
+        });
+        if self.field_error().is_some() {
+            return None;
+        }
+        Some(if open {
+            "Drew an open stroke: the robot follows it there and back.".into()
+        } else {
+            "Drew a loop: the robot follows it round.".into()
+        })
+    }
+
     /// Tries an edit of the draft. A valid result is applied — live when only the controller
     /// or the metrics changed, by restarting otherwise; an invalid one is rejected with the
     /// core's message (kept as the field error) and changes nothing.

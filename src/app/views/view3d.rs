@@ -52,8 +52,8 @@ pub struct View3d {
     /// CPU time of building each frame's scene, ms (kept when timing frames).
     pub build_ms: Vec<f64>,
     /// A push asked for with the view's button or by dragging from the robot: its direction
-    /// on the floor, rad, and impulse, N·s (taken by the app, which applies it to the run).
-    pub push_requested: Option<(f64, f64)>,
+    /// on the floor, rad, and impulse, N·s ([`Self::take_push`]).
+    push_requested: Option<(f64, f64)>,
     /// Where a drag from the robot (a push being aimed) started, in points.
     push_drag: Option<egui::Pos2>,
     /// Where the robot's centre was drawn, in points (where a push drag starts).
@@ -64,8 +64,8 @@ pub struct View3d {
     pub reduced_motion: bool,
     /// The floor points of the stroke being drawn, m.
     stroke: Vec<[f64; 2]>,
-    /// A stroke drawn on the floor, m (taken by the app, which makes it the path).
-    pub stroke_drawn: Option<Vec<[f64; 2]>>,
+    /// A stroke drawn on the floor, m ([`Self::take_stroke`]).
+    stroke_drawn: Option<Vec<[f64; 2]>>,
     /// Drive mode's stick: the joystick drawn in the view's corner, the keys and a gamepad.
     pub steering: super::steering::Steering,
 }
@@ -304,8 +304,24 @@ impl View3d {
             * glam::Mat4::from_quat(self.floor)
     }
 
+    /// The push asked for since the last call, if any, for the run to receive.
+    pub fn take_push(&mut self) -> Option<crate::sim::world::PushConfig> {
+        let (heading_rad, impulse_ns) = self.push_requested.take()?;
+        Some(crate::sim::world::PushConfig {
+            heading_rad,
+            impulse_ns,
+            ..Default::default()
+        })
+    }
+
+    /// The path drawn on the floor since the last call, if any.
+    pub fn take_stroke(&mut self) -> Option<super::plots::Stroke> {
+        let stroke = self.stroke_drawn.take()?;
+        Some(super::plots::Stroke::new(&stroke))
+    }
+
     /// With [`Self::draw`] on, a primary drag draws a stroke on the floor; on release it is
-    /// [`Self::stroke_drawn`] and drawing ends.
+    /// [`Self::take_stroke`]'s and drawing ends.
     fn draw_input(&mut self, response: &egui::Response, rect: egui::Rect) {
         if response.drag_started_by(egui::PointerButton::Primary) {
             self.stroke.clear();
