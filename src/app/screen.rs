@@ -89,7 +89,10 @@ impl Screen {
     /// Opens the drawer when a challenge opens (`challenge`: the title of the one open), so
     /// that a phone shows its task, goal and *Check* first, not a robot without a task.
     pub fn follow_challenge(&mut self, challenge: Option<&str>) {
-        if challenge.is_some() && challenge != self.challenge.as_deref() {
+        if challenge == self.challenge.as_deref() {
+            return;
+        }
+        if challenge.is_some() {
             self.drawer_open = true;
         }
         self.challenge = challenge.map(str::to_string);

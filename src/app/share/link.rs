@@ -197,10 +197,8 @@ fn decoded(key: &str, value: &str) -> anyhow::Result<String> {
 /// The JSON text of a challenge a link carries as base64url; anything that does not decode to
 /// a JSON object was meant as a name, and is named with the shipped challenges listed.
 fn encoded_challenge(value: &str) -> anyhow::Result<String> {
-    let text = URL_SAFE_NO_PAD
-        .decode(value)
+    let text = decoded("challenge", value)
         .ok()
-        .and_then(|bytes| String::from_utf8(bytes).ok())
         .filter(|text| text.trim_start().starts_with('{'));
     text.ok_or_else(|| {
         let shown: String = value.chars().take(32).collect();

@@ -131,6 +131,14 @@ pub fn time_plot(title: &str, unit: &str, t: &[f64], at: usize, series: &[Series
     text
 }
 
+/// A plot axis' label `name [unit]` as its name and unit (no unit: empty).
+pub fn split_label(label: &str) -> (&str, &str) {
+    label
+        .strip_suffix(']')
+        .and_then(|l| l.rsplit_once(" ["))
+        .unwrap_or((label, ""))
+}
+
 /// The least and greatest finite value of `values`, if any is finite.
 fn span(values: &[f64]) -> Option<(f64, f64)> {
     values
@@ -177,26 +185,22 @@ pub fn xy_path(path: &str, track: [&[f64]; 2], desired: [&[f64]; 2], at: usize) 
 /// A phase portrait (one quantity against another, `labels` such as `e_x [m]`) at step `at`:
 /// where the trajectory is, and the box it spans.
 pub fn portrait(labels: [&str; 2], columns: [&[f64]; 2], at: usize) -> String {
-    let split = |label: &str| match label.split_once(" [") {
-        Some((name, unit)) => (name.to_string(), unit.trim_end_matches(']').to_string()),
-        None => (label.to_string(), String::new()),
-    };
-    let [(x_name, x_unit), (y_name, y_unit)] = labels.map(split);
+    let [(x_name, x_unit), (y_name, y_unit)] = labels.map(split_label);
     let (Some(&x), Some(&y)) = (columns[0].get(at), columns[1].get(at)) else {
         return "No data yet.".into();
     };
     let mut text = format!(
         "Now {x_name} {}, {y_name} {}.",
-        value(x, &x_unit),
-        value(y, &y_unit)
+        value(x, x_unit),
+        value(y, y_unit)
     );
     if let (Some((x_lo, x_hi)), Some((y_lo, y_hi))) = (span(columns[0]), span(columns[1])) {
         text.push_str(&format!(
             " The trajectory spans {x_name} from {} to {} and {y_name} from {} to {}.",
-            value(x_lo, &x_unit),
-            value(x_hi, &x_unit),
-            value(y_lo, &y_unit),
-            value(y_hi, &y_unit)
+            value(x_lo, x_unit),
+            value(x_hi, x_unit),
+            value(y_lo, y_unit),
+            value(y_hi, y_unit)
         ));
     }
     text
@@ -225,33 +229,18 @@ pub fn heatmap(r: &crate::sim::batch::sweep::SweepResult) -> String {
         axis(x),
         axis(y)
     );
-    let nx = r.x_values.len().max(1);
-    let cell = |i: usize| {
+    let cell = |(ix, iy, v): (usize, usize, f64)| {
         format!(
-            "{} = {}, {} = {}",
+            "{} at {} = {}, {} = {}",
+            show(v),
             x.param,
-            format_value(r.x_values[i % nx]),
+            format_value(r.x_values[ix]),
             y.param,
-            format_value(r.y_values[i / nx])
+            format_value(r.y_values[iy])
         )
     };
-    let judged = || (r.values.iter().enumerate()).filter(|&(i, v)| v.is_finite() && r.completed[i]);
-    let order = |a: &(usize, &f64), b: &(usize, &f64)| {
-        let o = a.1.total_cmp(b.1);
-        if metric.higher_is_better() {
-            o.reverse()
-        } else {
-            o
-        }
-    };
-    if let (Some(best), Some(worst)) = (judged().min_by(order), judged().max_by(order)) {
-        text.push_str(&format!(
-            " Best {} at {}; worst {} at {}.",
-            show(*best.1),
-            cell(best.0),
-            show(*worst.1),
-            cell(worst.0)
-        ));
+    if let (Some(best), Some(worst)) = (r.best(), r.worst()) {
+        text.push_str(&format!(" Best {}; worst {}.", cell(best), cell(worst)));
     }
     let finished = r.outcomes.iter().filter(|o| o.is_some()).count();
     let diverged = (r.outcomes.iter().zip(&r.completed))

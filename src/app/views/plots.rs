@@ -221,10 +221,7 @@ fn describe_plot(
     trace: &Trace<'_>,
     series: &[Series],
 ) {
-    let unit = y_label
-        .strip_suffix(']')
-        .and_then(|l| l.rsplit_once(" ["))
-        .map_or("", |(_, unit)| unit);
+    let (_, unit) = super::describe::split_label(y_label);
     let title = which.label();
     let name = format!("{title} plot");
     super::describe::image(ui, response, &name, || {
@@ -726,10 +723,7 @@ pub fn table(
     at: usize,
 ) -> Vec<Vec<String>> {
     let (y_label, series) = plot_series(plot, motor);
-    let unit = y_label
-        .strip_suffix(']')
-        .and_then(|l| l.rsplit_once(" ["))
-        .map_or("", |(_, unit)| unit);
+    let (_, unit) = super::describe::split_label(y_label);
     let mut header = vec!["t [s]".to_string()];
     header.extend(series.iter().map(|&(name, ..)| {
         if unit.is_empty() {

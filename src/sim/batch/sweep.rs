@@ -240,15 +240,25 @@ impl SweepResult {
     /// The cell with the best finite value among completed runs (the lowest, or the highest
     /// where [`Metric::higher_is_better`]): `(x_index, y_index, value)`.
     pub fn best(&self) -> Option<(usize, usize, f64)> {
+        self.ranked(true)
+    }
+
+    /// The cell with the worst finite value among completed runs, as [`Self::best`] ranks.
+    pub fn worst(&self) -> Option<(usize, usize, f64)> {
+        self.ranked(false)
+    }
+
+    /// The best (or worst) finite value among completed runs, with its cell.
+    fn ranked(&self, best: bool) -> Option<(usize, usize, f64)> {
         let nx = self.x_values.len();
-        let higher = self.spec.metric.higher_is_better();
+        let lower_first = self.spec.metric.higher_is_better() != best;
         self.values
             .iter()
             .enumerate()
             .filter(|&(i, v)| v.is_finite() && self.completed[i])
             .min_by(|a, b| {
                 let order = a.1.total_cmp(b.1);
-                if higher { order.reverse() } else { order }
+                if lower_first { order } else { order.reverse() }
             })
             .map(|(i, &v)| (i % nx, i / nx, v))
     }

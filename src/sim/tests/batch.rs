@@ -476,6 +476,13 @@ fn progress_is_best_when_highest_and_the_cost_counts_it() {
         result.values
     );
     assert_ne!(bx, 0, "the slowest governor is not the best progress");
+    // The worst is the least progress, the other end of the same ranking.
+    let (_, _, worst) = result.worst().unwrap();
+    assert!(
+        result.values.iter().all(|&v| v >= worst) && worst < best,
+        "{:?}",
+        result.values
+    );
     // The cost metric counts progress: the crawling governor does not win it.
     spec.metric = Metric::Cost;
     let cost = SweepResult::new(spec.clone(), result.outcomes.clone());
